@@ -1,0 +1,1 @@
+"""Analyses: pure ``run_*`` functions returning frozen result dataclasses."""

@@ -1,0 +1,1 @@
+"""Crack mechanics: open-crack local flexibility, cracked cross-sections and breathing models."""

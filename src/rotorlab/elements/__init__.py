@@ -1,0 +1,1 @@
+"""Finite elements: shaft, disk, bearing, cracked shaft element and fluid forces."""

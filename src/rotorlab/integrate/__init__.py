@@ -1,0 +1,1 @@
+"""Time integrators (Newmark-beta, HHT-alpha)."""

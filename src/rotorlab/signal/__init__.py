@@ -1,0 +1,1 @@
+"""Signal processing for crack diagnosis (spectra, STFT, order tracking, synchrosqueezing)."""
