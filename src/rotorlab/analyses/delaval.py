@@ -1,0 +1,546 @@
+"""Free vibration, forced response and time response of the cracked de Laval rotor (paper 000).
+
+All three analyses work on the rotating-frame equations of motion (paper eqs. 3.2 and 4.1)
+
+    M q'' + D(omega) q' + S(omega) q = m eps omega^2 + Re(F e^{-i omega t}),     q = (xi, eta, u),
+
+whose coefficients are constant for an open crack at constant speed (``DeLavalRotor.rotating_frame_matrices``).
+
+References
+----------
+C. A. Papadopoulos, A. D. Dimarogonas, J. Sound Vib. 117(1) (1987) 81-93: eqs. (3.3)-(3.6) free vibration and
+Figure 4; (3.7)-(3.8) unbalance response, Figure 5; (3.9)-(3.13) disc-weight response, Figure 6; (4.1)-(4.4)
+damped time response, Figure 7. A. Tondl, "Some problems of rotor dynamics" (1965): the instability of the
+second kind between the two principal critical speeds of an asymmetric shaft.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+import numpy.typing as npt
+import scipy.linalg
+from scipy.integrate import solve_ivp
+from scipy.optimize import brentq
+
+from rotorlab.models.delaval import DeLavalRotor
+
+FloatArray = npt.NDArray[np.float64]
+ComplexArray = npt.NDArray[np.complex128]
+
+#: A growth rate counts as unstable above this fraction of the largest |eigenvalue|. Round-off in the 6x6
+#: eigenproblem is ~1e-13 relative; near the band edges the growth rises like sqrt(distance), so a threshold of
+#: 1e-7 moves an edge by ~1e-14 relative.
+UNSTABLE_RELATIVE_GROWTH = 1e-7
+#: Points of the internal grid used to locate instability bands and line crossings.
+SEARCH_POINTS = 2001
+#: Half-width of the local refinement grids around the predicted axial-bending resonances [-, relative].
+AXIAL_SEARCH_HALF_WIDTH = 0.05
+#: Relative bisection tolerance for band edges and critical speeds.
+EDGE_RTOL = 1e-10
+#: Condition number above which a forced-response system counts as singular (an undamped resonance hit exactly).
+SINGULAR_CONDITION = 1e14
+
+
+def _check_speeds(speeds: npt.ArrayLike) -> FloatArray:
+    arr = np.asarray(speeds, dtype=np.float64)
+    if arr.ndim != 1 or arr.size < 2:
+        raise ValueError("speeds must be a 1-D array of at least two spin speeds [rad/s]")
+    if not np.all(np.isfinite(arr)) or np.any(arr < 0.0):
+        raise ValueError("speeds must be finite and >= 0 [rad/s]")
+    if np.any(np.diff(arr) <= 0.0):
+        raise ValueError("speeds must be strictly increasing [rad/s]")
+    return arr
+
+
+def _dynamic_stack(rotor: DeLavalRotor, speeds: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """Velocity and displacement matrices ``D, S`` of ``rotating_frame_matrices`` for many speeds, (n, 3, 3)."""
+    m = rotor.mass
+    c = rotor.damping_coefficients()
+    n = speeds.size
+    velocity = np.zeros((n, 3, 3))
+    velocity[:, [0, 1, 2], [0, 1, 2]] = c
+    velocity[:, 0, 1] = -2.0 * m * speeds
+    velocity[:, 1, 0] = 2.0 * m * speeds
+    displacement = np.repeat(rotor.stiffness_matrix()[None], n, axis=0)
+    displacement[:, 0, 0] -= m * speeds**2
+    displacement[:, 1, 1] -= m * speeds**2
+    displacement[:, 0, 1] -= c[0] * speeds
+    displacement[:, 1, 0] += c[1] * speeds
+    return velocity, displacement
+
+
+def _state_matrices(rotor: DeLavalRotor, speeds: FloatArray) -> FloatArray:
+    """First-order state matrices of paper eq. (4.4), shape (n, 6, 6) [1/s, 1/s^2]."""
+    velocity, displacement = _dynamic_stack(rotor, speeds)
+    a = np.zeros((speeds.size, 6, 6))
+    a[:, :3, 3:] = np.eye(3)
+    a[:, 3:, :3] = -displacement / rotor.mass  # M = m I
+    a[:, 3:, 3:] = -velocity / rotor.mass
+    return a
+
+
+def _growth(rotor: DeLavalRotor, speeds: FloatArray) -> FloatArray:
+    """Largest growth rate minus the instability threshold, per speed (> 0: unstable) [1/s]."""
+    lam = np.linalg.eigvals(_state_matrices(rotor, speeds))
+    out: FloatArray = lam.real.max(axis=1) - UNSTABLE_RELATIVE_GROWTH * np.abs(lam).max(axis=1)
+    return out
+
+
+def _growth1(rotor: DeLavalRotor, speed: float) -> float:
+    return float(_growth(rotor, np.array([speed]))[0])
+
+
+# ----------------------------------------------------------------------------------------------- free vibration
+@dataclass(frozen=True, slots=True, kw_only=True)
+class DeLavalEigenResult:
+    """Eigenvalues of the cracked de Laval rotor versus spin speed (paper 000, Figure 4).
+
+    Attributes
+    ----------
+    speeds : ndarray, shape (n,)
+        Spin speeds ``omega`` [rad/s].
+    rotating : ndarray of complex, shape (n, 6)
+        Rotating-frame eigenvalues ``growth + i lambda_0``, sorted by ``lambda_0`` [rad/s].
+    stationary_frequencies : ndarray, shape (n, 6)
+        ``lambda = lambda_0 + omega``, the frequencies seen in the stationary frame (Tondl-Dimentberg form) [rad/s].
+    growth_rates : ndarray, shape (n, 6)
+        Real parts of the eigenvalues [1/s]; positive means unstable.
+    unstable : ndarray of bool, shape (n,)
+        Whether any eigenvalue grows at that speed.
+    physical_branch : ndarray of bool, shape (n, 6)
+        True where the curve is the physical whirl of its mode; False on its mirror image (each real mode
+        appears twice, at ``+lambda_0`` and ``-lambda_0``; the mirror's stationary frequency is not observed).
+    axial_mode : ndarray of bool, shape (n, 6)
+        True where the mode is mostly axial (its stationary-frame frequency is ``|lambda_0|``, not
+        ``lambda_0 + omega``, since axial motion does not whirl).
+    bands : tuple of (float, float)
+        Unstable speed intervals within ``[speeds[0], speeds[-1]]`` [rad/s], edges refined by bisection.
+    critical_speeds : tuple of float
+        Forward critical speeds: crossings of the curves with ``lambda = omega`` (undamped) [rad/s].
+    backward_critical_speeds : tuple of float
+        Crossings with ``lambda = -omega`` (undamped) [rad/s].
+    longitudinal_frequency : float
+        Natural frequency of the (mostly) axial mode at rest [rad/s] (paper: 4562 rad/s).
+    """
+
+    speeds: FloatArray
+    rotating: ComplexArray
+    stationary_frequencies: FloatArray
+    growth_rates: FloatArray
+    unstable: npt.NDArray[np.bool_]
+    physical_branch: npt.NDArray[np.bool_]
+    axial_mode: npt.NDArray[np.bool_]
+    bands: tuple[tuple[float, float], ...]
+    critical_speeds: tuple[float, ...]
+    backward_critical_speeds: tuple[float, ...]
+    longitudinal_frequency: float
+
+
+def _search_grid(rotor: DeLavalRotor, lo: float, hi: float) -> FloatArray:
+    """Uniform grid plus dense grids where the axial mode meets a rotating-frame bending mode."""
+    grid = [np.linspace(lo, hi, SEARCH_POINTS)]
+    axial = longitudinal_frequency(rotor)
+    for wb in principal_critical_speeds(rotor):
+        for centre in (axial - wb, axial + wb, 0.5 * axial):
+            a = max(lo, centre * (1 - AXIAL_SEARCH_HALF_WIDTH))
+            b = min(hi, centre * (1 + AXIAL_SEARCH_HALF_WIDTH))
+            if b > a:
+                grid.append(np.linspace(a, b, SEARCH_POINTS // 4))
+    return np.unique(np.concatenate(grid))
+
+
+def _runs(flags: npt.NDArray[np.bool_]) -> list[tuple[int, int]]:
+    """Index ranges ``(first, last)`` of the consecutive True runs of ``flags``."""
+    padded = np.concatenate([[False], flags, [False]]).astype(np.int8)
+    change = np.flatnonzero(np.diff(padded))
+    return [(int(i), int(j) - 1) for i, j in zip(change[::2], change[1::2], strict=True)]
+
+
+def _bands(rotor: DeLavalRotor, lo: float, hi: float) -> tuple[tuple[float, float], ...]:
+    grid = _search_grid(rotor, lo, hi)
+    flags = _growth(rotor, grid) > 0.0
+    bands = []
+    for i, j in _runs(flags):
+        left = lo if i == 0 else _bisect(lambda w: _growth1(rotor, w), grid[i - 1], grid[i])
+        right = hi if j == grid.size - 1 else _bisect(lambda w: _growth1(rotor, w), grid[j], grid[j + 1])
+        bands.append((left, right))
+    return tuple(bands)
+
+
+def _bisect(f: Callable[[float], float], a: float, b: float) -> float:
+    return float(brentq(f, float(a), float(b), rtol=EDGE_RTOL, xtol=1e-12))
+
+
+def _line_matrices(rotor: DeLavalRotor, speeds: FloatArray, order: float) -> ComplexArray:
+    """Undamped dynamic matrices for a stationary-frame whirl at ``order * speed``, (n, 3, 3) [N/m].
+
+    The rotating-frame frequency is ``lambda_0 = (order - 1) omega``; the matrices are Hermitian, so their
+    determinants are real.
+    """
+    velocity, displacement = _dynamic_stack(rotor, speeds)
+    s = (1j * (order - 1.0) * speeds)[:, None, None]
+    return np.asarray(rotor.mass * np.eye(3) * s**2 + velocity * s + displacement, dtype=np.complex128)
+
+
+def _whirls_as(rotor: DeLavalRotor, speed: float, order: float) -> bool:
+    """Whether the null vector at a line crossing whirls as a bending mode at ``order * speed``.
+
+    A real motion ``Re(v e^{st})`` has the complex lateral coordinate ``xi + i eta`` made of ``(v_xi + i v_eta)
+    e^{st}`` and ``(v_xi - i v_eta)^* e^{s^* t}``; the crossing is physical when the first part dominates (the
+    second is the mirror branch of the Tondl-Dimentberg diagram) and the mode is not mostly axial.
+    """
+    if order == 1.0:  # static in the rotating frame = synchronous forward whirl, whatever the vector
+        return True
+    _, _, vh = np.linalg.svd(_line_matrices(rotor, np.array([speed]), order)[0])
+    v = vh[-1].conj()
+    own, mirror = abs(v[0] + 1j * v[1]), abs(v[0] - 1j * v[1])
+    return bool(own > mirror and own**2 + mirror**2 > abs(v[2]) ** 2)
+
+
+def line_crossings(rotor: DeLavalRotor, order: float, lo: float, hi: float) -> tuple[float, ...]:
+    """Speeds in ``[lo, hi]`` where a bending whirl frequency equals ``order * omega`` (undamped) [rad/s].
+
+    Parameters
+    ----------
+    rotor : DeLavalRotor
+        The rotor; its damping is ignored (crossings of the undamped curves, the usual critical-speed definition).
+    order : float
+        Harmonic line in the stationary frame, e.g. 1 (forward 1X), -1 (backward 1X), 2 (forward 2X) [-].
+    lo, hi : float
+        Speed range [rad/s].
+
+    Returns
+    -------
+    tuple of float
+        Crossing speeds, ascending [rad/s]. Crossings of mirror branches and of the axial mode are left out.
+    """
+    undamped = dataclasses.replace(rotor, damping_ratio=0.0)
+    grid = _search_grid(undamped, lo, hi)
+    det = np.linalg.det(_line_matrices(undamped, grid, order)).real
+
+    def f(w: float) -> float:
+        return float(np.linalg.det(_line_matrices(undamped, np.array([w]), order)[0]).real)
+
+    roots = [_bisect(f, grid[k], grid[k + 1]) for k in np.flatnonzero(det[:-1] * det[1:] < 0)]
+    roots.extend(float(grid[k]) for k in np.flatnonzero(det == 0.0))
+    return tuple(sorted(r for r in roots if r > 0.0 and _whirls_as(undamped, r, order)))
+
+
+def principal_critical_speeds(rotor: DeLavalRotor) -> FloatArray:
+    """The two forward critical speeds ``sqrt(k_i / m)`` of the condensed bending stiffness [rad/s].
+
+    At a forward critical speed the rotating-frame eigenvalue is zero, so the axial inertia drops out and the axial
+    DOF condenses statically: ``K_b = K_bb - K_bu K_uu^-1 K_ub``. These are also the exact edges of the undamped
+    instability of the second kind (Tondl).
+    """
+    k = rotor.stiffness_matrix()
+    condensed = k[:2, :2] - np.outer(k[:2, 2], k[2, :2]) / k[2, 2]
+    return np.sqrt(np.linalg.eigvalsh(condensed) / rotor.mass)
+
+
+def longitudinal_frequency(rotor: DeLavalRotor) -> float:
+    """Natural frequency of the axial mode of the non-rotating rotor, ``sqrt(max eig(K) / m)`` [rad/s]."""
+    return float(np.sqrt(np.linalg.eigvalsh(rotor.stiffness_matrix())[-1] / rotor.mass))
+
+
+def run_delaval_eigen(rotor: DeLavalRotor, speeds: npt.ArrayLike) -> DeLavalEigenResult:
+    """Eigenvalues versus speed, instability bands and critical speeds (paper 000 eqs. 3.3-3.6, Figure 4).
+
+    Parameters
+    ----------
+    rotor : DeLavalRotor
+        The rotor (its damping, if any, is included in the eigenvalues and the bands).
+    speeds : array_like, shape (n,)
+        Strictly increasing spin speeds [rad/s], n >= 2.
+
+    Returns
+    -------
+    DeLavalEigenResult
+
+    Examples
+    --------
+    >>> from rotorlab.models.delaval import DeLavalRotor
+    >>> res = run_delaval_eigen(DeLavalRotor(crack_depth=0.5), [0.0, 100.0, 150.0, 200.0])
+    >>> lo, hi = res.bands[0]
+    >>> bool(140 < lo < hi < 160)
+    True
+    """
+    w = _check_speeds(speeds)
+    lam, vec = np.linalg.eig(_state_matrices(rotor, w))
+    order = np.argsort(lam.imag + 1e-9 * lam.real, axis=1)
+    lam = np.take_along_axis(lam, order, axis=1)
+    vec = np.take_along_axis(vec, order[:, None, :], axis=2)
+    own = np.abs(vec[:, 0] + 1j * vec[:, 1])  # lateral part whirling at +lambda_0 in the rotating frame
+    mirror = np.abs(vec[:, 0] - 1j * vec[:, 1])
+    scale = np.abs(lam).max(axis=1, keepdims=True)
+    growth = lam.real.copy()
+    unstable = np.any(growth > UNSTABLE_RELATIVE_GROWTH * scale, axis=1)
+    lo, hi = float(w[0]), float(w[-1])
+    return DeLavalEigenResult(
+        speeds=w,
+        rotating=lam,
+        stationary_frequencies=lam.imag + w[:, None],
+        growth_rates=growth,
+        unstable=unstable,
+        physical_branch=own >= mirror,
+        axial_mode=np.abs(vec[:, 2]) ** 2 > own**2 + mirror**2,
+        bands=_bands(rotor, lo, hi),
+        critical_speeds=line_crossings(rotor, 1.0, lo, hi),
+        backward_critical_speeds=line_crossings(rotor, -1.0, lo, hi),
+        longitudinal_frequency=longitudinal_frequency(rotor),
+    )
+
+
+# ----------------------------------------------------------------------------------------------- forced response
+@dataclass(frozen=True, slots=True, kw_only=True)
+class DeLavalForcedResult:
+    """Steady unbalance and disc-weight response versus speed (paper 000, Figures 5 and 6).
+
+    Attributes
+    ----------
+    speeds : ndarray, shape (n,)
+        Spin speeds [rad/s].
+    unbalance : ndarray, shape (n, 3)
+        Amplitudes of ``(xi, eta, u)`` under unbalance alone [m] (constant in the rotating frame, eq. 3.8:
+        a circular forward whirl plus a static axial offset in the stationary frame).
+    gravity : ndarray, shape (n, 3)
+        Amplitudes of ``(xi, eta, u)`` under the disc weight alone [m] (harmonic at ``omega`` in the rotating
+        frame, eqs. 3.10-3.11); zero when the rotor's ``gravity`` is off.
+    unbalance_phasor, gravity_phasor : ndarray of complex, shape (n, 3)
+        The complex responses themselves [m].
+    subcritical_speed : float
+        ``omega_s = w1 w2 / sqrt(2 (w1^2 + w2^2))`` of eq. (3.13) from the principal critical speeds [rad/s].
+    longitudinal_speed : float
+        Speed of the second gravity resonance, the longitudinal eigenvalue [rad/s].
+    """
+
+    speeds: FloatArray
+    unbalance: FloatArray
+    gravity: FloatArray
+    unbalance_phasor: ComplexArray
+    gravity_phasor: ComplexArray
+    subcritical_speed: float
+    longitudinal_speed: float
+
+
+def run_delaval_forced(rotor: DeLavalRotor, speeds: npt.ArrayLike) -> DeLavalForcedResult:
+    """Unbalance (eqs. 3.7-3.8) and disc-weight (eqs. 3.9-3.12) response amplitudes versus speed.
+
+    At an undamped resonance the response is unbounded; such speeds give ``inf`` amplitudes rather than raising.
+
+    Parameters
+    ----------
+    rotor : DeLavalRotor
+        The rotor (damping included, paper eq. 4.1).
+    speeds : array_like, shape (n,)
+        Strictly increasing spin speeds [rad/s].
+
+    Returns
+    -------
+    DeLavalForcedResult
+    """
+    w = _check_speeds(speeds)
+    velocity, displacement = _dynamic_stack(rotor, w)
+    eps1, eps2 = rotor.eccentricities
+    f_unb = rotor.mass * w[:, None] ** 2 * np.array([eps1, eps2, 0.0])
+    unb = _solve_stack(displacement.astype(np.complex128), f_unb)
+    s = (-1j * w)[:, None, None]
+    dynamic = np.asarray(rotor.mass * np.eye(3) * s**2 + velocity * s + displacement, dtype=np.complex128)
+    grav = _solve_stack(dynamic, rotor.gravity_phasor())
+    w1, w2 = principal_critical_speeds(rotor)
+    return DeLavalForcedResult(
+        speeds=w,
+        unbalance=np.abs(unb),
+        gravity=np.abs(grav),
+        unbalance_phasor=unb,
+        gravity_phasor=grav,
+        subcritical_speed=float(w1 * w2 / math.sqrt(2.0 * (w1**2 + w2**2))),
+        longitudinal_speed=longitudinal_frequency(rotor),
+    )
+
+
+def _solve(matrix: npt.ArrayLike, rhs: npt.ArrayLike) -> ComplexArray:
+    """Solve one 3x3 system; ``inf`` where it is singular (an undamped resonance) [m]."""
+    out: ComplexArray = _solve_stack(np.asarray(matrix, dtype=np.complex128)[None], np.asarray(rhs))[0]
+    return out
+
+
+def _solve_stack(matrices: ComplexArray, rhs: npt.ArrayLike) -> ComplexArray:
+    """Solve ``A_k x_k = b_k`` for a stack (n, 3, 3); rows whose matrix is singular to round-off give ``inf``."""
+    b = np.broadcast_to(np.asarray(rhs, dtype=np.complex128), matrices.shape[:2]).copy()
+    out = np.zeros_like(b)
+    nonzero = np.any(b != 0.0, axis=1)
+    if not nonzero.any():
+        return out
+    cond = np.linalg.cond(matrices[nonzero])
+    ok = np.zeros_like(nonzero)
+    ok[nonzero] = cond < SINGULAR_CONDITION
+    out[ok] = np.linalg.solve(matrices[ok], b[ok][..., None])[..., 0]
+    out[nonzero & ~ok] = np.inf
+    return out
+
+
+# ----------------------------------------------------------------------------------------------- time response
+@dataclass(frozen=True, slots=True, kw_only=True)
+class DeLavalTimeResult:
+    """Damped time response of the disc centre (paper 000 eqs. 4.1-4.4, Figure 7).
+
+    Attributes
+    ----------
+    t : ndarray, shape (m,)
+        Time [s].
+    xi, eta, u : ndarray, shape (m,)
+        Rotating-frame displacements [m].
+    x, y, z : ndarray, shape (m,)
+        Stationary-frame displacements of the disc centre [m]: ``x`` along gravity, ``z = u`` axial.
+    speed : float
+        Spin speed [rad/s].
+    unstable : bool
+        Whether the rotor is unstable at this speed (the response grows without bound).
+    method : str
+        ``"exact"`` (matrix exponential of the augmented linear system) or the scipy Runge-Kutta method used.
+    """
+
+    t: FloatArray
+    xi: FloatArray
+    eta: FloatArray
+    u: FloatArray
+    x: FloatArray
+    y: FloatArray
+    z: FloatArray
+    speed: float
+    unstable: bool
+    method: str
+
+
+TimeMethod = Literal["exact", "RK45", "DOP853"]
+
+
+def _augmented_matrix(rotor: DeLavalRotor, speed: float) -> FloatArray:
+    """9x9 generator of ``z = (q, q', 1, cos wt, sin wt)``: forcing becomes part of a homogeneous linear system."""
+    f0 = rotor.unbalance_force(speed) / rotor.mass
+    fg = rotor.gravity_phasor() / rotor.mass  # Re(F e^{-iwt}) = Re(F) cos wt + Im(F) sin wt
+    z = np.zeros((9, 9))
+    z[:6, :6] = _state_matrices(rotor, np.array([speed]))[0]
+    z[3:6, 6] = f0
+    z[3:6, 7] = fg.real
+    z[3:6, 8] = fg.imag
+    z[7, 8] = -speed
+    z[8, 7] = speed
+    return z
+
+
+def _integrate_exact(rotor: DeLavalRotor, speed: float, t: FloatArray, x0: FloatArray) -> FloatArray:
+    step = scipy.linalg.expm(_augmented_matrix(rotor, speed) * (t[1] - t[0]))
+    out = np.empty((t.size, 9))
+    out[0] = np.concatenate([x0, [1.0, 1.0, 0.0]])
+    for k in range(1, t.size):
+        out[k] = step @ out[k - 1]
+    return out[:, :6]
+
+
+def _integrate_rk(
+    rotor: DeLavalRotor, speed: float, t: FloatArray, x0: FloatArray, method: str, rtol: float
+) -> FloatArray:
+    gen = _augmented_matrix(rotor, speed)
+    a, b0, bc, bs = gen[:6, :6], gen[:6, 6], gen[:6, 7], gen[:6, 8]
+
+    def rhs(time: float, x: FloatArray) -> FloatArray:
+        out: FloatArray = a @ x + b0 + bc * math.cos(speed * time) + bs * math.sin(speed * time)
+        return out
+
+    scale = max(float(np.abs(x0).max()), 1e-12)
+    sol = solve_ivp(rhs, (t[0], t[-1]), x0, method=method, t_eval=t, rtol=rtol, atol=rtol * scale * 1e-3)
+    if not sol.success:
+        raise RuntimeError(f"time integration failed: {sol.message}")
+    y: FloatArray = sol.y.T
+    return y
+
+
+def steady_state(rotor: DeLavalRotor, speed: float) -> FloatArray:
+    """Rotating-frame state ``(q, q')`` at ``t = 0`` of the periodic steady response [m, m/s].
+
+    Raises
+    ------
+    ValueError
+        At an undamped resonance, where no bounded steady state exists.
+    """
+    mass, velocity, displacement = rotor.rotating_frame_matrices(speed)
+    q_unb = _solve(displacement, rotor.unbalance_force(speed))
+    s = -1j * speed
+    q_g = _solve(mass * s**2 + velocity * s + displacement, rotor.gravity_phasor())
+    q = q_unb + q_g
+    if not np.all(np.isfinite(q)):
+        raise ValueError(f"no bounded steady state at speed {speed} rad/s (undamped resonance)")
+    return np.concatenate([q.real, (s * q_g).real])
+
+
+def run_delaval_time(
+    rotor: DeLavalRotor,
+    speed: float,
+    duration: float,
+    *,
+    n_samples: int = 2001,
+    start: Literal["rest", "steady"] = "rest",
+    method: TimeMethod = "exact",
+    rtol: float = 1e-9,
+) -> DeLavalTimeResult:
+    """Time response at constant speed, in the rotating and the stationary frame (paper 000 section 4).
+
+    Parameters
+    ----------
+    rotor : DeLavalRotor
+        The rotor.
+    speed : float
+        Constant spin speed [rad/s], >= 0.
+    duration : float
+        Simulated time [s], > 0.
+    n_samples : int
+        Number of equally spaced output samples including ``t = 0`` [-], 2 <= n <= 200 000.
+    start : {"rest", "steady"}
+        Initial state: at rest at the undeflected position, or on the periodic steady response.
+    method : {"exact", "RK45", "DOP853"}
+        ``"exact"`` propagates the augmented linear system with its matrix exponential (exact to round-off, the
+        default); the Runge-Kutta methods integrate paper eq. (4.4) with scipy, as the paper did.
+    rtol : float
+        Relative tolerance of the Runge-Kutta methods [-].
+
+    Returns
+    -------
+    DeLavalTimeResult
+    """
+    if not (math.isfinite(speed) and speed >= 0.0):
+        raise ValueError(f"speed must be finite and >= 0 [rad/s], got {speed!r}")
+    if not (math.isfinite(duration) and duration > 0.0):
+        raise ValueError(f"duration must be finite and > 0 [s], got {duration!r}")
+    if not 2 <= n_samples <= 200_000:
+        raise ValueError(f"n_samples must be in [2, 200000] [-], got {n_samples!r}")
+    t = np.linspace(0.0, duration, n_samples)
+    x0 = steady_state(rotor, speed) if start == "steady" else np.zeros(6)
+    if method == "exact":
+        states = _integrate_exact(rotor, speed, t, x0)
+    elif method in ("RK45", "DOP853"):
+        states = _integrate_rk(rotor, speed, t, x0, method, rtol)
+    else:
+        raise ValueError(f"method must be 'exact', 'RK45' or 'DOP853', got {method!r}")
+    xi, eta, u = states[:, 0], states[:, 1], states[:, 2]
+    phi = speed * t
+    cos, sin = np.cos(phi), np.sin(phi)
+    return DeLavalTimeResult(
+        t=t,
+        xi=xi,
+        eta=eta,
+        u=u,
+        x=xi * cos - eta * sin,
+        y=xi * sin + eta * cos,
+        z=u.copy(),
+        speed=float(speed),
+        unstable=_growth1(rotor, float(speed)) > 0.0,
+        method=method,
+    )
