@@ -203,33 +203,46 @@ def _whirls_as(rotor: DeLavalRotor, speed: float, order: float) -> bool:
     return bool(own > mirror and own**2 + mirror**2 > abs(v[2]) ** 2)
 
 
-def line_crossings(rotor: DeLavalRotor, order: float, lo: float, hi: float) -> tuple[float, ...]:
-    """Speeds in ``[lo, hi]`` where a bending whirl frequency equals ``order * omega`` (undamped) [rad/s].
+def line_crossings(
+    rotor: DeLavalRotor, order: float, lo: float, hi: float, *, bending_only: bool = True
+) -> tuple[float, ...]:
+    """Speeds in ``[lo, hi]`` where an undamped eigenvalue curve crosses ``lambda = order * omega`` [rad/s].
 
     Parameters
     ----------
     rotor : DeLavalRotor
         The rotor; its damping is ignored (crossings of the undamped curves, the usual critical-speed definition).
     order : float
-        Harmonic line in the stationary frame, e.g. 1 (forward 1X), -1 (backward 1X), 2 (forward 2X) [-].
+        Harmonic line in the stationary frame, e.g. 1 (forward 1X), -1 (backward 1X), 2 (forward 2X), 0 (a static
+        load such as the disc weight) [-].
     lo, hi : float
         Speed range [rad/s].
+    bending_only : bool
+        Keep only crossings of physical bending whirls (leave out mirror branches and the axial mode), as for
+        critical speeds; False keeps every speed where the response to an ``order``-X load is unbounded.
 
     Returns
     -------
     tuple of float
-        Crossing speeds, ascending [rad/s]. Crossings of mirror branches and of the axial mode are left out.
+        Crossing speeds, ascending [rad/s].
     """
     undamped = dataclasses.replace(rotor, damping_ratio=0.0)
     grid = _search_grid(undamped, lo, hi)
-    det = np.linalg.det(_line_matrices(undamped, grid, order)).real
+    # Track the sorted eigenvalues of the Hermitian matrices rather than their determinant, so that a double
+    # root (the isotropic rotor's two coincident critical speeds) is found as two sign changes, not missed.
+    vals = np.linalg.eigvalsh(_line_matrices(undamped, grid, order))
+    roots: list[float] = []
+    for col in range(3):
 
-    def f(w: float) -> float:
-        return float(np.linalg.det(_line_matrices(undamped, np.array([w]), order)[0]).real)
+        def f(w: float, col: int = col) -> float:
+            return float(np.linalg.eigvalsh(_line_matrices(undamped, np.array([w]), order)[0])[col])
 
-    roots = [_bisect(f, grid[k], grid[k + 1]) for k in np.flatnonzero(det[:-1] * det[1:] < 0)]
-    roots.extend(float(grid[k]) for k in np.flatnonzero(det == 0.0))
-    return tuple(sorted(r for r in roots if r > 0.0 and _whirls_as(undamped, r, order)))
+        v = vals[:, col]
+        roots.extend(_bisect(f, grid[k], grid[k + 1]) for k in np.flatnonzero(v[:-1] * v[1:] < 0))
+        roots.extend(float(grid[k]) for k in np.flatnonzero(v == 0.0))
+    kept = sorted(r for r in roots if r > 0.0 and (not bending_only or _whirls_as(undamped, r, order)))
+    unique = [r for i, r in enumerate(kept) if i == 0 or r - kept[i - 1] > 1e-9 * r]
+    return tuple(unique)
 
 
 def principal_critical_speeds(rotor: DeLavalRotor) -> FloatArray:
@@ -315,9 +328,18 @@ class DeLavalForcedResult:
     unbalance_phasor, gravity_phasor : ndarray of complex, shape (n, 3)
         The complex responses themselves [m].
     subcritical_speed : float
-        ``omega_s = w1 w2 / sqrt(2 (w1^2 + w2^2))`` of eq. (3.13) from the principal critical speeds [rad/s].
+        ``omega_s = w1 w2 / sqrt(2 (w1^2 + w2^2))`` of eq. (3.13) from the principal critical speeds [rad/s]
+        (exact for the two bending DOF; the axial coupling moves the true resonance by ~1e-6 relative).
     longitudinal_speed : float
-        Speed of the second gravity resonance, the longitudinal eigenvalue [rad/s].
+        Speed of the second gravity resonance, caused by the coupling: the axial mode, with the bending DOF
+        responding quasi-statically, meets the rotating-frame forcing frequency omega [rad/s]. Slightly below the
+        longitudinal eigenvalue at rest (0.15 % for the paper's rotor).
+    gravity_resonances : tuple of float
+        All speeds up to 1.2 x the longitudinal eigenvalue where the undamped disc-weight response is unbounded
+        [rad/s].
+    unstable : ndarray of bool, shape (n,)
+        Speeds where the rotor is unstable: the free vibration grows, so the steady amplitudes there are formal
+        solutions that the rotor never settles on (the shaded bands of the eigenvalue diagram).
     """
 
     speeds: FloatArray
@@ -327,6 +349,8 @@ class DeLavalForcedResult:
     gravity_phasor: ComplexArray
     subcritical_speed: float
     longitudinal_speed: float
+    gravity_resonances: tuple[float, ...]
+    unstable: npt.NDArray[np.bool_]
 
 
 def run_delaval_forced(rotor: DeLavalRotor, speeds: npt.ArrayLike) -> DeLavalForcedResult:
@@ -354,6 +378,8 @@ def run_delaval_forced(rotor: DeLavalRotor, speeds: npt.ArrayLike) -> DeLavalFor
     dynamic = np.asarray(rotor.mass * np.eye(3) * s**2 + velocity * s + displacement, dtype=np.complex128)
     grav = _solve_stack(dynamic, rotor.gravity_phasor())
     w1, w2 = principal_critical_speeds(rotor)
+    w_axial = longitudinal_frequency(rotor)
+    resonances = line_crossings(rotor, 0.0, 1e-6 * w_axial, 1.2 * w_axial, bending_only=False)
     return DeLavalForcedResult(
         speeds=w,
         unbalance=np.abs(unb),
@@ -361,7 +387,9 @@ def run_delaval_forced(rotor: DeLavalRotor, speeds: npt.ArrayLike) -> DeLavalFor
         unbalance_phasor=unb,
         gravity_phasor=grav,
         subcritical_speed=float(w1 * w2 / math.sqrt(2.0 * (w1**2 + w2**2))),
-        longitudinal_speed=longitudinal_frequency(rotor),
+        longitudinal_speed=min(resonances, key=lambda r: abs(r - w_axial), default=w_axial),
+        gravity_resonances=resonances,
+        unstable=_growth(rotor, w) > 0.0,
     )
 
 
