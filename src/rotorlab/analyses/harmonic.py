@@ -1,0 +1,131 @@
+r"""Steady harmonic (synchronous) response of a linear rotor versus spin speed: Bode and polar data.
+
+For a force :math:`F(t) = \mathrm{Re}\{\hat F(\Omega)\, e^{i\Omega t}\}` the steady response of
+:math:`M\ddot q + (C + \Omega G)\dot q + K q = F` is :math:`q = \mathrm{Re}\{\hat q\, e^{i\Omega t}\}` with
+
+.. math:: \left[K - \Omega^2 M + i\Omega (C + \Omega G)\right] \hat q = \hat F(\Omega).
+
+An unbalance ``m e`` at angle ``theta`` (shaft angle ``Omega t``) gives, on its node's X and Y DOFs,
+:math:`\hat F_X = m e \Omega^2 e^{i\theta}`, :math:`\hat F_Y = -i\, m e \Omega^2 e^{i\theta}` (forward whirl).
+Amplitude ``|q_hat|`` [m] and phase ``arg q_hat`` [rad] (the response leads the angle-0 reference by it; a
+lag is negative) at every DOF are returned for all speeds at once (one batched LAPACK solve).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+from rotorlab.integrate.system import SecondOrderSystem
+
+FloatArray = npt.NDArray[np.float64]
+ComplexArray = npt.NDArray[np.complex128]
+
+#: Batch of speeds solved together: bounds the memory of the stacked ``(batch, n, n)`` matrices.
+_BATCH = 256
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class HarmonicResult:
+    """Steady synchronous response versus speed.
+
+    Attributes
+    ----------
+    speeds : ndarray, shape (s,)
+        Spin speeds [rad/s].
+    response : ndarray of complex, shape (s, n)
+        Complex amplitude ``q_hat`` at every DOF [m, rad]; ``q(t) = Re(q_hat exp(i speed t))``.
+    """
+
+    speeds: FloatArray
+    response: ComplexArray
+
+    @property
+    def amplitude(self) -> FloatArray:
+        """Amplitude ``|q_hat|`` [m, rad], shape (s, n)."""
+        return np.abs(self.response)
+
+    @property
+    def phase(self) -> FloatArray:
+        """Phase ``arg q_hat`` [rad] in ``(-pi, pi]``, shape (s, n)."""
+        return np.angle(self.response)
+
+    def whirl_radius(self, dof_x: int, dof_y: int) -> FloatArray:
+        """Semi-major axis of the elliptic orbit of the (X, Y) DOF pair [m], shape (s,)."""
+        zx, zy = self.response[:, dof_x], self.response[:, dof_y]
+        forward = 0.5 * np.abs(zx - 1j * zy)
+        backward = 0.5 * np.abs(zx + 1j * zy)
+        return np.asarray(forward + backward, dtype=np.float64)
+
+
+def unbalance_force(n: int, dof_x: int, dof_y: int, mass_radius: float, phase: float = 0.0) -> ComplexArray:
+    """Complex force per unit speed squared of an unbalance [N s^2 = kg m].
+
+    Parameters
+    ----------
+    n : int
+        Number of DOFs.
+    dof_x, dof_y : int
+        Global indices of the node's X and Y translations.
+    mass_radius : float
+        Unbalance ``m e`` [kg m].
+    phase : float
+        Angle of the unbalance from the shaft's angle-0 reference [rad].
+    """
+    if not np.isfinite(mass_radius):
+        raise ValueError(f"mass_radius must be finite [kg m], got {mass_radius!r}")
+    f = np.zeros(n, dtype=np.complex128)
+    f[dof_x] += mass_radius * np.exp(1j * phase)
+    f[dof_y] += -1j * mass_radius * np.exp(1j * phase)
+    return f
+
+
+def harmonic_response(
+    system: SecondOrderSystem,
+    speeds: npt.ArrayLike,
+    force: npt.ArrayLike,
+    *,
+    scale_with_speed_squared: bool = True,
+) -> HarmonicResult:
+    """Steady synchronous response at each speed (linear system; the local block of ``system`` is ignored).
+
+    Parameters
+    ----------
+    system : SecondOrderSystem
+        Linear rotor ``M, C, G, K``.
+    speeds : array_like, shape (s,)
+        Spin speeds [rad/s].
+    force : array_like of complex, shape (n,)
+        ``F_hat`` [N] or, with ``scale_with_speed_squared``, ``F_hat / speed^2`` [kg m] (unbalance).
+    scale_with_speed_squared : bool
+        Multiply ``force`` by ``speed^2`` (unbalance forcing).
+
+    Returns
+    -------
+    HarmonicResult
+        Complex amplitudes at every DOF.
+    """
+    w = np.atleast_1d(np.asarray(speeds, dtype=np.float64))
+    f = np.asarray(force, dtype=np.complex128)
+    if w.ndim != 1 or not np.all(np.isfinite(w)):
+        raise ValueError("speeds must be a finite 1-D array [rad/s]")
+    if f.shape != (system.n,):
+        raise ValueError(f"force must have shape ({system.n},), got {f.shape}")
+    g = np.zeros((system.n, system.n)) if system.gyroscopic is None else system.gyroscopic
+    out = np.empty((w.size, system.n), dtype=np.complex128)
+    for b in range(0, w.size, _BATCH):
+        wb = w[b : b + _BATCH, None, None]
+        dyn = system.stiffness - wb**2 * system.mass + 1j * wb * (system.damping_matrix + wb * g)
+        rhs = np.broadcast_to(f, (wb.shape[0], system.n)).copy()
+        if scale_with_speed_squared:
+            rhs *= wb[:, :, 0] ** 2
+        out[b : b + _BATCH] = np.linalg.solve(dyn, rhs[..., None])[..., 0]
+    return HarmonicResult(speeds=w, response=out)
+
+
+def static_response(system: SecondOrderSystem, force: npt.ArrayLike) -> FloatArray:
+    """Static displacement ``K^-1 F`` [m, rad] under a constant load (gravity) [N]."""
+    f = np.asarray(force, dtype=np.float64)
+    return np.asarray(np.linalg.solve(system.stiffness, f), dtype=np.float64)
