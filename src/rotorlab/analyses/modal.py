@@ -1,0 +1,278 @@
+"""Damped complex modal analysis of an FE rotor at a given spin speed.
+
+The first-order form of ``M q'' + (C + speed G) q' + K q = 0`` is ``x' = A x`` with ``x = [q, q']`` and
+
+    A = [[0, I], [-M^-1 K, -M^-1 (C + speed G)]]
+
+(e.g. Friswell, Penny, Garvey & Lees, *Dynamics of Rotating Machines*, CUP 2010, sec. 3.4). An eigenvalue
+``lambda = -zeta w_n + i w_d`` gives the damped natural frequency ``w_d = Im lambda`` [rad/s], the damping
+ratio ``zeta = -Re lambda / |lambda|`` and the logarithmic decrement ``delta = 2 pi (-Re lambda) / Im lambda``.
+Only oscillatory modes (``Im lambda > 0``) are reported; over-damped (real) eigenvalues are dropped.
+
+Whirl direction from the mode's orbit at each node: with complex amplitudes ``a`` (ux) and ``b`` (uy), the
+orbit ``Re(a e^{i w t}), Re(b e^{i w t})`` turns from +X towards +Y (the spin direction, +Z) when
+``Im(a conj(b)) > 0``. The normalised value ``2 Im(a conj(b)) / (|a|^2 + |b|^2)`` is +1 for a circular forward
+orbit and -1 for a circular backward one; a mode is forward (+1) or backward (-1) when every node with a
+significant amplitude agrees, else mixed (0). Axial and torsional modes have whirl 0.
+
+Rigid-body motions (zero-stiffness directions of a DOF family, e.g. the free spin) are removed by an
+M-orthogonal projection before the eigen-solution, see :mod:`rotorlab.models.fe_rotor`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+import scipy.linalg
+
+from rotorlab.models.fe_rotor import FERotor, FESystem, assemble
+
+__all__ = ["ModalResult", "run_modal", "prepare_blocks", "ModalBlock", "solve_block"]
+
+FloatArray = npt.NDArray[np.float64]
+ComplexArray = npt.NDArray[np.complex128]
+IntArray = npt.NDArray[np.int64]
+
+# Eigenvalues of K below this fraction of the largest are rigid-body directions (K entries span ~1e12,
+# rigid-body round-off is ~1e-16 relative).
+RIGID_BODY_RTOL = 1e-10
+# |Im lambda| below this fraction of |lambda| counts as a real (non-oscillatory) eigenvalue.
+OSCILLATORY_RTOL = 1e-9
+# Nodes whose orbit amplitude is below this fraction of the largest do not vote on the whirl direction.
+WHIRL_AMPLITUDE_FRACTION = 0.05
+# Normalised orbit sense |h| below this is planar/ambiguous.
+WHIRL_PLANAR_TOL = 1e-3
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class ModalBlock:
+    """One independent DOF family prepared for repeated eigen-solutions (internal to analyses).
+
+    Attributes
+    ----------
+    kind : str
+        ``"lateral"``, ``"axial"``, ``"torsional"`` or ``"coupled"``.
+    dofs : ndarray of int
+        Global DOF indices of the block.
+    basis : ndarray, shape (len(dofs), r)
+        Reduced coordinates ``q_block = basis @ p`` with rigid-body motions removed.
+    minv_k, minv_c, minv_g : ndarray, shape (r, r)
+        ``M_r^-1 K_r``, ``M_r^-1 C_r``, ``M_r^-1 G_r`` in reduced coordinates.
+    """
+
+    kind: str
+    dofs: IntArray
+    basis: FloatArray
+    minv_k: FloatArray
+    minv_c: FloatArray
+    minv_g: FloatArray
+
+    @property
+    def speed_dependent(self) -> bool:
+        """True when the block has gyroscopic terms."""
+        return bool(np.any(self.minv_g))
+
+
+def _families(system: FESystem) -> list[tuple[str, IntArray]]:
+    """Independent DOF families; coupled families are merged."""
+    groups = [(name, idx) for name, idx in system.families.items() if idx.size]
+    mats = (system.mass, system.stiffness, system.damping, system.gyroscopic)
+    merged = True
+    while merged and len(groups) > 1:
+        merged = False
+        for a in range(len(groups)):
+            for b in range(a + 1, len(groups)):
+                ia, ib = groups[a][1], groups[b][1]
+                if any(np.any(mat[np.ix_(ia, ib)]) or np.any(mat[np.ix_(ib, ia)]) for mat in mats):
+                    groups[a] = ("coupled", np.sort(np.concatenate([ia, ib])))
+                    del groups[b]
+                    merged = True
+                    break
+            if merged:
+                break
+    return groups
+
+
+def _rigid_free_basis(m: FloatArray, k: FloatArray) -> FloatArray:
+    """Basis of the M-orthogonal complement of the null space of K (identity when K is regular)."""
+    vals, vecs = np.linalg.eigh(k)
+    rigid = vecs[:, np.abs(vals) <= RIGID_BODY_RTOL * np.abs(vals).max()]
+    if rigid.shape[1] == 0:
+        return np.eye(k.shape[0])
+    return np.asarray(scipy.linalg.null_space((m @ rigid).T), dtype=np.float64)
+
+
+def prepare_blocks(system: FESystem) -> list[ModalBlock]:
+    """Split an assembled system into independent blocks in reduced (rigid-body-free) coordinates."""
+    blocks = []
+    for kind, dofs in _families(system):
+        ix = np.ix_(dofs, dofs)
+        m, k = system.mass[ix], system.stiffness[ix]
+        basis = _rigid_free_basis(m, k)
+        if basis.shape[1] == 0:
+            continue
+        mr = basis.T @ m @ basis
+        lu = scipy.linalg.lu_factor(mr)
+        blocks.append(
+            ModalBlock(
+                kind=kind,
+                dofs=dofs.astype(np.int64),
+                basis=basis,
+                minv_k=scipy.linalg.lu_solve(lu, basis.T @ k @ basis),
+                minv_c=scipy.linalg.lu_solve(lu, basis.T @ system.damping[ix] @ basis),
+                minv_g=scipy.linalg.lu_solve(lu, basis.T @ system.gyroscopic[ix] @ basis),
+            )
+        )
+    return blocks
+
+
+def solve_block(block: ModalBlock, speed: float) -> tuple[ComplexArray, ComplexArray]:
+    """Oscillatory eigenvalues (ascending Im) and block-DOF mode shapes (columns) at ``speed`` [rad/s]."""
+    r = block.minv_k.shape[0]
+    a = np.zeros((2 * r, 2 * r))
+    a[:r, r:] = np.eye(r)
+    a[r:, :r] = -block.minv_k
+    a[r:, r:] = -(block.minv_c + speed * block.minv_g)
+    lam, vec = scipy.linalg.eig(a, check_finite=False, overwrite_a=True)
+    keep = lam.imag > OSCILLATORY_RTOL * np.abs(lam)
+    lam, vec = lam[keep], vec[:r, keep]
+    order = np.argsort(lam.imag, kind="stable")
+    shapes = block.basis @ vec[:, order]
+    return lam[order], shapes
+
+
+def whirl_direction(shapes: ComplexArray, ux: IntArray, uy: IntArray) -> IntArray:
+    """Whirl sense of each mode (+1 forward, -1 backward, 0 mixed/none); shapes are columns over full DOFs."""
+    a, b = shapes[ux, :], shapes[uy, :]
+    amp = np.abs(a) ** 2 + np.abs(b) ** 2
+    out = np.zeros(shapes.shape[1], dtype=np.int64)
+    for j in range(shapes.shape[1]):
+        if amp[:, j].max() <= 0.0:
+            continue
+        vote = amp[:, j] >= WHIRL_AMPLITUDE_FRACTION * amp[:, j].max()
+        h = 2.0 * np.imag(a[vote, j] * np.conj(b[vote, j])) / amp[vote, j]
+        if np.all(h > WHIRL_PLANAR_TOL):
+            out[j] = 1
+        elif np.all(h < -WHIRL_PLANAR_TOL):
+            out[j] = -1
+    return out
+
+
+def normalise_shapes(shapes: ComplexArray) -> ComplexArray:
+    """Scale each column so that its largest translational-or-rotational entry is 1 + 0j."""
+    idx = np.argmax(np.abs(shapes), axis=0)
+    peak = shapes[idx, np.arange(shapes.shape[1])]
+    return np.asarray(shapes / np.where(peak == 0, 1.0, peak), dtype=np.complex128)
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class ModalResult:
+    """Modes of an FE rotor at one spin speed, ascending damped natural frequency.
+
+    Attributes
+    ----------
+    speed : float
+        Spin speed [rad/s].
+    eigenvalues : ndarray of complex, shape (n_modes,)
+        lambda = -zeta w_n + i w_d [rad/s].
+    natural_frequencies : ndarray, shape (n_modes,)
+        Damped natural frequencies w_d = Im lambda [rad/s].
+    undamped_natural_frequencies : ndarray, shape (n_modes,)
+        |lambda| [rad/s].
+    damping_ratios : ndarray, shape (n_modes,)
+        zeta [-]; negative for an unstable mode.
+    log_decrements : ndarray, shape (n_modes,)
+        2 pi (-Re lambda) / Im lambda [-].
+    whirl : ndarray of int, shape (n_modes,)
+        +1 forward, -1 backward, 0 mixed or not lateral.
+    kinds : tuple of str
+        DOF family of each mode: lateral, axial, torsional or coupled.
+    mode_shapes : ndarray of complex, shape (n_modes, n_dof)
+        Complex mode shapes in global DOF order [m, rad], largest entry scaled to 1.
+    node_positions : ndarray, shape (n_nodes,)
+        Axial node coordinates [m].
+    """
+
+    speed: float
+    eigenvalues: ComplexArray
+    natural_frequencies: FloatArray
+    undamped_natural_frequencies: FloatArray
+    damping_ratios: FloatArray
+    log_decrements: FloatArray
+    whirl: IntArray
+    kinds: tuple[str, ...]
+    mode_shapes: ComplexArray
+    node_positions: FloatArray
+
+    @property
+    def whirl_names(self) -> tuple[str, ...]:
+        """``"forward"``, ``"backward"`` or ``"mixed"`` per mode."""
+        names = {1: "forward", -1: "backward", 0: "mixed"}
+        return tuple(names[int(w)] for w in self.whirl)
+
+
+def modes_at_speed(
+    blocks: list[ModalBlock], n_dof: int, speed: float
+) -> tuple[ComplexArray, ComplexArray, tuple[str, ...]]:
+    """All oscillatory modes of all blocks, sorted by damped frequency: (eigenvalues, full shapes, kinds)."""
+    lams, shapes, kinds = [], [], []
+    for block in blocks:
+        lam, vec = solve_block(block, speed)
+        full = np.zeros((n_dof, lam.size), dtype=np.complex128)
+        full[block.dofs, :] = vec
+        lams.append(lam)
+        shapes.append(full)
+        kinds.extend([block.kind] * lam.size)
+    lam_all = np.concatenate(lams)
+    shape_all = np.concatenate(shapes, axis=1)
+    order = np.argsort(lam_all.imag, kind="stable")
+    return lam_all[order], shape_all[:, order], tuple(kinds[i] for i in order)
+
+
+def modal_quantities(lam: ComplexArray) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """(w_d [rad/s], |lambda| [rad/s], zeta [-], log decrement [-]) of oscillatory eigenvalues."""
+    wn = np.abs(lam)
+    return lam.imag.copy(), wn, -lam.real / wn, 2.0 * np.pi * (-lam.real) / lam.imag
+
+
+def run_modal(rotor: FERotor, speed: float, *, n_modes: int = 12) -> ModalResult:
+    """Damped natural frequencies, damping, whirl and mode shapes of an FE rotor.
+
+    Parameters
+    ----------
+    rotor : FERotor
+        The model.
+    speed : float
+        Spin speed [rad/s].
+    n_modes : int
+        Number of lowest oscillatory modes returned (fewer if the model has fewer).
+
+    Returns
+    -------
+    ModalResult
+        Modes sorted by damped natural frequency.
+    """
+    if n_modes < 1:
+        raise ValueError(f"n_modes must be >= 1 [-], got {n_modes}")
+    system = assemble(rotor)
+    blocks = prepare_blocks(system)
+    lam, shapes, kinds = modes_at_speed(blocks, rotor.n_dof, float(speed))
+    lam, shapes, kinds = lam[:n_modes], shapes[:, :n_modes], kinds[:n_modes]
+    nodes = np.arange(rotor.n_nodes)
+    whirl = whirl_direction(shapes, 6 * nodes, 6 * nodes + 1)
+    whirl[[k not in ("lateral", "coupled") for k in kinds]] = 0
+    wd, wn, zeta, logdec = modal_quantities(lam)
+    return ModalResult(
+        speed=float(speed),
+        eigenvalues=lam,
+        natural_frequencies=wd,
+        undamped_natural_frequencies=wn,
+        damping_ratios=zeta,
+        log_decrements=logdec,
+        whirl=whirl,
+        kinds=kinds,
+        mode_shapes=normalise_shapes(shapes).T.copy(),
+        node_positions=system.node_positions,
+    )
