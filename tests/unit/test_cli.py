@@ -35,6 +35,6 @@ def test_time_response_columns():
 
 
 def test_invalid_depth_is_a_message_not_a_traceback(capsys):
-    assert main(["delaval", "eigen", "--crack-depth", "0.95"], out=io.StringIO()) == 2
+    assert main(["delaval", "eigen", "--crack-depth", "0.75"], out=io.StringIO()) == 2
     err = capsys.readouterr().err
     assert "crack_depth" in err and "Traceback" not in err

@@ -48,14 +48,12 @@ from dataclasses import dataclass, field
 import numpy as np
 import numpy.typing as npt
 
-from rotorlab.cracks.compliance import open_crack_compliance
+from rotorlab.cracks.compliance import MAX_DEPTH_RATIO, open_crack_compliance
 
 FloatArray = npt.NDArray[np.float64]
 
 #: Standard gravity [m/s^2].
 STANDARD_GRAVITY = 9.80665
-#: Largest crack depth a/D for which the Tada-Paris-Irwin strip functions are accurate (paper 000, section 2).
-MAX_DEPTH_RATIO = 0.8
 
 # Load-to-crack mapping, rows P1..P6, columns (F_xi, F_eta, F_u); the L/4 factors are filled in per rotor.
 _P1, _P4, _P5 = 0, 3, 4
@@ -84,7 +82,8 @@ class DeLavalRotor:
     poisson_ratio : float
         Poisson's ratio ``nu`` [-], 0 <= nu < 0.5.
     crack_depth : float
-        Crack depth ratio ``a/D`` [-], 0 <= a/D <= 0.8.
+        Crack depth ratio ``a/D`` [-], 0 <= a/D <= 0.5. The paper quotes 0.8 as the limit, but beyond 0.5 the
+        strip integrals of the compliance diverge (see ``rotorlab.cracks.compliance``).
     damping_ratio : float
         Fraction of critical damping ``zeta`` [-] of each direction (paper eq. 4.1), 0 <= zeta < 1.
     eccentricities : tuple of float
