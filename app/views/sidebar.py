@@ -1,0 +1,74 @@
+"""The sidebar: widgets for the forms, each with its unit in the label and its ``doc`` as tooltip."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import panel as pn
+import panel_material_ui as pmui
+import param
+
+from app.forms import DeLavalForm, RunForm, field_names
+
+_WIDGETS: dict[type[param.Parameter], type[Any]] = {
+    param.Number: pmui.FloatSlider,
+    param.Range: pmui.EditableRangeSlider,
+    param.Boolean: pmui.Switch,
+}
+
+
+class ControlPanel(pn.viewable.Viewer):
+    """Widgets for a rotor form and a run form, feeding two copies of each.
+
+    The *live* forms follow every slider movement and drive the cheap views (eigenvalues, forced response);
+    the *settled* forms follow a slider only when it is released (``value_throttled``) and drive the
+    expensive time integration. Switches update both at once.
+    """
+
+    rotor = param.ClassSelector(class_=DeLavalForm, doc="Live rotor form (every slider movement).")
+    run = param.ClassSelector(class_=RunForm, doc="Live run form (every slider movement).")
+    settled_rotor = param.ClassSelector(class_=DeLavalForm, doc="Rotor form updated on slider release.")
+    settled_run = param.ClassSelector(class_=RunForm, doc="Run form updated on slider release.")
+
+    def __init__(self, **params: Any) -> None:
+        params.setdefault("rotor", DeLavalForm())
+        params.setdefault("run", RunForm())
+        params.setdefault("settled_rotor", DeLavalForm(**_values(params["rotor"])))
+        params.setdefault("settled_run", RunForm(**_values(params["run"])))
+        super().__init__(**params)
+        self.widgets: dict[str, Any] = {}
+        for live, settled in ((self.rotor, self.settled_rotor), (self.run, self.settled_run)):
+            for name in field_names(live):
+                self.widgets[name] = self._widget(live, settled, name)
+
+    @staticmethod
+    def _widget(live: param.Parameterized, settled: param.Parameterized, name: str) -> Any:
+        parameter = live.param[name]
+        widget = _WIDGETS[type(parameter)].from_param(parameter, sizing_mode="stretch_width")
+        event = "value_throttled" if "value_throttled" in widget.param else "value"
+
+        def settle(change: param.parameterized.Event) -> None:
+            setattr(settled, name, change.new)
+
+        widget.param.watch(settle, event)
+        return widget
+
+    def settle(self) -> None:
+        """Copy the live values into the settled forms (e.g. after a programmatic change)."""
+        self.settled_rotor.param.update(**_values(self.rotor))
+        self.settled_run.param.update(**_values(self.run))
+
+    def __panel__(self) -> pn.viewable.Viewable:
+        rotor = [self.widgets[n] for n in field_names(self.rotor)]
+        run = [self.widgets[n] for n in field_names(self.run)]
+        return pmui.Column(
+            pmui.Typography("Rotor (paper 000: m = 3 kg, L = 1 m, R = 10 mm)", variant="subtitle2"),
+            *rotor,
+            pmui.Typography("Speeds", variant="subtitle2"),
+            *run,
+            sizing_mode="stretch_width",
+        )
+
+
+def _values(form: param.Parameterized) -> dict[str, Any]:
+    return {name: getattr(form, name) for name in field_names(form)}
