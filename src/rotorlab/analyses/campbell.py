@@ -25,7 +25,8 @@ from rotorlab.analyses.modal import (
     ModalBlock,
     modal_quantities,
     prepare_blocks,
-    solve_block,
+    solve_block_reduced,
+    state_matrix,
     whirl_direction,
 )
 from rotorlab.models.fe_rotor import FERotor, assemble
@@ -45,6 +46,11 @@ TRACK_MARGIN = 6
 # Secant refinement of a crossing stops when the speed changes by less than this fraction.
 CRITICAL_SPEED_RTOL = 1e-10
 MAX_SECANT_STEPS = 12
+# Inverse-iteration steps per refinement point (the start is within a grid step: converges in 2-3).
+INVERSE_ITERATIONS = 4
+# Ritz basis size beyond n_modes: each damped gyroscopic mode grows out of one planar undamped mode, and the
+# margin lets modes just above the tracked window (and the X/Y partner of the last pair) enter the basis.
+BASIS_MARGIN = 8
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -126,38 +132,56 @@ def _mac(a: ComplexArray, b: ComplexArray) -> FloatArray:
 
 @dataclass(frozen=True, slots=True)
 class _Track:
-    """Internal: eigenvalues (n_speeds, n_track) and last shapes of one speed-dependent block."""
+    """Internal: tracked eigenvalues (n_speeds, n_track) and reduced state vectors per speed of one block."""
 
     lam: ComplexArray
-    shapes: list[ComplexArray]
+    states: list[ComplexArray]
 
 
 def _track_block(block: ModalBlock, speeds: FloatArray, n_track: int) -> _Track:
-    lam0, vec0 = solve_block(block, float(speeds[0]))
+    lam0, vec0 = solve_block_reduced(block, float(speeds[0]))
     n_track = min(n_track, lam0.size)
+    r = block.minv_k.shape[0]
     lam = np.empty((speeds.size, n_track), dtype=np.complex128)
     lam[0], prev = lam0[:n_track], vec0[:, :n_track]
-    shapes = [prev]
+    states = [prev]
     for i in range(1, speeds.size):
-        cand_lam, cand_vec = solve_block(block, float(speeds[i]))
+        cand_lam, cand_vec = solve_block_reduced(block, float(speeds[i]))
         n_cand = min(n_track + TRACK_MARGIN, cand_lam.size)
-        rows, cols = linear_sum_assignment(-_mac(prev, cand_vec[:, :n_cand]))
+        rows, cols = linear_sum_assignment(-_mac(prev[:r], cand_vec[:r, :n_cand]))
         pick = cols[np.argsort(rows)]
         lam[i], prev = cand_lam[pick], cand_vec[:, pick]
-        shapes.append(prev)
-    return _Track(lam=lam, shapes=shapes)
+        states.append(prev)
+    return _Track(lam=lam, states=states)
+
+
+def _eigen_near(block: ModalBlock, speed: float, guess: complex, vec: ComplexArray) -> tuple[complex, ComplexArray]:
+    """Eigenpair of A(speed) nearest ``guess`` by shifted inverse iteration with Rayleigh-quotient updates."""
+    a = state_matrix(block, speed).astype(np.complex128)
+    eye = np.eye(a.shape[0])
+    x = vec / np.linalg.norm(vec)
+    lam = guess
+    for _ in range(INVERSE_ITERATIONS):
+        # a tiny offset keeps the shifted matrix regular once lam has converged to the eigenvalue
+        shift = lam * (1.0 + 1e-13) + 1e-13j * abs(lam)
+        x = np.linalg.solve(a - shift * eye, x)
+        x /= np.linalg.norm(x)
+        lam = complex(np.vdot(x, a @ x))
+    return lam, x
 
 
 def _refine(
-    block: ModalBlock, bracket: tuple[float, float], f: tuple[float, float], ref: ComplexArray, h: int
+    block: ModalBlock, grid: tuple[float, float], lam: tuple[complex, complex], vec: ComplexArray, h: int
 ) -> float:
-    """Secant iterations on w(speed) - h speed, following the mode closest (MAC) to ``ref``."""
-    (s0, s1), (f0, f1) = bracket, f
+    """Secant iterations on w(speed) - h speed along one mode, each point by inverse iteration."""
+    (s0, s1), (l0, l1) = grid, lam
+    f0, f1 = l0.imag - h * s0, l1.imag - h * s1
+    x = vec
     for _ in range(MAX_SECANT_STEPS):
         s2 = s1 - f1 * (s1 - s0) / (f1 - f0) if f1 != f0 else 0.5 * (s0 + s1)
-        lam, vec = solve_block(block, s2)
-        j = int(np.argmax(_mac(ref[:, None], vec)[0]))
-        s0, f0, s1, f1 = s1, f1, s2, float(lam[j].imag) - h * s2
+        guess = l1 + (l1 - l0) * (s2 - s1) / (s1 - s0) if s1 != s0 else l1
+        l2, x = _eigen_near(block, s2, guess, x)
+        s0, f0, l0, s1, f1, l1 = s1, f1, l1, s2, l2.imag - h * s2, l2
         if abs(s1 - s0) <= CRITICAL_SPEED_RTOL * max(abs(s1), 1.0):
             break
     return s1
@@ -170,6 +194,7 @@ def run_campbell(
     *,
     n_modes: int = 12,
     refine: bool = True,
+    basis_modes: int | None = -1,
 ) -> CampbellResult:
     """Campbell diagram with mode tracking, critical speeds and instability flags.
 
@@ -185,6 +210,11 @@ def run_campbell(
         Number of modes tracked (the lowest at the first speed).
     refine : bool
         Refine each crossing by secant iterations (True) or interpolate linearly on the grid (False).
+    basis_modes : int or None
+        Ritz reduction of each DOF family onto its lowest undamped non-rotating modes before the speed loop
+        (see ``prepare_blocks``). -1 (default): ``n_modes + BASIS_MARGIN`` modes; None: exact, no
+        reduction. On the paper 001 rotor the default changes the tracked frequencies by < 1e-5 relative
+        (tests/unit/test_fe_campbell.py); use None when exactness matters more than speed.
 
     Returns
     -------
@@ -195,73 +225,90 @@ def run_campbell(
         raise ValueError("speeds must be a strictly increasing 1-D array of >= 2 values [rad/s]")
     if any(int(h) != h or h < 1 for h in harmonics):
         raise ValueError(f"harmonics must be integers >= 1 [-], got {harmonics!r}")
-    blocks = prepare_blocks(assemble(rotor))
-    lam_cols, kinds, owners = [], [], []
-    shape_cols: list[list[ComplexArray]] = []
-    for b_idx, block in enumerate(blocks):
-        if block.speed_dependent:
-            track = _track_block(block, grid, n_modes)
-            lam_b, shp = track.lam, [np.zeros((rotor.n_dof, track.lam.shape[1]), complex) for _ in grid]
-            for i, s in enumerate(track.shapes):
-                shp[i][block.dofs] = s
-        else:
-            lam0, vec0 = solve_block(block, 0.0)
-            lam_b = np.tile(lam0[:n_modes], (grid.size, 1))
-            full = np.zeros((rotor.n_dof, lam_b.shape[1]), complex)
-            full[block.dofs] = vec0[:, :n_modes]
-            shp = [full] * grid.size
-        lam_cols.append(lam_b)
-        shape_cols.append(shp)
-        kinds.extend([block.kind] * lam_b.shape[1])
-        owners.extend([b_idx] * lam_b.shape[1])
-    lam = np.concatenate(lam_cols, axis=1)
-    order = np.argsort(lam[0].imag, kind="stable")[:n_modes]
-    lam = lam[:, order]
-    shapes = [np.concatenate([sc[i] for sc in shape_cols], axis=1)[:, order] for i in range(grid.size)]
-    kinds_t = tuple(kinds[j] for j in order)
-    nodes = np.arange(rotor.n_nodes)
-    whirl = np.stack([whirl_direction(s, 6 * nodes, 6 * nodes + 1) for s in shapes])
-    whirl[:, [k not in ("lateral", "coupled") for k in kinds_t]] = 0
+    if basis_modes is not None and basis_modes == -1:
+        basis_modes = n_modes + BASIS_MARGIN
+    if basis_modes is not None and basis_modes < n_modes:
+        raise ValueError(f"basis_modes must be >= n_modes = {n_modes} [-] or None, got {basis_modes}")
+    blocks = prepare_blocks(assemble(rotor), basis_modes=basis_modes)
+    tracks = [_block_track(block, grid, n_modes) for block in blocks]
+    columns = [(b, c) for b, t in enumerate(tracks) for c in range(t.lam.shape[1])]
+    lam = np.concatenate([t.lam for t in tracks], axis=1)
+    # tracks ordered by frequency at the first speed; degenerate pairs (isotropic rotor at rest) by the last
+    first = np.round(lam[0].imag / np.abs(lam[0]).max(), 9)
+    order = np.lexsort((lam[-1].imag, first))[:n_modes]
+    lam, columns = lam[:, order], [columns[j] for j in order]
+    kinds = tuple(blocks[b].kind for b, _ in columns)
+    whirl = _whirl(blocks, tracks, columns, rotor.n_dof, rotor.n_nodes)
     wd, _, zeta, logdec = modal_quantities(lam)
-    crit = _critical_speeds(
-        grid, wd, whirl, kinds_t, tuple(int(h) for h in harmonics), (blocks, [owners[j] for j in order], shapes), refine
-    )
+    h_int = tuple(int(h) for h in harmonics)
+    crit = _critical_speeds(grid, lam, whirl, kinds, h_int, (blocks, tracks, columns), refine)
     return CampbellResult(
         speeds=grid,
         frequencies=wd,
         damping_ratios=zeta,
         log_decrements=logdec,
         whirl=whirl,
-        kinds=kinds_t,
-        harmonics=tuple(int(h) for h in harmonics),
+        kinds=kinds,
+        harmonics=h_int,
         critical_speeds=crit,
         unstable=zeta < -UNSTABLE_ZETA_TOL,
     )
 
 
+def _block_track(block: ModalBlock, grid: FloatArray, n_modes: int) -> _Track:
+    """Tracked modes of a speed-dependent block; a speed-independent block is solved once."""
+    if block.speed_dependent:
+        return _track_block(block, grid, n_modes)
+    lam0, vec0 = solve_block_reduced(block, 0.0)
+    lam0, vec0 = lam0[:n_modes], vec0[:, :n_modes]
+    return _Track(lam=np.tile(lam0, (grid.size, 1)), states=[vec0] * grid.size)
+
+
+def _whirl(
+    blocks: list[ModalBlock], tracks: list[_Track], columns: list[tuple[int, int]], n_dof: int, n_nodes: int
+) -> IntArray:
+    """Whirl of every tracked mode at every speed (0 for axial and torsional families)."""
+    n_speeds = tracks[0].lam.shape[0]
+    out = np.zeros((n_speeds, len(columns)), dtype=np.int64)
+    nodes = np.arange(n_nodes)
+    for b, block in enumerate(blocks):
+        if block.kind not in ("lateral", "coupled"):
+            continue
+        sel = [j for j, (bb, _) in enumerate(columns) if bb == b]
+        local = [columns[j][1] for j in sel]
+        r = block.minv_k.shape[0]
+        for i in range(n_speeds):
+            full = np.zeros((n_dof, len(sel)), dtype=np.complex128)
+            full[block.dofs] = block.basis @ tracks[b].states[i][:r, local]
+            out[i, sel] = whirl_direction(full, 6 * nodes, 6 * nodes + 1)
+    return out
+
+
 def _critical_speeds(
     grid: FloatArray,
-    wd: FloatArray,
+    lam: ComplexArray,
     whirl: IntArray,
     kinds: tuple[str, ...],
     harmonics: tuple[int, ...],
-    context: tuple[list[ModalBlock], list[int], list[ComplexArray]],
+    context: tuple[list[ModalBlock], list[_Track], list[tuple[int, int]]],
     refine: bool,
 ) -> tuple[CriticalSpeed, ...]:
-    blocks, owners, shapes = context
+    """Sign changes of w - h speed on the grid, optionally refined (see module docstring)."""
+    blocks, tracks, columns = context
     out = []
     for h in harmonics:
-        diff = wd - h * grid[:, None]
-        for j in range(wd.shape[1]):
+        diff = lam.imag - h * grid[:, None]
+        for j in range(lam.shape[1]):
+            b, col = columns[j]
             for i in np.nonzero(np.sign(diff[:-1, j]) * np.sign(diff[1:, j]) <= 0)[0]:
-                if diff[i, j] == 0.0 and i > 0:
-                    continue
                 f0, f1 = diff[i, j], diff[i + 1, j]
+                if f0 == 0.0 and i > 0:
+                    continue
                 speed = grid[i] - f0 * (grid[i + 1] - grid[i]) / (f1 - f0) if f1 != f0 else grid[i]
-                block = blocks[owners[j]]
-                if refine and block.speed_dependent and f0 != 0.0 and f1 != 0.0:
-                    ref = shapes[i][block.dofs, j]
-                    speed = _refine(block, (grid[i], grid[i + 1]), (f0, f1), ref, h)
+                if refine and blocks[b].speed_dependent and f0 != 0.0 and f1 != 0.0:
+                    bracket = (float(grid[i]), float(grid[i + 1]))
+                    vec = tracks[b].states[i + 1][:, col]
+                    speed = _refine(blocks[b], bracket, (complex(lam[i, j]), complex(lam[i + 1, j])), vec, h)
                 near = i if abs(speed - grid[i]) <= abs(speed - grid[i + 1]) else i + 1
                 out.append(
                     CriticalSpeed(

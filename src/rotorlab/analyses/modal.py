@@ -104,8 +104,18 @@ def _rigid_free_basis(m: FloatArray, k: FloatArray) -> FloatArray:
     return np.asarray(scipy.linalg.null_space((m @ rigid).T), dtype=np.float64)
 
 
-def prepare_blocks(system: FESystem) -> list[ModalBlock]:
-    """Split an assembled system into independent blocks in reduced (rigid-body-free) coordinates."""
+def prepare_blocks(system: FESystem, *, basis_modes: int | None = None) -> list[ModalBlock]:
+    """Split an assembled system into independent blocks in reduced (rigid-body-free) coordinates.
+
+    Parameters
+    ----------
+    system : FESystem
+        Assembled matrices.
+    basis_modes : int or None
+        None: exact (all coordinates). An integer m: Ritz reduction of every larger block onto its m lowest
+        undamped, non-rotating modes (eigenvectors of the symmetric parts of K and M); the low modes of the
+        damped gyroscopic system are then approximated, see ``run_campbell``.
+    """
     blocks = []
     for kind, dofs in _families(system):
         ix = np.ix_(dofs, dofs)
@@ -113,6 +123,10 @@ def prepare_blocks(system: FESystem) -> list[ModalBlock]:
         basis = _rigid_free_basis(m, k)
         if basis.shape[1] == 0:
             continue
+        if basis_modes is not None and basis_modes < basis.shape[1]:
+            k_sym = basis.T @ (0.5 * (k + k.T)) @ basis
+            _, vecs = scipy.linalg.eigh(k_sym, basis.T @ m @ basis, subset_by_index=(0, basis_modes - 1))
+            basis = basis @ vecs
         mr = basis.T @ m @ basis
         lu = scipy.linalg.lu_factor(mr)
         blocks.append(
@@ -128,35 +142,44 @@ def prepare_blocks(system: FESystem) -> list[ModalBlock]:
     return blocks
 
 
-def solve_block(block: ModalBlock, speed: float) -> tuple[ComplexArray, ComplexArray]:
-    """Oscillatory eigenvalues (ascending Im) and block-DOF mode shapes (columns) at ``speed`` [rad/s]."""
+def state_matrix(block: ModalBlock, speed: float) -> FloatArray:
+    """First-order matrix A(speed) of a block in reduced coordinates, state ``[p, p']``."""
     r = block.minv_k.shape[0]
     a = np.zeros((2 * r, 2 * r))
     a[:r, r:] = np.eye(r)
     a[r:, :r] = -block.minv_k
     a[r:, r:] = -(block.minv_c + speed * block.minv_g)
-    lam, vec = scipy.linalg.eig(a, check_finite=False, overwrite_a=True)
+    return a
+
+
+def solve_block_reduced(block: ModalBlock, speed: float) -> tuple[ComplexArray, ComplexArray]:
+    """Oscillatory eigenvalues (ascending Im) and reduced state eigenvectors (columns, 2r rows)."""
+    lam, vec = scipy.linalg.eig(state_matrix(block, speed), check_finite=False, overwrite_a=True)
     keep = lam.imag > OSCILLATORY_RTOL * np.abs(lam)
-    lam, vec = lam[keep], vec[:r, keep]
+    lam, vec = lam[keep], vec[:, keep]
     order = np.argsort(lam.imag, kind="stable")
-    shapes = block.basis @ vec[:, order]
-    return lam[order], shapes
+    return lam[order], vec[:, order]
+
+
+def solve_block(block: ModalBlock, speed: float) -> tuple[ComplexArray, ComplexArray]:
+    """Oscillatory eigenvalues (ascending Im) and block-DOF mode shapes (columns) at ``speed`` [rad/s]."""
+    lam, vec = solve_block_reduced(block, speed)
+    r = block.minv_k.shape[0]
+    return lam, block.basis @ vec[:r]
 
 
 def whirl_direction(shapes: ComplexArray, ux: IntArray, uy: IntArray) -> IntArray:
     """Whirl sense of each mode (+1 forward, -1 backward, 0 mixed/none); shapes are columns over full DOFs."""
     a, b = shapes[ux, :], shapes[uy, :]
     amp = np.abs(a) ** 2 + np.abs(b) ** 2
+    peak = amp.max(axis=0)
+    vote = (amp >= WHIRL_AMPLITUDE_FRACTION * peak) & (peak > 0.0)
+    h = 2.0 * np.imag(a * np.conj(b)) / np.where(amp > 0.0, amp, 1.0)
+    low = np.where(vote, h, np.inf).min(axis=0)
+    high = np.where(vote, h, -np.inf).max(axis=0)
     out = np.zeros(shapes.shape[1], dtype=np.int64)
-    for j in range(shapes.shape[1]):
-        if amp[:, j].max() <= 0.0:
-            continue
-        vote = amp[:, j] >= WHIRL_AMPLITUDE_FRACTION * amp[:, j].max()
-        h = 2.0 * np.imag(a[vote, j] * np.conj(b[vote, j])) / amp[vote, j]
-        if np.all(h > WHIRL_PLANAR_TOL):
-            out[j] = 1
-        elif np.all(h < -WHIRL_PLANAR_TOL):
-            out[j] = -1
+    out[low > WHIRL_PLANAR_TOL] = 1
+    out[high < -WHIRL_PLANAR_TOL] = -1
     return out
 
 
