@@ -87,7 +87,7 @@ class DeLavalForm(param.Parameterized):
         step=0.01,
         label="crack depth a/D [-]",
         doc="Depth of the open transverse crack at mid-span as a fraction of the shaft diameter "
-        "(0 = uncracked; 0.8 is the limit of the stress-intensity functions).",
+        f"(0 = uncracked; {MAX_DEPTH_RATIO} is the deepest crack the strip compliance model accepts).",
     )
     damping_ratio = param.Number(
         0.01,

@@ -8,7 +8,7 @@ from app.forms import PAPER_ECCENTRICITIES, DeLavalForm, RunForm, RunSettings, f
 from app.units import m_to_mm, rad_s_to_rpm, rpm_to_rad_s
 
 from app import compute
-from rotorlab.models.delaval import DeLavalRotor
+from rotorlab.models.delaval import MAX_DEPTH_RATIO, DeLavalRotor
 
 #: Unit conversions are exact products with a constant: only round-off separates the two sides.
 CONVERSION_RTOL = 1e-12
@@ -57,7 +57,7 @@ def test_run_form_converts_rpm_once(run_form: RunForm) -> None:
 @pytest.mark.parametrize(
     ("form", "field", "value"),
     [
-        (DeLavalForm, "crack_depth", 0.81),  # beyond the strip functions' limit a/D = 0.8
+        (DeLavalForm, "crack_depth", MAX_DEPTH_RATIO + 0.01),  # beyond the compliance model's limit
         (DeLavalForm, "crack_depth", -0.01),
         (DeLavalForm, "damping_ratio", 0.5),
         (RunForm, "operating_speed", 0.0),
