@@ -1,0 +1,61 @@
+"""Unit tests of rotorlab.signal.keyphasor: marks from an angle and from pulses, angle reconstruction."""
+
+import numpy as np
+import pytest
+
+from rotorlab.signal.keyphasor import angle_from_marks, keyphasor_from_pulses, keyphasor_marks
+
+FS = 2000.0  # [Hz]
+T = np.arange(8000) / FS
+
+
+def test_marks_at_constant_speed() -> None:
+    omega = 2 * np.pi * 10.0
+    phi = omega * T - 0.5
+    km = keyphasor_marks(phi, FS)
+    # Phi = 2 pi m at t = (2 pi m + 0.5) / omega; linear interpolation of a linear angle is exact
+    np.testing.assert_allclose(km.time, (2 * np.pi * km.revolution + 0.5) / omega, atol=1e-12)
+    assert km.revolution[0] == 0 and km.time.size == 40  # Phi runs from -0.5 to 250.8 rad
+    np.testing.assert_allclose(km.speed, omega, rtol=1e-9)
+    assert km.x.size == 0
+
+
+def test_marks_on_a_forward_orbit_show_the_phase() -> None:
+    omega = 2 * np.pi * 10.0
+    phi = omega * T
+    lag = 0.8  # response lags the heavy spot by 0.8 rad
+    x, y = np.cos(phi - lag), np.sin(phi - lag)
+    km = keyphasor_marks(phi, FS, reference_angle=0.0, x=x, y=y)
+    # linear interpolation between samples 2 pi 10 / 2000 = 0.031 rad apart: chord error <= h^2 / 8 = 1.2e-4
+    np.testing.assert_allclose(km.x, np.cos(-lag), atol=2e-4)
+    np.testing.assert_allclose(km.y, np.sin(-lag), atol=2e-4)
+
+
+def test_marks_from_pulses() -> None:
+    omega = 2 * np.pi * 7.0
+    phi = omega * T
+    pulse = (np.mod(phi, 2 * np.pi) < 0.3).astype(float) * 5.0  # 0/5 V notch at Phi in [0, 0.3)
+    km = keyphasor_from_pulses(pulse, FS, threshold=2.5)
+    # the rising edge is found between two samples, at their midpoint (threshold halfway): error <= 1/(2 fs)
+    expected = 2 * np.pi * np.arange(1, 28) / omega
+    np.testing.assert_allclose(km.time, expected, atol=0.5 / FS)
+    np.testing.assert_allclose(km.speed, omega, rtol=0.01)
+
+
+def test_angle_from_marks_is_exact_for_constant_acceleration() -> None:
+    phi = 2 * np.pi * (3.0 * T + 1.5 * T**2)  # 3 -> 15 Hz
+    km = keyphasor_marks(phi, FS)
+    rebuilt = angle_from_marks(km, FS, T.size)
+    # a not-a-knot cubic spline reproduces a quadratic exactly; the marks are found by linear interpolation
+    # of the sampled angle, which errs by ~ alpha h^2 / 8 / omega in time -> ~1e-6 rad
+    np.testing.assert_allclose(rebuilt, phi, atol=1e-5)
+
+
+def test_invalid_inputs() -> None:
+    with pytest.raises(ValueError, match="increase strictly"):
+        keyphasor_marks(np.zeros(10), FS)
+    with pytest.raises(ValueError, match="both x and y"):
+        keyphasor_marks(np.arange(10.0), FS, x=np.ones(10))
+    km = keyphasor_marks(np.linspace(0, 2.5 * np.pi, 100), FS)
+    with pytest.raises(ValueError, match="four"):
+        angle_from_marks(km, FS, 100)
