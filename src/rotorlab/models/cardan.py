@@ -84,6 +84,7 @@ from __future__ import annotations
 
 import math
 import tomllib
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -92,7 +93,7 @@ import numpy.typing as npt
 
 from rotorlab.elements.fluid import FluidCoefficients, FluidProperties, fluid_coefficients
 from rotorlab.models import _cardan_kernel as kernel
-from rotorlab.models._cardan_crack import CardanCrack
+from rotorlab.models._cardan_crack import CardanCrack, open_crack_losses
 
 __all__ = [
     "FLUID_MODAL_FACTOR",
@@ -101,6 +102,7 @@ __all__ = [
     "MotorDrive",
     "load_cardan_preset",
     "pack_parameters",
+    "preset_crack",
 ]
 
 FloatArray = npt.NDArray[np.float64]
@@ -366,6 +368,49 @@ def pack_parameters(rotor: CardanRotor) -> tuple[FloatArray, FloatArray]:
         )
         table = np.ascontiguousarray(rotor.crack.table, dtype=np.float64)
     return p, table
+
+
+def preset_crack(
+    path: str | Path,
+    breathing: Callable[[FloatArray], npt.ArrayLike],
+    *,
+    response_dependent: bool = False,
+) -> CardanCrack | None:
+    """Crack of a preset's ``[crack]`` table (depth a/D, angle) with a given breathing function.
+
+    Parameters
+    ----------
+    path : str or Path
+        TOML preset.
+    breathing : callable
+        f(alpha) in [0, 1] [-] for opening angles alpha [rad] (1 = open).
+    response_dependent : bool
+        Opening angle relative to the deflection direction instead of the shaft angle.
+
+    Returns
+    -------
+    CardanCrack or None
+        ``None`` when the preset has no ``[crack]`` table. The open-crack losses come from
+        :func:`rotorlab.models._cardan_crack.open_crack_losses` with the ``[drive]`` shaft.
+    """
+    data = tomllib.loads(Path(path).read_text(encoding="utf-8"))
+    if "crack" not in data:
+        return None
+    shaft = CardanShaft(**data["drive"])
+    loss_xi, loss_eta = open_crack_losses(
+        depth_ratio=float(data["crack"]["depth_ratio"]),
+        radius=shaft.radius,
+        length=shaft.length,
+        youngs_modulus=shaft.youngs_modulus,
+        poisson_ratio=shaft.poisson_ratio,
+    )
+    return CardanCrack.from_breathing(
+        breathing,
+        loss_xi=loss_xi,
+        loss_eta=loss_eta,
+        response_dependent=response_dependent,
+        angle=float(data["crack"].get("angle", 0.0)),
+    )
 
 
 def load_cardan_preset(
