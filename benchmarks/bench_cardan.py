@@ -1,0 +1,60 @@
+"""Benchmark: 2 s of the cracked Cardan twin-rotor in oil at 1500 rpm (issue 6 target: <= 0.5 s).
+
+Run: ``python benchmarks/bench_cardan.py``. Prints first-call times (numba compile or cache load included)
+and warm medians, with ratios against scipy ``solve_ivp`` (RK45, rtol 1e-8) on the same model and the same
+numba right-hand side, run in this process. The first-call column of the first row includes loading the numba
+cache (``cache=True``); with an empty cache (``NUMBA_CACHE_DIR=$(mktemp -d) python benchmarks/bench_cardan.py``)
+it includes the compilation (about 4 s on the team machine).
+"""
+
+from __future__ import annotations
+
+import statistics
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+
+from rotorlab.analyses.cardan import CardanResult, run_cardan
+from rotorlab.models.cardan import load_cardan_preset, preset_crack
+
+PRESET = Path(__file__).resolve().parents[1] / "assets" / "presets" / "paper002_cardan.toml"
+DURATION = 2.0  # [s]
+TARGET = 0.5  # [s]
+REPEATS = 5
+
+
+def breathing(alpha: np.ndarray) -> np.ndarray:
+    return 0.5 * (1.0 + np.cos(alpha))
+
+
+def timed(fn: Callable[[], CardanResult]) -> tuple[float, CardanResult]:
+    start = time.perf_counter()
+    out = fn()
+    return time.perf_counter() - start, out
+
+
+def main() -> None:
+    rotor = load_cardan_preset(PRESET, crack=preset_crack(PRESET, breathing))
+    cases = {
+        "RK4 1 ms (numba)": lambda: run_cardan(rotor, duration=DURATION, method="RK4", time_step=1e-3),
+        "RK4 0.25 ms (numba)": lambda: run_cardan(rotor, duration=DURATION, method="RK4", time_step=2.5e-4),
+        "solve_ivp RK45": lambda: run_cardan(rotor, duration=DURATION, method="RK45", rtol=1e-8),
+        "solve_ivp DOP853": lambda: run_cardan(rotor, duration=DURATION, method="DOP853", rtol=1e-8),
+    }
+    rows = []
+    for name, fn in cases.items():
+        first, result = timed(fn)
+        warm = statistics.median(timed(fn)[0] for _ in range(REPEATS))
+        rows.append((name, first, warm, result.n_rhs, result.success))
+    baseline = next(r[2] for r in rows if r[0] == "solve_ivp RK45")
+    print(f"Cardan twin-rotor, {DURATION:g} s at 1500 rpm, crack + fluid (Re = {result.reynolds:.0f})")
+    print(f"{'method':22s} {'first [s]':>10s} {'warm [s]':>10s} {'n_rhs':>8s} {'RK45/this':>10s} {'<=0.5 s':>8s}")
+    for name, first, warm, n_rhs, ok in rows:
+        flag = "yes" if warm <= TARGET and ok else "NO"
+        print(f"{name:22s} {first:10.4f} {warm:10.4f} {n_rhs:8d} {baseline / warm:10.1f} {flag:>8s}")
+
+
+if __name__ == "__main__":
+    main()
