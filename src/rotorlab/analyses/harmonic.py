@@ -19,6 +19,7 @@ import numpy as np
 import numpy.typing as npt
 
 from rotorlab.integrate.system import SecondOrderSystem
+from rotorlab.models.fe_rotor import FERotor, assemble
 
 FloatArray = npt.NDArray[np.float64]
 ComplexArray = npt.NDArray[np.complex128]
@@ -129,3 +130,68 @@ def static_response(system: SecondOrderSystem, force: npt.ArrayLike) -> FloatArr
     """Static displacement ``K^-1 F`` [m, rad] under a constant load (gravity) [N]."""
     f = np.asarray(force, dtype=np.float64)
     return np.asarray(np.linalg.solve(system.stiffness, f), dtype=np.float64)
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class UnbalanceResponseResult:
+    """Steady unbalance response of an FE rotor at every node (Bode and polar data).
+
+    Attributes
+    ----------
+    speeds : ndarray, shape (s,)
+        Spin speeds [rad/s].
+    node_positions : ndarray, shape (n_nodes,)
+        Axial node coordinates [m].
+    x, y : ndarray of complex, shape (s, n_nodes)
+        Complex amplitudes of the X and Y displacements [m]: ``X(t) = Re(x exp(i speed t))``.
+    """
+
+    speeds: FloatArray
+    node_positions: FloatArray
+    x: ComplexArray
+    y: ComplexArray
+
+    def amplitude(self, direction: str = "x") -> FloatArray:
+        """Amplitude [m] of the ``"x"`` or ``"y"`` displacement, shape (s, n_nodes)."""
+        return np.abs(self.x if direction == "x" else self.y)
+
+    def phase(self, direction: str = "x") -> FloatArray:
+        """Phase [rad] of the ``"x"`` or ``"y"`` displacement, shape (s, n_nodes)."""
+        return np.angle(self.x if direction == "x" else self.y)
+
+    @property
+    def whirl_radius(self) -> FloatArray:
+        """Semi-major axis of the orbit at every node [m], shape (s, n_nodes)."""
+        return np.asarray(0.5 * (np.abs(self.x - 1j * self.y) + np.abs(self.x + 1j * self.y)), dtype=np.float64)
+
+
+def run_unbalance_response(rotor: FERotor, speeds: npt.ArrayLike) -> UnbalanceResponseResult:
+    """Steady response of an FE rotor to its unbalances (``rotor.unbalances``) at each speed.
+
+    Solved on the lateral DOF family (the elements do not couple it with axial and torsional motion).
+
+    Parameters
+    ----------
+    rotor : FERotor
+        The model.
+    speeds : array_like, shape (s,)
+        Spin speeds [rad/s].
+    """
+    fe = assemble(rotor)
+    lat = fe.families["lateral"].astype(np.intp)
+    ix = np.ix_(lat, lat)
+    system = SecondOrderSystem(
+        mass=fe.mass[ix], stiffness=fe.stiffness[ix], damping=fe.damping[ix], gyroscopic=fe.gyroscopic[ix]
+    )
+    pos = {int(d): i for i, d in enumerate(lat)}
+    force = np.zeros(lat.size, dtype=np.complex128)
+    for u in rotor.unbalances:
+        force += unbalance_force(lat.size, pos[6 * u.node], pos[6 * u.node + 1], u.mass * u.radius, u.phase)
+    res = harmonic_response(system, speeds, force)
+    ix_x = np.array([pos[6 * i] for i in range(rotor.n_nodes)], dtype=np.intp)
+    return UnbalanceResponseResult(
+        speeds=res.speeds,
+        node_positions=fe.node_positions,
+        x=res.response[:, ix_x],
+        y=res.response[:, ix_x + 1],
+    )

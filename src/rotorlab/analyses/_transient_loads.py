@@ -1,0 +1,127 @@
+"""Loads of the FE rotor's transient run: unbalance, gravity (shaft and disc weight), residual bow.
+
+All loads are built on the retained DOFs (``dofs``: indices into the global FE vector) and returned as one
+vectorised callable ``F(t, angle, speed, acceleration) -> (m, n_kept)`` for the integrator.
+
+* Unbalance ``m e`` at node ``i`` and angle ``theta`` from the shaft reference (angle ``psi = phi + theta``):
+  ``F_X = m e (phi'^2 cos psi + phi'' sin psi)``, ``F_Y = m e (phi'^2 sin psi - phi'' cos psi)`` (the second
+  term is the angular-acceleration load; physics reference section 3).
+* Gravity along +X: ``M_w a_g`` with ``a_g = g`` in every ``ux`` (and pedestal X) DOF and ``M_w`` the mass of
+  shaft, discs and pedestals (fluid added mass has no weight), as in ``rotorlab.analyses.static``.
+* Residual bow ``b(z)`` (stress-free shape of the shaft, fixed in the rotating frame): the elastic force is
+  ``K_shaft (q - b(phi))``, i.e. a load ``K_shaft b(phi) = cos(phi) K_shaft b_c + sin(phi) K_shaft b_s``
+  where ``b_c`` is the bow in the X-Z plane and ``b_s`` the same shape turned by 90 degrees to the Y-Z plane.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+import numpy.typing as npt
+import scipy.linalg as sla
+
+from rotorlab.integrate.system import LoadFunction
+from rotorlab.models.fe_rotor import FERotor, _structure, assemble
+
+FloatArray = npt.NDArray[np.float64]
+IntArray = npt.NDArray[np.intp]
+
+
+def gravity_load(rotor: FERotor, gravity: float) -> FloatArray:
+    """Global weight vector [N, N m] for gravity ``gravity`` [m/s^2] along +X."""
+    n = rotor.n_dof
+    m_weight, _, _ = _structure(rotor, n)
+    for k, (_, b) in enumerate(b for b in rotor.bearings if b[1].has_pedestal):
+        dof = 6 * rotor.n_nodes + 2 * k
+        m_weight[dof, dof] = b.pedestal_mass
+    accel = np.zeros(n)
+    accel[0 : 6 * rotor.n_nodes : 6] = gravity
+    accel[6 * rotor.n_nodes :: 2] = gravity
+    return np.asarray(m_weight @ accel, dtype=np.float64)
+
+
+def first_bending_shape(mass: FloatArray, stiffness: FloatArray, n_nodes: int) -> FloatArray:
+    """First bending mode in the X-Z plane, global vector with max ``|ux| = 1`` [-] (ux and ry only).
+
+    Solved on the planar (ux, ry) DOFs of the non-rotating rotor; rigid-body modes (zero frequency) skipped.
+    """
+    nodes = np.arange(n_nodes)
+    plane = np.sort(np.concatenate([6 * nodes, 6 * nodes + 4]))
+    k = stiffness[np.ix_(plane, plane)]
+    m = mass[np.ix_(plane, plane)]
+    lam, vec = sla.eigh(k, m)
+    first = int(np.argmax(lam > 1e-8 * max(float(lam.max()), 1.0)))
+    shape = np.zeros(mass.shape[0])
+    shape[plane] = vec[:, first]
+    ux = shape[0 : 6 * n_nodes : 6]
+    return np.asarray(shape / ux[np.argmax(np.abs(ux))], dtype=np.float64)
+
+
+def _turn_90(shape: FloatArray, n_nodes: int) -> FloatArray:
+    """The X-Z plane shape (ux, ry) turned to the Y-Z plane: uy = ux, rx = -ry."""
+    out = np.zeros_like(shape)
+    out[1 : 6 * n_nodes : 6] = shape[0 : 6 * n_nodes : 6]
+    out[3 : 6 * n_nodes : 6] = -shape[4 : 6 * n_nodes : 6]
+    return out
+
+
+def bow_loads(rotor: FERotor, amplitude: float, phase: float) -> tuple[FloatArray, FloatArray]:
+    """Load vectors ``(f_c, f_s)`` [N, N m] with bow load ``cos(phi) f_c + sin(phi) f_s``.
+
+    The bow is the first bending mode of the rotor scaled to ``amplitude`` [m] (largest lateral offset),
+    its high point at ``phase`` [rad] from the shaft reference.
+    """
+    n = rotor.n_dof
+    system = assemble(rotor)
+    shape = amplitude * first_bending_shape(system.mass, system.stiffness, rotor.n_nodes)
+    k_shaft = np.zeros((n, n))
+    bare = assemble(replace(rotor, bearings=(), disks=(), fluid=()))
+    k_shaft[: bare.stiffness.shape[0], : bare.stiffness.shape[0]] = bare.stiffness
+    b_x, b_y = shape, _turn_90(shape, rotor.n_nodes)
+    # b(phi) = cos(phi + phase) b_x + sin(phi + phase) b_y
+    c, s = math.cos(phase), math.sin(phase)
+    f_x, f_y = k_shaft @ b_x, k_shaft @ b_y
+    return c * f_x + s * f_y, c * f_y - s * f_x
+
+
+def make_load(rotor: FERotor, dofs: IntArray, gravity: float, bow: tuple[float, float]) -> LoadFunction:
+    """Vectorised load ``F(t, angle, speed, acceleration)`` on the retained DOFs ``dofs``."""
+    pos = {int(d): i for i, d in enumerate(dofs)}
+    f_static = gravity_load(rotor, gravity)[dofs] if gravity != 0.0 else np.zeros(dofs.size)
+    f_c, f_s = bow_loads(rotor, *bow) if bow[0] != 0.0 else (np.zeros(rotor.n_dof), np.zeros(rotor.n_dof))
+    f_c, f_s = f_c[dofs], f_s[dofs]
+    unb = [(pos[6 * u.node], pos[6 * u.node + 1], u.mass * u.radius, u.phase) for u in rotor.unbalances]
+
+    def load(t: FloatArray, angle: FloatArray, speed: FloatArray, acc: FloatArray) -> FloatArray:
+        out = np.empty((np.size(t), dofs.size))
+        out[:] = f_static
+        if bow[0] != 0.0:
+            out += np.cos(angle)[:, None] * f_c + np.sin(angle)[:, None] * f_s
+        w2 = speed**2
+        for ix, iy, me, theta in unb:
+            c, s = np.cos(angle + theta), np.sin(angle + theta)
+            out[:, ix] += me * (w2 * c + acc * s)
+            out[:, iy] += me * (w2 * s - acc * c)
+        return out
+
+    return load
+
+
+def unbalance_reaction(rotor: FERotor, dofs: IntArray, gravity: float):  # type: ignore[no-untyped-def]
+    """Generalised torque of the unbalances on the spin ``Q(t, angle, q, q'')`` [N m] (Lagrange).
+
+    ``Q = -sum m e [(Y'' cos psi - X'' sin psi) + g sin psi]`` with ``psi = phi + theta`` (gravity along +X).
+    """
+    pos = {int(d): i for i, d in enumerate(dofs)}
+    unb = [(pos[6 * u.node], pos[6 * u.node + 1], u.mass * u.radius, u.phase) for u in rotor.unbalances]
+
+    def reaction(t: float, angle: float, q: FloatArray, qdd: FloatArray) -> float:
+        total = 0.0
+        for ix, iy, me, theta in unb:
+            c, s = math.cos(angle + theta), math.sin(angle + theta)
+            total -= me * (qdd[iy] * c - qdd[ix] * s + gravity * s)
+        return total
+
+    return reaction

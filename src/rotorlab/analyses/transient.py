@@ -1,0 +1,423 @@
+"""Transient response of an FE rotor: run-up and run-down through critical speeds, torque drive, crack.
+
+``run_transient(rotor, drive, duration, *, outputs=..., options=..., crack=...)`` integrates
+
+    M q'' + (C + phi' G) q' + K(phi, q) q = F(t, phi, phi', phi'')
+
+by Newmark-beta / HHT-alpha (:mod:`rotorlab.integrate.newmark`) on the lateral and axial DOFs of the
+:class:`~rotorlab.models.fe_rotor.FERotor` (the torsional DOFs are left out: the spin is the drive's rigid
+rotation ``phi``, prescribed or, with a :class:`~rotorlab.analyses.drives.TorqueDrive`, a degree of freedom
+with the rotor's polar inertia). Loads: the rotor's unbalances (with the angular-acceleration term), gravity
+along +X (shaft and disc weight), a residual bow in the shape of the first bending mode. The run starts from the
+static equilibrium under gravity (and bow, at the initial angle), so there is no step load at ``t = 0``.
+
+A breathing crack enters as a local change of the stiffness of one element (``crack``, see
+:class:`ElementStiffness`): the integrator treats it implicitly within the step.
+
+Paper: Mehralian, Firouz-Abadi & Yousefi, "Effect of support parameters on the vibrations of a cracked rotor
+passing through critical speed" (paper 001), eq. (1) and section 4 (Newmark integration of the start-up).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Protocol
+
+import numpy as np
+import numpy.typing as npt
+import scipy.linalg as sla
+
+from rotorlab.analyses._transient_loads import make_load, unbalance_reaction
+from rotorlab.analyses.drives import Drive, TorqueDrive
+from rotorlab.analyses.static import STANDARD_GRAVITY
+from rotorlab.integrate.newmark import NewmarkOptions, NewmarkResult, integrate_newmark, suggest_time_step
+from rotorlab.integrate.system import FreeSpin, SecondOrderSystem
+from rotorlab.models.fe_rotor import FERotor, assemble
+
+FloatArray = npt.NDArray[np.float64]
+IntArray = npt.NDArray[np.intp]
+
+
+class ElementStiffness(Protocol):
+    """A breathing crack as the angle- (and response-) dependent stiffness of one shaft element."""
+
+    @property
+    def element(self) -> int:
+        """Index of the cracked element."""
+        ...
+
+    @property
+    def response_dependent(self) -> bool:
+        """True when the stiffness depends on the element's displacements."""
+        ...
+
+    def stiffness_change(self, angle: float, q_element: FloatArray) -> FloatArray:
+        """Element stiffness minus the intact one, 12x12 in the element DOF order [N/m, N, N m/rad]."""
+        ...
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class TransientOutputs:
+    """What to keep from a transient run.
+
+    Parameters
+    ----------
+    nodes : tuple of int, optional
+        Nodes whose displacements and rotations are returned (all nodes if omitted).
+    save_every : int
+        Keep every ``save_every``-th time step.
+    """
+
+    nodes: tuple[int, ...] | None = None
+    save_every: int = 1
+
+    def __post_init__(self) -> None:
+        if self.save_every < 1:
+            raise ValueError(f"save_every must be >= 1, got {self.save_every!r}")
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class TransientOptions:
+    """Options of :func:`run_transient`.
+
+    Parameters
+    ----------
+    time_step : float, optional
+        Time step [s]; chosen from the highest retained mode and 3X of the top speed if omitted.
+    gravity : float
+        Acceleration of gravity along +X [m/s^2]; 0 switches the weight off.
+    bow_amplitude : float
+        Largest lateral offset of the residual bow (first bending mode shape) [m], >= 0.
+    bow_phase : float
+        Angle of the bow's high point from the shaft reference [rad].
+    start_from_static : bool
+        Start from the static equilibrium under gravity and bow (else from rest at q = 0).
+    n_modes : int, optional
+        Modal reduction: keep this many undamped modes plus a static correction for each load shape.
+    max_displacement : float
+        Stop with a "diverged" status beyond this displacement [m].
+    newmark : NewmarkOptions
+        Scheme (HHT alpha) and iteration tolerances.
+    """
+
+    time_step: float | None = None
+    gravity: float = STANDARD_GRAVITY
+    bow_amplitude: float = 0.0
+    bow_phase: float = 0.0
+    start_from_static: bool = True
+    n_modes: int | None = None
+    max_displacement: float = 1.0
+    newmark: NewmarkOptions = field(default_factory=NewmarkOptions)
+
+    def __post_init__(self) -> None:
+        if self.time_step is not None and not (math.isfinite(self.time_step) and self.time_step > 0.0):
+            raise ValueError(f"time_step must be a finite number > 0 [s], got {self.time_step!r}")
+        if not math.isfinite(self.gravity):
+            raise ValueError(f"gravity must be finite [m/s^2], got {self.gravity!r}")
+        if not (math.isfinite(self.bow_amplitude) and self.bow_amplitude >= 0.0):
+            raise ValueError(f"bow_amplitude must be a finite number >= 0 [m], got {self.bow_amplitude!r}")
+        if self.n_modes is not None and self.n_modes < 1:
+            raise ValueError(f"n_modes must be >= 1, got {self.n_modes!r}")
+        if not self.max_displacement > 0.0:
+            raise ValueError(f"max_displacement must be > 0 [m], got {self.max_displacement!r}")
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class TransientResult:
+    """Transient response at the requested nodes (stationary frame).
+
+    Attributes
+    ----------
+    t : ndarray, shape (m,)
+        Times [s].
+    angle, speed : ndarray, shape (m,)
+        Shaft angle [rad] and spin speed [rad/s].
+    nodes : ndarray of int, shape (k,)
+        Node indices of the columns below; ``node_positions`` their axial coordinates [m].
+    x, y, z : ndarray, shape (m, k)
+        Displacements along X (vertical), Y and the axis Z [m].
+    rx, ry : ndarray, shape (m, k)
+        Rotations about X and Y [rad].
+    time_step : float
+        Step used [s].
+    n_steps, n_iterations, n_factorizations : int
+        Integrator counters.
+    status : int
+        0 success, 1 diverged (unbounded growth), 2 iteration not converged, 3 non-finite.
+    message : str
+        Reason of termination.
+    """
+
+    t: FloatArray
+    angle: FloatArray
+    speed: FloatArray
+    nodes: IntArray
+    node_positions: FloatArray
+    x: FloatArray
+    y: FloatArray
+    z: FloatArray
+    rx: FloatArray
+    ry: FloatArray
+    time_step: float
+    n_steps: int
+    n_iterations: int
+    n_factorizations: int
+    status: int
+    message: str
+
+    @property
+    def success(self) -> bool:
+        """True when the run reached the requested duration."""
+        return self.status == 0
+
+
+#: Local node DOFs kept by the transient model: ux, uy, uz, rx, ry (torsion rz is the drive's rigid spin).
+_KEPT_LOCAL = (0, 1, 2, 3, 4)
+
+
+def _kept_dofs(rotor: FERotor) -> IntArray:
+    nodes = np.arange(rotor.n_nodes)
+    shaft = (6 * nodes[:, None] + np.array(_KEPT_LOCAL)).ravel()
+    pedestals = np.arange(6 * rotor.n_nodes, rotor.n_dof)
+    return np.concatenate([shaft, pedestals]).astype(np.intp)
+
+
+@dataclass(frozen=True, slots=True)
+class _Model:
+    """The retained-DOF system, its basis (None: full) and the global index of each retained DOF."""
+
+    system: SecondOrderSystem
+    dofs: IntArray
+    basis: FloatArray | None
+    polar_inertia: float
+
+
+def _crack_block(crack: ElementStiffness, dofs: IntArray) -> tuple[FloatArray, object]:
+    """Selection map of the cracked element's retained DOFs and the restricted stiffness-change callable."""
+    pos = {int(d): i for i, d in enumerate(dofs)}
+    glob = 6 * crack.element + np.arange(12)
+    keep12 = np.array([j for j in range(12) if int(glob[j]) in pos], dtype=np.intp)
+    lmap = np.zeros((keep12.size, dofs.size))
+    lmap[np.arange(keep12.size), [pos[int(glob[j])] for j in keep12]] = 1.0
+    sel = np.ix_(keep12, keep12)
+
+    def local(angle: float, q_local: FloatArray) -> FloatArray:
+        q12 = np.zeros(12)
+        q12[keep12] = q_local
+        return np.asarray(crack.stiffness_change(angle, q12)[sel], dtype=np.float64)
+
+    return lmap, local
+
+
+def _full_model(rotor: FERotor, crack: ElementStiffness | None) -> _Model:
+    fe = assemble(rotor)
+    dofs = _kept_dofs(rotor)
+    ix = np.ix_(dofs, dofs)
+    spin = np.zeros(rotor.n_dof)
+    spin[5 : 6 * rotor.n_nodes : 6] = 1.0
+    inertia = float(spin @ fe.mass @ spin)
+    lmap, local = (None, None) if crack is None else _crack_block(crack, dofs)
+    system = SecondOrderSystem(
+        mass=fe.mass[ix],
+        stiffness=fe.stiffness[ix],
+        damping=fe.damping[ix],
+        gyroscopic=fe.gyroscopic[ix],
+        local_map=lmap,
+        local_stiffness=local,  # type: ignore[arg-type]
+        response_dependent=False if crack is None else crack.response_dependent,
+    )
+    return _Model(system=system, dofs=dofs, basis=None, polar_inertia=inertia)
+
+
+def _reduction_basis(system: SecondOrderSystem, n_modes: int, shapes: FloatArray) -> FloatArray:
+    """Mass-normalised modes plus M-orthonormal static-correction vectors of the load ``shapes`` (columns)."""
+    lam, phi = sla.eigh(system.stiffness, system.mass)
+    phi = phi[:, :n_modes]
+    shift = 1e-6 * max(float(np.abs(lam[:n_modes]).max()), 1.0)
+    attach = np.linalg.solve(system.stiffness + shift * system.mass, shapes)
+    basis = [phi[:, i] for i in range(phi.shape[1])]
+    for j in range(attach.shape[1]):
+        v = attach[:, j].copy()
+        for _ in range(2):  # twice: re-orthogonalisation for round-off
+            for b in basis:
+                v -= (b @ system.mass @ v) * b
+        norm = math.sqrt(max(float(v @ system.mass @ v), 0.0))
+        if norm > 1e-8 * math.sqrt(float(attach[:, j] @ system.mass @ attach[:, j])):
+            basis.append(v / norm)
+    return np.stack(basis, axis=1)
+
+
+def _reduce(model: _Model, n_modes: int, load_shapes: FloatArray) -> _Model:
+    """Project on ``n_modes`` modes plus static corrections (also for the crack block's DOFs)."""
+    s = model.system
+    shapes = load_shapes if s.local_map is None else np.concatenate([load_shapes, s.local_map.T], axis=1)
+    t = _reduction_basis(s, min(n_modes, s.n), shapes)
+
+    def project(a: FloatArray | None) -> FloatArray | None:
+        return None if a is None else t.T @ a @ t
+
+    reduced = SecondOrderSystem(
+        mass=t.T @ s.mass @ t,
+        stiffness=t.T @ s.stiffness @ t,
+        damping=project(s.damping),
+        gyroscopic=project(s.gyroscopic),
+        local_map=None if s.local_map is None else s.local_map @ t,
+        local_stiffness=s.local_stiffness,
+        response_dependent=s.response_dependent,
+    )
+    return _Model(system=reduced, dofs=model.dofs, basis=t, polar_inertia=model.polar_inertia)
+
+
+def _static_start(system: SecondOrderSystem, f0: FloatArray, angle: float, iterations: int = 50) -> FloatArray:
+    """Equilibrium ``K(angle, q) q = f0`` [m, rad] (least squares: rigid axial motion, if free, stays 0)."""
+    q = np.zeros(system.n)
+    for _ in range(iterations):
+        k = system.stiffness.copy()
+        if system.local_stiffness is not None and system.local_map is not None:
+            lm = system.local_map
+            k += lm.T @ system.local_stiffness(angle, lm @ q) @ lm
+        q_new = np.asarray(sla.lstsq(k, f0)[0], dtype=np.float64)
+        done = not system.response_dependent or np.max(np.abs(q_new - q)) <= 1e-12 * np.max(np.abs(q_new))
+        q = q_new
+        if done:
+            break
+    return q
+
+
+def _spin(drive: Drive, rotor: FERotor, model: _Model, gravity: float) -> object:
+    if not isinstance(drive, TorqueDrive):
+        return drive
+    react = unbalance_reaction(rotor, model.dofs, gravity)
+    basis = model.basis
+    if basis is not None:
+        full = react
+
+        def react(t: float, angle: float, q: FloatArray, qdd: FloatArray) -> float:
+            return float(full(t, angle, basis @ q, basis @ qdd))
+
+    return FreeSpin(
+        inertia=model.polar_inertia + drive.extra_inertia,
+        torque=drive.torque_at,
+        reaction=react,
+        initial_angle=drive.initial_angle,
+        initial_speed=drive.initial_speed,
+    )
+
+
+def _load_shapes(rotor: FERotor, model: _Model, load: object) -> FloatArray:
+    """Load vectors spanning the loads (static part, cos/sin of the angle, unbalance X/Y per node)."""
+    n = model.dofs.size
+    pos = {int(d): i for i, d in enumerate(model.dofs)}
+    f = load(np.zeros(2), np.array([0.0, 0.5 * math.pi]), np.zeros(2), np.zeros(2))  # type: ignore[operator]
+    cols = [f[0], f[1]]
+    for u in rotor.unbalances:
+        for local in (0, 1):
+            e = np.zeros(n)
+            e[pos[6 * u.node + local]] = 1.0
+            cols.append(e)
+    shapes = np.stack(cols, axis=1)
+    return shapes[:, np.linalg.norm(shapes, axis=0) > 0.0]
+
+
+def _top_speed(drive: Drive, duration: float) -> float:
+    if isinstance(drive, TorqueDrive):
+        motor = drive.motor
+        return max(abs(drive.initial_speed), getattr(motor, "no_load_speed", 0.0))
+    return drive.max_speed(duration)
+
+
+def _time_step(model: _Model, full: _Model, drive: Drive, duration: float, n_modes: int | None) -> float:
+    limit = math.inf
+    if n_modes is not None:
+        lam = sla.eigh(full.system.stiffness, full.system.mass, eigvals_only=True)
+        limit = 1.01 * math.sqrt(max(float(lam[min(n_modes, lam.size) - 1]), 0.0))
+    return suggest_time_step(model.system, _top_speed(drive, duration), frequency_limit=limit)
+
+
+def run_transient(
+    rotor: FERotor,
+    drive: Drive,
+    duration: float,
+    *,
+    outputs: TransientOutputs | None = None,
+    options: TransientOptions | None = None,
+    crack: ElementStiffness | None = None,
+) -> TransientResult:
+    """Time response of an FE rotor driven through (or captured at) its critical speeds.
+
+    Parameters
+    ----------
+    rotor : FERotor
+        The model, with its unbalances (``rotor.unbalances``).
+    drive : ConstantSpeed, SpeedRamp, SpeedSchedule or TorqueDrive
+        Prescribed speed or torque drive.
+    duration : float
+        Simulated time [s].
+    outputs : TransientOutputs, optional
+        Nodes to return and decimation.
+    options : TransientOptions, optional
+        Step, gravity, bow, modal reduction, integrator options.
+    crack : ElementStiffness, optional
+        Breathing crack as a local stiffness change of one element.
+
+    Returns
+    -------
+    TransientResult
+        Displacements at the requested nodes, spin angle and speed, counters and status. A run that grows
+        without bound stops with ``status = 1`` and the history up to that point.
+    """
+    out = outputs or TransientOutputs()
+    opt = options or TransientOptions()
+    full = _full_model(rotor, crack)
+    load = make_load(rotor, full.dofs, opt.gravity, (opt.bow_amplitude, opt.bow_phase))
+    model = full if opt.n_modes is None else _reduce(full, opt.n_modes, _load_shapes(rotor, full, load))
+    if model.basis is not None:
+        basis, full_load = model.basis, load
+
+        def load(t: FloatArray, a: FloatArray, w: FloatArray, acc: FloatArray) -> FloatArray:
+            return np.asarray(full_load(t, a, w, acc) @ basis, dtype=np.float64)
+
+    spin = _spin(drive, rotor, model, opt.gravity)
+    angle0 = spin.initial_angle if isinstance(spin, FreeSpin) else float(drive.angle(0.0))  # type: ignore[union-attr]
+    q0 = np.zeros(model.system.n)
+    if opt.start_from_static:
+        f0 = load(np.zeros(1), np.array([angle0]), np.zeros(1), np.zeros(1))[0]
+        q0 = _static_start(model.system, f0, angle0)
+    h = opt.time_step or _time_step(model, full, drive, duration, opt.n_modes)
+    save = None if model.basis is not None else _output_positions(rotor, model, out.nodes).ravel()
+    nm = NewmarkOptions(
+        alpha=opt.newmark.alpha, rtol=opt.newmark.rtol, atol=opt.newmark.atol,
+        max_iterations=opt.newmark.max_iterations, max_displacement=opt.max_displacement,
+        save_every=out.save_every,
+    )  # fmt: skip
+    res = integrate_newmark(
+        model.system, load, spin, duration, initial_state=(q0, np.zeros_like(q0)), time_step=h,  # type: ignore[arg-type]
+        save_dofs=save, options=nm,
+    )  # fmt: skip
+    return _to_result(rotor, model, out.nodes, res)
+
+
+def _output_positions(rotor: FERotor, model: _Model, nodes: tuple[int, ...] | None) -> IntArray:
+    """(k, 5) positions in the retained DOFs of (ux, uy, uz, rx, ry) of each requested node."""
+    sel = np.arange(rotor.n_nodes) if nodes is None else np.asarray(nodes, dtype=np.intp)
+    if np.any(sel < 0) or np.any(sel >= rotor.n_nodes):
+        raise ValueError(f"outputs.nodes must be in [0, {rotor.n_nodes - 1}], got {sel}")
+    pos = {int(d): i for i, d in enumerate(model.dofs)}
+    return np.array([[pos[6 * int(i) + j] for j in _KEPT_LOCAL] for i in sel], dtype=np.intp)
+
+
+def _to_result(rotor: FERotor, model: _Model, nodes: tuple[int, ...] | None, res: NewmarkResult) -> TransientResult:
+    positions = _output_positions(rotor, model, nodes)
+    k = positions.shape[0]
+    if model.basis is None:
+        q = res.displacement.reshape(-1, k, 5)
+    else:
+        q = (res.displacement @ model.basis[positions.ravel()].T).reshape(-1, k, 5)
+    sel = np.arange(rotor.n_nodes) if nodes is None else np.asarray(nodes, dtype=np.intp)
+    return TransientResult(
+        t=res.t, angle=res.angle, speed=res.speed, nodes=sel, node_positions=rotor.node_positions[sel],
+        x=q[:, :, 0], y=q[:, :, 1], z=q[:, :, 2], rx=q[:, :, 3], ry=q[:, :, 4], time_step=res.time_step,
+        n_steps=res.n_steps, n_iterations=res.n_iterations, n_factorizations=res.n_factorizations,
+        status=res.status, message=res.message,
+    )  # fmt: skip

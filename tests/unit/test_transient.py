@@ -1,0 +1,98 @@
+"""Unit tests for rotorlab.analyses.transient on the paper 001 FE rotor (intact)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from rotorlab.analyses.drives import ConstantSpeed, SpeedRamp
+from rotorlab.analyses.harmonic import run_unbalance_response
+from rotorlab.analyses.static import run_static
+from rotorlab.analyses.transient import TransientOptions, TransientOutputs, run_transient
+from rotorlab.elements.bearing import Bearing
+from rotorlab.materials import Material
+from rotorlab.models.fe_rotor import FERotor, ShaftSegment, Unbalance
+
+# Static start vs rotorlab.analyses.static (a different solve of the same K q = M g): rounding only.
+STATIC_RTOL = 1e-9
+# Issue: steady harmonic amplitude = long-time transient amplitude within 1 %.
+STEADY_RTOL = 1e-2
+# Modal reduction (8 modes + static corrections) vs the full model on the run-up peak: measured 5e-6;
+# 1e-3 states the documented accuracy loss of the reduction for this rotor.
+REDUCTION_RTOL = 1e-3
+MID = 6  # mid-span node (paper 001)
+
+
+def paper001_rotor(*, stiffness: float = 1e5, damping: float = 20.0) -> FERotor:
+    """Paper 001 Table 1: L = 1.2 m, r = 25 mm, aluminium, 12 elements, 3 g at 25 mm at mid-span."""
+    al = Material(density=2700.0, youngs_modulus=70e9, shear_modulus=70e9 / 2.66)
+    seg = tuple(ShaftSegment(length=0.1, outer_diameter=0.05, material=al) for _ in range(12))
+    b = Bearing(kxx=stiffness, kyy=stiffness, cxx=damping, cyy=damping)
+    return FERotor(
+        shaft=seg,
+        bearings=((0, b), (12, b)),
+        timoshenko=False,
+        unbalances=(Unbalance(node=MID, mass=3e-3, radius=0.025),),
+    )
+
+
+def test_starts_from_static_equilibrium() -> None:
+    rotor = paper001_rotor()
+    res = run_transient(rotor, ConstantSpeed(speed=0.0), 0.01, options=TransientOptions(time_step=1e-3))
+    sag = run_static(rotor).displacements
+    np.testing.assert_allclose(res.x[0], sag[:, 0], rtol=STATIC_RTOL)
+    # no step load: at rest under gravity the rotor stays where it is
+    np.testing.assert_allclose(res.x[-1], sag[:, 0], rtol=1e-7)
+    assert res.success and res.x.shape == (11, 13)
+
+
+@pytest.mark.parametrize("ratio", [0.6, 1.0, 1.4], ids=lambda r: f"W/Wc={r}")
+def test_long_constant_speed_run_equals_unbalance_response(ratio: float) -> None:
+    rotor = paper001_rotor()
+    speed = ratio * 166.22  # first critical of this rotor [rad/s]
+    res = run_transient(
+        rotor, ConstantSpeed(speed=speed), 4.0, outputs=TransientOutputs(nodes=(MID,)),
+        options=TransientOptions(time_step=2e-4, gravity=0.0),
+    )  # fmt: skip
+    harm = run_unbalance_response(rotor, [speed])
+    window = res.t > res.t[-1] - 10 * 2 * math.pi / speed
+    basis = np.stack([np.cos(speed * res.t[window]), np.sin(speed * res.t[window])], axis=1)
+    cx, *_ = np.linalg.lstsq(basis, res.x[window, 0], rcond=None)
+    cy, *_ = np.linalg.lstsq(basis, res.y[window, 0], rcond=None)
+    assert cx[0] - 1j * cx[1] == pytest.approx(harm.x[0, MID], rel=STEADY_RTOL)
+    assert cy[0] - 1j * cy[1] == pytest.approx(harm.y[0, MID], rel=STEADY_RTOL)
+
+
+def test_modal_reduction_keeps_the_run_up_peak() -> None:
+    rotor = paper001_rotor()
+    drive = SpeedRamp(start_speed=0.0, end_speed=314.16, acceleration=157.08)
+    peaks = []
+    for n_modes in (None, 8):
+        res = run_transient(
+            rotor, drive, 2.0, outputs=TransientOutputs(nodes=(MID,)),
+            options=TransientOptions(time_step=2e-4, n_modes=n_modes),
+        )  # fmt: skip
+        assert res.success
+        peaks.append(float(np.max(np.hypot(res.x[:, 0] - res.x[0, 0], res.y[:, 0]))))
+    assert peaks[1] == pytest.approx(peaks[0], rel=REDUCTION_RTOL)
+
+
+def test_bounded_growth_check_stops_cleanly() -> None:
+    rotor = paper001_rotor()
+    res = run_transient(
+        rotor, ConstantSpeed(speed=166.22), 2.0, outputs=TransientOutputs(nodes=(MID,)),
+        options=TransientOptions(time_step=2e-4, gravity=0.0, max_displacement=5e-5),
+    )  # fmt: skip
+    assert res.status == 1 and not res.success and "max_displacement" in res.message
+    assert res.t[-1] < 2.0 and np.all(np.isfinite(res.x))
+
+
+def test_options_validation() -> None:
+    with pytest.raises(ValueError, match="bow_amplitude"):
+        TransientOptions(bow_amplitude=-1.0)
+    with pytest.raises(ValueError, match="nodes"):
+        run_transient(paper001_rotor(), ConstantSpeed(speed=1.0), 0.01, outputs=TransientOutputs(nodes=(20,)))
+    assert replace(TransientOptions(), n_modes=4).n_modes == 4
