@@ -206,18 +206,33 @@ def strip_integrals(depth_ratio: float, x_lo: float | None = None, x_hi: float |
 def _gauss_integrals(abar: float, theta_lo: float, theta_hi: float) -> FloatArray:
     """Tensor Gauss-Legendre evaluation of the 12 integrals over ``theta in [lo, hi]`` [-]."""
     t_out, w_out = _nodes(_N_OUTER)
-    t_in, w_in = _nodes(_N_INNER)
     half = 0.5 * (theta_hi - theta_lo)
     theta = theta_lo + half * (t_out + 1.0)
+    out: FloatArray = theta_integrand(abar, theta) @ (w_out * half)
+    return out
+
+
+def theta_integrand(abar: float, theta: FloatArray) -> FloatArray:
+    """Integrands ``dI_k/dtheta`` (12, n) of the strip integrals at front angles ``x/R = sin(theta)`` [-].
+
+    The inner integral along the strip, ``int_0^alpha abar' F^2 dabar' = H^2 int_0^Lambda lam F(lam)^2 dlam``
+    (``H = 2 cos(theta)``, ``Lambda = alpha/H``), is done with Gauss-Legendre of order ``_N_INNER``.
+
+    Parameters
+    ----------
+    abar : float
+        Crack depth over radius ``a/R`` [-], ``0 < a/R <= 1``.
+    theta : numpy.ndarray
+        Front angles [rad] inside ``[-acos(1 - a/R), acos(1 - a/R)]``.
+    """
+    t_in, w_in = _nodes(_N_INNER)
     xbar, cth = np.sin(theta), np.cos(theta)
-    lam_max = (cth - (1.0 - abar)) / (2.0 * cth)
+    lam_max = np.maximum(cth - (1.0 - abar), 0.0) / (2.0 * cth)
     lam = 0.5 * lam_max[:, None] * (t_in[None, :] + 1.0)
-    # inner: int_0^alpha abar' F^2 dabar' = H^2 int_0^Lam lam F^2 dlam,  H = 2 cos(theta)
-    inner = np.einsum("kij,j->ki", _kernels(lam) * lam, w_in) * (0.5 * lam_max) * (4.0 * cth * cth)
-    outer_w = w_out * half * cth  # dx = cos(theta) dtheta
-    out = np.empty(12)
+    inner = np.einsum("kij,j->ki", _kernels(lam) * lam, w_in) * (0.5 * lam_max) * (4.0 * cth * cth) * cth
+    out = np.empty((12, theta.size))
     for k, (pref, px, pc, kern) in enumerate(_SPEC):
-        out[k] = pref * float(np.sum(outer_w * xbar**px * cth**pc * inner[kern]))
+        out[k] = pref * xbar**px * cth**pc * inner[kern]
     return out
 
 
@@ -293,7 +308,8 @@ def dimensionless_compliance(integrals: FloatArray, poisson_ratio: float) -> Flo
     c[3, 4] = c[4, 3] = s * i[4]
     c[4, 4] = s * i[5]
     c[1, 1] = k * k * s * i[6]
-    c[1, 5] = c[5, 1] = k * s * i[7]
+    # torsion shears the strip at x along -xi (tau_xi = -2 P6 x / (pi R^4)): c26 = -k (1-nu^2) J26 / (E R^2)
+    c[1, 5] = c[5, 1] = -k * s * i[7]
     c[2, 2] = k * k * (1.0 + nu) * i[9]
     c[2, 5] = c[5, 2] = k * (1.0 + nu) * i[10]
     c[5, 5] = s * i[8] + (1.0 + nu) * i[11]
