@@ -201,3 +201,52 @@ def test_rk4_at_1ms_agrees_with_dop853() -> None:
     for name in ("x1", "y1", "x2", "torsion_drive", "torsion_driven"):
         a, b = getattr(fixed, name), getattr(adaptive, name)
         assert np.max(np.abs(a - b)) < RK4_VS_DOP853_TOL * np.ptp(b), name
+
+
+# Same-window spectra of force and response at one frequency: ratio equals the receptance up to leakage of
+# neighbouring lines (Hann, 2 s window, lines >= 5 Hz apart: < 1e-3) and the tiny speed ripple; 1 %.
+RECEPTANCE_RTOL = 1e-2
+
+
+@pytest.mark.parametrize("beta_deg", [5.0, 15.0])
+def test_secondary_moments_drive_lateral_2x_through_the_receptance(beta_deg: float) -> None:
+    """Recompute the joint force from the simulated torque with the Python joint module and check that the
+    kernel's 2X lateral response of both discs is that force times the disc receptance."""
+    from rotorlab.models._cardan_joint import bending_moments, speed_ratio
+
+    rotor = dataclasses.replace(load_cardan_preset(PRESET, with_fluid=False), misalignment=math.radians(beta_deg))
+    result = run_cardan(rotor, duration=4.0, time_step=5e-4, sample_time=1e-3)
+    keep = result.t >= 2.0
+    th1 = result.drive_angle[keep]
+    tau2 = 5800.0 * result.torsion_driven[keep] + 15.77 * result.states[keep, 13]
+    torque_in = -speed_ratio(th1, rotor.misalignment) * tau2
+    m1x, m1y, m2x, m2y = bending_moments(th1, rotor.misalignment, torque_in)
+    forces = {"x1": -3.0 * m1y, "y1": 3.0 * m1x, "x2": 3.0 * m2y, "y2": -3.0 * m2x}  # L = 1 m
+    window = np.hanning(th1.size)
+    freqs = np.fft.rfftfreq(th1.size, 1e-3)
+    omega2 = 2.0 * np.mean(result.drive_speed[keep])
+    line = np.argmin(np.abs(freqs - omega2 / (2.0 * np.pi)))
+    for name, force in forces.items():
+        shaft_ = rotor.drive if name.endswith("1") else rotor.driven
+        k, m, c = shaft_.bending_stiffness, shaft_.disc_mass, shaft_.lateral_damping
+        receptance = 1.0 / (k - m * omega2**2 + 1j * c * omega2)
+        response = np.fft.rfft(getattr(result, name)[keep] * window)[line]
+        excitation = np.fft.rfft(force * window)[line]
+        assert response / excitation == pytest.approx(receptance, rel=RECEPTANCE_RTOL), name
+
+
+def test_speed_ramp_starts_from_rest() -> None:
+    rotor = load_cardan_preset(PRESET, with_fluid=False)
+    ramped = dataclasses.replace(rotor, motor=dataclasses.replace(rotor.motor, ramp_time=1.0))
+    result = run_cardan(ramped, duration=2.0)
+    assert result.motor_speed[0] == 0.0
+    # Rigid-drive-line closed form of a proportional loop tracking a ramp r t (feed-forward = load):
+    # omega = r t - r tau (1 - exp(-t/tau)), tau = (JM + J1 + J2)/kv. Torsional flexibility and the 10 N m
+    # ripple (speed ripple 0.02 rad/s) stay below 1 %.
+    tau = (12.091 + 0.62 + 0.62) / 70.0
+    rate = SPEED / 1.0
+    for i in (200, 500, 900):
+        t = result.t[i]
+        expected = rate * t - rate * tau * (1.0 - math.exp(-t / tau))
+        assert result.motor_speed[i] == pytest.approx(expected, rel=1e-2)
+    assert np.mean(result.drive_speed[-500:]) == pytest.approx(SPEED, rel=5e-3)
