@@ -75,7 +75,7 @@ def run_static(rotor: FERotor, *, gravity: float = STANDARD_GRAVITY) -> StaticRe
     accel[0 : 6 * rotor.n_nodes : 6] = gravity
     accel[6 * rotor.n_nodes :: 2] = gravity
     load = m_weight @ accel
-    free = np.setdiff1d(np.arange(n), [2, 5])
+    free = np.setdiff1d(np.arange(n), np.union1d([2, 5], system.constrained))
     k_free = system.stiffness[np.ix_(free, free)]
     try:
         q_free = scipy.linalg.solve(k_free, load[free], assume_a="sym")

@@ -170,6 +170,9 @@ class FERotor:
         Point unbalances (not used by the free-vibration analyses).
     bow : tuple of float
         Residual bow: lateral (ux, uy) offset of every node [m], flattened (2 * n_nodes) or empty.
+    constraints : tuple of int
+        Global DOF indices held at zero (rigid supports, e.g. ``6 * node + 0`` and ``+ 1`` for a pinned
+        node); they are removed from every analysis.
     """
 
     shaft: tuple[ShaftSegment, ...]
@@ -182,6 +185,7 @@ class FERotor:
     fluid: tuple[FluidSpan, ...] = ()
     unbalances: tuple[Unbalance, ...] = ()
     bow: tuple[float, ...] = ()
+    constraints: tuple[int, ...] = ()
 
     def __post_init__(self) -> None:
         if not self.shaft:
@@ -200,6 +204,8 @@ class FERotor:
         for idx in [i for i, _ in self.element_overrides] + [i for f in self.fluid for i in f.elements]:
             if not 0 <= idx < n_el:
                 raise ValueError(f"FERotor: element index {idx} outside [0, {n_el - 1}]")
+        if any(not 0 <= d < self.n_dof for d in self.constraints):
+            raise ValueError(f"FERotor.constraints: DOF indices must be in [0, {self.n_dof - 1}]")
         if self.bow and len(self.bow) != 2 * n_nodes:
             raise ValueError(f"FERotor.bow must have 2 * n_nodes = {2 * n_nodes} entries [m], got {len(self.bow)}")
 
@@ -231,7 +237,9 @@ class FESystem:
         Axial node coordinates [m].
     families : dict of str to ndarray of int
         Global DOF indices of the ``"lateral"`` (ux, uy, rx, ry and pedestals), ``"axial"`` (uz) and
-        ``"torsional"`` (rz) families.
+        ``"torsional"`` (rz) families, without the constrained DOFs.
+    constrained : ndarray of int
+        DOFs held at zero (``FERotor.constraints``).
     """
 
     mass: FloatArray
@@ -240,6 +248,7 @@ class FESystem:
     gyroscopic: FloatArray
     node_positions: FloatArray
     families: dict[str, IntArray]
+    constrained: IntArray
 
     @property
     def n_nodes(self) -> int:
@@ -352,11 +361,17 @@ def assemble(rotor: FERotor) -> FESystem:
     pedestal = _add_bearings(rotor, m, k, c)
     nodes = np.arange(rotor.n_nodes)
     lateral = np.sort(np.concatenate([(6 * nodes[:, None] + np.array(LATERAL_LOCAL)).ravel(), pedestal]))
+    fixed = np.array(sorted(set(rotor.constraints)), dtype=np.int64)
     families = {
-        "lateral": lateral.astype(np.int64),
-        "axial": (6 * nodes + 2).astype(np.int64),
-        "torsional": (6 * nodes + 5).astype(np.int64),
+        name: np.setdiff1d(idx, fixed).astype(np.int64)
+        for name, idx in (("lateral", lateral), ("axial", 6 * nodes + 2), ("torsional", 6 * nodes + 5))
     }
     return FESystem(
-        mass=m, stiffness=k, damping=c, gyroscopic=g, node_positions=rotor.node_positions, families=families
+        mass=m,
+        stiffness=k,
+        damping=c,
+        gyroscopic=g,
+        node_positions=rotor.node_positions,
+        families=families,
+        constrained=fixed,
     )
