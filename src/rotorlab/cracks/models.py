@@ -44,6 +44,7 @@ from rotorlab.cracks.section import (
     SectionMoments,
     _unit_region_terms,
     centroidal_moments,
+    cracked_section,
     disc_minus_terms,
 )
 from rotorlab.elements.cracked_shaft import CrackedShaft, ElementKind, rotation_matrix
@@ -65,6 +66,7 @@ __all__ = [
     "make_crack_model",
     "mayes_breathing",
     "sag_moments",
+    "station_stiffness",
     "weight_dominated_section",
 ]
 
@@ -151,6 +153,41 @@ def sag_moments(angle: float) -> tuple[float, float]:
     tension at +xi) and ``P4 = -sin Phi`` (tension at +eta).
     """
     return -math.sin(angle), math.cos(angle)
+
+
+def station_stiffness(
+    breathing: npt.ArrayLike, angle: npt.ArrayLike, k_closed: float, loss_xi: float, loss_eta: float
+) -> FloatArray:
+    """Lateral 2x2 stiffness of a crack station in the stationary frame (small models: de Laval, Cardan).
+
+    ``K = T^T diag(k_c - f dk_xi, k_c - f dk_eta) T`` (physics reference section 1), i.e.
+    ``K_XX = k_c - f (dk_xi cos^2 + dk_eta sin^2)``, ``K_XY = -f (dk_xi - dk_eta) sin cos``.
+
+    Parameters
+    ----------
+    breathing : array_like
+        Open fraction ``f`` in [0, 1] [-] (e.g. :func:`mayes_breathing`), broadcast with ``angle``.
+    angle : array_like
+        Shaft angle ``Phi`` [rad].
+    k_closed : float
+        Stiffness of the closed (intact) station [N/m].
+    loss_xi, loss_eta : float
+        Stiffness losses of the open crack normal to and along the crack edge [N/m].
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape ``(..., 2, 2)`` [N/m].
+    """
+    f = np.asarray(breathing, dtype=np.float64)
+    phi = np.asarray(angle, dtype=np.float64)
+    c, s = np.cos(phi), np.sin(phi)
+    f, c, s = np.broadcast_arrays(f, c, s)
+    out = np.empty((*f.shape, 2, 2))
+    out[..., 0, 0] = k_closed - f * (loss_xi * c * c + loss_eta * s * s)
+    out[..., 1, 1] = k_closed - f * (loss_xi * s * s + loss_eta * c * c)
+    out[..., 0, 1] = out[..., 1, 0] = -f * (loss_xi - loss_eta) * s * c
+    return out
 
 
 # ---------------------------------------------------------------------------------- interpolation models
@@ -350,8 +387,20 @@ class WeightDominatedCrack:
         idx = np.minimum(u.astype(np.intp), N_WEIGHT_GRID - 1)
         return idx, u - idx
 
+    def open_fraction(self, angle: npt.ArrayLike) -> FloatArray:
+        """Open part of the crack area, ``(pi R^2 - A(Phi)) / (pi R^2 - A1)`` [-]."""
+        if self.shaft.depth_ratio == 0.0:
+            return np.zeros_like(np.asarray(angle, dtype=np.float64))
+        full = math.pi * self.shaft.radius**2
+        a1 = cracked_section(2.0 * self.shaft.depth_ratio, self.shaft.radius).area
+        out: FloatArray = (full - self.section_moments(angle)[..., 0]) / (full - a1)
+        return out
+
     def stiffness(self, angle: npt.ArrayLike, local_displacement: FloatArray | None = None) -> FloatArray:
         """Element stiffness, shape ``(*angle.shape, 12, 12)`` [N/m, N, N m/rad] (linear in the table)."""
+        if self.shaft.depth_ratio == 0.0:
+            phi0 = np.asarray(angle, dtype=np.float64)
+            return np.broadcast_to(self.intact_stiffness, (*phi0.shape, 12, 12)).copy()
         idx, w = self._locate(np.asarray(angle, dtype=np.float64))
         out: FloatArray = (1.0 - w)[..., None, None] * self._k[idx] + w[..., None, None] * self._k[idx + 1]
         return out
