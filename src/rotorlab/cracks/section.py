@@ -104,7 +104,8 @@ def cracked_section(depth_ratio_h_over_R: float, radius: float) -> CrackedSectio
             intact_second_moment=intact,
         )
     g = math.sqrt(2.0 * mu - mu * mu)
-    s = math.asin(1.0 - mu)
+    # asin(1 - mu) = pi/2 - 2 asin(sqrt(mu/2)): well conditioned as mu -> 0 (asin' blows up at 1)
+    s = 0.5 * math.pi - 2.0 * math.asin(math.sqrt(0.5 * mu))
     area = r2 * ((1.0 - mu) * g + 0.5 * math.pi + s)
     offset = 2.0 * radius**3 * g**3 / (3.0 * area)
     i_x = 0.25 * r4 * ((1.0 - mu) * (2.0 * mu * mu - 4.0 * mu + 1.0) * g + s) + math.pi * r4 / 8.0
