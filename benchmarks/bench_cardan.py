@@ -14,19 +14,13 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
-import numpy as np
-
 from rotorlab.analyses.cardan import CardanResult, run_cardan
-from rotorlab.models.cardan import load_cardan_preset, preset_crack
+from rotorlab.models.cardan import load_cardan_preset
 
 PRESET = Path(__file__).resolve().parents[1] / "assets" / "presets" / "paper002_cardan.toml"
 DURATION = 2.0  # [s]
 TARGET = 0.5  # [s]
 REPEATS = 5
-
-
-def breathing(alpha: np.ndarray) -> np.ndarray:
-    return 0.5 * (1.0 + np.cos(alpha))
 
 
 def timed(fn: Callable[[], CardanResult]) -> tuple[float, CardanResult]:
@@ -36,7 +30,7 @@ def timed(fn: Callable[[], CardanResult]) -> tuple[float, CardanResult]:
 
 
 def main() -> None:
-    rotor = load_cardan_preset(PRESET, crack=preset_crack(PRESET, breathing))
+    rotor = load_cardan_preset(PRESET, with_crack=True)  # weight-dominated, 4-harmonic series
     cases = {
         "RK4 1 ms (numba)": lambda: run_cardan(rotor, duration=DURATION, method="RK4", time_step=1e-3),
         "RK4 0.25 ms (numba)": lambda: run_cardan(rotor, duration=DURATION, method="RK4", time_step=2.5e-4),

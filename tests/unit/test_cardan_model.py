@@ -12,6 +12,7 @@ import pytest
 from scipy.integrate import cumulative_trapezoid
 
 from rotorlab.analyses.cardan import cardan_energy, cardan_initial_state, run_cardan
+from rotorlab.cracks.models import mayes_breathing
 from rotorlab.elements.fluid import FluidProperties, fluid_coefficients
 from rotorlab.models import _cardan_kernel as kernel
 from rotorlab.models._cardan_crack import CardanCrack, open_crack_losses
@@ -29,9 +30,7 @@ PRESET = Path(__file__).resolve().parents[2] / "assets" / "presets" / "paper002_
 SPEED = 157.07963267948966  # 1500 rpm [rad/s]
 
 
-def cosine_breathing(alpha: np.ndarray) -> np.ndarray:
-    """Test breathing law (1 + cos alpha)/2: smooth, open at alpha = 0 (physics reference 1b)."""
-    return 0.5 * (1.0 + np.cos(alpha))
+cosine_breathing = mayes_breathing  # (1 + cos alpha)/2: smooth, open at alpha = 0 (physics reference 1b)
 
 
 def shaft(**kw: float) -> CardanShaft:
@@ -56,7 +55,7 @@ def test_preset_loads_with_paper_numbers() -> None:
     assert rotor.motor.reference_speed == pytest.approx(SPEED, rel=1e-15)
     assert rotor.fluid is not None
     assert load_cardan_preset(PRESET, with_fluid=False).fluid is None
-    crack = preset_crack(PRESET, cosine_breathing)
+    crack = preset_crack(PRESET, model="mayes")
     assert crack is not None
     loss_xi, _ = open_crack_losses(depth_ratio=0.3, radius=0.0146, length=1.0, youngs_modulus=2.1e11, poisson_ratio=0.3)
     assert crack.table[0, 0] == pytest.approx(loss_xi, rel=1e-12)  # open at alpha = 0
@@ -161,7 +160,7 @@ def test_zero_misalignment_decouples_the_driven_shaft_laterally() -> None:
     """beta = 0 and a balanced driven disc: nothing can move disc 2 off its static sag, even with a cracked,
     unbalanced, torque-ripple-driven drive side. With beta > 0 the secondary moments do move it."""
     rotor = dataclasses.replace(
-        load_cardan_preset(PRESET, crack=preset_crack(PRESET, cosine_breathing)),
+        load_cardan_preset(PRESET, crack=preset_crack(PRESET, model="mayes")),
         driven=dataclasses.replace(load_cardan_preset(PRESET).driven, eccentricity=0.0),
     )
     aligned = run_cardan(dataclasses.replace(rotor, misalignment=0.0), duration=0.5)
@@ -194,7 +193,7 @@ RK4_VS_DOP853_TOL = 2e-4
 
 
 def test_rk4_at_1ms_agrees_with_dop853() -> None:
-    rotor = load_cardan_preset(PRESET, crack=preset_crack(PRESET, cosine_breathing))
+    rotor = load_cardan_preset(PRESET, crack=preset_crack(PRESET, model="mayes"))
     fixed = run_cardan(rotor, duration=1.0, method="RK4", time_step=1e-3)
     adaptive = run_cardan(rotor, duration=1.0, method="DOP853", rtol=1e-10, atol=1e-13, sample_time=1e-3)
     assert adaptive.success

@@ -31,12 +31,25 @@ import numpy as np
 import numpy.typing as npt
 
 from rotorlab.cracks.compliance import open_crack_compliance
+from rotorlab.cracks.models import CrackModel, CrackModelName, WeightDominatedCrack, make_crack_model
+from rotorlab.elements.cracked_shaft import CrackedShaft, ElementKind, equivalent_length
+from rotorlab.materials import Material
 
-__all__ = ["DEFAULT_TABLE_SIZE", "CardanCrack", "open_crack_losses"]
+__all__ = [
+    "DEFAULT_TABLE_SIZE",
+    "MODEL_TABLE_SIZE",
+    "CardanCrack",
+    "crack_from_model",
+    "make_cardan_crack",
+    "open_crack_losses",
+]
 
 FloatArray = npt.NDArray[np.float64]
 DEFAULT_TABLE_SIZE = 2048
+MODEL_TABLE_SIZE = 720  # 0.5 deg grid for crack models evaluated element by element
+STEEL_DENSITY = 7850.0  # [kg/m^3] only enters the cracked element's mass, which the Cardan model ignores
 ROUNDOFF = 1e-12  # relative round-off of a frame rotation, zeroed in from_fixed_frame
+BREATHING_SLACK = 0.1  # Gibbs overshoot of a truncated square-wave series is 9 % of the jump
 _P4, _P5 = 3, 4
 
 
@@ -90,7 +103,9 @@ class CardanCrack:
     Parameters
     ----------
     table : ndarray, shape (3, n)
-        Rows dk_xx, dk_ee, dk_xe [N/m] at the opening angles ``2 pi i / n`` [rad], n >= 8.
+        Rows dk_xx, dk_ee, dk_xe [N/m] at the opening angles ``2 pi i / n`` [rad], n >= 8. Losses are
+        normally >= 0; a truncated Fourier series (paper 002) can overshoot slightly below 0 (stiffer than
+        intact) and is kept as the model gives it. :class:`CardanRotor` requires ``k0 - loss > 0``.
     response_dependent : bool
         False: opening angle = shaft angle Phi; True: Phi minus the deflection direction (module docstring).
     angle : float
@@ -107,8 +122,6 @@ class CardanCrack:
             raise ValueError(f"table must have shape (3, n >= 8) [N/m], got {table.shape}")
         if not np.all(np.isfinite(table)):
             raise ValueError("table must be finite [N/m]")
-        if np.any(table[:2] < 0.0):
-            raise ValueError("table rows dk_xx, dk_ee are stiffness losses and must be >= 0 [N/m]")
         if not math.isfinite(self.angle):
             raise ValueError(f"angle must be finite [rad], got {self.angle!r}")
         object.__setattr__(self, "table", table)
@@ -145,8 +158,8 @@ class CardanCrack:
         """
         alpha = 2.0 * math.pi * np.arange(size) / size
         f = np.asarray(breathing(alpha), dtype=np.float64) * np.ones(size)
-        if np.any(f < 0.0) or np.any(f > 1.0):
-            raise ValueError("breathing function must lie in [0, 1] [-]")
+        if np.any(f < -BREATHING_SLACK) or np.any(f > 1.0 + BREATHING_SLACK):
+            raise ValueError("breathing function must lie in [0, 1] [-] (a truncated series may overshoot 10 %)")
         table = np.vstack([loss_xi * f, loss_eta * f, np.zeros(size)])
         return cls(table=table, response_dependent=response_dependent, angle=angle)
 
@@ -158,8 +171,9 @@ class CardanCrack:
         uncracked: float,
         size: int = DEFAULT_TABLE_SIZE,
         angle: float = 0.0,
+        response_dependent: bool = False,
     ) -> CardanCrack:
-        """Angle-only crack from a fixed-frame stiffness K_XX, K_YY, K_XY(Phi) [N/m] (physics ref. 1).
+        """Crack from a fixed-frame stiffness K_XX, K_YY, K_XY(Phi) [N/m] (physics ref. 1).
 
         Parameters
         ----------
@@ -171,6 +185,8 @@ class CardanCrack:
             Table size n [-].
         angle : float
             See the class parameters [rad].
+        response_dependent : bool
+            Interpret the angle argument as the opening angle of a response-dependent model.
 
         Returns
         -------
@@ -178,6 +194,19 @@ class CardanCrack:
         """
         phi = 2.0 * math.pi * np.arange(size) / size
         kxx, kyy, kxy = (np.asarray(v, dtype=np.float64) * np.ones(size) for v in stiffness(phi))
+        return cls._from_fixed_arrays(phi, kxx, kyy, kxy, uncracked, angle, response_dependent)
+
+    @classmethod
+    def _from_fixed_arrays(
+        cls,
+        phi: FloatArray,
+        kxx: FloatArray,
+        kyy: FloatArray,
+        kxy: FloatArray,
+        uncracked: float,
+        angle: float,
+        response_dependent: bool,
+    ) -> CardanCrack:
         c, s = np.cos(phi), np.sin(phi)
         k_xi = c * c * kxx + 2 * s * c * kxy + s * s * kyy  # K_rot = T K T^T
         k_eta = s * s * kxx - 2 * s * c * kxy + c * c * kyy
@@ -186,4 +215,120 @@ class CardanCrack:
         # The rotation T K T^T of a closed (K = k0 I) section leaves round-off of order 1e-15 k0 only.
         roundoff = (table[:2] < 0.0) & (table[:2] > -ROUNDOFF * uncracked)
         table[:2][roundoff] = 0.0
-        return cls(table=table, angle=angle)
+        return cls(table=table, angle=angle, response_dependent=response_dependent)
+
+
+def _rotation_compliance(stiffness: FloatArray) -> FloatArray:
+    """(rx, ry) block of the node-2 cantilever compliance of a 12x12 element [rad/(N m)]."""
+    return np.asarray(np.linalg.inv(stiffness[6:, 6:])[3:5, 3:5], dtype=np.float64)
+
+
+def crack_from_model(
+    model: CrackModel,
+    *,
+    uncracked: float,
+    span: float,
+    size: int = MODEL_TABLE_SIZE,
+    angle: float = 0.0,
+) -> CardanCrack:
+    """Tabulate a :class:`rotorlab.cracks.models.CrackModel` as the drive-disc stiffness of the Cardan model.
+
+    The model's cracked element sits at mid-span of the simply supported drive shaft. Its extra rotation
+    compliance under end moments, ``dC = C_rot(Phi) - C_rot,intact`` (cantilever node-2 block of
+    ``K[6:, 6:]^-1``), is carried by the mid-span moment ``F L/4`` of a disc force, so the disc compliance is
+    ``1/k0 I + (L/4)^2 J dC J^T`` with ``J`` mapping (rx, ry) to (x, y) (``dx/dz = ry``, ``dy/dz = -rx``).
+    Shear compliance of the crack is neglected (pure-bending section). Response-dependent models are evaluated
+    under the static sag (deflection along +X), so their table is indexed by the opening angle
+    (module docstring).
+
+    Parameters
+    ----------
+    model : CrackModel
+        Breathing model bound to its cracked element.
+    uncracked : float
+        Uncracked disc stiffness k0 = 48 E I / L^3 of the drive shaft [N/m].
+    span : float
+        Drive-shaft span L [m].
+    size : int
+        Table size [-].
+    angle : float
+        Crack angle relative to theta1 [rad].
+
+    Returns
+    -------
+    CardanCrack
+    """
+    phi = 2.0 * math.pi * np.arange(size) / size
+    if model.response_dependent:
+        elements = np.array([model.stiffness(a, None) for a in phi])
+    else:
+        elements = np.asarray(model.stiffness(phi))
+    intact = _rotation_compliance(np.asarray(model.intact_stiffness))
+    arm2 = (span / 4.0) ** 2
+    kxx, kyy, kxy = np.empty(size), np.empty(size), np.empty(size)
+    for i, element in enumerate(elements):
+        dc = _rotation_compliance(element) - intact
+        disc = np.eye(2) / uncracked + arm2 * np.array([[dc[1, 1], -dc[1, 0]], [-dc[0, 1], dc[0, 0]]])
+        k = np.linalg.inv(disc)
+        kxx[i], kyy[i], kxy[i] = k[0, 0], k[1, 1], 0.5 * (k[0, 1] + k[1, 0])
+    return CardanCrack._from_fixed_arrays(phi, kxx, kyy, kxy, uncracked, angle, model.response_dependent)
+
+
+def make_cardan_crack(
+    name: CrackModelName | str,
+    *,
+    depth_ratio: float,
+    radius: float,
+    span: float,
+    youngs_modulus: float,
+    poisson_ratio: float,
+    angle: float = 0.0,
+    n_harmonics: int | None = None,
+) -> CardanCrack:
+    """Build the drive-shaft crack with one of the registered breathing models.
+
+    ``weight_dominated`` needs the area-moment element; its length is the
+    :func:`rotorlab.elements.cracked_shaft.equivalent_length` at which the reduced section adds the same
+    flexibility as the strip-method crack, so all models share the same open-crack stiffness. The others use a
+    flexibility element (its length does not enter the crack compliance).
+
+    Parameters
+    ----------
+    name : CrackModelName or str
+        ``open``, ``mayes``, ``gasch``, ``weight_dominated`` or ``response_dependent``.
+    depth_ratio : float
+        a/D [-].
+    radius : float
+        Shaft radius [m].
+    span : float
+        Drive-shaft span [m].
+    youngs_modulus : float
+        E [Pa].
+    poisson_ratio : float
+        nu [-].
+    angle : float
+        Crack angle relative to theta1 [rad].
+    n_harmonics : int or None
+        Truncated Fourier series of the weight-dominated section (paper 002); None: exact section.
+
+    Returns
+    -------
+    CardanCrack
+    """
+    key = CrackModelName(name)
+    material = Material(
+        density=STEEL_DENSITY,
+        youngs_modulus=youngs_modulus,
+        shear_modulus=youngs_modulus / (2.0 * (1.0 + poisson_ratio)),
+    )
+    if key is CrackModelName.WEIGHT_DOMINATED:
+        length = equivalent_length(depth_ratio, radius, poisson_ratio)
+        shaft = CrackedShaft(
+            length=length, radius=radius, material=material, depth_ratio=depth_ratio, kind=ElementKind.AREA_MOMENT
+        )
+        model: CrackModel = WeightDominatedCrack(shaft=shaft, n_harmonics=n_harmonics)
+    else:
+        shaft = CrackedShaft(length=2.0 * radius, radius=radius, material=material, depth_ratio=depth_ratio)
+        model = make_crack_model(key, shaft)
+    k0 = 48.0 * youngs_modulus * math.pi * radius**4 / 4.0 / span**3
+    return crack_from_model(model, uncracked=k0, span=span, angle=angle)

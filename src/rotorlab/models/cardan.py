@@ -84,7 +84,6 @@ from __future__ import annotations
 
 import math
 import tomllib
-from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -93,7 +92,7 @@ import numpy.typing as npt
 
 from rotorlab.elements.fluid import FluidCoefficients, FluidProperties, fluid_coefficients
 from rotorlab.models import _cardan_kernel as kernel
-from rotorlab.models._cardan_crack import CardanCrack, open_crack_losses
+from rotorlab.models._cardan_crack import CardanCrack, make_cardan_crack
 
 __all__ = [
     "FLUID_MODAL_FACTOR",
@@ -279,8 +278,11 @@ class CardanRotor:
             raise ValueError(f"load_torque must be finite [N m], got {self.load_torque!r}")
         if self.crack is not None:
             k0 = self.drive.bending_stiffness
-            if np.any(self.crack.table[:2] >= k0):
-                raise ValueError(f"crack stiffness losses must stay below k0 = {k0:.6g} [N/m]")
+            table = self.crack.table
+            dxx, dee, dxe = table[0], table[1], table[2]
+            # K_rot = k0 I - dK must stay positive definite at every opening angle
+            if np.any(dxx >= k0) or np.any((k0 - dxx) * (k0 - dee) <= dxe * dxe):
+                raise ValueError(f"crack stiffness losses must keep K_rot positive definite below k0 = {k0:.6g} [N/m]")
         outer = None if self.fluid is None else self.fluid.outer_radius
         if outer is not None and outer <= self.drive.radius:
             raise ValueError("fluid.outer_radius must exceed drive.radius [m]")
@@ -370,46 +372,40 @@ def pack_parameters(rotor: CardanRotor) -> tuple[FloatArray, FloatArray]:
     return p, table
 
 
-def preset_crack(
-    path: str | Path,
-    breathing: Callable[[FloatArray], npt.ArrayLike],
-    *,
-    response_dependent: bool = False,
-) -> CardanCrack | None:
-    """Crack of a preset's ``[crack]`` table (depth a/D, angle) with a given breathing function.
+def preset_crack(path: str | Path, *, model: str | None = None) -> CardanCrack | None:
+    """Drive-shaft crack described by a preset's ``[crack]`` table.
 
     Parameters
     ----------
     path : str or Path
-        TOML preset.
-    breathing : callable
-        f(alpha) in [0, 1] [-] for opening angles alpha [rad] (1 = open).
-    response_dependent : bool
-        Opening angle relative to the deflection direction instead of the shaft angle.
+        TOML preset with ``[crack]`` keys ``model``, ``depth_ratio`` [-], ``angle`` [rad] and optionally
+        ``n_harmonics`` (truncated Fourier series of the weight-dominated model).
+    model : str or None
+        Override of the breathing model name (``open``, ``mayes``, ``gasch``, ``weight_dominated``,
+        ``response_dependent``); ``n_harmonics`` is used only with ``weight_dominated``.
 
     Returns
     -------
     CardanCrack or None
-        ``None`` when the preset has no ``[crack]`` table. The open-crack losses come from
-        :func:`rotorlab.models._cardan_crack.open_crack_losses` with the ``[drive]`` shaft.
+        ``None`` when the preset has no ``[crack]`` table; else
+        :func:`rotorlab.models._cardan_crack.make_cardan_crack` on the ``[drive]`` shaft.
     """
     data = tomllib.loads(Path(path).read_text(encoding="utf-8"))
     if "crack" not in data:
         return None
+    table = data["crack"]
+    name = str(table["model"]) if model is None else model
     shaft = CardanShaft(**data["drive"])
-    loss_xi, loss_eta = open_crack_losses(
-        depth_ratio=float(data["crack"]["depth_ratio"]),
+    harmonics = table.get("n_harmonics") if name == "weight_dominated" else None
+    return make_cardan_crack(
+        name,
+        depth_ratio=float(table["depth_ratio"]),
         radius=shaft.radius,
-        length=shaft.length,
+        span=shaft.length,
         youngs_modulus=shaft.youngs_modulus,
         poisson_ratio=shaft.poisson_ratio,
-    )
-    return CardanCrack.from_breathing(
-        breathing,
-        loss_xi=loss_xi,
-        loss_eta=loss_eta,
-        response_dependent=response_dependent,
-        angle=float(data["crack"].get("angle", 0.0)),
+        angle=float(table.get("angle", 0.0)),
+        n_harmonics=None if harmonics is None else int(harmonics),
     )
 
 
@@ -417,6 +413,7 @@ def load_cardan_preset(
     path: str | Path,
     *,
     with_fluid: bool = True,
+    with_crack: bool = False,
     crack: CardanCrack | None = None,
 ) -> CardanRotor:
     """Build a :class:`CardanRotor` from a TOML preset (e.g. ``assets/presets/paper002_cardan.toml``).
@@ -428,8 +425,10 @@ def load_cardan_preset(
         optionally ``[fluid]`` (SI units throughout).
     with_fluid : bool
         Use the ``[fluid]`` table (True) or run in air (False).
+    with_crack : bool
+        Place the crack of the ``[crack]`` table (:func:`preset_crack`) on the drive shaft.
     crack : CardanCrack or None
-        Breathing crack to place on the drive shaft (built from ``[crack]`` by the caller).
+        Explicit crack; overrides ``with_crack``.
 
     Returns
     -------
@@ -437,6 +436,8 @@ def load_cardan_preset(
     """
     data = tomllib.loads(Path(path).read_text(encoding="utf-8"))
     fluid = FluidProperties(**data["fluid"]) if with_fluid and "fluid" in data else None
+    if crack is None and with_crack:
+        crack = preset_crack(path)
     return CardanRotor(
         drive=CardanShaft(**data["drive"]),
         driven=CardanShaft(**data["driven"]),
