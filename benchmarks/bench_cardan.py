@@ -30,7 +30,9 @@ def timed(fn: Callable[[], CardanResult]) -> tuple[float, CardanResult]:
 
 
 def main() -> None:
+    start = time.perf_counter()
     rotor = load_cardan_preset(PRESET, with_crack=True)  # weight-dominated, 4-harmonic series
+    setup = time.perf_counter() - start
     cases = {
         "RK4 1 ms (numba)": lambda: run_cardan(rotor, duration=DURATION, method="RK4", time_step=1e-3),
         "RK4 0.25 ms (numba)": lambda: run_cardan(rotor, duration=DURATION, method="RK4", time_step=2.5e-4),
@@ -48,6 +50,7 @@ def main() -> None:
     for name, first, warm, n_rhs, ok in rows:
         flag = "yes" if warm <= TARGET and ok else "NO"
         print(f"{name:22s} {first:10.4f} {warm:10.4f} {n_rhs:8d} {baseline / warm:10.1f} {flag:>8s}")
+    print(f"setup (preset + crack table of {rotor.crack.table.shape[1] if rotor.crack else 0} angles): {setup:.3f} s")
 
 
 if __name__ == "__main__":
