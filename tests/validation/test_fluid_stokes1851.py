@@ -17,9 +17,9 @@ from rotorlab.elements.fluid import fluid_coefficients, stokes_h
 
 pytestmark = pytest.mark.validation
 
-# The next term of both expansions is O(s^-3); the bound c3/s^3 with c3 = 2 covers its coefficient
-# (measured: |error| * s^3 < 1.1 for s >= 20).
-ASYMPTOTIC_C3 = 2.0
+# The next term of both expansions is O(s^-3); its coefficient tends to 1/(2 sqrt2) = 0.354 (measured
+# |error| s^3 = 0.330 ... 0.3536 for s = 20 ... 1000), so the bound 0.5/s^3 fails for a wrong O(1/s^2) term.
+ASYMPTOTIC_C3 = 0.5
 INVISCID_RTOL = 1e-3  # at s > 1e4 the viscous correction 2 sqrt2 / s is < 3e-4, inside 1e-3
 
 
