@@ -92,16 +92,34 @@ import numpy.typing as npt
 
 from rotorlab.elements.fluid import FluidCoefficients, FluidProperties, fluid_coefficients
 from rotorlab.models import _cardan_kernel as kernel
-from rotorlab.models._cardan_crack import CardanCrack, make_cardan_crack
+from rotorlab.models._cardan_crack import CardanCrack, crack_from_model, make_cardan_crack, open_crack_losses
+from rotorlab.models._cardan_joint import (
+    bending_moments,
+    output_angle,
+    rigid_joint_acceleration,
+    speed_ratio,
+    speed_ratio_derivative,
+    torque_ratio,
+)
 
 __all__ = [
     "FLUID_MODAL_FACTOR",
+    "CardanCrack",
     "CardanRotor",
     "CardanShaft",
     "MotorDrive",
+    "bending_moments",
+    "crack_from_model",
     "load_cardan_preset",
+    "make_cardan_crack",
+    "open_crack_losses",
+    "output_angle",
     "pack_parameters",
     "preset_crack",
+    "rigid_joint_acceleration",
+    "speed_ratio",
+    "speed_ratio_derivative",
+    "torque_ratio",
 ]
 
 FloatArray = npt.NDArray[np.float64]
