@@ -203,8 +203,8 @@ def test_rk4_at_1ms_agrees_with_dop853() -> None:
 
 
 # Same-window spectra of force and response at one frequency: ratio equals the receptance up to leakage of
-# neighbouring lines (Hann, 2 s window, lines >= 5 Hz apart: < 1e-3) and the tiny speed ripple; 1 %.
-RECEPTANCE_RTOL = 1e-2
+# neighbouring lines (Hann, 2 s window) and the tiny speed ripple; observed <= 7e-6, asserted 1e-4.
+RECEPTANCE_RTOL = 1e-4
 
 
 @pytest.mark.parametrize("beta_deg", [5.0, 15.0])
