@@ -204,6 +204,7 @@ def _harmonics(delta: FloatArray) -> FloatArray:
     h[0] = samples.mean(axis=0)
     for k, (n, trig) in enumerate(((1, np.cos), (1, np.sin), (2, np.cos), (2, np.sin)), start=1):
         h[k] = (2.0 / 8.0) * np.einsum("n,nij->ij", trig(n * phi), samples)
+    h = 0.5 * (h + np.swapaxes(h, 1, 2))  # exactly symmetric, so every K(Phi) is
     h.setflags(write=False)
     return h
 
