@@ -130,7 +130,8 @@ def forced_response_plot(fr: DeLavalForcedResult, component: int, *, legend: boo
     """Amplitude of one rotating-frame coordinate (0 = xi, 1 = eta, 2 = u) vs spin speed, log scale.
 
     Unbalance response (paper 000 eqs. 3.7-3.8, Figure 5) and disc-weight response (eqs. 3.9-3.12,
-    Figure 6), with the sub-critical speed (eq. 3.13) and the longitudinal eigenvalue marked when in range.
+    Figure 6), with the resonance speeds of the weight marked when in range: the sub-critical speed (eq. 3.13)
+    and the longitudinal one.
     """
     name, label = FORCED_COMPONENTS[component]
     speed = rad_s_to_rpm(np.asarray(fr.speeds, dtype=float))
@@ -139,7 +140,7 @@ def forced_response_plot(fr: DeLavalForcedResult, component: int, *, legend: boo
     weight = hv.Curve((speed, _positive(fr.gravity[:, component])), label="disc weight", **dims)
     marks = [rad_s_to_rpm(float(fr.subcritical_speed)), rad_s_to_rpm(float(fr.longitudinal_speed))]
     shown = [m for m in marks if speed.size and speed.min() <= m <= speed.max()]
-    lines = hv.VLines(shown, kdims=[FORCED_SPEED], label="sub-critical / longitudinal speed")
+    lines = hv.VLines(shown, kdims=[FORCED_SPEED], label="resonance speeds")
     return (unbalance * weight * lines).opts(
         hv.opts.Curve(line_width=2),
         hv.opts.VLines(color="gray", line_dash="dashed"),
@@ -149,7 +150,7 @@ def forced_response_plot(fr: DeLavalForcedResult, component: int, *, legend: boo
             height=PLOT_HEIGHT - 60,
             framewise=True,
             show_grid=True,
-            legend_position="bottom_right",
+            legend_position="top_left",
             show_legend=legend,
             title=label.split(" [")[0],
         ),

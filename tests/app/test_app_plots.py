@@ -109,7 +109,7 @@ def test_forced_curves_are_the_amplitudes_in_mm(component: int) -> None:
         positive = expected > 0
         np.testing.assert_allclose(drawn[positive], expected[positive], rtol=DATA_RTOL)
         assert np.isnan(drawn[~positive]).all()  # a log axis cannot draw zero: left out, not faked
-    lines = _element(overlay, "sub-critical / longitudinal speed")
+    lines = _element(overlay, "resonance speeds")
     np.testing.assert_allclose(lines.dimension_values(0), [fr.subcritical_speed * RPM_PER_RAD_S], rtol=DATA_RTOL)
     hv.render(overlay)
 

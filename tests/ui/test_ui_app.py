@@ -1,0 +1,125 @@
+"""The served app in Debian's chromium: moving the crack-depth slider updates the eigenvalue diagram and the
+3D trajectory in the page, with no error shown, logged by the server, or reported by the browser console.
+It also saves the README's screenshot (assets/screenshot.png).
+"""
+
+import logging
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+from playwright.sync_api import Browser, ConsoleMessage, Error, Page, ViewportSize, expect
+
+pytestmark = pytest.mark.ui
+
+SCREENSHOT = Path(__file__).resolve().parents[2] / "assets" / "screenshot.png"
+#: README image budget [bytes] (the brief: keep it under 300 kB).
+SCREENSHOT_MAX_BYTES = 300_000
+#: Layout size of the README picture [CSS px] and its pixel ratio [-] (tall enough for all three cards).
+SCREENSHOT_VIEWPORT: ViewportSize = {"width": 1280, "height": 1950}
+SCREENSHOT_PIXEL_RATIO = 0.65
+#: Longest wait for the first render and for an update to reach the page [ms]: measured 2-5 s on 2 cores
+#: with software WebGL; generous because the browser and the server share those cores with other work.
+RENDER_TIMEOUT_MS = 60_000
+
+_MODELS = "[...Bokeh.documents[0].all_models]"
+_FLAT = "(col => Array.from(col.length === 1 && col[0] && col[0].length !== undefined ? col[0] : col))"
+#: Checksum of every Campbell curve in the page: the sum of its finite frequencies, one number per source.
+CAMPBELL = f"""() => {_MODELS}
+    .filter(m => m.type === 'ColumnDataSource' && 'campbell_frequency' in m.data)
+    .map(s => {_FLAT}(s.data.campbell_frequency).filter(Number.isFinite).reduce((a, b) => a + b, 0))"""
+#: The 3D trajectory's axial coordinates as the Plotly pane holds them (its trace arrays live in a CDS).
+TRAJECTORY_Z = f"""() => {{
+    const plot = {_MODELS}.find(m => m.type === 'panel.models.plotly.PlotlyPlot');
+    return plot && plot.data_sources.length ? {_FLAT}(plot.data_sources[0].data.z) : [] }}"""
+READY = f"""() => window.Bokeh && Bokeh.documents.length > 0
+    && ({CAMPBELL})().length >= 3 && ({TRAJECTORY_Z})().length > 100"""
+
+
+class _Errors(logging.Handler):
+    def __init__(self) -> None:
+        super().__init__(level=logging.ERROR)
+        self.records: list[logging.LogRecord] = []
+
+    def emit(self, record: logging.LogRecord) -> None:
+        self.records.append(record)
+
+
+@pytest.fixture
+def server_errors() -> Iterator[list[logging.LogRecord]]:
+    """ERROR records logged in this process (the in-process server's callbacks report exceptions so)."""
+    handler = _Errors()
+    logging.getLogger().addHandler(handler)
+    yield handler.records
+    logging.getLogger().removeHandler(handler)
+
+
+def test_crack_slider_updates_campbell_and_trajectory(
+    page: Page, browser: Browser, served_app: str, server_errors: list[logging.LogRecord]
+) -> None:
+    console: list[ConsoleMessage] = []
+    page_errors: list[Error] = []
+    page.on("console", lambda message: console.append(message))
+    page.on("pageerror", lambda error: page_errors.append(error))
+
+    page.goto(served_app)
+    page.wait_for_function(READY, timeout=RENDER_TIMEOUT_MS)
+    slider = page.get_by_role("slider", name="crack depth a/D [-]")
+    expect(slider).to_have_attribute("aria-valuetext", "0.50", timeout=RENDER_TIMEOUT_MS)
+    campbell_before = page.evaluate(CAMPBELL)
+    trajectory_before = page.evaluate(TRAJECTORY_Z)
+
+    slider.focus()
+    slider.press("ArrowLeft")  # one step (0.01); a/D = 0.5 is the top of the range
+    expect(slider).to_have_attribute("aria-valuetext", "0.49", timeout=RENDER_TIMEOUT_MS)
+    page.wait_for_function(
+        f"before => JSON.stringify(({CAMPBELL})()) !== JSON.stringify(before)",
+        arg=campbell_before,
+        timeout=RENDER_TIMEOUT_MS,
+    )
+    page.wait_for_function(
+        f"before => JSON.stringify(({TRAJECTORY_Z})()) !== JSON.stringify(before)",
+        arg=trajectory_before,
+        timeout=RENDER_TIMEOUT_MS,
+    )
+    campbell_after, trajectory_after = page.evaluate(CAMPBELL), page.evaluate(TRAJECTORY_Z)
+    assert len(campbell_after) == len(campbell_before)  # same curves, new data
+    assert campbell_after != campbell_before
+    assert len(trajectory_after) == len(trajectory_before) and trajectory_after != trajectory_before
+
+    body = page.inner_text("body")
+    for marker in ("Traceback", "Exception", "Error"):
+        assert marker not in body
+    errors = [m for m in console if m.type == "error"]
+    assert not errors, [f"{m.type}: {m.text}" for m in errors]
+    assert not page_errors, [str(e) for e in page_errors]
+    assert not server_errors, [r.getMessage() for r in server_errors]
+
+    _save_screenshot(browser, served_app)
+    assert 0 < SCREENSHOT.stat().st_size < SCREENSHOT_MAX_BYTES
+
+
+def _save_screenshot(browser: Browser, url: str) -> None:
+    """The whole page (all three cards) in a tall window at a reduced pixel ratio, within the PNG budget."""
+    context = browser.new_context(viewport=SCREENSHOT_VIEWPORT, device_scale_factor=SCREENSHOT_PIXEL_RATIO)
+    try:
+        page = context.new_page()
+        page.goto(url)
+        page.wait_for_function(READY, timeout=RENDER_TIMEOUT_MS)
+        # Playwright's CSS locators pierce Panel's shadow roots: wait for the drawn 3D scene and no spinner.
+        expect(page.locator(".js-plotly-plot .gl-container canvas").first).to_be_visible(timeout=RENDER_TIMEOUT_MS)
+        spinners = page.locator(".MuiCircularProgress-root, .pn-loading")
+        expect(spinners).to_have_count(0, timeout=RENDER_TIMEOUT_MS)
+        page.wait_for_timeout(1000)  # one more second for WebGL to paint
+        page.screenshot(path=str(SCREENSHOT))
+    finally:
+        context.close()
+
+
+def test_console_handler_records_errors(page: Page) -> None:
+    """The console check above can fail: an error logged by a page is caught by the same kind of handler."""
+    console: list[ConsoleMessage] = []
+    page.on("console", lambda message: console.append(message))
+    page.set_content("<script>console.error('deliberate')</script>")
+    page.wait_for_function("() => document.readyState === 'complete'")
+    assert [m.text for m in console if m.type == "error"] == ["deliberate"]
