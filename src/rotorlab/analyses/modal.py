@@ -104,6 +104,27 @@ def _rigid_free_basis(m: FloatArray, k: FloatArray) -> FloatArray:
     return np.asarray(scipy.linalg.null_space((m @ rigid).T), dtype=np.float64)
 
 
+def _ritz_basis(basis: FloatArray, m: FloatArray, k: FloatArray, c: FloatArray, n_modes: int) -> FloatArray:
+    """Lowest undamped modes augmented with static corrections for the localised damping.
+
+    The ``n_modes`` lowest modes of the symmetric parts of (K, M) are augmented by ``K^-1 e_j`` for every DOF
+    ``j`` touched by a localised damper (bearings; at most ``n_modes`` of them, proportional damping needs
+    none), which captures the local damper deformation that the low modes miss (modal truncation
+    augmentation, Dickens, Nakagawa & Wittbrodt, Comput. Struct. 62 (1997) 985-998). The result is
+    M-orthonormalised by solving the projected eigenproblem.
+    """
+    k_sym = basis.T @ (0.5 * (k + k.T)) @ basis
+    m_r = basis.T @ m @ basis
+    _, vecs = scipy.linalg.eigh(k_sym, m_r, subset_by_index=(0, n_modes - 1))
+    dampers = np.nonzero(np.any(np.abs(c) > 0.0, axis=0))[0]
+    if 0 < dampers.size <= n_modes:
+        loads = basis.T[:, dampers]
+        vecs = np.hstack([vecs, scipy.linalg.solve(k_sym, loads, assume_a="sym")])
+        _, mixed = scipy.linalg.eigh(vecs.T @ k_sym @ vecs, vecs.T @ m_r @ vecs)
+        vecs = vecs @ mixed
+    return np.asarray(basis @ vecs, dtype=np.float64)
+
+
 def prepare_blocks(system: FESystem, *, basis_modes: int | None = None) -> list[ModalBlock]:
     """Split an assembled system into independent blocks in reduced (rigid-body-free) coordinates.
 
@@ -124,9 +145,7 @@ def prepare_blocks(system: FESystem, *, basis_modes: int | None = None) -> list[
         if basis.shape[1] == 0:
             continue
         if basis_modes is not None and basis_modes < basis.shape[1]:
-            k_sym = basis.T @ (0.5 * (k + k.T)) @ basis
-            _, vecs = scipy.linalg.eigh(k_sym, basis.T @ m @ basis, subset_by_index=(0, basis_modes - 1))
-            basis = basis @ vecs
+            basis = _ritz_basis(basis, m, k, system.damping[ix], basis_modes)
         mr = basis.T @ m @ basis
         lu = scipy.linalg.lu_factor(mr)
         blocks.append(

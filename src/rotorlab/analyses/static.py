@@ -8,6 +8,7 @@ node 0 are held (``uz``, ``rz``); gravity is lateral, so these restraints carry 
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -78,8 +79,10 @@ def run_static(rotor: FERotor, *, gravity: float = STANDARD_GRAVITY) -> StaticRe
     free = np.setdiff1d(np.arange(n), np.union1d([2, 5], system.constrained))
     k_free = system.stiffness[np.ix_(free, free)]
     try:
-        q_free = scipy.linalg.solve(k_free, load[free], assume_a="sym")
-    except np.linalg.LinAlgError as exc:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", scipy.linalg.LinAlgWarning)
+            q_free = scipy.linalg.solve(k_free, load[free], assume_a="sym")
+    except (np.linalg.LinAlgError, scipy.linalg.LinAlgWarning) as exc:
         raise ValueError("run_static: the bearings do not restrain the rotor laterally (K is singular)") from exc
     q = np.zeros(n)
     q[free] = q_free
