@@ -77,10 +77,11 @@ def test_synchrosqueeze_axes() -> None:
 
 
 def test_fast_and_ssqueezepy_ridges_agree_on_a_chirp() -> None:
-    x = np.cos(2 * np.pi * (10 * T + 9 * T**2))
+    t = T[:2000]  # 2 s, 10 -> 46 Hz: extract_ridges is O(n_freq^2) per column, keep the unit test short
+    x = np.cos(2 * np.pi * (10 * t + 9 * t**2))
     ssq = synchrosqueeze(x, FS, transform="stft")
     fast = ssq_ridge(ssq, method="fast")
-    reference = ssq_ridge(ssq, method="ssqueezepy")
+    reference = ssq_ridge(ssq, method="ssqueezepy", parallel=False)
     # both solve the same objective; ssqueezepy's backtracking matches costs to eps, so ties could differ,
     # but a clean chirp has a unique optimum
     np.testing.assert_array_equal(fast.index, reference.index)

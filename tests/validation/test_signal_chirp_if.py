@@ -49,6 +49,15 @@ def ssq_stft_result():
     return synchrosqueeze(X, FS, transform="stft")
 
 
+@pytest.fixture(scope="module")
+def cwt_ridges(ssq_cwt_result):
+    # ssqueezepy's serial kernel: its threaded one is slower on a shared 2-core machine (benchmarks/)
+    return {
+        "fast": ssq_ridge(ssq_cwt_result, method="fast"),
+        "ssqueezepy": ssq_ridge(ssq_cwt_result, method="ssqueezepy", parallel=False),
+    }
+
+
 @pytest.mark.parametrize("penalty", [0.0, 2.0])
 def test_stft_ridge(penalty: float) -> None:
     sg = spectrogram(X, FS, nperseg=256, hop=16)
@@ -60,15 +69,15 @@ def test_stft_ridge(penalty: float) -> None:
 
 @pytest.mark.parametrize("method", ["fast", "ssqueezepy"])
 def test_ssq_stft_ridge(ssq_stft_result, method: str) -> None:
-    ridge = ssq_ridge(ssq_stft_result, method=method)
+    ridge = ssq_ridge(ssq_stft_result, method=method, parallel=False)
     df = ssq_stft_result.frequency[1] - ssq_stft_result.frequency[0]
     err = np.abs(ridge.frequency - (F0 + RATE * T))[_inner(T)]
     assert err.max() <= 0.5 * df + ROUNDING
 
 
 @pytest.mark.parametrize("method", ["fast", "ssqueezepy"])
-def test_ssq_cwt_ridge(ssq_cwt_result, method: str) -> None:
-    ridge = ssq_ridge(ssq_cwt_result, method=method)
+def test_ssq_cwt_ridge(ssq_cwt_result, cwt_ridges, method: str) -> None:
+    ridge = cwt_ridges[method]
     f_true = F0 + RATE * T
     local_step = np.gradient(ssq_cwt_result.frequency)[ridge.index]
     bound = 0.5 * local_step + RATE * GMW_DURATION / (2 * np.pi * f_true)
@@ -80,7 +89,5 @@ def test_ssq_cwt_ridge(ssq_cwt_result, method: str) -> None:
     assert np.all(np.abs(ridge.frequency - f_true)[fast_part] <= 0.51 * local_step[fast_part])
 
 
-def test_both_ridges_agree(ssq_cwt_result) -> None:
-    fast = ssq_ridge(ssq_cwt_result, method="fast")
-    reference = ssq_ridge(ssq_cwt_result, method="ssqueezepy")
-    np.testing.assert_array_equal(fast.index, reference.index)
+def test_both_ridges_agree(cwt_ridges) -> None:
+    np.testing.assert_array_equal(cwt_ridges["fast"].index, cwt_ridges["ssqueezepy"].index)
