@@ -129,7 +129,7 @@ def test_unbounded_growth_stops_cleanly() -> None:
     system = SecondOrderSystem(mass=np.eye(1), stiffness=-np.eye(1))  # statically unstable: cosh growth
     res = integrate_newmark(
         system, _zero_load(1), ConstantSpeed(speed=0.0), 100.0, initial_state=([1e-3], [0.0]),
-        time_step=0.01, options=NewmarkOptions(max_displacement=1.0),
+        time_step=0.01, options=NewmarkOptions(max_displacement=1.0, compiled=False),
     )  # fmt: skip
     assert res.status == STATUS_DIVERGED and not res.success
     # x = 1e-3 cosh(t) reaches 1 at t = acosh(1000) = 7.6 s
@@ -200,3 +200,45 @@ def test_system_validation() -> None:
     with pytest.raises(ValueError, match="dofs"):
         selection_map([0, 0], 3)
     np.testing.assert_array_equal(selection_map([2, 0], 3), [[0, 0, 1], [1, 0, 0]])
+
+
+# The compiled loop solves the same equations with a reference inverse, Woodbury and defect correction to
+# 1e-14; over 1000 steps rounding differences stay around 1e-12 of the response.
+LOOPS_RTOL = 1e-9
+
+
+@pytest.mark.parametrize("gyro", [False, True], ids=["no-gyro", "gyro"])
+def test_compiled_and_python_loops_agree(gyro: bool) -> None:
+    base = _mathieu_system(0.3)
+    g = np.array([[0.0, 0.3], [-0.3, 0.0]]) if gyro else None
+
+    def batch(angles: np.ndarray) -> np.ndarray:
+        assert base.local_stiffness is not None
+        return np.stack([base.local_stiffness(float(a), np.zeros(2)) for a in angles])
+
+    system = SecondOrderSystem(
+        mass=base.mass, stiffness=base.stiffness, damping=base.damping, gyroscopic=g,
+        local_map=base.local_map, local_stiffness=base.local_stiffness, local_stiffness_batch=batch,
+    )  # fmt: skip
+    ramp = SpeedRamp(start_speed=0.1, end_speed=1.5, acceleration=0.07)
+    runs = [
+        integrate_newmark(system, _forcing, ramp, 20.0, time_step=0.02, options=NewmarkOptions(compiled=c))
+        for c in (False, True)
+    ]
+    scale = np.abs(runs[0].displacement).max()
+    np.testing.assert_allclose(runs[1].displacement, runs[0].displacement, rtol=0, atol=LOOPS_RTOL * scale)
+    np.testing.assert_allclose(
+        runs[1].velocity, runs[0].velocity, rtol=0, atol=LOOPS_RTOL * np.abs(runs[0].velocity).max()
+    )
+    assert runs[1].n_steps == runs[0].n_steps == 1000
+
+
+def test_compiled_loop_stops_on_divergence() -> None:
+    system = SecondOrderSystem(mass=np.eye(1), stiffness=-np.eye(1))
+    res = integrate_newmark(
+        system, _zero_load(1), ConstantSpeed(speed=0.0), 100.0, initial_state=([1e-3], [0.0]),
+        time_step=0.01, options=NewmarkOptions(max_displacement=1.0, compiled=True),
+    )  # fmt: skip
+    assert res.status == STATUS_DIVERGED
+    assert res.t[-1] == pytest.approx(math.acosh(1000.0), abs=0.02)
+    assert res.t.size == res.n_steps + 1

@@ -12,7 +12,7 @@ along +X (shaft and disc weight), a residual bow in the shape of the first bendi
 static equilibrium under gravity (and bow, at the initial angle), so there is no step load at ``t = 0``.
 
 A breathing crack enters as a local change of the stiffness of one element (``crack``, see
-:class:`ElementStiffness`): the integrator treats it implicitly within the step.
+:class:`ElementCrack`): the integrator treats it implicitly within the step.
 
 Paper: Mehralian, Firouz-Abadi & Yousefi, "Effect of support parameters on the vibrations of a cracked rotor
 passing through critical speed" (paper 001), eq. (1) and section 4 (Newmark integration of the start-up).
@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Protocol
 
 import numpy as np
 import numpy.typing as npt
@@ -31,30 +30,36 @@ import scipy.linalg as sla
 from rotorlab.analyses._transient_loads import make_load, unbalance_reaction
 from rotorlab.analyses.drives import Drive, TorqueDrive
 from rotorlab.analyses.static import STANDARD_GRAVITY
+from rotorlab.cracks.models import CrackModel
 from rotorlab.integrate.newmark import NewmarkOptions, NewmarkResult, integrate_newmark, suggest_time_step
 from rotorlab.integrate.system import FreeSpin, SecondOrderSystem
-from rotorlab.models.fe_rotor import FERotor, assemble
+from rotorlab.models.fe_rotor import FERotor, _element_matrices, assemble
 
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.intp]
 
 
-class ElementStiffness(Protocol):
-    """A breathing crack as the angle- (and response-) dependent stiffness of one shaft element."""
+@dataclass(frozen=True, slots=True, kw_only=True)
+class ElementCrack:
+    """A breathing crack in one shaft element of the FE rotor.
 
-    @property
-    def element(self) -> int:
-        """Index of the cracked element."""
-        ...
+    Parameters
+    ----------
+    element : int
+        Index of the cracked element; the rotor's element there must be the model's intact element.
+    model : CrackModel
+        Breathing model (:mod:`rotorlab.cracks.models`): its ``stiffness_change(angle, q_element)`` is the
+        local stiffness block the integrator treats implicitly.
+    """
 
-    @property
-    def response_dependent(self) -> bool:
-        """True when the stiffness depends on the element's displacements."""
-        ...
+    element: int
+    model: CrackModel
 
-    def stiffness_change(self, angle: float, q_element: FloatArray) -> FloatArray:
-        """Element stiffness minus the intact one, 12x12 in the element DOF order [N/m, N, N m/rad]."""
-        ...
+    def __post_init__(self) -> None:
+        if self.element < 0:
+            raise ValueError(f"element must be >= 0, got {self.element!r}")
+        if not isinstance(self.model, CrackModel):
+            raise ValueError(f"model must implement CrackModel, got {type(self.model).__name__}")
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -193,8 +198,22 @@ class _Model:
     polar_inertia: float
 
 
-def _crack_block(crack: ElementStiffness, dofs: IntArray) -> tuple[FloatArray, object]:
-    """Selection map of the cracked element's retained DOFs and the restricted stiffness-change callable."""
+#: The rotor's element and the crack model's intact element must agree to this relative tolerance.
+_INTACT_RTOL = 1e-6
+
+
+def _crack_block(rotor: FERotor, crack: ElementCrack, dofs: IntArray) -> tuple[FloatArray, object, object]:
+    """Selection map of the cracked element's retained DOFs, the restricted dK callable and its batch form."""
+    if crack.element >= len(rotor.shaft):
+        raise ValueError(f"crack.element must be in [0, {len(rotor.shaft) - 1}], got {crack.element}")
+    k_rotor = _element_matrices(rotor)[crack.element].stiffness
+    k_model = np.asarray(crack.model.intact_stiffness)
+    if not np.allclose(k_rotor, k_model, rtol=_INTACT_RTOL, atol=_INTACT_RTOL * float(np.abs(k_model).max())):
+        raise ValueError(
+            f"crack.model's intact element differs from the rotor's element {crack.element} "
+            "(length, diameter, material, Timoshenko flag must match)"
+        )
+    model = crack.model
     pos = {int(d): i for i, d in enumerate(dofs)}
     glob = 6 * crack.element + np.arange(12)
     keep12 = np.array([j for j in range(12) if int(glob[j]) in pos], dtype=np.intp)
@@ -205,19 +224,26 @@ def _crack_block(crack: ElementStiffness, dofs: IntArray) -> tuple[FloatArray, o
     def local(angle: float, q_local: FloatArray) -> FloatArray:
         q12 = np.zeros(12)
         q12[keep12] = q_local
-        return np.asarray(crack.stiffness_change(angle, q12)[sel], dtype=np.float64)
+        return np.asarray(model.stiffness_change(angle, q12)[sel], dtype=np.float64)
 
-    return lmap, local
+    if model.response_dependent:
+        return lmap, local, None
+    k_intact = np.asarray(model.intact_stiffness)[sel]
+
+    def batch(angles: FloatArray) -> FloatArray:
+        return np.asarray(model.stiffness(angles)[:, keep12][:, :, keep12] - k_intact, dtype=np.float64)
+
+    return lmap, local, batch
 
 
-def _full_model(rotor: FERotor, crack: ElementStiffness | None) -> _Model:
+def _full_model(rotor: FERotor, crack: ElementCrack | None) -> _Model:
     fe = assemble(rotor)
     dofs = _kept_dofs(rotor)
     ix = np.ix_(dofs, dofs)
     spin = np.zeros(rotor.n_dof)
     spin[5 : 6 * rotor.n_nodes : 6] = 1.0
     inertia = float(spin @ fe.mass @ spin)
-    lmap, local = (None, None) if crack is None else _crack_block(crack, dofs)
+    lmap, local, batch = (None, None, None) if crack is None else _crack_block(rotor, crack, dofs)
     system = SecondOrderSystem(
         mass=fe.mass[ix],
         stiffness=fe.stiffness[ix],
@@ -225,7 +251,8 @@ def _full_model(rotor: FERotor, crack: ElementStiffness | None) -> _Model:
         gyroscopic=fe.gyroscopic[ix],
         local_map=lmap,
         local_stiffness=local,  # type: ignore[arg-type]
-        response_dependent=False if crack is None else crack.response_dependent,
+        response_dependent=False if crack is None else bool(crack.model.response_dependent),
+        local_stiffness_batch=batch,  # type: ignore[arg-type]
     )
     return _Model(system=system, dofs=dofs, basis=None, polar_inertia=inertia)
 
@@ -265,6 +292,7 @@ def _reduce(model: _Model, n_modes: int, load_shapes: FloatArray) -> _Model:
         local_map=None if s.local_map is None else s.local_map @ t,
         local_stiffness=s.local_stiffness,
         response_dependent=s.response_dependent,
+        local_stiffness_batch=s.local_stiffness_batch,
     )
     return _Model(system=reduced, dofs=model.dofs, basis=t, polar_inertia=model.polar_inertia)
 
@@ -342,7 +370,7 @@ def run_transient(
     *,
     outputs: TransientOutputs | None = None,
     options: TransientOptions | None = None,
-    crack: ElementStiffness | None = None,
+    crack: ElementCrack | None = None,
 ) -> TransientResult:
     """Time response of an FE rotor driven through (or captured at) its critical speeds.
 
@@ -358,8 +386,8 @@ def run_transient(
         Nodes to return and decimation.
     options : TransientOptions, optional
         Step, gravity, bow, modal reduction, integrator options.
-    crack : ElementStiffness, optional
-        Breathing crack as a local stiffness change of one element.
+    crack : ElementCrack, optional
+        Breathing crack in one element (a local stiffness change, implicit in the step).
 
     Returns
     -------

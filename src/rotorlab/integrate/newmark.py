@@ -39,6 +39,7 @@ import numpy as np
 import numpy.typing as npt
 import scipy.linalg as sla
 
+from rotorlab.integrate._newmark_kernel import step_chunk
 from rotorlab.integrate.system import FreeSpin, LoadFunction, SecondOrderSystem
 
 FloatArray = npt.NDArray[np.float64]
@@ -88,6 +89,9 @@ class NewmarkOptions:
         The run stops with ``STATUS_DIVERGED`` when any saved or computed coordinate exceeds this [m, rad].
     save_every : int
         Keep every ``save_every``-th step in the result (the last step is always kept).
+    compiled : bool
+        Use the numba loop (:mod:`rotorlab.integrate._newmark_kernel`) when it applies: prescribed spin and no
+        response-dependent block (an angle-only block needs ``local_stiffness_batch``). Same equations.
     """
 
     alpha: float = 0.0
@@ -96,6 +100,7 @@ class NewmarkOptions:
     max_iterations: int = 50
     max_displacement: float = math.inf
     save_every: int = 1
+    compiled: bool = True
 
     def __post_init__(self) -> None:
         if not (-1.0 / 3.0 <= self.alpha <= 0.0):
@@ -386,6 +391,16 @@ class _Saver:
         self.angle, self.speed = np.empty(m), np.empty(m)
         self.count = 0
 
+    def save_chunk(self, k0: int, t: FloatArray, hist: FloatArray, angle: FloatArray, speed: FloatArray) -> None:
+        """Store the saved steps among ``k0 .. k0 + len(t) - 1`` from the histories ``hist = (d, v, a)``."""
+        k = k0 + np.arange(t.size)
+        sel = np.nonzero((k % self.every == 0) | (k == self.n_steps))[0]
+        i, j = self.count, self.count + sel.size
+        self.t[i:j] = t[sel]
+        self.d[i:j], self.v[i:j], self.a[i:j] = (hist[q][np.ix_(sel, self.dofs)] for q in range(3))
+        self.angle[i:j], self.speed[i:j] = angle[sel], speed[sel]
+        self.count = j
+
     def maybe_save(self, step: int, t: float, s: _State) -> None:
         """Store the state if ``step`` is a saved step."""
         if step % self.every and step != self.n_steps:
@@ -511,7 +526,8 @@ def integrate_newmark(
     state = _initial_state(stepper, load, spin, d0a, v0a)
     saver = _Saver(n_steps, opt.save_every, dofs)
     saver.maybe_save(0, 0.0, state)
-    status, step = _run(stepper, load, spin, state, saver)
+    run = _run_compiled if _compiled_applies(system, spin, opt) else _run
+    status, step = run(stepper, load, spin, state, saver)
     c = saver.count
     return NewmarkResult(
         t=saver.t[:c],
@@ -554,4 +570,55 @@ def _run(
                 saver.maybe_save(k, float(t[j]), state)
                 return status, k
             saver.maybe_save(k, float(t[j]), state)
+    return STATUS_SUCCESS, n_steps
+
+
+def _compiled_applies(system: SecondOrderSystem, spin: PrescribedSpin | FreeSpin, opt: NewmarkOptions) -> bool:
+    if not opt.compiled or isinstance(spin, FreeSpin) or system.response_dependent:
+        return False
+    return system.local_stiffness is None or system.local_stiffness_batch is not None
+
+
+def _kernel_inputs(stepper: _Stepper) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Stacked matrices, local map and coefficients for the compiled loop."""
+    sys, opt = stepper.sys, stepper.opt
+    n = sys.n
+    g = np.zeros((n, n)) if sys.gyroscopic is None else sys.gyroscopic
+    base = stepper.solver.base
+    gyro_s = stepper.ap * stepper.c1 * g
+    mats = np.ascontiguousarray(np.stack([sys.mass, sys.damping_matrix, g, sys.stiffness, base, gyro_s]))
+    lmap = np.zeros((1, n)) if sys.local_map is None else np.ascontiguousarray(sys.local_map)
+    coef = np.array([stepper.c0, stepper.c1, stepper.ap, opt.alpha, stepper.h, opt.beta, opt.gamma,
+                     opt.max_displacement])  # fmt: skip
+    return mats, lmap, coef
+
+
+def _run_compiled(
+    stepper: _Stepper, load: LoadFunction, spin: PrescribedSpin | FreeSpin, state: _State, saver: _Saver
+) -> tuple[int, int]:
+    """The stepping loop through the numba kernel, chunk by chunk; returns (status, steps taken)."""
+    assert not isinstance(spin, FreeSpin)
+    sys, h, n_steps = stepper.sys, stepper.h, saver.n_steps
+    mats, lmap, coef = _kernel_inputs(stepper)
+    flags = np.array([sys.gyroscopic is not None, sys.local_map is not None])
+    st = np.ascontiguousarray(np.stack([state.d, state.v, state.a, state.f_ext, state.f_int]))
+    for k0 in range(1, n_steps + 1, _CHUNK):
+        k1 = min(k0 + _CHUNK, n_steps + 1)
+        t = h * np.arange(k0, k1, dtype=np.float64)
+        angle, speed, acc = spin.kinematics(t)
+        forces = np.ascontiguousarray(load(t, angle, speed, acc), dtype=np.float64)
+        if sys.local_stiffness_batch is not None:
+            dks = np.ascontiguousarray(sys.local_stiffness_batch(angle), dtype=np.float64)
+        else:
+            dks = np.zeros((t.size, 1, 1))
+        hist = np.empty((3, t.size, sys.n))
+        done, status, refreshes, _ = step_chunk(mats, lmap, dks, forces, np.ascontiguousarray(speed), st, coef,
+                                                flags, hist[0], hist[1], hist[2])  # fmt: skip
+        stepper.solver.n_factorizations += int(refreshes)
+        stepper.count(int(done))
+        if status != STATUS_SUCCESS:
+            saver.n_steps = k0 + int(done) - 1
+        saver.save_chunk(k0, t[:done], hist[:, :done], angle[:done], speed[:done])
+        if status != STATUS_SUCCESS:
+            return int(status), k0 + int(done) - 1
     return STATUS_SUCCESS, n_steps

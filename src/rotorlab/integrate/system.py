@@ -57,6 +57,9 @@ class SecondOrderSystem:
         ``dK(angle, L q) -> (p, p)`` stiffness change of the local block [N/m, N, N m/rad].
     response_dependent : bool
         True when ``dK`` depends on ``L q`` (the step then iterates to convergence).
+    local_stiffness_batch : callable, optional
+        Vectorised ``dK`` of an angle-only block: ``angles (m,) [rad] -> (m, p, p)``; lets the integrator
+        precompute a chunk of steps and run its compiled loop. Must agree with ``local_stiffness``.
     """
 
     mass: FloatArray
@@ -66,6 +69,7 @@ class SecondOrderSystem:
     local_map: FloatArray | None = None
     local_stiffness: LocalStiffness | None = None
     response_dependent: bool = False
+    local_stiffness_batch: Callable[[FloatArray], FloatArray] | None = None
     n: int = field(init=False)
 
     def __post_init__(self) -> None:
@@ -90,6 +94,8 @@ class SecondOrderSystem:
             object.__setattr__(self, "local_map", lm)
         if self.response_dependent and self.local_stiffness is None:
             raise ValueError("response_dependent requires local_stiffness")
+        if self.local_stiffness_batch is not None and (self.local_stiffness is None or self.response_dependent):
+            raise ValueError("local_stiffness_batch needs an angle-only local_stiffness")
 
     @property
     def damping_matrix(self) -> FloatArray:
