@@ -64,6 +64,8 @@ class FrontTable:
         ``dC_k/dtheta`` [-/rad].
     s4, s5 : numpy.ndarray, shape (n + 1,)
         ``sin(theta) F1(lambda)`` and ``cos(theta) F2(lambda)`` at the strip tips [-].
+    hermite : numpy.ndarray, shape (n, 4, 13)
+        Cubic Hermite polynomial of ``C_k`` on each interval, in powers of the local coordinate ``t in [0, 1]``.
     """
 
     depth_ratio: float
@@ -72,6 +74,7 @@ class FrontTable:
     rate: FloatArray
     s4: FloatArray
     s5: FloatArray
+    hermite: FloatArray
 
 
 def _lambda_tip(abar: float, theta: FloatArray) -> FloatArray:
@@ -97,6 +100,12 @@ def front_table(depth_ratio: float) -> FrontTable:
     cumulative[12, 1:] = np.cumsum(area_pieces)
     rate = np.vstack([theta_integrand(abar, theta), area_rate])
     lam = _lambda_tip(abar, theta)
+    h = np.diff(theta)[:, None]
+    c0, c1 = cumulative[:, :-1].T, cumulative[:, 1:].T
+    r0, r1 = rate[:, :-1].T * h, rate[:, 1:].T * h
+    hermite = np.stack([c0, r0, -3 * c0 - 2 * r0 + 3 * c1 - r1, 2 * c0 + r0 - 2 * c1 + r1], axis=1)
+    for arr in (theta, cumulative, rate, hermite):
+        arr.setflags(write=False)
     return FrontTable(
         depth_ratio=d,
         theta=theta,
@@ -104,6 +113,7 @@ def front_table(depth_ratio: float) -> FrontTable:
         rate=rate,
         s4=np.sin(theta) * tpi_f1(lam),
         s5=np.cos(theta) * tpi_f2(lam),
+        hermite=hermite,
     )
 
 
@@ -168,16 +178,13 @@ def open_front_intervals(table: FrontTable, p4: float, p5: float) -> list[tuple[
     return list(zip(edges[::2], edges[1::2], strict=True))
 
 
-def _cumulative_at(table: FrontTable, theta: float) -> FloatArray:
-    """Cubic Hermite interpolation of ``C_k`` at ``theta`` [-]."""
+def _cumulative_at(table: FrontTable, theta: FloatArray) -> FloatArray:
+    """Cubic Hermite interpolation of ``C_k`` (13,) at each of the angles ``theta`` (m,) -> (m, 13) [-]."""
     th = table.theta
-    i = min(max(int(np.searchsorted(th, theta)) - 1, 0), th.size - 2)
-    h = th[i + 1] - th[i]
-    t = (theta - th[i]) / h
-    h00, h10 = 2 * t**3 - 3 * t**2 + 1, t**3 - 2 * t**2 + t
-    h01, h11 = -2 * t**3 + 3 * t**2, t**3 - t**2
-    c, r = table.cumulative, table.rate
-    out: FloatArray = h00 * c[:, i] + h10 * h * r[:, i] + h01 * c[:, i + 1] + h11 * h * r[:, i + 1]
+    idx = np.clip(np.searchsorted(th, theta) - 1, 0, th.size - 2)
+    t = ((theta - th[idx]) / (th[idx + 1] - th[idx]))[:, None]
+    p = table.hermite[idx]
+    out: FloatArray = p[:, 0] + t * (p[:, 1] + t * (p[:, 2] + t * p[:, 3]))
     return out
 
 
@@ -203,9 +210,14 @@ def partial_strip_integrals(depth_ratio: float, p4: float, p5: float) -> tuple[F
     if d == 0.0:
         return np.zeros(12), 0.0
     table = front_table(d)
-    total = np.zeros(13)
-    for lo, hi in open_front_intervals(table, p4, p5):
-        total += _cumulative_at(table, hi) - _cumulative_at(table, lo)
+    intervals = open_front_intervals(table, p4, p5)
+    if not intervals:
+        return np.zeros(12), 0.0
+    if intervals == [(float(table.theta[0]), float(table.theta[-1]))]:
+        total = np.array(table.cumulative[:, -1])
+    else:
+        ends = _cumulative_at(table, np.array(intervals).ravel())
+        total = (ends[1::2] - ends[0::2]).sum(axis=0)
     return total[:12], float(total[12] / table.cumulative[12, -1])
 
 

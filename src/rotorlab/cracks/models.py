@@ -116,7 +116,10 @@ class CrackModel(Protocol):
 # ---------------------------------------------------------------------------------- breathing functions
 def mayes_breathing(angle: npt.ArrayLike) -> FloatArray:
     """Mayes & Davies cosine breathing ``f = (1 + cos Phi)/2`` [-] (``Phi = 0`` fully open)."""
-    out: FloatArray = 0.5 * (1.0 + np.cos(np.asarray(angle, dtype=np.float64)))
+    phi = np.asarray(angle, dtype=np.float64)
+    if phi.ndim == 0:
+        return np.asarray(0.5 * (1.0 + math.cos(float(phi))))
+    out: FloatArray = 0.5 * (1.0 + np.cos(phi))
     return out
 
 
@@ -210,6 +213,10 @@ def _harmonics(delta: FloatArray) -> FloatArray:
 
 
 def _trig_basis(phi: FloatArray) -> FloatArray:
+    if phi.ndim == 0:  # scalar fast path (math is ~10x cheaper than numpy ufuncs on 0-d arrays)
+        p = float(phi)
+        c, s = math.cos(p), math.sin(p)
+        return np.array([1.0, c, s, c * c - s * s, 2.0 * s * c])
     return np.stack([np.ones_like(phi), np.cos(phi), np.sin(phi), np.cos(2 * phi), np.sin(2 * phi)], axis=-1)
 
 
@@ -225,7 +232,7 @@ class _Interpolated:
         k_c = np.array(self.shaft.intact.stiffness)
         k_c.setflags(write=False)
         object.__setattr__(self, "_k_intact", k_c)
-        object.__setattr__(self, "_h", _harmonics(k_c - self.shaft.open_stiffness()))
+        object.__setattr__(self, "_h", _harmonics(k_c - self.shaft.open_stiffness()).reshape(5, 144))
 
     @property
     def intact_stiffness(self) -> FloatArray:
@@ -234,7 +241,7 @@ class _Interpolated:
 
     def _loss(self, phi: FloatArray, f: FloatArray) -> FloatArray:
         weights = _trig_basis(phi) * f[..., None]
-        out: FloatArray = np.einsum("...k,kij->...ij", weights, self._h)
+        out: FloatArray = (weights @ self._h).reshape(*phi.shape, 12, 12)
         return out
 
     def breathing(self, angle: npt.ArrayLike, local_displacement: FloatArray | None = None) -> FloatArray:

@@ -158,24 +158,42 @@ class CrackedShaft:
     @property
     def load_map(self) -> FloatArray:
         """``A`` (6x6): node-2 loads to crack-section loads in the stationary frame [-, m]."""
-        a = np.eye(6)
-        lever = self.length - self.crack_position
-        a[3, 1] = -lever
-        a[4, 0] = lever
-        return a
+        if "load_map" not in self._cache:
+            a = np.eye(6)
+            lever = self.length - self.crack_position
+            a[3, 1] = -lever
+            a[4, 0] = lever
+            a.setflags(write=False)
+            self._cache["load_map"] = a
+        out = self._cache["load_map"]
+        assert isinstance(out, np.ndarray)
+        return out
 
     @property
     def rigid_transfer(self) -> FloatArray:
         """``G = [-R, I]`` (6x12): node-2 displacement relative to the rigid motion of node 1 [-, m]."""
-        r = np.eye(6)
-        r[0, 4] = self.length
-        r[1, 3] = -self.length
-        return np.hstack([-r, np.eye(6)])
+        if "rigid" not in self._cache:
+            r = np.eye(6)
+            r[0, 4] = self.length
+            r[1, 3] = -self.length
+            g = np.hstack([-r, np.eye(6)])
+            g.setflags(write=False)
+            self._cache["rigid"] = g
+        out = self._cache["rigid"]
+        assert isinstance(out, np.ndarray)
+        return out
 
     @property
     def cantilever_flexibility(self) -> FloatArray:
-        """Intact node-2 flexibility ``(K_intact[6:, 6:])^-1`` [m/N, 1/N, rad/(N m)]."""
-        return np.asarray(np.linalg.inv(self.intact.stiffness[6:, 6:]), dtype=np.float64)
+        """Intact node-2 flexibility ``(K_intact[6:, 6:])^-1`` [m/N, 1/N, rad/(N m)] (computed once)."""
+        if "flex" not in self._cache:
+            flex = np.linalg.inv(self.intact.stiffness[6:, 6:])
+            flex = 0.5 * (flex + flex.T)
+            flex.setflags(write=False)
+            self._cache["flex"] = flex
+        out = self._cache["flex"]
+        assert isinstance(out, np.ndarray)
+        return out
 
     def crack_compliance(self) -> FloatArray:
         """Open-crack compliance ``C_c`` (6x6) in the crack frame [SI] (paper 000 section 2)."""
@@ -198,11 +216,11 @@ class CrackedShaft:
         numpy.ndarray
             ``G^T (C_b + B^T C_c B)^-1 G`` [N/m, N, N m/rad].
         """
-        b = np.einsum("...ij,jk->...ik", crack_frame_map(angle), self.load_map)
-        total = self.cantilever_flexibility + np.einsum("...ji,...jk,...kl->...il", b, crack_compliance, b)
+        b = crack_frame_map(angle) @ self.load_map
+        total = self.cantilever_flexibility + np.swapaxes(b, -1, -2) @ crack_compliance @ b
         k22 = np.linalg.inv(total)
         g = self.rigid_transfer
-        k = np.einsum("ji,...jk,kl->...il", g, k22, g)
+        k = g.T @ k22 @ g
         out: FloatArray = 0.5 * (k + np.swapaxes(k, -1, -2))
         return out
 
