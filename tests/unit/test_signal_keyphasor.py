@@ -59,3 +59,25 @@ def test_invalid_inputs() -> None:
     km = keyphasor_marks(np.linspace(0, 2.5 * np.pi, 100), FS)
     with pytest.raises(ValueError, match="four"):
         angle_from_marks(km, FS, 100)
+
+
+def test_order_tracking_from_a_measured_keyphasor_only() -> None:
+    # the realistic chain: a once-per-revolution pulse -> marks -> angle -> order tracking of a run-up
+    from rotorlab.signal.order_tracking import order_track
+
+    fs = 10_000.0
+    t = np.arange(30_000) / fs
+    phi = 2 * np.pi * (8.0 * t + 2.0 * t**2)  # 8 -> 20 Hz in 3 s
+    x = 1e-4 * np.cos(phi + 0.7) + 2e-5 * np.cos(2 * phi - 0.2)
+    pulse = (np.mod(phi, 2 * np.pi) < 0.2).astype(float)
+    rebuilt = angle_from_marks(keyphasor_from_pulses(pulse, fs, threshold=0.5), fs, t.size)
+    ot = order_track(x, fs, rebuilt, orders=(1, 2))
+    # each mark is found to within half a sample: eps = 2 pi 20 Hz / (2 fs) = 6.3e-3 rad of angle at the top
+    # speed, which the spline carries into the angle. An angle error eps moves the k-th order's phase by
+    # <= k eps, and turns the strong 1X into spurious content of relative size <= eps that leaks into the
+    # fitted orders: <= eps on the 1X, <= (A1 / A2) eps on the five times weaker 2X.
+    eps = 2 * np.pi * 20.0 / (2 * fs)
+    np.testing.assert_allclose(ot.amplitude[:, 0], 1e-4, rtol=eps)
+    np.testing.assert_allclose(ot.amplitude[:, 1], 2e-5, rtol=5 * eps)
+    np.testing.assert_allclose(ot.phase[:, 0], 0.7, atol=2 * eps)
+    np.testing.assert_allclose(ot.phase[:, 1], -0.2, atol=2 * eps + 5 * eps)

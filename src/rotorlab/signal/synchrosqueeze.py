@@ -289,7 +289,7 @@ def fast_ridge(
 
 
 def ssq_ridge(
-    ssq: Synchrosqueezed, *, method: RidgeMethod = "fast", penalty: float = 2.0, parallel: bool = True
+    ssq: Synchrosqueezed, *, method: RidgeMethod = "fast", penalty: float = 2.0, parallel: bool = False
 ) -> Ridge:
     """Instantaneous-frequency ridge of a synchrosqueezed transform.
 
@@ -302,7 +302,9 @@ def ssq_ridge(
     penalty : float
         Jump penalty [-] (per unit squared of log-frequency for the CWT, per Hz^2 for the STFT).
     parallel : bool
-        Passed to ``extract_ridges`` (ssqueezepy's threaded kernels); ignored by ``"fast"``.
+        Passed to ``extract_ridges``: its threaded kernels (ssqueezepy's default) or, by default here, the
+        serial ones, which give the same ridge and were 4-10x faster on a shared 2-core machine
+        (benchmarks/bench_signal.py); ignored by ``"fast"``.
 
     Returns
     -------
