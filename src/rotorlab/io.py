@@ -42,10 +42,12 @@ A rotor file (or the same structure as a ``dict``) uses SI units and keys named 
     amplitude = 1e-5             # [m] at the largest point of the shape
     phase = 0.0                  # [rad] direction of the bow from +X towards +Y
 
-    [crack]
-    position = 0.6               # [m] centre of the cracked element
-    depth_ratio = 0.3            # [-] a / D
-    model = "open"               # breathing model name of the crack module
+    [crack]                      # element from rotorlab.elements.cracked_shaft
+    position = 0.6               # [m] crack position (inside the element that contains it; at a node:
+                                 #     the element to its right, crack at that element's left end)
+    depth_ratio = 0.3            # [-] a / D (limit set by the crack module per element kind)
+    model = "open"               # open, mayes, gasch, weight_dominated, response_dependent
+    kind = "flexibility"         # or "area_moment" (paper 001 section moments)
 
     [fluid]
     start = 0.2                  # [m]
@@ -61,6 +63,7 @@ its unit and the bound.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import tomllib
 from collections.abc import Mapping
@@ -72,15 +75,15 @@ import numpy as np
 from rotorlab.elements.bearing import Bearing
 from rotorlab.elements.disk import Disk, disk_from_geometry
 from rotorlab.materials import Material
-from rotorlab.models.fe_rotor import FERotor, FluidSpan, ShaftSegment, Unbalance
+from rotorlab.models.fe_rotor import CrackSpec, FERotor, FluidSpan, ShaftSegment, Unbalance, cracked_element_stiffness
 
 __all__ = ["load_rotor", "POSITION_TOL", "RotorFileError", "CRACK_MODELS"]
 
 POSITION_TOL = 1e-6
 """Relative tolerance (to the total length) for matching a position to a node [-]."""
 
-CRACK_MODELS = ("open", "mayes", "gasch", "al_shudeifat", "response")
-"""Crack model names accepted in ``[crack] model``."""
+CRACK_MODELS = ("open", "mayes", "gasch", "weight_dominated", "response_dependent")
+"""Crack model names accepted in ``[crack] model`` (the registry of ``rotorlab.cracks.models``)."""
 
 _TOP_KEYS = {"model", "materials", "shaft", "disk", "bearing", "unbalance", "bow", "crack", "fluid", "meta"}
 _BEARING_KEYS = {
@@ -272,11 +275,14 @@ def _bow(data: Mapping[str, Any], rotor: FERotor) -> tuple[float, ...]:
     return tuple(np.column_stack([shape * math.cos(phase), shape * math.sin(phase)]).ravel().tolist())
 
 
-def _check_crack(data: Mapping[str, Any], total: float) -> None:
+def _crack(data: Mapping[str, Any], rotor: FERotor) -> CrackSpec | None:
+    """``[crack]`` -> CrackSpec in the element containing the position (the right one at a node)."""
     t = data.get("crack")
     if t is None:
-        return
-    _unknown(t, {"position", "depth_ratio", "model"}, "crack")
+        return None
+    _unknown(t, {"position", "depth_ratio", "model", "kind"}, "crack")
+    nodes = rotor.node_positions
+    total = float(nodes[-1])
     position = _num(t, "position", "crack", "m", strict=False)
     if position > total:
         raise RotorFileError(f"crack.position must be in [0, {total}] [m], got {position}")
@@ -286,12 +292,22 @@ def _check_crack(data: Mapping[str, Any], total: float) -> None:
     model = t.get("model", "open")
     if model not in CRACK_MODELS:
         raise RotorFileError(f"crack.model must be one of {CRACK_MODELS}, got {model!r}")
-    # The cracked FE element belongs to the crack-mechanics module (rotorlab.elements.cracked_shaft). It has
-    # not landed, so a valid [crack] table is refused rather than silently ignored.
-    raise RotorFileError(
-        "[crack] is valid but cannot be modelled yet: the cracked shaft element "
-        "(rotorlab.elements.cracked_shaft) is not available in this version of rotorlab"
+    kind = t.get("kind", "flexibility")
+    if kind not in ("flexibility", "area_moment"):
+        raise RotorFileError(f"crack.kind must be 'flexibility' or 'area_moment', got {kind!r}")
+    element = min(int(np.searchsorted(nodes, position, side="right")) - 1, len(rotor.shaft) - 1)
+    spec = CrackSpec(
+        element=element,
+        crack_position=min(max(position - float(nodes[element]), 0.0), rotor.shaft[element].length),
+        depth_ratio=depth,
+        model=model,
+        kind=kind,
     )
+    try:
+        cracked_element_stiffness(dataclasses.replace(rotor, crack=spec), 0.0)
+    except ValueError as exc:  # depth beyond the element kind's limit, hollow element, ...
+        raise RotorFileError(f"crack: {exc}") from exc
+    return spec
 
 
 def _fluid(data: Mapping[str, Any], rotor: FERotor) -> tuple[FluidSpan, ...]:
@@ -373,7 +389,6 @@ def load_rotor(source: str | Path | Mapping[str, Any]) -> FERotor:
     shaft = _shaft(data, materials)
     base = FERotor(shaft=shaft, **_model_options(data))
     nodes = base.node_positions
-    _check_crack(data, float(nodes[-1]))
     dry = FERotor(
         shaft=shaft,
         disks=_disks(data, materials, nodes),
@@ -383,6 +398,7 @@ def load_rotor(source: str | Path | Mapping[str, Any]) -> FERotor:
     )
     fluid = _fluid(data, dry)
     bow = _bow(data, dry)
+    crack = _crack(data, dry)
     return FERotor(
         shaft=dry.shaft,
         disks=dry.disks,
@@ -393,4 +409,5 @@ def load_rotor(source: str | Path | Mapping[str, Any]) -> FERotor:
         timoshenko=dry.timoshenko,
         rayleigh_alpha=dry.rayleigh_alpha,
         rayleigh_beta=dry.rayleigh_beta,
+        crack=crack,
     )

@@ -97,12 +97,24 @@ def test_unknown_top_level_table_is_refused() -> None:
         ({"position": 0.5, "depth_ratio": 1.5, "model": "open"}, r"crack.depth_ratio must be in \(0, 1\] \[-\]"),
         ({"position": 0.5, "depth_ratio": 0.3, "model": "magic"}, r"crack.model must be one of"),
         ({"position": 2.0, "depth_ratio": 0.3}, r"crack.position must be in \[0, 1.0\] \[m\]"),
-        ({"position": 0.5, "depth_ratio": 0.3, "model": "open"}, r"\[crack\] is valid but cannot be modelled"),
+        ({"position": 0.5, "depth_ratio": 0.7, "model": "open"}, r"crack: .*depth_ratio .*\[0, 0.5\] \[-\]"),
+        ({"position": 0.5, "depth_ratio": 0.3, "kind": "glued"}, r"crack.kind must be"),
     ],
 )
-def test_crack_table_validated_and_never_ignored(crack: dict[str, Any], match: str) -> None:
+def test_crack_table_validated(crack: dict[str, Any], match: str) -> None:
     with pytest.raises(RotorFileError, match=match):
         load_rotor({**BASE, "crack": crack})
+
+
+@pytest.mark.parametrize(("position", "element", "local"), [(0.5, 2, 0.0), (0.6, 2, 0.1), (1.0, 3, 0.25)])
+def test_crack_lands_in_the_containing_element(position: float, element: int, local: float) -> None:
+    rotor = load_rotor({**BASE, "crack": {"position": position, "depth_ratio": 0.3}})
+    assert rotor.crack is not None
+    assert rotor.crack.element == element
+    assert rotor.crack.crack_position == pytest.approx(local)
+    # the crack softens the rotor (frozen open at Phi = 0): first frequency below the intact one
+    cracked = run_modal(rotor, 0.0, n_modes=1).natural_frequencies[0]
+    assert cracked < run_modal(load_rotor(BASE), 0.0, n_modes=1).natural_frequencies[0]
 
 
 def test_fluid_adds_mass_and_damping() -> None:

@@ -195,6 +195,7 @@ def run_campbell(
     n_modes: int = 12,
     refine: bool = True,
     basis_modes: int | None = -1,
+    crack_angle: float = 0.0,
 ) -> CampbellResult:
     """Campbell diagram with mode tracking, critical speeds and instability flags.
 
@@ -216,6 +217,9 @@ def run_campbell(
         reduction. On the paper 001 rotor the default changes the tracked frequencies by < 1e-5 relative
         (tests/unit/test_fe_campbell.py); use None when exactness matters more than speed.
 
+    crack_angle : float
+        Shaft angle [rad] at which a crack is frozen (see ``run_modal``).
+
     Returns
     -------
     CampbellResult
@@ -229,7 +233,7 @@ def run_campbell(
         basis_modes = n_modes + BASIS_MARGIN
     if basis_modes is not None and basis_modes < n_modes:
         raise ValueError(f"basis_modes must be >= n_modes = {n_modes} [-] or None, got {basis_modes}")
-    blocks = prepare_blocks(assemble(rotor), basis_modes=basis_modes)
+    blocks = prepare_blocks(assemble(rotor, crack_angle=crack_angle), basis_modes=basis_modes)
     tracks = [_block_track(block, grid, n_modes) for block in blocks]
     columns = [(b, c) for b, t in enumerate(tracks) for c in range(t.lam.shape[1])]
     lam = np.concatenate([t.lam for t in tracks], axis=1)

@@ -279,7 +279,7 @@ def modal_quantities(lam: ComplexArray) -> tuple[FloatArray, FloatArray, FloatAr
     return lam.imag.copy(), wn, -lam.real / wn, 2.0 * np.pi * (-lam.real) / lam.imag
 
 
-def run_modal(rotor: FERotor, speed: float, *, n_modes: int = 12) -> ModalResult:
+def run_modal(rotor: FERotor, speed: float, *, n_modes: int = 12, crack_angle: float = 0.0) -> ModalResult:
     """Damped natural frequencies, damping, whirl and mode shapes of an FE rotor.
 
     Parameters
@@ -290,6 +290,9 @@ def run_modal(rotor: FERotor, speed: float, *, n_modes: int = 12) -> ModalResult
         Spin speed [rad/s].
     n_modes : int
         Number of lowest oscillatory modes returned (fewer if the model has fewer).
+    crack_angle : float
+        Shaft angle [rad] at which a crack is frozen (stationary-frame analysis of the non-rotating cracked
+        shaft; exact at speed 0, the rotating crack makes the system periodic otherwise).
 
     Returns
     -------
@@ -298,7 +301,7 @@ def run_modal(rotor: FERotor, speed: float, *, n_modes: int = 12) -> ModalResult
     """
     if n_modes < 1:
         raise ValueError(f"n_modes must be >= 1 [-], got {n_modes}")
-    system = assemble(rotor)
+    system = assemble(rotor, crack_angle=crack_angle)
     blocks = prepare_blocks(system)
     lam, shapes, kinds = modes_at_speed(blocks, rotor.n_dof, float(speed))
     lam, shapes, kinds = lam[:n_modes], shapes[:, :n_modes], kinds[:n_modes]

@@ -34,12 +34,14 @@ from rotorlab.elements.shaft import ElementMatrices, tube_element
 from rotorlab.materials import Material
 
 __all__ = [
+    "CrackSpec",
     "FERotor",
     "FESystem",
     "FluidSpan",
     "ShaftSegment",
     "Unbalance",
     "assemble",
+    "cracked_element_stiffness",
     "LATERAL_LOCAL",
 ]
 
@@ -145,6 +147,38 @@ class Unbalance:
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
+class CrackSpec:
+    """A transverse crack in one shaft element (the element comes from ``rotorlab.elements.cracked_shaft``).
+
+    Parameters
+    ----------
+    element : int
+        Index of the cracked element (a solid element: ``inner_diameter == 0``).
+    crack_position : float
+        Axial position of the crack from the element's left node [m], in [0, element length].
+    depth_ratio : float
+        Crack depth a / D [-] (the crack module enforces its own limit per element kind).
+    model : str
+        Breathing model name of ``rotorlab.cracks.models`` (open, mayes, gasch, weight_dominated,
+        response_dependent).
+    kind : str
+        ``"flexibility"`` (paper 000 compliance) or ``"area_moment"`` (paper 001 section moments).
+    """
+
+    element: int
+    crack_position: float
+    depth_ratio: float
+    model: str = "open"
+    kind: str = "flexibility"
+
+    def __post_init__(self) -> None:
+        _check("CrackSpec", "crack_position", self.crack_position, "m", strict=False)
+        _check("CrackSpec", "depth_ratio", self.depth_ratio, "-", strict=False)
+        if self.kind not in ("flexibility", "area_moment"):
+            raise ValueError(f"CrackSpec.kind must be 'flexibility' or 'area_moment', got {self.kind!r}")
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
 class FERotor:
     """Finite-element rotor-bearing model.
 
@@ -173,6 +207,9 @@ class FERotor:
     constraints : tuple of int
         Global DOF indices held at zero (rigid supports, e.g. ``6 * node + 0`` and ``+ 1`` for a pinned
         node); they are removed from every analysis.
+    crack : CrackSpec or None
+        Transverse crack. Its stiffness depends on the shaft angle; ``assemble`` freezes it at
+        ``crack_angle`` (default 0: crack at +X, fully open under gravity sag).
     """
 
     shaft: tuple[ShaftSegment, ...]
@@ -186,6 +223,7 @@ class FERotor:
     unbalances: tuple[Unbalance, ...] = ()
     bow: tuple[float, ...] = ()
     constraints: tuple[int, ...] = ()
+    crack: CrackSpec | None = None
 
     def __post_init__(self) -> None:
         if not self.shaft:
@@ -206,8 +244,22 @@ class FERotor:
                 raise ValueError(f"FERotor: element index {idx} outside [0, {n_el - 1}]")
         if any(not 0 <= d < self.n_dof for d in self.constraints):
             raise ValueError(f"FERotor.constraints: DOF indices must be in [0, {self.n_dof - 1}]")
+        if self.crack is not None:
+            self._check_crack(self.crack)
         if self.bow and len(self.bow) != 2 * n_nodes:
             raise ValueError(f"FERotor.bow must have 2 * n_nodes = {2 * n_nodes} entries [m], got {len(self.bow)}")
+
+    def _check_crack(self, crack: CrackSpec) -> None:
+        n_el = len(self.shaft)
+        if not 0 <= crack.element < n_el:
+            raise ValueError(f"FERotor.crack.element {crack.element} outside [0, {n_el - 1}]")
+        seg = self.shaft[crack.element]
+        if seg.inner_diameter != 0.0:
+            raise ValueError("FERotor.crack: the cracked element must be solid (inner_diameter = 0 [m])")
+        if crack.crack_position > seg.length:
+            raise ValueError(
+                f"FERotor.crack.crack_position must be <= element length {seg.length} [m], got {crack.crack_position}"
+            )
 
     @property
     def n_nodes(self) -> int:
@@ -256,6 +308,32 @@ class FESystem:
         return int(self.node_positions.size)
 
 
+def cracked_element_stiffness(rotor: FERotor, crack_angle: float) -> FloatArray:
+    """Stiffness (12 x 12) of the cracked element at shaft angle ``crack_angle`` [rad] (stationary frame).
+
+    Uses ``rotorlab.elements.cracked_shaft.CrackedShaft`` and the breathing model of
+    ``rotorlab.cracks.models``; response-dependent models are evaluated for the static sag alone.
+    """
+    from rotorlab.cracks.models import make_crack_model
+    from rotorlab.elements.cracked_shaft import CrackedShaft, ElementKind
+
+    spec = rotor.crack
+    if spec is None:
+        raise ValueError("rotor has no crack")
+    seg = rotor.shaft[spec.element]
+    shaft = CrackedShaft(
+        length=seg.length,
+        radius=seg.outer_diameter / 2.0,
+        material=seg.material,
+        depth_ratio=spec.depth_ratio,
+        crack_position=spec.crack_position,
+        kind=ElementKind(spec.kind),
+        timoshenko=rotor.timoshenko,
+    )
+    model = make_crack_model(spec.model, shaft)
+    return np.asarray(model.stiffness(crack_angle, None), dtype=np.float64)
+
+
 def _element_matrices(rotor: FERotor) -> list[ElementMatrices]:
     overrides = dict(rotor.element_overrides)
     cache: dict[tuple[float, float, float, Material], ElementMatrices] = {}
@@ -295,8 +373,8 @@ def _fluid_matrix(length: float) -> FloatArray:
     return out
 
 
-def _structure(rotor: FERotor, n: int) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """Shaft + disk mass, stiffness and gyroscopic matrices (n x n)."""
+def _structure(rotor: FERotor, n: int, crack_angle: float = 0.0) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Shaft + disk mass, stiffness and gyroscopic matrices (n x n); a crack is frozen at ``crack_angle``."""
     m = np.zeros((n, n))
     k = np.zeros((n, n))
     g = np.zeros((n, n))
@@ -305,6 +383,10 @@ def _structure(rotor: FERotor, n: int) -> tuple[FloatArray, FloatArray, FloatArr
         m[sl, sl] += el.mass
         k[sl, sl] += el.stiffness
         g[sl, sl] += el.gyroscopic
+    if rotor.crack is not None:
+        i = rotor.crack.element
+        sl = slice(6 * i, 6 * i + 12)
+        k[sl, sl] += cracked_element_stiffness(rotor, crack_angle) - _element_matrices(rotor)[i].stiffness
     for node, disk in rotor.disks:
         sl = slice(6 * node, 6 * node + 6)
         m[sl, sl] += disk.mass_matrix()
@@ -335,13 +417,16 @@ def _add_bearings(rotor: FERotor, m: FloatArray, k: FloatArray, c: FloatArray) -
     return pedestal_dofs
 
 
-def assemble(rotor: FERotor) -> FESystem:
+def assemble(rotor: FERotor, *, crack_angle: float = 0.0) -> FESystem:
     """Assemble the global M, K, C, G of a rotor.
 
     Parameters
     ----------
     rotor : FERotor
         The model.
+    crack_angle : float
+        Shaft angle Phi at which a crack's stiffness is frozen [rad] (0: crack normal along +X, open under
+        gravity). The cracked element keeps the intact mass (flexibility kind).
 
     Returns
     -------
@@ -349,7 +434,7 @@ def assemble(rotor: FERotor) -> FESystem:
         Dense matrices in global DOF order (6 per node, then 2 per pedestal).
     """
     n = rotor.n_dof
-    m, k, g = _structure(rotor, n)
+    m, k, g = _structure(rotor, n, crack_angle)
     c = rotor.rayleigh_alpha * m + rotor.rayleigh_beta * k
     lengths = [s.length for s in rotor.shaft]
     for span in rotor.fluid:
