@@ -155,6 +155,13 @@ def test_weight_dominated_fourier_form() -> None:
     assert mean[1] == pytest.approx(full[:-1, 1].mean(), rel=1e-3)
 
 
+@pytest.mark.parametrize(("name", "limit"), [("open", 0.5), ("mayes", 0.5), ("gasch", 0.5),
+                                              ("weight_dominated", 0.8), ("response_dependent", 0.5)])  # fmt: skip
+def test_depth_limits_are_stated(name: str, limit: float) -> None:
+    assert _model(name).max_depth_ratio == limit
+    assert cm.MayesCrack(shaft=_shaft(0.7, "area_moment")).max_depth_ratio == 0.8
+
+
 def test_model_specific_validation() -> None:
     with pytest.raises(ValueError, match="area_moment"):
         cm.WeightDominatedCrack(shaft=_shaft(0.3))

@@ -99,6 +99,11 @@ class CrackModel(Protocol):
         """Stiffness of the uncracked element (12x12) [N/m, N, N m/rad]."""
         ...
 
+    @property
+    def max_depth_ratio(self) -> float:
+        """Largest crack depth a/D [-] the model accepts (its element raises ValueError beyond it)."""
+        ...
+
     def stiffness(self, angle: npt.ArrayLike, local_displacement: FloatArray | None = None) -> FloatArray:
         """Element stiffness in the stationary frame at shaft angle(s) ``Phi`` [rad].
 
@@ -235,6 +240,11 @@ class _Interpolated:
         object.__setattr__(self, "_h", _harmonics(k_c - self.shaft.open_stiffness()).reshape(5, 144))
 
     @property
+    def max_depth_ratio(self) -> float:
+        """Largest crack depth a/D [-]: 0.5 on a flexibility element, 0.8 on an area-moment element."""
+        return self.shaft.max_depth_ratio
+
+    @property
     def intact_stiffness(self) -> FloatArray:
         """Stiffness of the uncracked element [N/m, N, N m/rad]."""
         return self._k_intact
@@ -308,7 +318,10 @@ def weight_dominated_section(angle: float, depth_ratio_h_over_R: float, radius: 
     Open part: crack region ``{xi >= R (1 - mu)}`` on the tension side ``X >= X_n`` of a horizontal neutral
     axis through the centroid ``X_n`` of the effective section (disc minus open part), found by fixed-point
     iteration from ``X_n = 0``. The tilt of the neutral axis caused by ``I_XY`` is neglected (physics
-    reference 1c). Moments are centroidal, in the stationary frame.
+    reference 1c). Moments are centroidal, in the stationary frame. The crack is fully open for
+    ``|Phi| <= Phi1``, ``tan(Phi1) = (1 - mu + e/R)/(b/R)`` (the open section's centroid is at
+    ``X = -e cos(Phi)``; the physics reference's ``asin(1 - mu) + asin(e/R)`` takes it at ``-e`` and is 1-2 deg
+    too large), and fully closed for ``|Phi| >= Phi2 = pi - asin(1 - mu)``.
 
     Parameters
     ----------
@@ -378,6 +391,11 @@ class WeightDominatedCrack:
         if self.shaft.depth_ratio == 0.0:
             return self.shaft.intact
         return self.shaft.area_moment_element(area=row[0], i_xx=row[1], i_yy=row[2], i_xy=row[3])
+
+    @property
+    def max_depth_ratio(self) -> float:
+        """Largest crack depth a/D [-]: 0.5 on a flexibility element, 0.8 on an area-moment element."""
+        return self.shaft.max_depth_ratio
 
     @property
     def intact_stiffness(self) -> FloatArray:
@@ -457,6 +475,11 @@ class ResponseDependentCrack:
     def __post_init__(self) -> None:
         if self.shaft.kind is not ElementKind.FLEXIBILITY:
             raise ValueError("ResponseDependentCrack.shaft must be a flexibility element")
+
+    @property
+    def max_depth_ratio(self) -> float:
+        """Largest crack depth a/D [-]: 0.5 on a flexibility element, 0.8 on an area-moment element."""
+        return self.shaft.max_depth_ratio
 
     @property
     def intact_stiffness(self) -> FloatArray:

@@ -48,12 +48,15 @@ from rotorlab.materials import Material
 FloatArray = npt.NDArray[np.float64]
 
 __all__ = [
+    "AREA_MOMENT_MAX_DEPTH_RATIO",
     "CrackedShaft",
     "ElementKind",
     "equivalent_length",
     "rotation_matrix",
 ]
 
+#: Depth limit a/D of the area-moment element (paper 000's stated range; the section itself is valid to 1).
+AREA_MOMENT_MAX_DEPTH_RATIO = 0.8
 #: Element DOF pairs that rotate with the shaft angle (translations and rotations in X, Y, both nodes).
 _LATERAL_PAIRS = ((0, 1), (3, 4), (6, 7), (9, 10))
 
@@ -125,7 +128,7 @@ class CrackedShaft:
             if not (math.isfinite(value) and value > 0.0):
                 raise ValueError(f"CrackedShaft.{name} must be finite and > 0 [{unit}], got {value!r}")
         object.__setattr__(self, "kind", ElementKind(self.kind))
-        limit = MAX_DEPTH_RATIO if self.kind is ElementKind.FLEXIBILITY else 0.8
+        limit = self.max_depth_ratio
         if not (math.isfinite(self.depth_ratio) and 0.0 <= self.depth_ratio <= limit):
             raise ValueError(
                 f"CrackedShaft.depth_ratio (a/D) must be in [0, {limit}] [-] for the {self.kind.value} "
@@ -135,6 +138,11 @@ class CrackedShaft:
         if not (math.isfinite(zc) and 0.0 <= zc <= self.length):
             raise ValueError(f"CrackedShaft.crack_position must be in [0, length = {self.length!r}] [m], got {zc!r}")
         object.__setattr__(self, "crack_position", zc)
+
+    @property
+    def max_depth_ratio(self) -> float:
+        """Largest crack depth a/D [-] of this element kind (0.5 flexibility, 0.8 area-moment)."""
+        return MAX_DEPTH_RATIO if ElementKind(self.kind) is ElementKind.FLEXIBILITY else AREA_MOMENT_MAX_DEPTH_RATIO
 
     # ------------------------------------------------------------------ intact element
     @property
