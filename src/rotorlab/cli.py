@@ -93,6 +93,12 @@ def _cmd_serve(ns: argparse.Namespace, out: TextIO) -> None:
     raise SystemExit(subprocess.call([*cmd, "--liveness", "--index", "main"]))
 
 
+def _cmd_sweep(ns: argparse.Namespace, out: TextIO) -> None:
+    from rotorlab._sweep_cli import run
+
+    run(ns)
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``rotorlab`` command."""
     parser = argparse.ArgumentParser(prog="rotorlab", description=__doc__.splitlines()[0])
@@ -123,6 +129,11 @@ def build_parser() -> argparse.ArgumentParser:
     serve.add_argument("--address", default="localhost")
     serve.add_argument("--port", type=int, default=5006)
     serve.set_defaults(func=_cmd_serve)
+    from rotorlab._sweep_cli import add_arguments as _sweep_arguments
+
+    study = sub.add_parser("sweep", help="parameter study over rotor-file paths (NetCDF or CSV, issue 10)")
+    _sweep_arguments(study)
+    study.set_defaults(func=_cmd_sweep)
     return parser
 
 
