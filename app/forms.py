@@ -45,7 +45,7 @@ class RunSettings:
     Parameters
     ----------
     speed_min, speed_max : float
-        Ends of the speed sweep of the eigenvalue and forced-response views [rad/s], 0 <= min <= max.
+        Ends of the speed sweep of the eigenvalue and forced-response views [rad/s], 0 <= min < max.
     n_speeds : int
         Number of speeds in the sweep [-], >= 2.
     operating_speed : float
@@ -61,9 +61,9 @@ class RunSettings:
     duration: float
 
     def __post_init__(self) -> None:
-        if not 0.0 <= self.speed_min <= self.speed_max:
+        if not 0.0 <= self.speed_min < self.speed_max:
             raise ValueError(
-                f"speed_min and speed_max [rad/s] need 0 <= speed_min <= speed_max, "
+                f"speed_min and speed_max [rad/s] need 0 <= speed_min < speed_max, "
                 f"got {self.speed_min!r}, {self.speed_max!r}"
             )
         if self.n_speeds < 2:
@@ -167,7 +167,12 @@ class RunForm(param.Parameterized):
         class_=RunSettings,
         default=None,
         precedence=-1,
-        doc="The frozen SI settings for the current field values (refreshed on every change).",
+        doc="The frozen SI settings for the last valid field values (refreshed on every valid change).",
+    )
+    error = param.String(
+        "",
+        precedence=-1,
+        doc="Why the current field values are not used (empty when they are): shown in the sidebar.",
     )
 
     def __init__(self, **params: Any) -> None:
@@ -186,7 +191,12 @@ class RunForm(param.Parameterized):
 
     @param.depends("speed_range", "operating_speed", "duration", watch=True)
     def _refresh(self) -> None:
-        self.settings = self.to_params()
+        # A range slider can close to one speed, which is no sweep: keep the last valid settings and say so.
+        low, high = self.speed_range
+        if high <= low and self.settings is not None:
+            self.error = f"The speed range {low:,.0f}–{high:,.0f} rpm is empty: the plots keep the last valid range."
+            return
+        self.param.update(settings=self.to_params(), error="")
 
 
 def field_names(form: param.Parameterized) -> list[str]:

@@ -61,11 +61,18 @@ class ControlPanel(pn.viewable.Viewer):
     def __panel__(self) -> pn.viewable.Viewable:
         rotor = [self.widgets[n] for n in field_names(self.rotor)]
         run = [self.widgets[n] for n in field_names(self.run)]
+        alert = pmui.Alert(
+            object=self.run.param.error,
+            severity="warning",
+            visible=self.run.param.error.rx.bool(),
+            sizing_mode="stretch_width",
+        )
         return pmui.Column(
             pmui.Typography("Rotor (paper 000: m = 3 kg, L = 1 m, R = 10 mm)", variant="subtitle2"),
             *rotor,
             pmui.Typography("Speeds", variant="subtitle2"),
             *run,
+            alert,
             sizing_mode="stretch_width",
         )
 

@@ -84,12 +84,13 @@ def test_every_field_has_a_tooltip_and_numeric_fields_a_unit(form: type[param.Pa
     ("fields", "match"),
     [
         ({"speed_min": 10.0, "speed_max": 5.0}, "speed_max"),
+        ({"speed_min": 10.0, "speed_max": 10.0}, "speed_max"),
         ({"speed_min": -1.0, "speed_max": 5.0}, "speed_min"),
         ({"n_speeds": 1}, "n_speeds"),
         ({"operating_speed": 0.0}, "operating_speed"),
         ({"duration": 0.0}, "duration"),
     ],
-    ids=["reversed", "negative", "one-speed", "zero-speed", "zero-duration"],
+    ids=["reversed", "empty", "negative", "one-speed", "zero-speed", "zero-duration"],
 )
 def test_run_settings_validation_names_the_field(fields: dict[str, float], match: str) -> None:
     values: dict[str, float] = {"speed_min": 0.0, "speed_max": 100.0, "operating_speed": 50.0, "duration": 1.0}

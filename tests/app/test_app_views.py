@@ -105,3 +105,14 @@ def test_create_app_builds_the_page_with_every_view() -> None:
     assert {"campbell_frequency", "forced_xi", "forced_u", "orbit_x"} <= columns
     assert any(type(m).__name__ == "PlotlyPlot" for m in models)  # the 3D trajectory
     pn.state.reset()
+
+
+def test_an_empty_speed_range_is_reported_and_not_used() -> None:
+    controls = ControlPanel()
+    alert = controls.__panel__().objects[-1]
+    valid = controls.run.settings
+    controls.widgets["speed_range"].value = (1000.0, 1000.0)  # both thumbs on one speed
+    assert controls.run.settings == valid  # the views keep a computable sweep
+    assert alert.visible and "1,000–1,000 rpm is empty" in alert.object
+    controls.widgets["speed_range"].value = (1000.0, 2000.0)
+    assert not alert.visible and controls.run.settings.speed_max > valid.speed_min
