@@ -70,6 +70,7 @@ def test_synchrosqueeze_axes() -> None:
         assert ssq.tx.shape == (ssq.frequency.size, T.size)
         assert np.all(np.diff(ssq.frequency) > 0)
         assert ssq.wx.shape[0] == ssq.wx_frequency.size
+        assert np.all(np.diff(ssq.wx_frequency) >= 0)  # rows of the unsqueezed transform ascend too
         # a steady tone's ridge sits on the grid point nearest 60 Hz
         ridge = ssq_ridge(ssq)
         nearest = ssq.frequency[np.argmin(np.abs(ssq.frequency - 60.0))]

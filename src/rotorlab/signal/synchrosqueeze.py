@@ -65,8 +65,11 @@ class Synchrosqueezed:
         Synchrosqueezed transform (ssqueezepy's ``Tx``, rows flipped to ascending frequency) [unit].
     wx : ndarray of complex, shape (n_rows, n_time)
         The transform before squeezing (CWT ``Wx`` or STFT ``Sx``), rows in ascending frequency [unit].
-    wx_frequency : ndarray, shape (n_rows,)
-        Frequency of each row of ``wx`` [Hz] (CWT: the wavelet's peak frequency at that scale).
+    wx_axis : ndarray, shape (n_rows,)
+        Row coordinate of ``wx``: the CWT scales [-] (descending, so that frequency ascends) or the STFT
+        frequencies [Hz]; see :attr:`wx_frequency`.
+    wavelet : str
+        ssqueezepy wavelet name (CWT), empty for the STFT.
     fs : float
         Sampling rate [Hz].
     """
@@ -76,11 +79,26 @@ class Synchrosqueezed:
     frequency: FloatArray
     tx: ComplexArray
     wx: ComplexArray
-    wx_frequency: FloatArray
+    wx_axis: FloatArray
+    wavelet: str
     fs: float
 
     def __post_init__(self) -> None:
-        freeze(self.time, self.frequency, self.tx, self.wx, self.wx_frequency)
+        freeze(self.time, self.frequency, self.tx, self.wx, self.wx_axis)
+
+    @property
+    def wx_frequency(self) -> FloatArray:
+        """Frequency of each row of ``wx`` [Hz]; for the CWT the wavelet's peak frequency at that scale.
+
+        Computed on demand with ``ssqueezepy.experimental.scale_to_freq`` for the CWT (tens of ms); it is
+        quantised to the FFT grid of the padded record, so neighbouring low-frequency rows can repeat a value.
+        """
+        if self.transform != "cwt":
+            return self.wx_axis
+        from ssqueezepy.experimental import scale_to_freq
+
+        freq = scale_to_freq(self.wx_axis, self.wavelet, self.time.size, fs=self.fs)
+        return np.asarray(freq, dtype=np.float64).ravel()
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -149,11 +167,9 @@ def _scales_arg(scales: str, nv: int) -> tuple[str, int]:
 
 def _cwt(x: FloatArray, fs: float, wavelet: str, scales: str, nv: int) -> tuple[Any, ...]:
     import ssqueezepy
-    from ssqueezepy.experimental import scale_to_freq
 
     tx, wx, freqs, sc = ssqueezepy.ssq_cwt(x, wavelet=wavelet, scales=scales, nv=nv, fs=fs)
-    wx_freq = scale_to_freq(sc, wavelet, x.size, fs=fs)
-    return tx, wx, np.asarray(freqs), np.asarray(wx_freq).ravel()
+    return tx, wx, np.asarray(freqs), np.asarray(sc, dtype=np.float64).ravel()
 
 
 def _stft(x: FloatArray, fs: float, n_fft: int | None, win_len: int | None) -> tuple[Any, ...]:
@@ -165,10 +181,10 @@ def _stft(x: FloatArray, fs: float, n_fft: int | None, win_len: int | None) -> t
 
 def _ascending(rows: Any, freq: npt.ArrayLike) -> tuple[ComplexArray, FloatArray]:
     f = np.asarray(freq, dtype=np.float64).ravel()
-    arr = np.asarray(rows).astype(np.complex128, copy=False)
+    arr = np.asarray(rows)
     if f.size > 1 and f[0] > f[-1]:
-        return np.ascontiguousarray(arr[::-1]), f[::-1].copy()
-    return np.ascontiguousarray(arr), f.copy()
+        arr, f = arr[::-1], f[::-1]
+    return np.array(arr, dtype=np.complex128, order="C"), f.copy()  # one copy, contiguous
 
 
 def synchrosqueeze(
@@ -211,20 +227,24 @@ def synchrosqueeze(
     fs = check_fs(fs)
     if transform == "cwt":
         sc, nv_ = _scales_arg(scales, nv)
-        tx, wx, freqs, wx_freq = _cwt(xs, fs, wavelet, sc, nv_)
+        tx, wx, freqs, axis = _cwt(xs, fs, wavelet, sc, nv_)
+        # scales ascend where frequency descends: flip them with the rows, by the reciprocal
+        wx_a, inv = _ascending(wx, -axis)
+        axis_a = -inv
     elif transform == "stft":
-        tx, wx, freqs, wx_freq = _stft(xs, fs, n_fft, win_len)
+        tx, wx, freqs, axis = _stft(xs, fs, n_fft, win_len)
+        wx_a, axis_a = _ascending(wx, axis)
     else:
         raise ValueError(f"transform must be 'cwt' or 'stft', got {transform!r}")
     tx_a, f_a = _ascending(tx, freqs)
-    wx_a, wf_a = _ascending(wx, wx_freq)
     return Synchrosqueezed(
         transform=transform,
         time=np.arange(xs.size) / fs,
         frequency=f_a,
         tx=tx_a,
         wx=wx_a,
-        wx_frequency=wf_a,
+        wx_axis=axis_a,
+        wavelet=wavelet if transform == "cwt" else "",
         fs=fs,
     )
 
