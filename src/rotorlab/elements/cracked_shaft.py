@@ -306,6 +306,13 @@ def crack_frame_map(angle: npt.ArrayLike) -> FloatArray:
         Shaft angle ``Phi`` [rad].
     """
     phi = np.asarray(angle, dtype=np.float64)
+    if phi.ndim == 0:  # scalar fast path
+        c0, s0 = math.cos(float(phi)), math.sin(float(phi))
+        return np.array(
+            [[0, 0, 1, 0, 0, 0], [c0, s0, 0, 0, 0, 0], [-s0, c0, 0, 0, 0, 0],
+             [0, 0, 0, c0, s0, 0], [0, 0, 0, s0, -c0, 0], [0, 0, 0, 0, 0, 1]],
+            dtype=np.float64,
+        )  # fmt: skip
     c, s = np.cos(phi), np.sin(phi)
     t = np.zeros((*phi.shape, 6, 6))
     t[..., 0, 2] = 1.0
