@@ -32,6 +32,7 @@ Models (:class:`CrackModelName`)
 from __future__ import annotations
 
 import math
+from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
 from enum import StrEnum
 from typing import ClassVar, Final, Protocol, runtime_checkable
@@ -226,7 +227,7 @@ def _trig_basis(phi: FloatArray) -> FloatArray:
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
-class _Interpolated:
+class _Interpolated(ABC):
     """``K(Phi) = K_c - f Q^T (K_c - K_o) Q``; subclasses define the breathing ``f``."""
 
     shaft: CrackedShaft
@@ -254,9 +255,9 @@ class _Interpolated:
         out: FloatArray = (weights @ self._h).reshape(*phi.shape, 12, 12)
         return out
 
+    @abstractmethod
     def breathing(self, angle: npt.ArrayLike, local_displacement: FloatArray | None = None) -> FloatArray:
-        """Open fraction ``f`` in [0, 1] [-]."""
-        raise NotImplementedError  # pragma: no cover - every registered subclass overrides it
+        """Open fraction ``f`` in [0, 1] [-] at ``Phi`` [rad] (and displacements ``q`` [m, rad])."""
 
     def stiffness(self, angle: npt.ArrayLike, local_displacement: FloatArray | None = None) -> FloatArray:
         """Element stiffness in the stationary frame, shape ``(*angle.shape, 12, 12)`` [N/m, N, N m/rad]."""
