@@ -29,8 +29,18 @@ FloatArray = npt.NDArray[np.float64]
 
 #: Defect-correction convergence: relative max-norm change [-] (a few ulps of the solution).
 _DEFECT_RTOL = 1e-14
-#: Sweeps of defect correction before the reference inverse is refreshed.
-_MAX_DEFECT = 6
+#: Sweeps of defect correction before the step gives up and solves with a refreshed inverse.
+_MAX_DEFECT = 8
+
+
+def refresh_sweeps(n: int) -> int:
+    """Sweep count of a step that triggers a refresh of the reference inverse for the next steps.
+
+    Cost balance: a refresh (an n x n inverse) costs about n/8 sweeps' worth of matrix-vector products for
+    small n, and much more once LAPACK goes multi-threaded on a loaded machine; measured on the paper 001 rotor
+    (benchmarks/bench_transient.py), 3 is best for reduced models (n ~ 20) and 5 for the full one (n = 65).
+    """
+    return 3 if n <= 48 else 5
 
 
 @njit(cache=True)
@@ -85,22 +95,22 @@ def step_chunk(  # type: ignore[no-untyped-def]  # noqa: PLR0913, PLR0915
     forces,  # (m, n)
     speeds,  # (m,)
     state,  # (5, n): d, v, a, f_ext, f_int  (updated in place)
-    coef,  # (c0, c1, ap, alpha, h, beta, gamma, max_displacement)
+    coef,  # (c0, c1, ap, alpha, h, beta, gamma, max_displacement, refresh_sweeps)
     flags,  # (use_gyro, use_local)
     out_d,  # (m, n) histories (written)
     out_v,
     out_a,
+    ref,  # (inv, z, s, dk_ref, w_ref): the reference inverse, carried from chunk to chunk
 ):
-    """Advance ``m`` steps; returns (steps done, status 0/1/3, refreshes, defect sweeps)."""
+    """Advance ``m`` steps; returns (steps done, status 0/1/3, refreshes, defect sweeps, updated ref)."""
     m_mat, c_mat, g_mat, k_mat, base, gyro_s = mats[0], mats[1], mats[2], mats[3], mats[4], mats[5]
     c0, c1, ap, alpha, h, beta, gamma = coef[0], coef[1], coef[2], coef[3], coef[4], coef[5], coef[6]
-    max_disp = coef[7]
+    max_disp, refresh_at = coef[7], int(coef[8])
     use_gyro, use_local = flags[0], flags[1]
     lmap_t = np.ascontiguousarray(lmap.T)
     d, v, a, f_ext, f_int = state[0].copy(), state[1].copy(), state[2].copy(), state[3].copy(), state[4].copy()
-    w_ref, dk_ref = speeds[0], dks[0].copy()
-    inv, z, s = _refresh(base, gyro_s, lmap, dk_ref, ap, w_ref)
-    n_refresh, n_sweeps = 1, 0
+    inv, z, s, dk_ref, w_ref = ref
+    n_refresh, n_sweeps = 0, 0
     for j in range(forces.shape[0]):
         w, dk = speeds[j], dks[j]
         d_p = d + h * v + h * h * (0.5 - beta) * a
@@ -114,19 +124,22 @@ def step_chunk(  # type: ignore[no-untyped-def]  # noqa: PLR0913, PLR0915
         d1 = _woodbury(inv, z, lmap, corr, rhs, use_local)
         if use_gyro and w != w_ref:
             converged = False
+            sweeps = 0
             for _ in range(_MAX_DEFECT):
-                n_sweeps += 1
+                sweeps += 1
                 d_new = _woodbury(inv, z, lmap, corr, rhs - (w - w_ref) * _mv(gyro_s, d1), use_local)
                 change = np.max(np.abs(d_new - d1))
                 d1 = d_new
                 if change <= _DEFECT_RTOL * np.max(np.abs(d1)):
                     converged = True
                     break
-            if not converged:  # refresh at this step's matrix and solve directly
+            n_sweeps += sweeps
+            if not converged or sweeps >= refresh_at:  # refresh at this step's matrix
                 w_ref, dk_ref = w, dk.copy()
                 inv, z, s = _refresh(base, gyro_s, lmap, dk_ref, ap, w_ref)
                 n_refresh += 1
-                d1 = _mv(inv, rhs)
+                if not converged:
+                    d1 = _mv(inv, rhs)
         a = c0 * (d1 - d_p)
         v = v_p + gamma * h * a
         d = d1
@@ -141,6 +154,14 @@ def step_chunk(  # type: ignore[no-untyped-def]  # noqa: PLR0913, PLR0915
         status = 3 if not np.isfinite(peak) else (1 if peak > max_disp else 0)
         if status != 0:
             state[0], state[1], state[2], state[3], state[4] = d, v, a, f_ext, f_int
-            return j + 1, status, n_refresh, n_sweeps
+            return j + 1, status, n_refresh, n_sweeps, (inv, z, s, dk_ref, w_ref)
     state[0], state[1], state[2], state[3], state[4] = d, v, a, f_ext, f_int
-    return forces.shape[0], 0, n_refresh, n_sweeps
+    return forces.shape[0], 0, n_refresh, n_sweeps, (inv, z, s, dk_ref, w_ref)
+
+
+def initial_reference(
+    mats: FloatArray, lmap: FloatArray, dk: FloatArray, ap: float, speed: float
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, float]:
+    """Reference inverse at the first step (``ref`` argument of :func:`step_chunk`)."""
+    inv, z, s = _refresh(mats[4], mats[5], lmap, dk, ap, speed)
+    return inv, z, s, np.ascontiguousarray(dk), float(speed)

@@ -39,7 +39,7 @@ import numpy as np
 import numpy.typing as npt
 import scipy.linalg as sla
 
-from rotorlab.integrate._newmark_kernel import step_chunk
+from rotorlab.integrate._newmark_kernel import initial_reference, refresh_sweeps, step_chunk
 from rotorlab.integrate.system import FreeSpin, LoadFunction, SecondOrderSystem
 
 FloatArray = npt.NDArray[np.float64]
@@ -589,7 +589,7 @@ def _kernel_inputs(stepper: _Stepper) -> tuple[FloatArray, FloatArray, FloatArra
     mats = np.ascontiguousarray(np.stack([sys.mass, sys.damping_matrix, g, sys.stiffness, base, gyro_s]))
     lmap = np.zeros((1, n)) if sys.local_map is None else np.ascontiguousarray(sys.local_map)
     coef = np.array([stepper.c0, stepper.c1, stepper.ap, opt.alpha, stepper.h, opt.beta, opt.gamma,
-                     opt.max_displacement])  # fmt: skip
+                     opt.max_displacement, refresh_sweeps(n)])  # fmt: skip
     return mats, lmap, coef
 
 
@@ -602,6 +602,7 @@ def _run_compiled(
     mats, lmap, coef = _kernel_inputs(stepper)
     flags = np.array([sys.gyroscopic is not None, sys.local_map is not None])
     st = np.ascontiguousarray(np.stack([state.d, state.v, state.a, state.f_ext, state.f_int]))
+    ref = None
     for k0 in range(1, n_steps + 1, _CHUNK):
         k1 = min(k0 + _CHUNK, n_steps + 1)
         t = h * np.arange(k0, k1, dtype=np.float64)
@@ -612,8 +613,11 @@ def _run_compiled(
         else:
             dks = np.zeros((t.size, 1, 1))
         hist = np.empty((3, t.size, sys.n))
-        done, status, refreshes, _ = step_chunk(mats, lmap, dks, forces, np.ascontiguousarray(speed), st, coef,
-                                                flags, hist[0], hist[1], hist[2])  # fmt: skip
+        if ref is None:
+            ref = initial_reference(mats, lmap, dks[0], stepper.ap, float(speed[0]))
+            stepper.solver.n_factorizations += 1
+        done, status, refreshes, _, ref = step_chunk(mats, lmap, dks, forces, np.ascontiguousarray(speed), st,
+                                                     coef, flags, hist[0], hist[1], hist[2], ref)  # fmt: skip
         stepper.solver.n_factorizations += int(refreshes)
         stepper.count(int(done))
         if status != STATUS_SUCCESS:
