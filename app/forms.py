@@ -17,7 +17,8 @@ import numpy.typing as npt
 import param
 
 from app.units import rpm_to_rad_s
-from rotorlab.models.delaval import MAX_DEPTH_RATIO, DeLavalRotor
+from rotorlab.cracks.compliance import MAX_DEPTH_RATIO
+from rotorlab.models.delaval import DeLavalRotor
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -188,6 +189,12 @@ class RunForm(param.Parameterized):
             operating_speed=rpm_to_rad_s(float(self.operating_speed)),
             duration=float(self.duration),
         )
+
+    def current_settings(self) -> RunSettings:
+        """The settings the views use: those of the last valid field values (see ``error``)."""
+        settings = self.settings
+        assert isinstance(settings, RunSettings)  # set in __init__, only ever replaced by a valid one
+        return settings
 
     @param.depends("speed_range", "operating_speed", "duration", watch=True)
     def _refresh(self) -> None:

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import sys
 from pathlib import Path
+from typing import Any
 
 _ROOT = Path(__file__).resolve().parent.parent
 if str(_ROOT) not in sys.path:  # `panel serve app/main.py` puts only app/ on sys.path
@@ -17,6 +18,7 @@ if str(_ROOT) not in sys.path:  # `panel serve app/main.py` puts only app/ on sy
 
 import panel as pn  # noqa: E402
 import panel_material_ui as pmui  # noqa: E402
+from panel_material_ui.template.base import Page  # noqa: E402
 
 from app.views.campbell import CampbellView  # noqa: E402
 from app.views.forced import ForcedResponseView  # noqa: E402
@@ -35,11 +37,11 @@ INTRO = (
 pn.extension("plotly", notifications=True)
 
 
-def _card(title: str, body: pn.viewable.Viewable) -> pmui.Card:
+def _card(title: str, body: Any) -> pmui.Card:
     return pmui.Card(body, title=title, collapsible=False, sizing_mode="stretch_width", margin=(5, 5))
 
 
-def create_app() -> pmui.Page:
+def create_app() -> Page:
     """Build one session's page: sidebar controls and the three views."""
     controls = ControlPanel()
     campbell = CampbellView(rotor=controls.rotor, run=controls.run)
@@ -54,7 +56,7 @@ def create_app() -> pmui.Page:
         sizing_mode="stretch_width",
         stylesheets=[css],
     )
-    return pmui.Page(
+    return Page(
         title=TITLE,
         sidebar=[controls],
         main=[main],

@@ -2,10 +2,11 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import holoviews as hv
 import panel as pn
 import panel_material_ui as pmui
-import param
 
 from app import compute, plots
 from app.forms import DeLavalForm, RunForm, RunSettings
@@ -41,8 +42,12 @@ def campbell_readout(eig: DeLavalEigenResult) -> str:
 class CampbellView(pn.viewable.Viewer):
     """Eigenvalues vs speed for the rotor and sweep of two forms; cheap, so it follows every slider step."""
 
-    rotor = param.ClassSelector(class_=DeLavalForm, doc="Rotor form (live).")
-    run = param.ClassSelector(class_=RunForm, doc="Run form (live).")
+    def __init__(self, *, rotor: DeLavalForm, run: RunForm, **params: Any) -> None:
+        super().__init__(**params)
+        #: Rotor form (live).
+        self.rotor = rotor
+        #: Run form (live).
+        self.run = run
 
     @staticmethod
     def _plot(rotor: DeLavalRotor, run: RunSettings) -> hv.Overlay:
@@ -54,11 +59,11 @@ class CampbellView(pn.viewable.Viewer):
 
     def plot(self) -> hv.Overlay:
         """The diagram for the forms' current values."""
-        return self._plot(self.rotor.rotor, self.run.settings)
+        return self._plot(self.rotor.to_params(), self.run.current_settings())
 
     def readout(self) -> str:
         """The critical-speed and band summary for the forms' current values."""
-        return self._readout(self.rotor.rotor, self.run.settings)
+        return self._readout(self.rotor.to_params(), self.run.current_settings())
 
     def __panel__(self) -> pn.viewable.Viewable:
         refs = (self.rotor.param.rotor, self.run.param.settings)

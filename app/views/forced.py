@@ -2,10 +2,11 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import holoviews as hv
 import panel as pn
 import panel_material_ui as pmui
-import param
 
 from app import compute, plots
 from app.forms import DeLavalForm, RunForm, RunSettings
@@ -26,8 +27,12 @@ motion are signatures of the crack, growing with its depth.
 class ForcedResponseView(pn.viewable.Viewer):
     """Forced-response curves (xi, eta, u) over the sweep; cheap, so it follows every slider step."""
 
-    rotor = param.ClassSelector(class_=DeLavalForm, doc="Rotor form (live).")
-    run = param.ClassSelector(class_=RunForm, doc="Run form (live).")
+    def __init__(self, *, rotor: DeLavalForm, run: RunForm, **params: Any) -> None:
+        super().__init__(**params)
+        #: Rotor form (live).
+        self.rotor = rotor
+        #: Run form (live).
+        self.run = run
 
     @staticmethod
     def _plot(rotor: DeLavalRotor, run: RunSettings, component: int) -> hv.Overlay:
@@ -35,7 +40,7 @@ class ForcedResponseView(pn.viewable.Viewer):
 
     def plot(self, component: int) -> hv.Overlay:
         """Amplitude curves of one coordinate (0 = xi, 1 = eta, 2 = u) for the forms' current values."""
-        return self._plot(self.rotor.rotor, self.run.settings, component)
+        return self._plot(self.rotor.to_params(), self.run.current_settings(), component)
 
     def __panel__(self) -> pn.viewable.Viewable:
         refs = (self.rotor.param.rotor, self.run.param.settings)

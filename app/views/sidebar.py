@@ -10,7 +10,7 @@ import param
 
 from app.forms import DeLavalForm, RunForm, field_names
 
-_WIDGETS: dict[type[param.Parameter], type[Any]] = {
+_WIDGETS: dict[type[param.Parameter[Any]], type[Any]] = {
     param.Number: pmui.FloatSlider,
     param.Range: pmui.EditableRangeSlider,
     param.Boolean: pmui.Switch,
@@ -25,17 +25,20 @@ class ControlPanel(pn.viewable.Viewer):
     expensive time integration. Switches update both at once.
     """
 
-    rotor = param.ClassSelector(class_=DeLavalForm, doc="Live rotor form (every slider movement).")
-    run = param.ClassSelector(class_=RunForm, doc="Live run form (every slider movement).")
-    settled_rotor = param.ClassSelector(class_=DeLavalForm, doc="Rotor form updated on slider release.")
-    settled_run = param.ClassSelector(class_=RunForm, doc="Run form updated on slider release.")
-
-    def __init__(self, **params: Any) -> None:
-        params.setdefault("rotor", DeLavalForm())
-        params.setdefault("run", RunForm())
-        params.setdefault("settled_rotor", DeLavalForm(**_values(params["rotor"])))
-        params.setdefault("settled_run", RunForm(**_values(params["run"])))
+    def __init__(
+        self,
+        *,
+        rotor: DeLavalForm | None = None,
+        run: RunForm | None = None,
+        **params: Any,
+    ) -> None:
         super().__init__(**params)
+        #: Live forms: follow every slider movement (cheap views).
+        self.rotor: DeLavalForm = rotor if rotor is not None else DeLavalForm()
+        self.run: RunForm = run if run is not None else RunForm()
+        #: Settled forms: follow a slider when it is released (the time integration).
+        self.settled_rotor = DeLavalForm(**_values(self.rotor))
+        self.settled_run = RunForm(**_values(self.run))
         self.widgets: dict[str, Any] = {}
         for live, settled in ((self.rotor, self.settled_rotor), (self.run, self.settled_run)):
             for name in field_names(live):

@@ -8,7 +8,6 @@ import holoviews as hv
 import numpy as np
 import panel as pn
 import panel_material_ui as pmui
-import param
 
 from app import compute, plots
 from app.forms import DeLavalForm, RunForm, RunSettings
@@ -51,8 +50,12 @@ def time_readout(tr: DeLavalTimeResult) -> str:
 class TimeResponseView(pn.viewable.Viewer):
     """Orbit and 3D trajectory; a time integration, so bind it to the *settled* forms (slider release)."""
 
-    rotor = param.ClassSelector(class_=DeLavalForm, doc="Rotor form (settled, updated on release).")
-    run = param.ClassSelector(class_=RunForm, doc="Run form (settled, updated on release).")
+    def __init__(self, *, rotor: DeLavalForm, run: RunForm, **params: Any) -> None:
+        super().__init__(**params)
+        #: Rotor form (settled, updated on release).
+        self.rotor = rotor
+        #: Run form (settled, updated on release).
+        self.run = run
 
     @staticmethod
     def _orbit(rotor: DeLavalRotor, run: RunSettings) -> hv.Overlay:
@@ -68,15 +71,15 @@ class TimeResponseView(pn.viewable.Viewer):
 
     def readout(self) -> str:
         """The summary line for the forms' current values."""
-        return self._readout(self.rotor.rotor, self.run.settings)
+        return self._readout(self.rotor.to_params(), self.run.current_settings())
 
     def orbit(self) -> hv.Overlay:
         """The orbit for the forms' current values."""
-        return self._orbit(self.rotor.rotor, self.run.settings)
+        return self._orbit(self.rotor.to_params(), self.run.current_settings())
 
     def trajectory(self) -> dict[str, Any]:
         """The Plotly trajectory figure for the forms' current values."""
-        return self._trajectory(self.rotor.rotor, self.run.settings)
+        return self._trajectory(self.rotor.to_params(), self.run.current_settings())
 
     def __panel__(self) -> pn.viewable.Viewable:
         refs = (self.rotor.param.rotor, self.run.param.settings)

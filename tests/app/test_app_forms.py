@@ -8,7 +8,8 @@ from app.forms import PAPER_ECCENTRICITIES, DeLavalForm, RunForm, RunSettings, f
 from app.units import m_to_mm, rad_s_to_rpm, rpm_to_rad_s
 
 from app import compute
-from rotorlab.models.delaval import MAX_DEPTH_RATIO, DeLavalRotor
+from rotorlab.cracks.compliance import MAX_DEPTH_RATIO
+from rotorlab.models.delaval import DeLavalRotor
 
 #: Unit conversions are exact products with a constant: only round-off separates the two sides.
 CONVERSION_RTOL = 1e-12

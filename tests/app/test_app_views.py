@@ -10,7 +10,7 @@ from app.views.sidebar import ControlPanel
 from app.views.time_response import TimeResponseView
 
 from app import compute, main, plots
-from rotorlab.models.delaval import MAX_DEPTH_RATIO
+from rotorlab.cracks.compliance import MAX_DEPTH_RATIO
 
 
 def _curve_values(overlay: object, label: str) -> np.ndarray:
