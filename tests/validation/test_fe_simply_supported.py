@@ -103,7 +103,7 @@ def test_forward_backward_split(speed: float) -> None:
 
 def test_campbell_tracks_follow_closed_form() -> None:
     speeds = np.linspace(0.0, 3000.0, 7)
-    camp = run_campbell(_pinned_shaft(N_ELEMENTS), speeds, n_modes=4, basis_modes=None)
+    camp = run_campbell(_pinned_shaft(N_ELEMENTS), speeds, n_modes=4)
     for i, s in enumerate(speeds):
         back, fwd = _rayleigh(1, s)
         np.testing.assert_allclose(sorted(camp.frequencies[i, :2]), [back, fwd], rtol=FE_VS_CLOSED_FORM_RTOL)
