@@ -15,20 +15,16 @@ minutes: with 3 g the resonance torque is 1e-3 N m against a polar inertia of 2e
 
 from __future__ import annotations
 
-import sys
 from dataclasses import replace
-from pathlib import Path
 
 import numpy as np
 import pytest
+from tests.unit.test_transient import MID, paper001_rotor
 
 from rotorlab.analyses.drives import LinearMotor, SpeedRamp, TorqueDrive
 from rotorlab.analyses.harmonic import run_unbalance_response
 from rotorlab.analyses.transient import TransientOptions, TransientOutputs, TransientResult, run_transient
 from rotorlab.models.fe_rotor import FERotor, Unbalance
-
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "unit"))
-from test_transient import MID, paper001_rotor  # noqa: E402
 
 pytestmark = pytest.mark.validation
 

@@ -89,6 +89,7 @@ def harmonic_response(
     force: npt.ArrayLike,
     *,
     scale_with_speed_squared: bool = True,
+    method: str = "direct",
 ) -> HarmonicResult:
     """Steady synchronous response at each speed (linear system; the local block of ``system`` is ignored).
 
@@ -102,6 +103,10 @@ def harmonic_response(
         ``F_hat`` [N] or, with ``scale_with_speed_squared``, ``F_hat / speed^2`` [kg m] (unbalance).
     scale_with_speed_squared : bool
         Multiply ``force`` by ``speed^2`` (unbalance forcing).
+    method : {"direct", "modal"}
+        ``"direct"``: one LU solve per speed (batched). ``"modal"``: one eigendecomposition of the
+        linearised pencil, then a modal sum per speed (much faster for many speeds; agrees with
+        ``"direct"`` to ~1e-10 relative on well-conditioned rotors, see tests/unit/test_transient_harmonic.py).
 
     Returns
     -------
@@ -114,6 +119,10 @@ def harmonic_response(
         raise ValueError("speeds must be a finite 1-D array [rad/s]")
     if f.shape != (system.n,):
         raise ValueError(f"force must have shape ({system.n},), got {f.shape}")
+    if method not in ("direct", "modal"):
+        raise ValueError(f"method must be 'direct' or 'modal', got {method!r}")
+    if method == "modal":
+        return HarmonicResult(speeds=w, response=_modal_response(system, w, f, scale_with_speed_squared))
     g = np.zeros((system.n, system.n)) if system.gyroscopic is None else system.gyroscopic
     out = np.empty((w.size, system.n), dtype=np.complex128)
     for b in range(0, w.size, _BATCH):
@@ -124,6 +133,25 @@ def harmonic_response(
             rhs *= wb[:, :, 0] ** 2
         out[b : b + _BATCH] = np.linalg.solve(dyn, rhs[..., None])[..., 0]
     return HarmonicResult(speeds=w, response=out)
+
+
+def _modal_response(system: SecondOrderSystem, w: FloatArray, f: ComplexArray, squared: bool) -> ComplexArray:
+    """Same solve through one eigendecomposition of the speed-linearised pencil (no solve per speed).
+
+    ``K + i W C - W^2 (M - i G)`` is quadratic in the speed ``W``; with ``p = W q`` it becomes ``A - W B`` with
+    ``A = [[K, 0], [0, I]]``, ``B = [[-i C, M - i G], [I, 0]]``. With ``B^-1 A = V diag(lam) V^-1``,
+    ``[q; p] = V diag(1 / (lam - W)) V^-1 B^-1 [F; 0]``: one ``2n`` eigenproblem, then ``O(n^2)`` per speed.
+    """
+    n = system.n
+    g = np.zeros((n, n)) if system.gyroscopic is None else system.gyroscopic
+    eye, zero = np.eye(n), np.zeros((n, n))
+    a = np.block([[system.stiffness, zero], [zero, eye]]).astype(np.complex128)
+    b = np.block([[-1j * system.damping_matrix, system.mass - 1j * g], [eye, zero]])
+    lam, vec = np.linalg.eig(np.linalg.solve(b, a))
+    coef = np.linalg.solve(vec, np.linalg.solve(b, np.concatenate([f, np.zeros(n)])))
+    scale = w**2 if squared else np.ones_like(w)
+    modal = coef[None, :] / (lam[None, :] - w[:, None]) * scale[:, None]
+    return np.asarray(modal @ vec[:n].T, dtype=np.complex128)
 
 
 def static_response(system: SecondOrderSystem, force: npt.ArrayLike) -> FloatArray:
@@ -165,7 +193,7 @@ class UnbalanceResponseResult:
         return np.asarray(0.5 * (np.abs(self.x - 1j * self.y) + np.abs(self.x + 1j * self.y)), dtype=np.float64)
 
 
-def run_unbalance_response(rotor: FERotor, speeds: npt.ArrayLike) -> UnbalanceResponseResult:
+def run_unbalance_response(rotor: FERotor, speeds: npt.ArrayLike, *, method: str = "modal") -> UnbalanceResponseResult:
     """Steady response of an FE rotor to its unbalances (``rotor.unbalances``) at each speed.
 
     Solved on the lateral DOF family (the elements do not couple it with axial and torsional motion).
@@ -176,6 +204,8 @@ def run_unbalance_response(rotor: FERotor, speeds: npt.ArrayLike) -> UnbalanceRe
         The model.
     speeds : array_like, shape (s,)
         Spin speeds [rad/s].
+    method : {"modal", "direct"}
+        Solution method of :func:`harmonic_response`.
     """
     fe = assemble(rotor)
     lat = fe.families["lateral"].astype(np.intp)
@@ -187,7 +217,7 @@ def run_unbalance_response(rotor: FERotor, speeds: npt.ArrayLike) -> UnbalanceRe
     force = np.zeros(lat.size, dtype=np.complex128)
     for u in rotor.unbalances:
         force += unbalance_force(lat.size, pos[6 * u.node], pos[6 * u.node + 1], u.mass * u.radius, u.phase)
-    res = harmonic_response(system, speeds, force)
+    res = harmonic_response(system, speeds, force, method=method)
     ix_x = np.array([pos[6 * i] for i in range(rotor.n_nodes)], dtype=np.intp)
     return UnbalanceResponseResult(
         speeds=res.speeds,
