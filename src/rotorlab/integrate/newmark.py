@@ -277,7 +277,7 @@ class _Stepper:
         if self.sys.gyroscopic is not None:
             cx += speed * (self.sys.gyroscopic @ x)
         rhs = self.ap * f1 - alpha * s.f_ext + alpha * s.f_int + self.c0 * (self.sys.mass @ d_p) - self.ap * cx
-        d1 = s.d
+        d1 = d_p  # the Newmark predictor: the best explicit guess of the end-of-step displacement
         its = 0
         for its in range(1, self.opt.max_iterations + 1):  # noqa: B007
             dk = self.local_dk(angle, d1)
