@@ -50,9 +50,7 @@ class Material:
         return self.youngs_modulus / (2.0 * self.shear_modulus) - 1.0
 
     @classmethod
-    def from_poisson(
-        cls, *, density: float, youngs_modulus: float, poisson_ratio: float, name: str = ""
-    ) -> Material:
+    def from_poisson(cls, *, density: float, youngs_modulus: float, poisson_ratio: float, name: str = "") -> Material:
         """Build a material from E [Pa] and the Poisson ratio nu [-] in (-1, 0.5]; G = E / (2 (1 + nu))."""
         if not (math.isfinite(poisson_ratio) and -1.0 < poisson_ratio <= 0.5):
             raise ValueError(f"Material.poisson_ratio must be in (-1, 0.5] [-], got {poisson_ratio!r}")
@@ -67,8 +65,6 @@ class Material:
 STEEL = Material.from_poisson(density=7810.0, youngs_modulus=2.11e11, poisson_ratio=0.3, name="steel")
 """Structural steel (7810 kg/m^3, E = 211 GPa, nu = 0.3)."""
 
-ALUMINIUM_PAPER_001 = Material.from_poisson(
-    density=2700.0, youngs_modulus=70e9, poisson_ratio=0.33, name="aluminium"
-)
+ALUMINIUM_PAPER_001 = Material.from_poisson(density=2700.0, youngs_modulus=70e9, poisson_ratio=0.33, name="aluminium")
 """Aluminium of paper 001 Table 1 (rho = 2700 kg/m^3, E = 70 GPa); the paper gives no Poisson ratio, the
 value nu = 0.33 (typical of aluminium alloys) is our assumption."""

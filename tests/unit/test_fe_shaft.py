@@ -44,14 +44,10 @@ def _rigid_modes(length: float) -> npt.NDArray[np.float64]:
 
 @pytest.mark.parametrize("timoshenko", [True, False])
 def test_symmetry_and_skew_gyroscopic(timoshenko: bool) -> None:
-    e = tube_element(
-        length=LENGTH, outer_diameter=DIAMETER, inner_diameter=0.02, material=STEEL, timoshenko=timoshenko
-    )
+    e = tube_element(length=LENGTH, outer_diameter=DIAMETER, inner_diameter=0.02, material=STEEL, timoshenko=timoshenko)
     for mat in (e.mass, e.stiffness):
         np.testing.assert_allclose(mat, mat.T, rtol=0, atol=ROUND_OFF_RTOL * np.abs(mat).max())
-    np.testing.assert_allclose(
-        e.gyroscopic, -e.gyroscopic.T, rtol=0, atol=ROUND_OFF_RTOL * np.abs(e.gyroscopic).max()
-    )
+    np.testing.assert_allclose(e.gyroscopic, -e.gyroscopic.T, rtol=0, atol=ROUND_OFF_RTOL * np.abs(e.gyroscopic).max())
     assert np.linalg.eigvalsh(e.mass).min() > 0.0
 
 
@@ -92,9 +88,7 @@ def test_timoshenko_stiffness_closed_form() -> None:
         ]
     )
     idx = [0, 4, 6, 10]
-    np.testing.assert_allclose(
-        e.stiffness[np.ix_(idx, idx)], closed, rtol=ROUND_OFF_RTOL, atol=1e-9 * closed.max()
-    )
+    np.testing.assert_allclose(e.stiffness[np.ix_(idx, idx)], closed, rtol=ROUND_OFF_RTOL, atol=1e-9 * closed.max())
     idy = [1, 3, 7, 9]
     sign = np.outer([1, -1, 1, -1], [1, -1, 1, -1])
     np.testing.assert_allclose(
@@ -125,9 +119,7 @@ def test_euler_bernoulli_mass_closed_form() -> None:
     )
     idx = [0, 4, 6, 10]
     expected = trans + rot
-    np.testing.assert_allclose(
-        e.mass[np.ix_(idx, idx)], expected, rtol=ROUND_OFF_RTOL, atol=1e-12 * expected.max()
-    )
+    np.testing.assert_allclose(e.mass[np.ix_(idx, idx)], expected, rtol=ROUND_OFF_RTOL, atol=1e-12 * expected.max())
     # Gyroscopic = 2 x rotary-inertia coupling between the planes (Nelson & McVaugh 1976): G[x-plane, y-plane]
     idy = [1, 3, 7, 9]
     sign_y = np.array([1, -1, 1, -1])
@@ -156,9 +148,7 @@ def test_product_moment_equals_rotated_principal_section(angle: float) -> None:
     # J = [[I_Y, I_XY], [I_XY, I_X]] = R diag(i1, i2) R^T
     j = np.array([[c, -s], [s, c]]) @ np.diag([i1, i2]) @ np.array([[c, s], [-s, c]])
     common = {"area": 1.2e-3, "torsion_constant": 4.0e-7, "shear_coefficient": 0.8}
-    rotated = SectionProperties(
-        second_moment_y=j[0, 0], second_moment_x=j[1, 1], product_moment_xy=j[0, 1], **common
-    )
+    rotated = SectionProperties(second_moment_y=j[0, 0], second_moment_x=j[1, 1], product_moment_xy=j[0, 1], **common)
     principal = SectionProperties(second_moment_y=i1, second_moment_x=i2, **common)
     e_rot = section_element(length=LENGTH, section=rotated, material=STEEL)
     e_pri = section_element(length=LENGTH, section=principal, material=STEEL)
@@ -176,12 +166,8 @@ def test_product_moment_equals_rotated_principal_section(angle: float) -> None:
 def test_cowper_solid_and_thin_walled_limits() -> None:
     """Cowper 1966: solid 6(1+nu)/(7+6nu); thin-walled tube (m -> 1) 2(1+nu)/(4+3nu)."""
     nu = 0.3
-    assert cowper_shear_coefficient(1.0, 0.0, nu) == pytest.approx(
-        6 * (1 + nu) / (7 + 6 * nu), rel=ROUND_OFF_RTOL
-    )
-    assert cowper_shear_coefficient(1.0, 1.0 - 1e-9, nu) == pytest.approx(
-        2 * (1 + nu) / (4 + 3 * nu), rel=1e-8
-    )
+    assert cowper_shear_coefficient(1.0, 0.0, nu) == pytest.approx(6 * (1 + nu) / (7 + 6 * nu), rel=ROUND_OFF_RTOL)
+    assert cowper_shear_coefficient(1.0, 1.0 - 1e-9, nu) == pytest.approx(2 * (1 + nu) / (4 + 3 * nu), rel=1e-8)
 
 
 @pytest.mark.parametrize(

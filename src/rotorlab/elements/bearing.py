@@ -70,9 +70,7 @@ class Bearing:
         units = {"k": "N/m", "c": "N s/m"}
         for field in ("kxx", "kyy", "kzz", "cxx", "cyy", "czz"):
             if getattr(self, field) < 0.0:
-                raise ValueError(
-                    f"Bearing.{field} must be >= 0 [{units[field[0]]}], got {getattr(self, field)!r}"
-                )
+                raise ValueError(f"Bearing.{field} must be >= 0 [{units[field[0]]}], got {getattr(self, field)!r}")
         for field, unit in (
             ("pedestal_mass", "kg"),
             ("pedestal_stiffness", "N/m"),
@@ -82,8 +80,7 @@ class Bearing:
                 raise ValueError(f"Bearing.{field} must be >= 0 [{unit}], got {getattr(self, field)!r}")
         if self.pedestal_mass > 0.0 and self.pedestal_stiffness <= 0.0:
             raise ValueError(
-                "Bearing.pedestal_stiffness must be > 0 [N/m] when pedestal_mass > 0, "
-                f"got {self.pedestal_stiffness!r}"
+                f"Bearing.pedestal_stiffness must be > 0 [N/m] when pedestal_mass > 0, got {self.pedestal_stiffness!r}"
             )
 
     @property

@@ -64,9 +64,7 @@ class Disk:
         return g
 
 
-def disk_from_geometry(
-    *, outer_diameter: float, inner_diameter: float, thickness: float, material: Material
-) -> Disk:
+def disk_from_geometry(*, outer_diameter: float, inner_diameter: float, thickness: float, material: Material) -> Disk:
     """Uniform annular disk from its geometry.
 
     Parameters

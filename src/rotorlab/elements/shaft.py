@@ -198,9 +198,7 @@ def circular_section(
     )
 
 
-def _plane_shape_functions(
-    length: float, phi: float
-) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+def _plane_shape_functions(length: float, phi: float) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
     """Exact Timoshenko interpolation of one bending plane at the Gauss points.
 
     DOFs ``(w1, psi1, w2, psi2)``; returns ``N`` (deflection), ``dN/dz``, ``P`` (rotation), ``dP/dz``, each of
@@ -280,9 +278,7 @@ def _bending_selectors() -> tuple[FloatArray, FloatArray]:
 _SEL_X, _SEL_Y = _bending_selectors()
 
 
-def _axial_torsion(
-    length: float, section: SectionProperties, material: Material
-) -> tuple[FloatArray, FloatArray]:
+def _axial_torsion(length: float, section: SectionProperties, material: Material) -> tuple[FloatArray, FloatArray]:
     """Axial (uz) and torsional (rz) stiffness and consistent mass, linear shape functions."""
     k = np.zeros((N_ELEMENT_DOF, N_ELEMENT_DOF))
     m = np.zeros((N_ELEMENT_DOF, N_ELEMENT_DOF))
@@ -338,14 +334,10 @@ def section_element(
         stiffness += sel.T @ k_plane @ sel
         mass += sel.T @ m_plane @ sel
     gyroscopic = _gyroscopic(length, section, material, timoshenko)
-    return ElementMatrices(
-        mass=0.5 * (mass + mass.T), stiffness=0.5 * (stiffness + stiffness.T), gyroscopic=gyroscopic
-    )
+    return ElementMatrices(mass=0.5 * (mass + mass.T), stiffness=0.5 * (stiffness + stiffness.T), gyroscopic=gyroscopic)
 
 
-def _gyroscopic(
-    length: float, section: SectionProperties, material: Material, timoshenko: bool
-) -> FloatArray:
+def _gyroscopic(length: float, section: SectionProperties, material: Material, timoshenko: bool) -> FloatArray:
     """G = rho Ip integral (N_rx^T N_ry - N_ry^T N_rx) dz, rotation fields from the mean-Phi interpolation."""
     mean_inertia = 0.5 * (section.second_moment_x + section.second_moment_y)
     shear_stiffness = section.shear_coefficient * material.shear_modulus * section.area
