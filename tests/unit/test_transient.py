@@ -11,8 +11,11 @@ import pytest
 from rotorlab.analyses.drives import ConstantSpeed, SpeedRamp
 from rotorlab.analyses.harmonic import run_unbalance_response
 from rotorlab.analyses.static import run_static
-from rotorlab.analyses.transient import TransientOptions, TransientOutputs, run_transient
+from rotorlab.analyses.transient import ElementCrack, TransientOptions, TransientOutputs, run_transient
+from rotorlab.cracks.models import make_crack_model
 from rotorlab.elements.bearing import Bearing
+from rotorlab.elements.cracked_shaft import CrackedShaft
+from rotorlab.integrate.newmark import NewmarkOptions
 from rotorlab.materials import Material
 from rotorlab.models.fe_rotor import FERotor, ShaftSegment, Unbalance
 
@@ -96,3 +99,45 @@ def test_options_validation() -> None:
     with pytest.raises(ValueError, match="nodes"):
         run_transient(paper001_rotor(), ConstantSpeed(speed=1.0), 0.01, outputs=TransientOutputs(nodes=(20,)))
     assert replace(TransientOptions(), n_modes=4).n_modes == 4
+
+
+def paper001_crack(name: str, depth_ratio: float = 0.3) -> ElementCrack:
+    """The issue-5 crack: a/D = 0.3 at mid-span (end of element 5, at node 6), flexibility element."""
+    al = paper001_rotor().shaft[0].material
+    shaft = CrackedShaft(length=0.1, radius=0.025, material=al, depth_ratio=depth_ratio, crack_position=0.1,
+                         timoshenko=False)  # fmt: skip
+    return ElementCrack(element=MID - 1, model=make_crack_model(name, shaft))
+
+
+@pytest.mark.parametrize("name", ["mayes", "gasch", "open"])
+def test_angle_only_crack_compiled_equals_python_loop(name: str) -> None:
+    rotor, crack = paper001_rotor(), paper001_crack(name)
+    drive = SpeedRamp(start_speed=50.0, end_speed=200.0, acceleration=300.0)
+    runs = []
+    for compiled in (True, False):
+        opts = TransientOptions(time_step=2e-4, newmark=NewmarkOptions(compiled=compiled))
+        runs.append(run_transient(rotor, drive, 0.1, outputs=TransientOutputs(nodes=(MID,)), options=opts,
+                                  crack=crack))  # fmt: skip
+    scale = np.abs(runs[1].x).max()
+    np.testing.assert_allclose(runs[0].x, runs[1].x, rtol=0, atol=1e-9 * scale)
+    np.testing.assert_allclose(runs[0].y, runs[1].y, rtol=0, atol=1e-9 * scale)
+
+
+def test_crack_must_match_the_rotor_element() -> None:
+    rotor = paper001_rotor()
+    al = rotor.shaft[0].material
+    shaft = CrackedShaft(length=0.1, radius=0.03, material=al, depth_ratio=0.3, timoshenko=False)
+    with pytest.raises(ValueError, match="intact element"):
+        run_transient(rotor, ConstantSpeed(speed=10.0), 0.01, crack=ElementCrack(element=5,
+                      model=make_crack_model("mayes", shaft)))  # fmt: skip
+
+
+def test_crack_softens_the_rotor_static_sag() -> None:
+    """Open crack at angle 0 (crack on the tension side) increases the sag; depth 0 gives the intact one."""
+    rotor = paper001_rotor()
+    opts = TransientOptions(time_step=1e-3)
+    intact = run_transient(rotor, ConstantSpeed(speed=0.0), 0.002, options=opts)
+    zero = run_transient(rotor, ConstantSpeed(speed=0.0), 0.002, options=opts, crack=paper001_crack("open", 0.0))
+    cracked = run_transient(rotor, ConstantSpeed(speed=0.0), 0.002, options=opts, crack=paper001_crack("open"))
+    np.testing.assert_allclose(zero.x[0], intact.x[0], rtol=1e-12)
+    assert cracked.x[0, MID] > intact.x[0, MID] * (1.0 + 1e-4)

@@ -18,6 +18,9 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
+from rotorlab.analyses._transient_loads import gravity_load
+from rotorlab.analyses.static import STANDARD_GRAVITY
+from rotorlab.analyses.transient import ElementCrack, _full_model
 from rotorlab.integrate.system import SecondOrderSystem
 from rotorlab.models.fe_rotor import FERotor, assemble
 
@@ -225,3 +228,120 @@ def run_unbalance_response(rotor: FERotor, speeds: npt.ArrayLike, *, method: str
         x=res.response[:, ix_x],
         y=res.response[:, ix_x + 1],
     )
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class HarmonicBalanceResult:
+    """Periodic response of a rotor with an angle-dependent (breathing) crack, per harmonic of the speed.
+
+    Attributes
+    ----------
+    speeds : ndarray, shape (s,)
+        Spin speeds [rad/s].
+    harmonics : ndarray of int, shape (H + 1,)
+        Orders ``k = 0 .. H`` (0: static part, 1: 1X, 2: 2X, ...).
+    node_positions : ndarray, shape (n_nodes,)
+        Axial node coordinates [m].
+    x, y : ndarray of complex, shape (s, H + 1, n_nodes)
+        ``X(t) = Re sum_k x[:, k] exp(i k speed t)`` [m] (shaft angle ``speed * t``); ``|x[:, k]|`` is the kX
+        amplitude and ``angle(x[:, k])`` its phase [rad].
+    """
+
+    speeds: FloatArray
+    harmonics: npt.NDArray[np.intp]
+    node_positions: FloatArray
+    x: ComplexArray
+    y: ComplexArray
+
+
+def _stiffness_harmonics(batch: object, n_samples: int, max_order: int) -> ComplexArray:
+    """Fourier coefficients ``D_m`` (m = -max_order .. max_order) of the local block ``dK(angle)``."""
+    theta = 2.0 * np.pi * np.arange(n_samples) / n_samples
+    samples = np.asarray(batch(theta))  # type: ignore[operator]
+    m = np.arange(-max_order, max_order + 1)
+    return np.asarray(np.einsum("mj,jab->mab", np.exp(-1j * np.outer(m, theta)), samples) / n_samples)
+
+
+def _hb_matrix(system: SecondOrderSystem, d_m: ComplexArray, speed: float, h: int) -> ComplexArray:
+    """Block matrix of the harmonic-balance equations for orders -h..h."""
+    n = system.n
+    lm = system.local_map
+    assert lm is not None
+    g = np.zeros((n, n)) if system.gyroscopic is None else system.gyroscopic
+    size = 2 * h + 1
+    a = np.zeros((size * n, size * n), dtype=np.complex128)
+    mid = (d_m.shape[0] - 1) // 2
+    for i, k in enumerate(range(-h, h + 1)):
+        w = k * speed
+        a[i * n : (i + 1) * n, i * n : (i + 1) * n] = (
+            system.stiffness - w**2 * system.mass + 1j * w * (system.damping_matrix + speed * g)
+        )
+        for j, el in enumerate(range(-h, h + 1)):
+            if abs(k - el) <= mid:
+                a[i * n : (i + 1) * n, j * n : (j + 1) * n] += lm.T @ d_m[mid + k - el] @ lm
+    return a
+
+
+def run_harmonic_balance(
+    rotor: FERotor,
+    crack: ElementCrack,
+    speeds: npt.ArrayLike,
+    *,
+    n_harmonics: int = 6,
+    gravity: float = STANDARD_GRAVITY,
+) -> HarmonicBalanceResult:
+    """Steady periodic response with a breathing crack by harmonic balance (linear periodic system).
+
+    With an angle-only breathing model the stiffness is ``K + L^T dK(speed t) L``, a trigonometric polynomial
+    of the angle (Mayes: orders <= 3, physics reference 1b), so the periodic response to gravity (0X) and
+    unbalance (1X) is ``q = sum_{|k|<=H} q_k exp(i k speed t)`` with
+    ``[K - (k W)^2 M + i k W (C + W G)] q_k + sum_m L^T D_m L q_{k-m} = F_k``, solved as one linear system per
+    speed. ``dK`` is sampled at 64 angles (exact for orders < 32). The truncation order ``H`` must exceed the
+    highest harmonic of interest by the order of ``dK`` (3X with Mayes needs H >= 6 for < 1e-3 error).
+
+    Parameters
+    ----------
+    rotor : FERotor
+        The model with its unbalances.
+    crack : ElementCrack
+        Angle-only breathing crack (not response-dependent).
+    speeds : array_like, shape (s,)
+        Spin speeds [rad/s].
+    n_harmonics : int
+        Truncation order ``H``.
+    gravity : float
+        Acceleration of gravity along +X [m/s^2].
+
+    References
+    ----------
+    M. A. Al-Shudeifat, E. A. Butcher, J. Sound Vib. 330 (2011) 526-544 (harmonic balance of the breathing
+    crack; sub-critical resonances at 1/2 and 1/3 of the critical speed).
+    """
+    if crack.model.response_dependent:
+        raise ValueError("run_harmonic_balance needs an angle-only crack model (not response_dependent)")
+    if n_harmonics < 1:
+        raise ValueError(f"n_harmonics must be >= 1, got {n_harmonics!r}")
+    model = _full_model(rotor, crack)
+    system, dofs, h = model.system, model.dofs, n_harmonics
+    d_m = _stiffness_harmonics(system.local_stiffness_batch, 64, 2 * h)
+    pos = {int(d): i for i, d in enumerate(dofs)}
+    f_g = gravity_load(rotor, gravity)[dofs]
+    w = np.atleast_1d(np.asarray(speeds, dtype=np.float64))
+    n = system.n
+    out = np.empty((w.size, h + 1, n), dtype=np.complex128)
+    for s_i, speed in enumerate(w):
+        rhs = np.zeros((2 * h + 1, n), dtype=np.complex128)
+        rhs[h] = f_g
+        for u in rotor.unbalances:
+            amp = 0.5 * u.mass * u.radius * speed**2 * np.exp(1j * u.phase)
+            rhs[h + 1, pos[6 * u.node]] += amp
+            rhs[h + 1, pos[6 * u.node + 1]] += -1j * amp
+        rhs[h - 1] = np.conj(rhs[h + 1])
+        q = np.linalg.solve(_hb_matrix(system, d_m, float(speed), h), rhs.ravel()).reshape(2 * h + 1, n)
+        out[s_i, 0] = q[h]
+        out[s_i, 1:] = 2.0 * q[h + 1 :]
+    ix = np.array([pos[6 * i] for i in range(rotor.n_nodes)], dtype=np.intp)
+    return HarmonicBalanceResult(
+        speeds=w, harmonics=np.arange(h + 1), node_positions=rotor.node_positions,
+        x=out[:, :, ix], y=out[:, :, ix + 1],
+    )  # fmt: skip
