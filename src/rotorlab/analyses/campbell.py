@@ -46,11 +46,12 @@ TRACK_MARGIN = 6
 # Secant refinement of a crossing stops when the speed changes by less than this fraction.
 CRITICAL_SPEED_RTOL = 1e-10
 MAX_SECANT_STEPS = 12
-# Inverse-iteration steps per refinement point (the start is within a grid step: converges in 2-3).
-INVERSE_ITERATIONS = 4
+# Inverse-iteration steps per refinement point: the start is the linear extrapolation of the eigenvalue, and
+# each step gains ~ |lambda - guess| / gap; two reach 1e-12 on the paper 001 and two-disk rotors.
+INVERSE_ITERATIONS = 2
 # Ritz basis size beyond n_modes: each damped gyroscopic mode grows out of one planar undamped mode, and the
 # margin lets modes just above the tracked window (and the X/Y partner of the last pair) enter the basis.
-BASIS_MARGIN = 8
+BASIS_MARGIN = 4
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
