@@ -47,7 +47,8 @@ TRACK_MARGIN = 6
 CRITICAL_SPEED_RTOL = 1e-10
 MAX_SECANT_STEPS = 12
 # Inverse-iteration steps per refinement point: the start is the linear extrapolation of the eigenvalue, and
-# each step gains ~ |lambda - guess| / gap; two reach 1e-12 on the paper 001 and two-disk rotors.
+# each step gains ~ |lambda - guess| / gap; two keep each refined crossing within 1e-8 of the re-solved
+# eigenvalue (tests/unit/test_fe_campbell.py).
 INVERSE_ITERATIONS = 2
 # Ritz basis size beyond n_modes: each damped gyroscopic mode grows out of one planar undamped mode, and the
 # margin lets modes just above the tracked window (and the X/Y partner of the last pair) enter the basis.
@@ -213,10 +214,11 @@ def run_campbell(
     refine : bool
         Refine each crossing by secant iterations (True) or interpolate linearly on the grid (False).
     basis_modes : int or None
-        Ritz reduction of each DOF family onto its lowest undamped non-rotating modes before the speed loop
-        (see ``prepare_blocks``). -1 (default): ``n_modes + BASIS_MARGIN`` modes; None: exact, no
-        reduction. On the paper 001 rotor the default changes the tracked frequencies by < 1e-5 relative
-        (tests/unit/test_fe_campbell.py); use None when exactness matters more than speed.
+        Ritz reduction of each DOF family onto its lowest undamped non-rotating modes plus static corrections
+        at the dampers before the speed loop (see ``prepare_blocks``). -1 (default): ``n_modes +
+        BASIS_MARGIN`` modes; None: exact, no reduction. On the paper 001 rotor the default changes the
+        tracked frequencies and damping ratios by ~1e-9 relative (bound 1e-6 in
+        tests/unit/test_fe_campbell.py); use None when exactness matters more than speed.
 
     crack_angle : float
         Shaft angle [rad] at which a crack is frozen (see ``run_modal``).
