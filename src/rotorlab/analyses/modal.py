@@ -134,8 +134,9 @@ def prepare_blocks(system: FESystem, *, basis_modes: int | None = None) -> list[
         Assembled matrices.
     basis_modes : int or None
         None: exact (all coordinates). An integer m: Ritz reduction of every larger block onto its m lowest
-        undamped, non-rotating modes (eigenvectors of the symmetric parts of K and M); the low modes of the
-        damped gyroscopic system are then approximated, see ``run_campbell``.
+        undamped, non-rotating modes (eigenvectors of the symmetric parts of K and M) plus static corrections
+        at the damped DOFs (``_ritz_basis``); the low modes of the damped gyroscopic system are then
+        approximated, see ``run_campbell``.
     """
     blocks = []
     for kind, dofs in _families(system):
