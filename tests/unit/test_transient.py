@@ -141,3 +141,18 @@ def test_crack_softens_the_rotor_static_sag() -> None:
     cracked = run_transient(rotor, ConstantSpeed(speed=0.0), 0.002, options=opts, crack=paper001_crack("open"))
     np.testing.assert_allclose(zero.x[0], intact.x[0], rtol=1e-12)
     assert cracked.x[0, MID] > intact.x[0, MID] * (1.0 + 1e-4)
+
+
+@pytest.mark.parametrize("phase", [0.0, 0.5 * math.pi], ids=["bow-X", "bow-Y"])
+def test_residual_bow_on_rigid_supports_is_the_bow_shape(phase: float) -> None:
+    """On (nearly) rigid supports a bowed shaft at rest carries no elastic load: it sits in its bow."""
+    stiff = Bearing(kxx=1e13, kyy=1e13)
+    rotor = replace(paper001_rotor(), bearings=((0, stiff), (12, stiff)))
+    opts = TransientOptions(time_step=1e-3, gravity=0.0, bow_amplitude=1e-4, bow_phase=phase)
+    res = run_transient(rotor, ConstantSpeed(speed=0.0), 0.002, outputs=TransientOutputs(nodes=(0, 3, MID)),
+                        options=opts)  # fmt: skip
+    along, across = (res.x, res.y) if phase == 0.0 else (res.y, res.x)
+    # first bending mode of a pinned-pinned beam: sin(pi z / L); max 1e-4 at mid-span (1e-13/1e13 compliance)
+    expected = 1e-4 * np.sin(np.pi * res.node_positions / 1.2)
+    np.testing.assert_allclose(along[0], expected, rtol=0, atol=1e-4 * 2e-3)
+    np.testing.assert_allclose(across[0], 0.0, atol=1e-12)

@@ -52,7 +52,7 @@ def first_bending_shape(mass: FloatArray, stiffness: FloatArray, n_nodes: int) -
     k = stiffness[np.ix_(plane, plane)]
     m = mass[np.ix_(plane, plane)]
     lam, vec = sla.eigh(k, m)
-    first = int(np.argmax(lam > 1e-8 * max(float(lam.max()), 1.0)))
+    first = int(np.argmax(lam > 1e-10 * max(float(lam.max()), 1.0)))  # skip rigid-body modes (rounding-level)
     shape = np.zeros(mass.shape[0])
     shape[plane] = vec[:, first]
     ux = shape[0 : 6 * n_nodes : 6]
