@@ -55,7 +55,7 @@ A rotor file (or the same structure as a ``dict``) uses SI units and keys named 
     density = 1000.0             # [kg/m^3]
     viscosity = 1e-3             # [Pa s]
     outer_radius = 0.05          # [m] concentric rigid wall (omit: unconfined)
-    frequency = 160.0            # [rad/s] at which H(s) is evaluated (omit: first dry natural frequency)
+    frequency = 160.0            # [rad/s] at which H(s) is evaluated (omit: first dry lateral frequency)
 
 Positions must coincide with a node (within ``POSITION_TOL`` of the shaft length). Every error names the key,
 its unit and the bound.
@@ -330,7 +330,11 @@ def _fluid(data: Mapping[str, Any], rotor: FERotor) -> tuple[FluidSpan, ...]:
     else:
         from rotorlab.analyses.modal import run_modal
 
-        frequency = float(run_modal(rotor, 0.0, n_modes=1).natural_frequencies[0])
+        modal = run_modal(rotor, 0.0, n_modes=6)
+        lateral = [
+            w for w, kind in zip(modal.natural_frequencies, modal.kinds, strict=True) if kind in ("lateral", "coupled")
+        ]
+        frequency = float(lateral[0] if lateral else modal.natural_frequencies[0])
     spans = []
     for i in range(first, last):
         radius = rotor.shaft[i].outer_diameter / 2.0
