@@ -99,6 +99,42 @@ def test_crack_slider_updates_campbell_and_trajectory(
     assert 0 < SCREENSHOT.stat().st_size < SCREENSHOT_MAX_BYTES
 
 
+_EYE = "gd => gd._fullLayout.scene.camera.eye"
+#: Smallest camera move a 160 px drag must produce [-] (plotly's eye coordinates; measured ~1.5 here).
+MIN_ROTATION = 0.1
+
+
+def test_rotated_3d_camera_survives_a_data_update(page: Page, served_app: str) -> None:
+    page.goto(served_app)
+    page.wait_for_function(READY, timeout=RENDER_TIMEOUT_MS)
+    plot = page.locator(".js-plotly-plot").first  # Plotly's graph div, inside Panel's shadow root
+    plot.scroll_into_view_if_needed()
+    expect(plot.locator(".gl-container canvas").first).to_be_visible(timeout=RENDER_TIMEOUT_MS)
+    initial = plot.evaluate(_EYE)
+    box = plot.bounding_box()
+    assert box is not None
+    x, y = box["x"] + 0.45 * box["width"], box["y"] + 0.55 * box["height"]
+    page.mouse.move(x, y)
+    page.mouse.down()
+    for step in range(1, 21):  # a user's drag: rotates the scene (plotly's default drag mode in 3D)
+        page.mouse.move(x + 8 * step, y + 3 * step)
+    page.mouse.up()
+    rotated = plot.evaluate(_EYE)
+    assert max(abs(rotated[k] - initial[k]) for k in "xyz") > MIN_ROTATION
+
+    trajectory_before = page.evaluate(TRAJECTORY_Z)
+    slider = page.get_by_role("slider", name="crack depth a/D [-]")
+    slider.focus()
+    slider.press("ArrowLeft")
+    page.wait_for_function(
+        f"before => JSON.stringify(({TRAJECTORY_Z})()) !== JSON.stringify(before)",
+        arg=trajectory_before,
+        timeout=RENDER_TIMEOUT_MS,
+    )
+    page.wait_for_timeout(500)  # the new trace is drawn after its data arrive
+    assert plot.evaluate(_EYE) == rotated  # uirevision: the user's camera is kept, not reset
+
+
 def _save_screenshot(browser: Browser, url: str) -> None:
     """The whole page (all three cards) in a tall window at a reduced pixel ratio, within the PNG budget."""
     context = browser.new_context(viewport=SCREENSHOT_VIEWPORT, device_scale_factor=SCREENSHOT_PIXEL_RATIO)
