@@ -1,0 +1,129 @@
+"""Benchmark of rotorlab.sweep: paper 001's support study (run-up) serial, on local processes and on Dask.
+
+    python benchmarks/bench_sweep.py [--n 20] [--time-step 5e-4] [--workers 2]
+
+A ``n x n`` support-stiffness x support-damping grid (both supports, X and Y) of the paper 001 run-up
+(0 -> 471 rad/s at 157.08 rad/s^2, 3 s, 8 retained modes) with the peak mid-span amplitude and its speed.
+The run-up is the full one of tests/validation/test_transient_paper001.py (time step 2e-4 s, 67 steps per
+period at the top speed); ``--time-step 5e-4`` is 2.5x cheaper (the peak amplitude differs by 2e-3 relative).
+
+Rows: the same study serial (baseline, this process); with ``executor=workers`` (a fresh spawned pool per
+study, so the wall time includes starting the processes and importing rotorlab in them); on a warm
+``ProcessPoolExecutor`` of ``--workers`` spawned processes; on a Dask LocalCluster of as many single-threaded
+worker processes (loopback). The start-up column is the time to start and warm the pool or cluster (not in
+its wall time). Then the per-case overhead of each path on a cheap study (static sag, 400 cases, warm pools):
+``wall * workers / cases - mean compute time``. Every row checks that it reproduces the serial arrays exactly.
+"""
+
+from __future__ import annotations
+
+import argparse
+import multiprocessing
+import time
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import replace
+
+import numpy as np
+
+from rotorlab.analyses.drives import SpeedRamp
+from rotorlab.metrics import MaxDeflection, PeakAmplitude, PeakSpeed
+from rotorlab.sweep import StaticAnalysis, TransientAnalysis, sweep
+
+PRESET = "paper001_fe_rotor"
+K = "bearing.*.kxx,bearing.*.kyy"
+C = "bearing.*.cxx,bearing.*.cyy"
+
+
+def _timed(grid: dict, spec: object, metrics: list, executor: object) -> tuple[float, object]:
+    start = time.perf_counter()
+    ds = sweep(PRESET, grid, spec, metrics, executor=executor)
+    return time.perf_counter() - start, ds
+
+
+def _same(a: object, b: object, names: list[str]) -> bool:
+    return all(np.array_equal(a[n].values, b[n].values, equal_nan=True) for n in [*names, "status"])
+
+
+def _warm(executor: object, spec: TransientAnalysis) -> float:
+    """Start-up: a 4-case short run-up (same spec, to 50 rad/s) loads rotorlab and compiles in the workers [s]."""
+    start = time.perf_counter()
+    short = replace(spec, drive=replace(spec.drive, end_speed=50.0))
+    sweep(PRESET, {K: [1e5, 2e5, 3e5, 4e5]}, short, [PeakAmplitude(node=6)], executor=executor)
+    return time.perf_counter() - start
+
+
+def _open_pools(workers: int, spec: TransientAnalysis) -> tuple[list[tuple[str, object, float]], list[object]]:
+    """Warm executors (label, executor, start-up time [s]) and the objects to close."""
+    from distributed import Client, LocalCluster
+
+    start = time.perf_counter()
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"))
+    pool_t = time.perf_counter() - start + _warm(pool, spec)
+    start = time.perf_counter()
+    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+                           dashboard_address=None)  # fmt: skip
+    client = Client(cluster)
+    dask_t = time.perf_counter() - start + _warm(client, spec)
+    pools = [(f"{workers} processes, warm pool", pool, pool_t), (f"Dask LocalCluster {workers}x1", client, dask_t)]
+    return pools, [pool, client, cluster]
+
+
+def _close(objects: list[object]) -> None:
+    for obj in objects:
+        if isinstance(obj, ProcessPoolExecutor):
+            obj.shutdown()
+        else:
+            obj.close()  # type: ignore[attr-defined]
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--n", type=int, default=20, help="grid points per parameter")
+    parser.add_argument("--time-step", type=float, default=2e-4, help="run-up time step [s]")
+    parser.add_argument("--workers", type=int, default=2, help="local worker processes")
+    ns = parser.parse_args()
+    grid = {K: np.geomspace(2e4, 1e6, ns.n), C: np.geomspace(5.0, 500.0, ns.n)}
+    spec = TransientAnalysis(drive=SpeedRamp(start_speed=0.0, end_speed=471.0, acceleration=157.08),
+                             time_step=ns.time_step, n_modes=8, nodes=(6,))  # fmt: skip
+    metrics = [PeakAmplitude(node=6), PeakSpeed(node=6)]
+    names = [m.name for m in metrics]
+    cases = ns.n * ns.n
+    print(f"paper 001 run-up, {ns.n} x {ns.n} = {cases} cases, time step {ns.time_step:g} s, {ns.workers} workers")
+    _warm("serial", spec)
+    serial_t, serial = _timed(grid, spec, metrics, "serial")
+    rows = [("serial (baseline)", serial_t, serial, 0.0)]
+    fresh_t, fresh = _timed(grid, spec, metrics, ns.workers)
+    rows.append((f"executor={ns.workers} (incl. spawn)", fresh_t, fresh, 0.0))
+    pools, objects = _open_pools(ns.workers, spec)
+    try:
+        for label, executor, startup in pools:
+            wall, ds = _timed(grid, spec, metrics, executor)
+            rows.append((label, wall, ds, startup))
+        overhead = _overheads([("serial", "serial", 1)] + [(lb, ex, ns.workers) for lb, ex, _ in pools])
+    finally:
+        _close(objects)
+    head = f"{'executor':<30}{'start-up [s]':>13}{'wall [s]':>10}{'wall/case [s]':>14}{'compute/case [s]':>17}"
+    print(f"{head}{'speed-up':>10}{'same':>6}")
+    for label, wall, ds, startup in rows:
+        same = "yes" if _same(serial, ds, names) else "NO"
+        compute = float(ds["compute_time"].mean())
+        timing = f"{startup:>13.1f}{wall:>10.1f}{wall / cases:>14.4f}{compute:>17.4f}"
+        print(f"{label:<30}{timing}{serial_t / wall:>10.2f}{same:>6}")
+    mean_case = float(serial["compute_time"].mean())
+    print(f"mean compute time of a case (serial): {mean_case:.4f} s; not ok: {int((serial['status'] != 0).sum())}")
+    print("\nper-case overhead, cheap study (static sag, 400 cases), warm pools: wall * workers / cases - compute")
+    for label, value in overhead:
+        print(f"{label:<30}{value * 1e3:>10.2f} ms")
+
+
+def _overheads(executors: list[tuple[str, object, int]]) -> list[tuple[str, float]]:
+    grid = {K: np.geomspace(2e4, 1e6, 20), C: np.geomspace(5.0, 500.0, 20)}
+    out = []
+    for label, executor, n in executors:
+        wall, ds = _timed(grid, StaticAnalysis(), [MaxDeflection()], executor)
+        out.append((label, wall * n / ds["status"].size - float(ds["compute_time"].mean())))
+    return out
+
+
+if __name__ == "__main__":
+    main()
