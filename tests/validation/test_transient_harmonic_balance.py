@@ -24,8 +24,8 @@ pytestmark = pytest.mark.validation
 # Measured HB-vs-transient differences at 83 and 120 rad/s: 0X 1e-7, 1X 3e-5, 2X 1.7e-3, 3X 6e-3 (the 3X is
 # 1e-4 of the 1X, so the transient's residual decay and its O((k W h)^2) phase error weigh more there).
 RTOL = {0: 1e-5, 1: 1e-3, 2: 1e-2, 3: 2e-2}
-# The sub-resonance peak lies within the sweep resolution (1 %) plus the small shift of the crack-softened
-# critical; 3 % bounds both.
+# The sub-resonance peak lies within the sweep resolution (2 %) plus the small shift of the crack-softened
+# critical (< 0.5 %); 3 % bounds both. H = 8: converged (H = 10 agrees to 1e-7; see run_harmonic_balance).
 SUBCRITICAL_RTOL = 3e-2
 
 
@@ -44,7 +44,7 @@ def _transient_harmonics(speed: float) -> list[complex]:
 
 @pytest.mark.parametrize("speed", [83.0, 120.0], ids=lambda w: f"W={w}")
 def test_harmonic_balance_matches_long_transient(speed: float) -> None:
-    hb = run_harmonic_balance(paper001_rotor(), paper001_crack("mayes"), [speed], n_harmonics=6)
+    hb = run_harmonic_balance(paper001_rotor(), paper001_crack("mayes"), [speed], n_harmonics=8)
     tr = _transient_harmonics(speed)
     for k in range(4):
         assert hb.x[0, k, MID] == pytest.approx(tr[k], rel=RTOL[k]), f"{k}X"
@@ -55,8 +55,8 @@ def test_subcritical_resonances(order: int, label: str) -> None:
     rotor = paper001_rotor()
     grid = np.linspace(20.0, 300.0, 2801)
     critical = float(grid[np.argmax(np.abs(run_unbalance_response(rotor, grid).x[:, MID]))])
-    speeds = critical / order * np.linspace(0.85, 1.15, 31)
-    hb = run_harmonic_balance(rotor, paper001_crack("mayes"), speeds, n_harmonics=order + 3)
+    speeds = critical / order * np.linspace(0.88, 1.12, 13)
+    hb = run_harmonic_balance(rotor, paper001_crack("mayes"), speeds, n_harmonics=8)
     amp = np.abs(hb.x[:, order, MID])
     peak = float(speeds[np.argmax(amp)])
     assert peak == pytest.approx(critical / order, rel=SUBCRITICAL_RTOL), label

@@ -287,7 +287,7 @@ def run_harmonic_balance(
     crack: ElementCrack,
     speeds: npt.ArrayLike,
     *,
-    n_harmonics: int = 6,
+    n_harmonics: int = 8,
     gravity: float = STANDARD_GRAVITY,
 ) -> HarmonicBalanceResult:
     """Steady periodic response with a breathing crack by harmonic balance (linear periodic system).
@@ -296,8 +296,9 @@ def run_harmonic_balance(
     of the angle (Mayes: orders <= 3, physics reference 1b), so the periodic response to gravity (0X) and
     unbalance (1X) is ``q = sum_{|k|<=H} q_k exp(i k speed t)`` with
     ``[K - (k W)^2 M + i k W (C + W G)] q_k + sum_m L^T D_m L q_{k-m} = F_k``, solved as one linear system per
-    speed. ``dK`` is sampled at 64 angles (exact for orders < 32). The truncation order ``H`` must exceed the
-    highest harmonic of interest by the order of ``dK`` (3X with Mayes needs H >= 6 for < 1e-3 error).
+    speed. ``dK`` is sampled at 64 angles (exact for orders < 32). Truncation: on the paper 001 rotor with a
+    Mayes crack (a/D = 0.3) ``H = 8`` and ``H = 10`` agree to 1e-7 at the 2X and 3X sub-resonances, while
+    ``H = 6`` shows a spurious truncation peak just below ``W_c / 2`` (7 % too high); hence the default 8.
 
     Parameters
     ----------
