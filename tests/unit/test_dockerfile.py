@@ -26,8 +26,10 @@ import socket
 import subprocess
 import sys
 import time
-from collections.abc import Iterator
+from collections.abc import Coroutine, Iterator
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
+from typing import Any
 
 import pytest
 import requests
@@ -275,6 +277,12 @@ async def _websocket_status(port: int, origin: str, token: str) -> int:
     return 101
 
 
+def _run_async(coroutine: Coroutine[Any, Any, int]) -> int:
+    """Run a coroutine on its own loop in a worker thread: the browser tests leave a loop running in this one."""
+    with ThreadPoolExecutor(max_workers=1) as pool:
+        return pool.submit(asyncio.run, coroutine).result(timeout=60)
+
+
 @pytest.mark.slow
 def test_websocket_origin_comes_from_the_environment(started: tuple[int, dict[str, str]]) -> None:
     port, _ = started
@@ -282,5 +290,5 @@ def test_websocket_origin_comes_from_the_environment(started: tuple[int, dict[st
     match = re.search(r'"token":\s*"([^"]+)"', html)
     assert match, "no session token in the page"
     token = match.group(1)
-    assert asyncio.run(_websocket_status(port, f"http://{ALLOWED_ORIGIN}", token)) == 101
-    assert asyncio.run(_websocket_status(port, "http://elsewhere.test", token)) == 403
+    assert _run_async(_websocket_status(port, f"http://{ALLOWED_ORIGIN}", token)) == 101
+    assert _run_async(_websocket_status(port, "http://elsewhere.test", token)) == 403
