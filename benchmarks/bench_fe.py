@@ -38,6 +38,7 @@ import numpy as np  # noqa: E402
 
 from rotorlab.analyses.campbell import run_campbell  # noqa: E402
 from rotorlab.analyses.modal import run_modal  # noqa: E402
+from rotorlab.analyses.stability import run_stability_map  # noqa: E402
 from rotorlab.io import load_rotor  # noqa: E402
 from rotorlab.models.fe_rotor import FERotor  # noqa: E402
 
@@ -164,6 +165,24 @@ def compare(n_elements: int, repeat: int, have_ross: bool) -> dict[str, float]:
     return out
 
 
+def stability_map_time(n_elements: int, repeat: int) -> tuple[float, int]:
+    """Best time [s] of a 50 speeds x 20 depths Floquet map (Mayes crack at mid-span) and unstable cells."""
+    import dataclasses
+
+    from rotorlab.models.fe_rotor import CrackSpec
+
+    rotor = rotorlab_rotor(n_elements)
+    mid = n_elements // 2
+    cracked = dataclasses.replace(
+        rotor, crack=CrackSpec(element=mid, crack_position=0.0, depth_ratio=0.3, model="mayes")
+    )
+    speeds = np.linspace(20.0, 1000.0, 50)
+    depths = np.linspace(0.025, 0.5, 20)
+    result = run_stability_map(cracked, speeds, depths)
+    t = best_time(lambda: cracked, lambda r: run_stability_map(r, speeds, depths), repeat)
+    return t, int(result.unstable.sum())
+
+
 def child_rss(library: str, n_elements: int) -> float:
     """Peak RSS [MiB] of a fresh interpreter importing one library and running one Campbell diagram."""
     cmd = [sys.executable, __file__, "--rss-child", library, "--elements", str(n_elements)]
@@ -227,6 +246,12 @@ def main() -> None:
         )
     print("diff = max relative difference rotorlab vs ROSS (lateral modes); mem = tracemalloc peak [MiB];")
     print("RSS = peak resident set of a child process running one Campbell diagram [MiB]; rl exact = no Ritz basis")
+    print()
+    print("Floquet stability map, 50 speeds (20..1000 rad/s) x 20 depths (a/D 0.025..0.5), Mayes crack at mid-span")
+    print(f"{'elements':>8} {'time [s]':>9} {'budget':>7} {'unstable cells':>15}")
+    for n in args.elements:
+        t, n_unstable = stability_map_time(n, args.repeat)
+        print(f"{n:>8d} {t:>9.3f} {'2.0 s':>7} {n_unstable:>15d}")
 
 
 if __name__ == "__main__":
