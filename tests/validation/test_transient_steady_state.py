@@ -19,12 +19,14 @@ from rotorlab.integrate.system import SecondOrderSystem
 
 pytestmark = pytest.mark.validation
 
-# The acceptance bound: steady amplitude = long-time transient amplitude within 1 %. The measured
-# difference at 126 steps per period is < 0.05 % (the trapezoidal rule's frequency warping (W h)^2 / 12).
+# The acceptance bound: steady amplitude = long-time transient amplitude within 1 %. Measured: Jeffcott
+# (h = 0.05) <= 0.17 % (at W = 1.5), rigid gyroscopic rotor (h = 0.02) <= 0.12 % (at W = 1.3, next to a
+# mode): the trapezoidal rule's frequency warping (W h)^2 / 12 amplified by the resonance.
 STEADY_RTOL = 1e-2
 # Closed form vs frequency-domain solve: both exact, only rounding differs.
 CLOSED_FORM_RTOL = 1e-12
 TIME_STEP = 0.05
+RIGID_TIME_STEP = 0.02  # the rigid rotor's modes reach 1.6 rad/s: h = 0.05 costs 0.8 % of the 1 % budget
 N_FIT_PERIODS = 10
 
 
@@ -80,7 +82,7 @@ def test_gyroscopic_anisotropic_rotor_long_transient_equals_harmonic(speed: floa
     harm = harmonic_response(system, [speed], unbalance_force(4, 0, 1, 0.01, phase=0.7))
     load = _unbalance_load(0.01, 0, 1, 4)
     res = integrate_newmark(
-        system, load_with_phase(load, 0.7), ConstantSpeed(speed=speed), 25.0 / zeta / 0.5, time_step=TIME_STEP
+        system, load_with_phase(load, 0.7), ConstantSpeed(speed=speed), 25.0 / zeta / 0.5, time_step=RIGID_TIME_STEP
     )
     assert res.success
     window = res.t > res.t[-1] - N_FIT_PERIODS * 2 * math.pi / speed
