@@ -6,8 +6,9 @@ modes of the previous speed by maximising the sum of the modal assurance criteri
 ``scipy.optimize.linear_sum_assignment``), so a track follows one physical mode through veering and crossings.
 
 Critical speeds: a tracked mode of damped frequency ``w(speed)`` crosses the harmonic line ``h * speed`` where
-``w(speed) - h * speed`` changes sign between two speeds of the grid; the crossing is refined by secant
-iterations that re-solve the eigenproblem and follow the mode by MAC. Forward and backward crossings are both
+``w(speed) - h * speed`` changes sign between two speeds of the grid; the crossing is taken from a quadratic
+through three grid points when that agrees with the linear interpolation, else refined by secant iterations
+that re-solve the eigenproblem (inverse iteration from the tracked mode). Forward and backward crossings are both
 returned (with the whirl of the mode there). Speed-independent (axial, torsional) modes are solved once.
 
 A mode is flagged unstable where its damping ratio is below ``-UNSTABLE_ZETA_TOL``.
@@ -46,6 +47,9 @@ TRACK_MARGIN = 6
 # Secant refinement of a crossing stops when the speed changes by less than this fraction.
 CRITICAL_SPEED_RTOL = 1e-10
 MAX_SECANT_STEPS = 12
+# Without refinement of a crossing when the quadratic and linear interpolations of w - h speed on the grid
+# agree to this fraction: the quadratic's own error is then smaller still (O(h^3) against O(h^2)).
+REFINE_SKIP_RTOL = 1e-9
 # Inverse-iteration steps per refinement point: the start is the linear extrapolation of the eigenvalue, and
 # each step gains ~ |lambda - guess| / gap; two keep each refined crossing within 1e-8 of the re-solved
 # eigenvalue (tests/unit/test_fe_campbell.py).
@@ -212,7 +216,9 @@ def run_campbell(
     n_modes : int
         Number of modes tracked (the lowest at the first speed).
     refine : bool
-        Refine each crossing by secant iterations (True) or interpolate linearly on the grid (False).
+        Crossings the grid does not resolve (quadratic and linear interpolation differ by more than
+        ``REFINE_SKIP_RTOL``) are refined by secant iterations (True) or left at the linear interpolation
+        (False); resolved crossings take the quadratic interpolation either way.
     basis_modes : int or None
         Ritz reduction of each DOF family onto its lowest undamped non-rotating modes plus static corrections
         at the dampers before the speed loop (see ``prepare_blocks``). -1 (default): ``n_modes +
@@ -291,6 +297,20 @@ def _whirl(
     return out
 
 
+def _quadratic_root(grid: FloatArray, diff: FloatArray, i: int, linear: float) -> float | None:
+    """Root in [grid[i], grid[i+1]] of the parabola through three grid points around the bracket, or None."""
+    k = i - 1 if i > 0 else i
+    if k + 2 >= grid.size:
+        k = grid.size - 3
+    if k < 0:
+        return None
+    coeff = np.polyfit(grid[k : k + 3] - linear, diff[k : k + 3], 2)
+    roots = np.roots(coeff) + linear
+    real = roots[np.isreal(roots)].real
+    inside = real[(real >= grid[i]) & (real <= grid[i + 1])]
+    return float(inside[np.argmin(np.abs(inside - linear))]) if inside.size else None
+
+
 def _critical_speeds(
     grid: FloatArray,
     lam: ComplexArray,
@@ -312,7 +332,10 @@ def _critical_speeds(
                 if f0 == 0.0 and i > 0:
                     continue
                 speed = grid[i] - f0 * (grid[i + 1] - grid[i]) / (f1 - f0) if f1 != f0 else grid[i]
-                if refine and blocks[b].speed_dependent and f0 != 0.0 and f1 != 0.0:
+                quadratic = _quadratic_root(grid, diff[:, j], int(i), speed)
+                if quadratic is not None and abs(quadratic - speed) <= REFINE_SKIP_RTOL * abs(speed):
+                    speed = quadratic  # the grid already resolves the crossing: no eigen-solution needed
+                elif refine and blocks[b].speed_dependent and f0 != 0.0 and f1 != 0.0:
                     bracket = (float(grid[i]), float(grid[i + 1]))
                     vec = tracks[b].states[i + 1][:, col]
                     speed = _refine(blocks[b], bracket, (complex(lam[i, j]), complex(lam[i + 1, j])), vec, h)
