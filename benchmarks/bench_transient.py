@@ -9,6 +9,7 @@ Case (issue 5): paper 001 rotor (aluminium shaft L = 1.2 m, D = 50 mm, 12 Euler-
 k = 1e5 N/m, c = 20 N s/m at both ends), unbalance 3 g at 25 mm at mid-span (node 6), crack a/D = 0.3 at
 mid-span (end of element 5, at node 6), run-up 0 -> 3000 rpm in 2 s, dt = 1e-4 s, gravity on.
 
+* Intact run-up (same case without crack) vs ROSS ``run_time_response``: checks that both model the same rotor.
 * Mayes breathing: rotorlab ``run_transient`` with ``MayesCrack`` (12 modes + static corrections, and the
   full 65-DOF model) vs ROSS ``run_crack(crack_model="Mayes")``. ROSS runs pseudo-modal with 12 modes (its
   full-model Newmark does not converge at its default tolerance on this rotor: it raises "Newton-Raphson
@@ -21,7 +22,8 @@ mid-span (end of element 5, at node 6), run-up 0 -> 3000 rpm in 2 s, dt = 1e-4 s
   simulated seconds per wall second.
 
 BLAS is pinned to one thread for both libraries (set before numpy is imported). Timings are best of
-``--repeat`` (rotorlab) after a warm-up that compiles/loads the numba cache; ROSS runs once (minutes).
+``--repeat`` (rotorlab) after a warm-up that compiles/loads the numba cache; ROSS runs once after an untimed
+short warm-up (its Newmark step is a numba function compiled on first use, ~20 s, not cached).
 """
 
 from __future__ import annotations
@@ -114,25 +116,54 @@ def traced_peak(fn: Callable[[], Any]) -> float:
     return peak / 2**20
 
 
-def run_rotorlab(duration: float, crack: str, n_modes: int | None, nodes: tuple[int, ...] | None = (MID,)) -> Any:
+def run_rotorlab(
+    duration: float, crack: str | None, n_modes: int | None, nodes: tuple[int, ...] | None = (MID,)
+) -> Any:
     drive = SpeedRamp(start_speed=0.0, end_speed=TOP, acceleration=TOP / 2.0)
     return run_transient(
         rotorlab_rotor(), drive, duration, outputs=TransientOutputs(nodes=nodes),
-        options=TransientOptions(time_step=DT, n_modes=n_modes), crack=rotorlab_crack(crack),
+        options=TransientOptions(time_step=DT, n_modes=n_modes),
+        crack=None if crack is None else rotorlab_crack(crack),
     )  # fmt: skip
+
+
+def intact_row(duration: float, repeat: int) -> tuple[str, float, float, str]:
+    """Uncracked run-up, both libraries (ROSS run_time_response with the force run_crack builds)."""
+    rotor = ross_rotor()
+    t = np.arange(0.0, duration + 0.5 * DT, DT)
+    speed = TOP / 2.0 * t
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        force = rotor.unbalance_force_over_time([MID], [UNB], [0.0], speed, t)
+        force = force + rotor.gravitational_force()[:, np.newaxis]
+        for n in (50, t.size):  # the first call jit-compiles ROSS's Newmark step: untimed warm-up
+            t0 = time.perf_counter()
+            res = rotor.run_time_response(speed=speed[:n], F=force.T[:n], t=t[:n], method="newmark",
+                                          model_reduction={"num_modes": 12})  # fmt: skip
+            t_ross = time.perf_counter() - t0
+    t_rl, mine = timed(lambda: run_rotorlab(duration, None, 12), repeat)
+    window = min(0.2, 0.5 * duration)
+    a_ross = one_x(t, 0.5 * (TOP / 2.0) * t**2, np.asarray(res.yout[:, 6 * MID]), window)
+    a = one_x(mine.t, mine.angle, mine.x[:, 0], window)
+    note = f"1X {a * 1e6:.3f} um vs ROSS {a_ross * 1e6:.3f} um ({100 * (a / a_ross - 1):+.2f} %); ROSS {t_ross:.2f} s"
+    return ("intact run-up, 12 modes", t_rl, t_ross / t_rl, note)
 
 
 def run_ross(duration: float) -> tuple[float, Any, np.ndarray]:
     rotor = ross_rotor()
-    t = np.arange(0.0, duration + 0.5 * DT, DT)
-    speed = TOP / 2.0 * t
-    t0 = time.perf_counter()
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        res = rotor.run_crack(n=MID - 1, depth_ratio=DEPTH, node=[MID], unbalance_magnitude=[UNB],
-                              unbalance_phase=[0.0], speed=speed, t=t, crack_model="Mayes",
-                              model_reduction={"num_modes": 12})  # fmt: skip
-    return time.perf_counter() - t0, res, t
+
+    def call(t_end: float) -> tuple[float, Any, np.ndarray]:
+        t = np.arange(0.0, t_end + 0.5 * DT, DT)
+        t0 = time.perf_counter()
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            res = rotor.run_crack(n=MID - 1, depth_ratio=DEPTH, node=[MID], unbalance_magnitude=[UNB],
+                                  unbalance_phase=[0.0], speed=TOP / 2.0 * t, t=t, crack_model="Mayes",
+                                  model_reduction={"num_modes": 12})  # fmt: skip
+        return time.perf_counter() - t0, res, t
+
+    call(0.005)  # warm-up: ROSS jit-compiles its Newmark step (numba, not cached) on the first call
+    return call(duration)
 
 
 def transient_rows(duration: float, repeat: int) -> list[tuple[str, float, float, str]]:
@@ -188,7 +219,8 @@ def main() -> None:
     args = parser.parse_args()
     print(f"Case: paper 001 rotor, {N_EL} elements, 3 g at 25 mm, Mayes/response-dependent crack a/D = {DEPTH},"
           f" run-up to 3000 rpm at {TOP / 2:.1f} rad/s^2 for {args.duration} s, dt = {DT} s, gravity on")  # fmt: skip
-    rows = transient_rows(args.duration, args.repeat) + harmonic_rows(args.repeat)
+    rows = [intact_row(args.duration, args.repeat), *transient_rows(args.duration, args.repeat)]
+    rows += harmonic_rows(args.repeat)
     mem = traced_peak(lambda: run_rotorlab(args.duration, "mayes", None, nodes=None))
     print(f"\n{'case':34s} {'time [s]':>10s} {'ROSS / rotorlab':>16s}  notes")
     for label, el, ratio, note in rows:
