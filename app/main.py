@@ -34,7 +34,7 @@ INTRO = (
     "is released."
 )
 
-pn.extension("plotly", notifications=True)
+pn.extension("plotly")
 
 
 def _card(title: str, body: Any) -> pmui.Card:
