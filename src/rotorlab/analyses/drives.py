@@ -333,9 +333,7 @@ class TorqueDrive:
 
     def __post_init__(self) -> None:
         if not isinstance(self.motor, ConstantTorque | LinearMotor):
-            raise ValueError(
-                f"motor must be a ConstantTorque or LinearMotor, got {type(self.motor).__name__}"
-            )
+            raise ValueError(f"motor must be a ConstantTorque or LinearMotor, got {type(self.motor).__name__}")
         _finite("initial_speed", self.initial_speed, "[rad/s]")
         _finite("initial_angle", self.initial_angle, "[rad]")
         _non_negative("drag", self.drag, "[N m s/rad]")
