@@ -12,7 +12,10 @@ along +X (shaft and disc weight), a residual bow in the shape of the first bendi
 static equilibrium under gravity (and bow, at the initial angle), so there is no step load at ``t = 0``.
 
 A breathing crack enters as a local change of the stiffness of one element (``crack``, see
-:class:`ElementCrack`): the integrator treats it implicitly within the step.
+:class:`ElementCrack`): the integrator treats it implicitly within the step. Only its stiffness changes
+(an area-moment element's modified inertia is not applied). With a torque drive the spin equation carries the
+motor, drag and the unbalance reaction (with its weight); the small torques of the gyroscopic coupling and of
+the angle-dependent crack stiffness (``-q^T dK/dphi q / 2``) on the spin are neglected.
 
 Paper: Mehralian, Firouz-Abadi & Yousefi, "Effect of support parameters on the vibrations of a cracked rotor
 passing through critical speed" (paper 001), eq. (1) and section 4 (Newmark integration of the start-up).
@@ -101,7 +104,9 @@ class TransientOptions:
     n_modes : int, optional
         Modal reduction: keep this many undamped modes plus a static correction for each load shape.
     max_displacement : float
-        Stop with a "diverged" status beyond this displacement [m].
+        Stop with a "diverged" status beyond this displacement [m]. With modal reduction it is checked on the
+        modal coordinates against ``max_displacement / ||T||_inf`` (``T`` the basis), a bound that always
+        catches a physical displacement above the limit but may stop up to that factor early.
     newmark : NewmarkOptions
         Scheme (HHT alpha) and iteration tolerances.
     """
@@ -416,7 +421,7 @@ def run_transient(
     save = None if model.basis is not None else _output_positions(rotor, model, out.nodes).ravel()
     nm = NewmarkOptions(
         alpha=opt.newmark.alpha, rtol=opt.newmark.rtol, atol=opt.newmark.atol,
-        max_iterations=opt.newmark.max_iterations, max_displacement=opt.max_displacement,
+        max_iterations=opt.newmark.max_iterations, max_displacement=_modal_limit(model, opt.max_displacement),
         save_every=out.save_every,
     )  # fmt: skip
     res = integrate_newmark(
@@ -424,6 +429,13 @@ def run_transient(
         save_dofs=save, options=nm,
     )  # fmt: skip
     return _to_result(rotor, model, out.nodes, res)
+
+
+def _modal_limit(model: _Model, limit: float) -> float:
+    """Displacement limit for the integrated coordinates (physical, or modal through the basis norm)."""
+    if model.basis is None:
+        return limit
+    return limit / float(np.max(np.sum(np.abs(model.basis), axis=1)))
 
 
 def _output_positions(rotor: FERotor, model: _Model, nodes: tuple[int, ...] | None) -> IntArray:
