@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import argparse
 import multiprocessing
+import os
 import time
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import replace
@@ -89,31 +90,30 @@ def main() -> None:
     names = [m.name for m in metrics]
     cases = ns.n * ns.n
     print(f"paper 001 run-up, {ns.n} x {ns.n} = {cases} cases, time step {ns.time_step:g} s, {ns.workers} workers")
+    print(f"load average before: {os.getloadavg()[0]:.1f} on {os.cpu_count()} CPUs")
+    head = f"{'executor':<30}{'start-up [s]':>13}{'wall [s]':>10}{'wall/case [s]':>14}{'compute/case [s]':>17}"
+    print(f"{head}{'speed-up':>10}{'same':>6}", flush=True)
     _warm("serial", spec)
     serial_t, serial = _timed(grid, spec, metrics, "serial")
-    rows = [("serial (baseline)", serial_t, serial, 0.0)]
-    fresh_t, fresh = _timed(grid, spec, metrics, ns.workers)
-    rows.append((f"executor={ns.workers} (incl. spawn)", fresh_t, fresh, 0.0))
+
+    def row(label: str, wall: float, ds: object, startup: float) -> None:
+        same = "yes" if _same(serial, ds, names) else "NO"
+        compute = float(ds["compute_time"].mean())  # type: ignore[index]
+        timing = f"{startup:>13.1f}{wall:>10.1f}{wall / cases:>14.4f}{compute:>17.4f}"
+        print(f"{label:<30}{timing}{serial_t / wall:>10.2f}{same:>6}", flush=True)
+
+    row("serial (baseline)", serial_t, serial, 0.0)
+    row(f"executor={ns.workers} (incl. spawn)", *_timed(grid, spec, metrics, ns.workers), 0.0)
     pools, objects = _open_pools(ns.workers, spec)
     try:
         for label, executor, startup in pools:
-            wall, ds = _timed(grid, spec, metrics, executor)
-            rows.append((label, wall, ds, startup))
-        overhead = _overheads([("serial", "serial", 1)] + [(lb, ex, ns.workers) for lb, ex, _ in pools])
+            row(label, *_timed(grid, spec, metrics, executor), startup)
+        print(f"not ok: {int((serial['status'] != 0).sum())}; load average after: {os.getloadavg()[0]:.1f}")
+        print("\nper-case overhead, cheap study (static sag, 400 cases), warm pools: wall * workers / cases - compute")
+        for label, value in _overheads([("serial", "serial", 1)] + [(lb, ex, ns.workers) for lb, ex, _ in pools]):
+            print(f"{label:<30}{value * 1e3:>10.2f} ms", flush=True)
     finally:
         _close(objects)
-    head = f"{'executor':<30}{'start-up [s]':>13}{'wall [s]':>10}{'wall/case [s]':>14}{'compute/case [s]':>17}"
-    print(f"{head}{'speed-up':>10}{'same':>6}")
-    for label, wall, ds, startup in rows:
-        same = "yes" if _same(serial, ds, names) else "NO"
-        compute = float(ds["compute_time"].mean())
-        timing = f"{startup:>13.1f}{wall:>10.1f}{wall / cases:>14.4f}{compute:>17.4f}"
-        print(f"{label:<30}{timing}{serial_t / wall:>10.2f}{same:>6}")
-    mean_case = float(serial["compute_time"].mean())
-    print(f"mean compute time of a case (serial): {mean_case:.4f} s; not ok: {int((serial['status'] != 0).sum())}")
-    print("\nper-case overhead, cheap study (static sag, 400 cases), warm pools: wall * workers / cases - compute")
-    for label, value in overhead:
-        print(f"{label:<30}{value * 1e3:>10.2f} ms")
 
 
 def _overheads(executors: list[tuple[str, object, int]]) -> list[tuple[str, float]]:

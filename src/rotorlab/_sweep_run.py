@@ -192,6 +192,15 @@ def _serial(jobs: Sequence[CaseJob], done: Callable[[int, CaseOutcome], None], c
         done(i, run_case(job))
 
 
+def _outcome(fut: cf.Future[CaseOutcome], job: CaseJob) -> CaseOutcome:
+    """The future's outcome; an executor failure (a worker that died, a lost Dask task) fails only that case."""
+    try:
+        return fut.result()
+    except Exception as exc:
+        nan = tuple(math.nan for _ in job.metrics)
+        return CaseOutcome(status=FAILED, message=f"executor: {type(exc).__name__}: {exc}", values=nan, elapsed=0.0)
+
+
 def _parallel(
     jobs: Sequence[CaseJob], pool: cf.Executor, done: Callable[[int, CaseOutcome], None], cancel: Cancel | None
 ) -> None:
@@ -201,7 +210,7 @@ def _parallel(
         finished, pending = cf.wait(pending, timeout=POLL_INTERVAL, return_when=cf.FIRST_COMPLETED)
         for fut in finished:
             if not fut.cancelled():
-                done(futures[fut], fut.result())
+                done(futures[fut], _outcome(fut, jobs[futures[fut]]))
         if cancel is not None and cancel():
             for fut in pending:
                 fut.cancel()

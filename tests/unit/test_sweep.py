@@ -5,6 +5,7 @@ Cheap analyses only (modal at rest, static sag, a 20 ms transient at a coarse st
 
 from __future__ import annotations
 
+import concurrent.futures as cf
 import threading
 
 import numpy as np
@@ -13,7 +14,7 @@ import xarray as xr
 
 from rotorlab._sweep_run import STATUS_NAMES
 from rotorlab.analyses.drives import ConstantSpeed, SpeedRamp
-from rotorlab.metrics import MaxDeflection, NaturalFrequency, PeakAmplitude
+from rotorlab.metrics import FinalSpeed, MaxDeflection, NaturalFrequency, PeakAmplitude
 from rotorlab.sweep import (
     ModalAnalysis,
     StaticAnalysis,
@@ -77,8 +78,24 @@ def test_dask_local_cluster_gives_identical_arrays(serial: xr.Dataset) -> None:
     try:
         with distributed.Client(cluster) as client:
             _assert_same(serial, _modal_study(client))
+        _assert_same(serial, _modal_study(cluster.scheduler_address))  # sweep opens and closes its own client
     finally:
         cluster.close()
+
+
+class _DeadWorkers(cf.Executor):
+    """Every task is lost, as when a worker process dies."""
+
+    def submit(self, fn, /, *args, **kwargs):  # type: ignore[no-untyped-def]
+        fut: cf.Future[object] = cf.Future()
+        fut.set_exception(RuntimeError("worker died"))
+        return fut
+
+
+def test_lost_tasks_fail_their_cases_without_aborting() -> None:
+    ds = sweep(PRESET, {SUPPORT_K: [5e4, 1e5]}, MODAL, MODAL_METRICS, executor=_DeadWorkers())
+    assert ds["status"].values.tolist() == [FAILED, FAILED]
+    assert all(m == "executor: RuntimeError: worker died" for m in ds["message"].values)
 
 
 def test_invalid_analysis_option_fails_only_that_case() -> None:
@@ -87,6 +104,15 @@ def test_invalid_analysis_option_fails_only_that_case() -> None:
     assert ds["status"].values.tolist() == [FAILED]
     assert "acceleration" in str(ds["message"].values[0])
     assert ds["drive.acceleration"].attrs["units"] == "rad/s^2"  # from the SpeedRamp docstring
+
+
+def test_swept_acceleration_sets_the_ramp_duration() -> None:
+    """Without a duration the run lasts the ramp, so every case ends at the end speed, whatever its rate."""
+    ramp = TransientAnalysis(drive=SpeedRamp(start_speed=0.0, end_speed=20.0, acceleration=100.0),
+                             time_step=2e-3, nodes=(6,))  # fmt: skip
+    ds = sweep(PRESET, {"drive.acceleration": [100.0, 200.0]}, ramp, [FinalSpeed()])
+    assert ds["status"].values.tolist() == [OK, OK]
+    np.testing.assert_allclose(ds["final_speed"].values, 20.0, rtol=1e-12)
 
 
 def test_diverging_run_is_reported_as_diverged() -> None:
