@@ -12,6 +12,7 @@ from typing import Any
 import holoviews as hv
 import numpy as np
 import numpy.typing as npt
+from bokeh.models import NumeralTickFormatter
 
 from app.units import m_to_mm, rad_s_to_rpm
 from rotorlab.analyses.delaval import DeLavalEigenResult, DeLavalForcedResult, DeLavalTimeResult
@@ -32,6 +33,8 @@ FORCED_COMPONENTS: tuple[tuple[str, str], ...] = (
 )
 ORBIT_Y = hv.Dimension("orbit_y", label="Y, horizontal [mm]")
 ORBIT_X = hv.Dimension("orbit_x", label="X, vertical (gravity down) [mm]")
+#: Tick labels of speed and frequency axes in rpm: 43,500 rather than 4.350e+4.
+THOUSANDS = NumeralTickFormatter(format="0,0")
 #: Most points drawn for one time trace [-]: keeps the page update small (16 bytes a point per column).
 MAX_TRACE_POINTS = 4000
 #: Share of the Campbell y-range above the highest plotted frequency or speed [-].
@@ -104,12 +107,16 @@ def campbell_plot(eig: DeLavalEigenResult) -> hv.Overlay:
         **dims,
     )
     overlay = spans * diagonals * _campbell_curves(speed, frequency, eig) * marks
-    return overlay.opts(
-        hv.opts.VSpans(color="#d62728", alpha=0.18),
-        hv.opts.Scatter(size=9, marker="diamond", color="black"),
+    # Dimension ranges (not xlim/ylim plot options, which a DynamicMap fixes at its first frame) are
+    # recomputed on every update with framewise=True, so the axes follow the sweep.
+    ranges = {CAMPBELL_SPEED.name: (float(speed.min()), top), CAMPBELL_FREQUENCY.name: (-ymax, ymax)}
+    return overlay.redim.range(**ranges).opts(
+        hv.opts.VSpans(color="#d62728", alpha=0.18, framewise=True),
+        hv.opts.Scatter(size=9, marker="diamond", color="black", framewise=True),
+        hv.opts.Curve(framewise=True),
         hv.opts.Overlay(
-            ylim=(-ymax, ymax),
-            xlim=(float(speed.min()), top) if top > speed.min() else None,
+            xformatter=THOUSANDS,
+            yformatter=THOUSANDS,
             legend_position="right",
             responsive=True,
             height=PLOT_HEIGHT,
@@ -142,9 +149,10 @@ def forced_response_plot(fr: DeLavalForcedResult, component: int, *, legend: boo
     shown = [m for m in marks if speed.size and speed.min() <= m <= speed.max()]
     lines = hv.VLines(shown, kdims=[FORCED_SPEED], label="resonance speeds")
     return (unbalance * weight * lines).opts(
-        hv.opts.Curve(line_width=2),
-        hv.opts.VLines(color="gray", line_dash="dashed"),
+        hv.opts.Curve(line_width=2, framewise=True),
+        hv.opts.VLines(color="gray", line_dash="dashed", framewise=True),
         hv.opts.Overlay(
+            xformatter=THOUSANDS,
             logy=True,
             responsive=True,
             height=PLOT_HEIGHT - 60,
@@ -194,18 +202,18 @@ def orbit_plot(tr: DeLavalTimeResult) -> hv.Overlay:
     dims = {"kdims": [ORBIT_Y], "vdims": [ORBIT_X]}
     path = hv.Curve((y, x), label="from rest", **dims).opts(color="#9ecae1", line_width=1)
     steady = hv.Curve((y_mm[last], x_mm[last]), label="last revolutions", **dims)
-    return (path * steady.opts(color="#08519c", line_width=2.5)).opts(
+    orbit = (path * steady.opts(color="#08519c", line_width=2.5)).redim.range(orbit_y=ylim, orbit_x=xlim)
+    return orbit.opts(
+        hv.opts.Curve(framewise=True),
         hv.opts.Overlay(
             invert_yaxis=True,
             responsive=True,
             aspect=1,
-            xlim=ylim,
-            ylim=xlim,
             framewise=True,
             show_grid=True,
             legend_position="top_right",
             title="Orbit in the stationary X-Y plane (paper 000, Fig. 7a)",
-        )
+        ),
     )
 
 

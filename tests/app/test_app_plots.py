@@ -90,10 +90,10 @@ def test_campbell_of_an_uncracked_rotor_shades_nothing() -> None:
 
 
 def test_campbell_y_range_reaches_the_longitudinal_pair_only_when_the_sweep_does(eig: DeLavalEigenResult) -> None:
-    near = plots.campbell_plot(eig).opts.get("plot").kwargs["ylim"][1]
+    near = plots.campbell_plot(eig).get_dimension("campbell_frequency").range[1]
     assert near < eig.longitudinal_frequency * RPM_PER_RAD_S  # bending region only
     wide = run_delaval_eigen(ROTOR, np.linspace(0.0, 5000.0, 101))
-    far = plots.campbell_plot(wide).opts.get("plot").kwargs["ylim"][1]
+    far = plots.campbell_plot(wide).get_dimension("campbell_frequency").range[1]
     assert far > wide.longitudinal_frequency * RPM_PER_RAD_S
 
 

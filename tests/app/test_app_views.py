@@ -3,6 +3,7 @@
 import numpy as np
 import panel as pn
 import panel_material_ui as pmui
+import pytest
 from app.forms import DeLavalForm, RunForm, field_names
 from app.views.campbell import CampbellView, campbell_readout
 from app.views.forced import ForcedResponseView
@@ -116,3 +117,23 @@ def test_an_empty_speed_range_is_reported_and_not_used() -> None:
     assert alert.visible and "1,000–1,000 rpm is empty" in alert.object
     controls.widgets["speed_range"].value = (1000.0, 2000.0)
     assert not alert.visible and controls.run.settings.speed_max > valid.speed_min
+
+
+def _ranges(root: object) -> list[tuple[float, float]]:
+    return sorted(
+        (m.start, m.end)
+        for m in root.references()  # type: ignore[attr-defined]
+        if type(m).__name__ == "Range1d"
+    )
+
+
+def test_campbell_axes_follow_the_speed_range() -> None:
+    # A DynamicMap keeps plot options of its first frame: the axes must come from per-frame dimension ranges.
+    rotor, run = DeLavalForm(), RunForm()
+    root = pn.panel(CampbellView(rotor=rotor, run=run)).get_root()
+    # rpm -> rad/s -> rpm round-trips to within round-off.
+    assert any(end == pytest.approx(3000.0, rel=1e-12) for _, end in _ranges(root))  # the speed axis
+    run.speed_range = (0.0, 50_000.0)
+    # The Bokeh figure on the server (which the browser mirrors) now spans the new sweep.
+    assert any(end == pytest.approx(50_000.0, rel=1e-12) for _, end in _ranges(root))
+    pn.state.reset()
