@@ -1,5 +1,6 @@
 """Viewers and the page, driven without a browser: widgets -> forms -> views, and the page builds."""
 
+import holoviews as hv
 import numpy as np
 import panel as pn
 import panel_material_ui as pmui
@@ -137,3 +138,17 @@ def test_campbell_axes_follow_the_speed_range() -> None:
     # The Bokeh figure on the server (which the browser mirrors) now spans the new sweep.
     assert any(end == pytest.approx(50_000.0, rel=1e-12) for _, end in _ranges(root))
     pn.state.reset()
+
+
+def test_views_render_with_no_excitation_at_all() -> None:
+    # Unbalance and weight both off: every response is exactly zero, which a log axis cannot show.
+    rotor, run = DeLavalForm(unbalance=False, gravity=False), RunForm(duration=0.2)
+    forced = ForcedResponseView(rotor=rotor, run=run)
+    time = TimeResponseView(rotor=rotor, run=run)
+    for component in range(3):
+        overlay = forced.plot(component)
+        assert np.isnan(_curve_values(overlay, "unbalance")).all()
+        hv.render(overlay)
+    hv.render(time.orbit())
+    assert not np.any(time.trajectory()["data"][0]["x"])  # the disc stays at rest
+    assert "largest lateral displacement 0 mm" in time.readout()
