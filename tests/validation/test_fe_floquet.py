@@ -6,7 +6,9 @@ non-rotating natural frequencies, w_xi < Omega < w_eta (Foote, Poritsky & Slade,
 rotor with unequal shaft flexibilities, mounted in bearings of unequal flexibility", J. Appl. Mech. 10 (1943)
 A77-A84; Genta, *Dynamics of Rotating Systems*, Springer 2005, sec. 6.4); paper 000 finds the same band
 between its two bending eigenvalues. The boundaries are taken from run_modal of the same FE rotor with the
-crack frozen at Phi = 0 and 90 deg, an independent (time-invariant) computation.
+crack frozen at Phi = 0 and 90 deg, an independent (time-invariant) computation. For the open crack on
+isotropic supports the rotating-frame formulation (run_rotating_frame) is time-invariant and exact; it is a
+second, independent method for the Floquet growth rates.
 """
 
 from __future__ import annotations
@@ -102,3 +104,33 @@ def test_reduction_reproduces_frozen_frequencies() -> None:
     s = stability._slow_stiffness(block, change, 2)[0]
     reduced = np.sort(np.sqrt(np.linalg.eigvals(s).real))
     np.testing.assert_allclose(reduced, _band(rotor), rtol=FROZEN_RTOL)
+
+
+# Floquet (Ritz basis of 2-4 modes + static corrections, fast coordinates condensed) against the exact
+# rotating-frame eigenvalues of the full model: growth rates measured within 0.3 % mid-band and 4 % at a
+# band edge, where the rate itself goes to zero; 6 % bounds both.
+GROWTH_RATE_RTOL = 0.06
+
+
+@pytest.mark.parametrize("depth", [0.3, 0.5])
+def test_rotating_frame_matches_floquet(depth: float) -> None:
+    from rotorlab.analyses.stability import run_rotating_frame
+
+    rotor = _delaval(depth)
+    low, high = _band(rotor)
+    speeds = np.linspace(low - 0.3 * (high - low), high + 0.3 * (high - low), 13)
+    exact = run_rotating_frame(rotor, speeds)
+    floquet = run_stability_map(rotor, speeds, [depth], n_modes=2)
+    np.testing.assert_array_equal(exact.unstable, floquet.unstable[0])
+    np.testing.assert_array_equal(exact.unstable, (speeds > low) & (speeds < high))
+    inside = exact.unstable
+    np.testing.assert_allclose(floquet.growth_rate[0, inside], exact.max_real_part[inside], rtol=GROWTH_RATE_RTOL)
+
+
+def test_rotating_frame_refuses_anisotropic_supports() -> None:
+    from rotorlab.analyses.stability import run_rotating_frame
+
+    data = tomllib.loads((PRESETS / "paper001_fe_rotor.toml").read_text(encoding="utf-8"))
+    data["bearing"][0]["kyy"] = 2.0e5
+    with pytest.raises(ValueError, match="not isotropic"):
+        run_rotating_frame(load_rotor(data), [100.0])

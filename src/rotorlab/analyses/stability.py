@@ -40,7 +40,13 @@ import scipy.linalg
 from rotorlab.analyses.modal import ModalBlock
 from rotorlab.models.fe_rotor import FERotor, assemble
 
-__all__ = ["StabilityMapResult", "run_stability_map", "monodromy_multipliers"]
+__all__ = [
+    "RotatingFrameResult",
+    "StabilityMapResult",
+    "monodromy_multipliers",
+    "run_rotating_frame",
+    "run_stability_map",
+]
 
 FloatArray = npt.NDArray[np.float64]
 ComplexArray = npt.NDArray[np.complex128]
@@ -314,4 +320,111 @@ def run_stability_map(
         growth_rate=growth,
         unstable=radius > 1.0 + UNSTABLE_MULTIPLIER_TOL,
         model=rotor.crack.model,
+    )
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class RotatingFrameResult:
+    """Eigenvalues of an open-crack rotor on isotropic supports in the rotating (shaft-fixed) frame.
+
+    Attributes
+    ----------
+    speeds : ndarray, shape (n_speeds,)
+        Spin speeds [rad/s].
+    eigenvalues : ndarray of complex, shape (n_speeds, n_modes)
+        Rotating-frame eigenvalues with Im >= 0, ascending |lambda| [rad/s]; real ones (the static
+        divergence inside an undamped instability band) are included.
+    max_real_part : ndarray, shape (n_speeds,)
+        Largest real part over all eigenvalues [1/s] (> 0 unstable); equals the Floquet growth rate.
+    unstable : ndarray of bool, shape (n_speeds,)
+        ``max_real_part > UNSTABLE_REAL_RTOL * max |lambda|``.
+    """
+
+    speeds: FloatArray
+    eigenvalues: ComplexArray
+    max_real_part: FloatArray
+    unstable: BoolArray
+
+
+# Relative real part (to the largest |lambda| of the model) above which a rotating-frame eigenvalue is
+# unstable; the eigen-solver's round-off on the undamped system is ~1e-13 of the largest eigenvalue.
+UNSTABLE_REAL_RTOL = 1e-10
+
+
+def _spin_generator(rotor: FERotor) -> FloatArray:
+    """S (n_dof x n_dof): d/dPhi of the rotation Q(Phi) of every lateral pair (ux, uy), (rx, ry), pedestals."""
+    n = rotor.n_dof
+    s = np.zeros((n, n))
+    pairs = [(6 * i + a, 6 * i + b) for i in range(rotor.n_nodes) for a, b in ((0, 1), (3, 4))]
+    pairs += [(d, d + 1) for d in range(6 * rotor.n_nodes, n, 2)]
+    for i, j in pairs:
+        s[i, j], s[j, i] = 1.0, -1.0
+    return s
+
+
+def _check_isotropic(mats: tuple[FloatArray, ...], spin: FloatArray, free: npt.NDArray[np.int64]) -> None:
+    """Every matrix must commute with the rotation about the axis (isotropic supports and sections)."""
+    for mat in mats:
+        commutator = (spin @ mat - mat @ spin)[np.ix_(free, free)]
+        if np.abs(commutator).max() > 1e-9 * max(np.abs(mat).max(), 1e-300):
+            raise ValueError(
+                "run_rotating_frame: the rotor is not isotropic (anisotropic bearings, pedestals or sections); "
+                "use run_stability_map (Floquet) instead"
+            )
+
+
+def run_rotating_frame(rotor: FERotor, speeds: npt.ArrayLike, *, n_modes: int = 12) -> RotatingFrameResult:
+    """Exact stability of an open-crack rotor on isotropic supports, in the rotating frame.
+
+    With ``q = Q(Phi)^T p`` (Q rotates every lateral pair by the shaft angle, ``Q' = Q S``) an isotropic
+    rotor whose only anisotropy is an always-open crack, ``K(Phi) = K_iso + Q^T dK_0 Q``, becomes
+    time-invariant (Genta, *Dynamics of Rotating Systems*, 2005, sec. 6.4, for the Jeffcott case):
+
+        M p'' + (C + W G - 2 W M S) p' + (K_iso + dK_0 + W^2 M S^2 - W C S - W^2 G S) p = 0,  W = speed,
+
+    so its stability follows from one eigenproblem per speed. Rigid-body motions are removed as in
+    ``run_modal``. A breathing crack or anisotropic supports need ``run_stability_map``.
+
+    Parameters
+    ----------
+    rotor : FERotor
+        Model with an ``open`` crack (or none) on isotropic supports.
+    speeds : array_like, shape (n_speeds,)
+        Spin speeds [rad/s].
+    n_modes : int
+        Number of eigenvalues (Im >= 0, lowest |lambda|) returned per speed.
+    """
+    from rotorlab.analyses.modal import _rigid_free_basis
+
+    if rotor.crack is not None and rotor.crack.model != "open":
+        raise ValueError(f"run_rotating_frame needs an open crack, got model {rotor.crack.model!r}")
+    grid = np.asarray(speeds, dtype=np.float64).ravel()
+    system = assemble(rotor, crack_angle=0.0)
+    intact = assemble(dataclasses.replace(rotor, crack=None))
+    spin = _spin_generator(rotor)
+    free = np.setdiff1d(np.arange(rotor.n_dof), system.constrained).astype(np.int64)
+    _check_isotropic((intact.mass, intact.stiffness, intact.damping, intact.gyroscopic), spin, free)
+    ix = np.ix_(free, free)
+    m, k, c, g, s = system.mass[ix], system.stiffness[ix], system.damping[ix], system.gyroscopic[ix], spin[ix]
+    basis = _rigid_free_basis(m, k)
+    proj = [basis.T @ mat @ basis for mat in (m, k, c, g, m @ s, m @ s @ s, c @ s, g @ s)]
+    m_r, k_r, c_r, g_r, ms, mss, cs, gs = proj
+    r = m_r.shape[0]
+    lams = np.empty((grid.size, min(n_modes, r)), dtype=np.complex128)
+    max_real = np.empty(grid.size)
+    scale = 0.0
+    for i, w in enumerate(grid):
+        damp = np.linalg.solve(m_r, c_r + w * g_r - 2.0 * w * ms)
+        stiff = np.linalg.solve(m_r, k_r + w * w * mss - w * cs - w * w * gs)
+        a = np.block([[np.zeros((r, r)), np.eye(r)], [-stiff, -damp]])
+        lam = scipy.linalg.eigvals(a, check_finite=False)
+        max_real[i] = lam.real.max()
+        scale = max(scale, float(np.abs(lam).max()))
+        upper = lam[lam.imag >= -1e-12 * np.abs(lam)]
+        lams[i] = upper[np.argsort(np.abs(upper))][: lams.shape[1]]
+    return RotatingFrameResult(
+        speeds=grid,
+        eigenvalues=lams,
+        max_real_part=max_real,
+        unstable=max_real > UNSTABLE_REAL_RTOL * scale,
     )
