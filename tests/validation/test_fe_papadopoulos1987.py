@@ -80,3 +80,29 @@ def test_frozen_angle_rotates_the_weak_direction() -> None:
     weak0, weak90 = at0.mode_shapes[0], at90.mode_shapes[0]
     assert abs(weak0[disc]) > 1e3 * abs(weak0[disc + 1])  # along X
     assert abs(weak90[disc + 1]) > 1e3 * abs(weak90[disc])  # along Y
+
+
+# Rotating-frame eigenvalues (paper 000 eqs. 3.2 and 4.1, here undamped, via DeLavalRotor): the
+# idealisation error above (4e-5) shifts the bending eigenvalues; measured 4.1e-5, bound 1e-4. Inside the
+# instability band the eigenvalue is real and is a small difference of large terms; measured 4.5e-4, 1e-3.
+ROTATING_RTOL = 1e-4
+GROWTH_RTOL = 1e-3
+
+
+@pytest.mark.parametrize("speed", [50.0, 100.0, 151.0, 250.0])
+def test_rotating_frame_eigenvalues_match_delaval(speed: float) -> None:
+    import scipy.linalg
+
+    from rotorlab.analyses.stability import run_rotating_frame
+
+    delaval = DeLavalRotor(crack_depth=0.5)
+    m, c, k = delaval.rotating_frame_matrices(speed)
+    a = np.block([[np.zeros((3, 3)), np.eye(3)], [-np.linalg.solve(m, k), -np.linalg.solve(m, c)]])
+    lam = scipy.linalg.eigvals(a)
+    fe = run_rotating_frame(_preset_with_crack(0.5), [speed], n_modes=6).eigenvalues[0]
+    if np.all(np.abs(lam.real) < 1e-9 * np.abs(lam)):  # outside the band: two bending frequencies
+        expected = np.sort(np.abs(lam.imag[lam.imag > 0]))[:2]
+        got = np.sort(np.abs(fe[np.abs(fe.imag) > 1e-9 * np.abs(fe)].imag))[:2]
+        np.testing.assert_allclose(got, expected, rtol=ROTATING_RTOL)
+    else:  # inside the band: a real pair +/- sigma (divergence in the rotating frame)
+        np.testing.assert_allclose(np.abs(fe.real).max(), lam.real.max(), rtol=GROWTH_RTOL)
