@@ -55,17 +55,21 @@ def _warm(executor: object, spec: TransientAnalysis) -> float:
 
 def _open_pools(workers: int, spec: TransientAnalysis) -> tuple[list[tuple[str, object, float]], list[object]]:
     """Warm executors (label, executor, start-up time [s]) and the objects to close."""
-    from distributed import Client, LocalCluster
-
     start = time.perf_counter()
     pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"))
     pool_t = time.perf_counter() - start + _warm(pool, spec)
+    pools: list[tuple[str, object, float]] = [(f"{workers} processes, warm pool", pool, pool_t)]
+    try:
+        from distributed import Client, LocalCluster
+    except ImportError:  # .venv-bench installs '.[bench]', which may lack the [dask] extra
+        print("(Dask rows skipped: dask.distributed is not installed; pip install 'rotorlab[dask]')")
+        return pools, [pool]
     start = time.perf_counter()
     cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
                            dashboard_address=None)  # fmt: skip
     client = Client(cluster)
     dask_t = time.perf_counter() - start + _warm(client, spec)
-    pools = [(f"{workers} processes, warm pool", pool, pool_t), (f"Dask LocalCluster {workers}x1", client, dask_t)]
+    pools.append((f"Dask LocalCluster {workers}x1", client, dask_t))
     return pools, [pool, client, cluster]
 
 

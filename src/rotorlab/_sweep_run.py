@@ -35,6 +35,10 @@ STATUS_NAMES = ("ok", "failed", "diverged", "cancelled")
 OK, FAILED, DIVERGED, CANCELLED = range(4)
 #: Seconds between two checks of the cancel callback while waiting for workers.
 POLL_INTERVAL = 0.1
+#: Environment of the worker processes that ``sweep`` starts itself (as Dask's nanny does): the cases already
+#: run in parallel, and on the small FE matrices one BLAS thread per worker is faster (1.5x per paper 001
+#: run-up on this 2-CPU machine, measured with and without these variables).
+WORKER_ENVIRON = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 
 Progress = Callable[[int, int], None]
 Cancel = Callable[[], bool]
@@ -163,12 +167,28 @@ def _is_dask_client(obj: object) -> bool:
     return type(obj).__module__.split(".")[0] == "distributed" and hasattr(obj, "get_executor")
 
 
+def _process_pool(workers: int) -> cf.ProcessPoolExecutor:
+    """``workers`` spawned processes, started now with one BLAS/OpenMP thread each (``WORKER_ENVIRON``).
+
+    The variables are set in this process only while the workers start (a child inherits the environment at
+    spawn) and only where the user has not set them; the numerical libraries read them once, at import.
+    """
+    saved = {key: os.environ.get(key) for key in WORKER_ENVIRON}
+    os.environ.update({key: value for key, value in WORKER_ENVIRON.items() if saved[key] is None})
+    try:
+        pool = cf.ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"))
+        cf.wait([pool.submit(os.getpid) for _ in range(workers)])  # each submit starts one more worker
+    finally:
+        for key, value in saved.items():
+            if value is None:
+                os.environ.pop(key, None)
+    return pool
+
+
 def open_executor(executor: Any) -> tuple[cf.Executor, Callable[[], None]]:
     """A concurrent.futures executor for ``executor`` and the function that releases what was opened here."""
     if executor == "processes" or (isinstance(executor, int) and not isinstance(executor, bool) and executor > 0):
-        ctx = multiprocessing.get_context("spawn")
-        workers = None if executor == "processes" else int(executor)
-        pool = cf.ProcessPoolExecutor(max_workers=workers, mp_context=ctx)
+        pool = _process_pool(os.cpu_count() or 1 if executor == "processes" else int(executor))
         return pool, lambda: pool.shutdown(wait=True, cancel_futures=True)
     if isinstance(executor, cf.Executor):
         return executor, lambda: None

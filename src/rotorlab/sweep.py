@@ -19,7 +19,20 @@ is polled between cases; when it returns True the remaining cases are marked can
 responsive.
 
 Paper 001 (Mehralian, Firouz-Abadi & Yousefi), figures 5-6, is such a study: peak amplitude and passage of the
-critical speed over support stiffness (``bearing.*.kxx,bearing.*.kyy``) and damping (``bearing.*.cxx,...``).
+critical speed over support stiffness (``bearing.*.kxx,bearing.*.kyy``) and damping (``bearing.*.cxx,...``)::
+
+    import threading
+    import numpy as np
+    from rotorlab.metrics import PeakAmplitude, PeakSpeed
+    from rotorlab.sweep import UnbalanceAnalysis, sweep
+
+    grid = {"bearing.*.kxx,bearing.*.kyy": np.geomspace(5e4, 1e6, 20),     # [N/m]
+            "bearing.*.cxx,bearing.*.cyy": np.geomspace(5.0, 500.0, 20)}   # [N s/m]
+    spec = UnbalanceAnalysis(speeds=np.linspace(20.0, 470.0, 901))         # [rad/s]
+    stop = threading.Event()                                               # a UI's "Cancel" sets it
+    study = sweep("paper001_fe_rotor", grid, spec, [PeakAmplitude(node=6), PeakSpeed(node=6)],
+                  executor=2, progress=lambda done, total: None, cancel=stop.is_set)
+    study["peak_amplitude"].where(study["status"] == 0)                    # a 20 x 20 map [m]
 """
 
 from __future__ import annotations

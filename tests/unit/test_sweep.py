@@ -6,13 +6,14 @@ Cheap analyses only (modal at rest, static sag, a 20 ms transient at a coarse st
 from __future__ import annotations
 
 import concurrent.futures as cf
+import os
 import threading
 
 import numpy as np
 import pytest
 import xarray as xr
 
-from rotorlab._sweep_run import STATUS_NAMES
+from rotorlab._sweep_run import STATUS_NAMES, open_executor
 from rotorlab.analyses.drives import ConstantSpeed, SpeedRamp
 from rotorlab.metrics import FinalSpeed, MaxDeflection, NaturalFrequency, PeakAmplitude
 from rotorlab.sweep import (
@@ -69,6 +70,16 @@ def test_failed_case_is_reported_and_does_not_abort(serial: xr.Dataset) -> None:
 
 def test_processes_give_identical_arrays(serial: xr.Dataset) -> None:
     _assert_same(serial, _modal_study(2))
+
+
+def test_own_worker_processes_run_single_threaded_blas(monkeypatch) -> None:
+    monkeypatch.delenv("OPENBLAS_NUM_THREADS", raising=False)
+    pool, close = open_executor(2)
+    try:
+        assert pool.submit(os.getenv, "OPENBLAS_NUM_THREADS").result() == "1"
+    finally:
+        close()
+    assert "OPENBLAS_NUM_THREADS" not in os.environ  # this process is left as it was
 
 
 def test_dask_local_cluster_gives_identical_arrays(serial: xr.Dataset) -> None:
@@ -189,12 +200,13 @@ def test_progress_and_cancel(executor: object) -> None:
         if done >= 1:
             stop.set()
 
-    grid = {SUPPORT_K: np.linspace(5e4, 3e5, 12)}
+    n = 40  # far more cases than can finish between two polls of cancel (0.1 s), even on a loaded machine
+    grid = {SUPPORT_K: np.linspace(5e4, 3e5, n)}
     ds = sweep(PRESET, grid, MODAL, MODAL_METRICS, executor=executor, progress=progress, cancel=stop.is_set)
     status = ds["status"].values
-    assert calls[0] == (0, 12) and all(t == 12 for _, t in calls)
-    assert np.sum(status == OK) >= 1 and np.sum(status == CANCELLED) >= 1
-    assert np.sum(status == OK) + np.sum(status == CANCELLED) == 12
+    assert calls[0] == (0, n) and all(t == n for _, t in calls)
+    assert np.sum(status == OK) >= 1 and np.sum(status == CANCELLED) >= n // 2
+    assert np.sum(status == OK) + np.sum(status == CANCELLED) == n
 
 
 def test_full_progress_reaches_the_total() -> None:

@@ -69,3 +69,15 @@ def test_parse_range() -> None:
     for bad in ("1:2", "1:2:0", "0:1:3:log", "1:2:3:cubic"):
         with pytest.raises(ValueError, match="START:STOP:N"):
             parse_range(bad, "x")
+
+
+def test_dask_address(tmp_path, capsys) -> None:
+    distributed = pytest.importorskip("distributed")
+    # in-process cluster on the inproc:// transport (no socket), one worker thread, no dashboard
+    cluster = distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None)
+    try:
+        out = tmp_path / "study.csv"
+        assert main([*ARGS, "--dask", cluster.scheduler_address, "--out", str(out)]) == 0
+    finally:
+        cluster.close()
+    assert "3 ok" in capsys.readouterr().err and len(out.read_text().splitlines()) == 4
