@@ -8,7 +8,7 @@ from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
-from playwright.sync_api import Browser, ConsoleMessage, Error, Page, ViewportSize, expect
+from playwright.sync_api import Browser, ConsoleMessage, Error, FloatRect, Locator, Page, ViewportSize, expect
 
 pytestmark = pytest.mark.ui
 
@@ -99,6 +99,50 @@ def test_crack_slider_updates_campbell_and_trajectory(
     assert 0 < SCREENSHOT.stat().st_size < SCREENSHOT_MAX_BYTES
 
 
+def _settled_box(locator: Locator) -> FloatRect:
+    """The element's box once it has stopped moving (the sidebar slides in, plots resize after loading)."""
+    previous = None
+    for _ in range(100):
+        box = locator.bounding_box()
+        if box is not None and box == previous:
+            return box
+        previous = box
+        locator.page.wait_for_timeout(250)
+    pytest.fail(f"{locator} kept moving")
+
+
+#: Time given to a wrongly bound view to update during a drag [ms]: the live views take ~0.4 s here.
+DRAG_SETTLE_MS = 2000
+
+
+def test_drag_updates_live_views_and_time_response_on_release(page: Page, served_app: str) -> None:
+    page.goto(served_app)
+    page.wait_for_function(READY, timeout=RENDER_TIMEOUT_MS)
+    slider = page.get_by_role("slider", name="crack depth a/D [-]")
+    expect(slider).to_have_attribute("aria-valuetext", "0.50", timeout=RENDER_TIMEOUT_MS)
+    box = _settled_box(slider.locator("xpath=.."))  # the MUI thumb that holds the range input
+    campbell_before, trajectory_before = page.evaluate(CAMPBELL), page.evaluate(TRAJECTORY_Z)
+    x, y = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
+    page.mouse.move(x, y)
+    page.mouse.down()
+    for step in range(1, 11):
+        page.mouse.move(x - 6 * step, y)
+    page.wait_for_function(
+        f"before => JSON.stringify(({CAMPBELL})()) !== JSON.stringify(before)",
+        arg=campbell_before,
+        timeout=RENDER_TIMEOUT_MS,
+    )  # the eigenvalues follow the drag (bound to value)...
+    page.wait_for_timeout(DRAG_SETTLE_MS)
+    assert page.evaluate(TRAJECTORY_Z) == trajectory_before  # ...the time integration does not yet
+    page.mouse.up()
+    page.wait_for_function(
+        f"before => JSON.stringify(({TRAJECTORY_Z})()) !== JSON.stringify(before)",
+        arg=trajectory_before,
+        timeout=RENDER_TIMEOUT_MS,
+    )  # released (value_throttled): now it does
+    assert slider.get_attribute("aria-valuetext") != "0.50"
+
+
 _EYE = "gd => gd._fullLayout.scene.camera.eye"
 #: Smallest camera move a 160 px drag must produce [-] (plotly's eye coordinates; measured ~1.5 here).
 MIN_ROTATION = 0.1
@@ -111,8 +155,7 @@ def test_rotated_3d_camera_survives_a_data_update(page: Page, served_app: str) -
     plot.scroll_into_view_if_needed()
     expect(plot.locator(".gl-container canvas").first).to_be_visible(timeout=RENDER_TIMEOUT_MS)
     initial = plot.evaluate(_EYE)
-    box = plot.bounding_box()
-    assert box is not None
+    box = _settled_box(plot)
     x, y = box["x"] + 0.45 * box["width"], box["y"] + 0.55 * box["height"]
     page.mouse.move(x, y)
     page.mouse.down()
