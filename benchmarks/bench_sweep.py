@@ -9,7 +9,8 @@ period at the top speed); ``--time-step 5e-4`` is 2.5x cheaper (the peak amplitu
 
 Rows: the same study serial (baseline, this process); with ``executor=workers`` (a fresh spawned pool per
 study, so the wall time includes starting the processes and importing rotorlab in them); on a warm
-``ProcessPoolExecutor`` of ``--workers`` spawned processes; on a Dask LocalCluster of as many single-threaded
+``ProcessPoolExecutor`` of ``--workers`` spawned processes (the pool that ``sweep`` opens: one BLAS thread
+each); on a Dask LocalCluster of as many single-threaded
 worker processes (loopback). The start-up column is the time to start and warm the pool or cluster (not in
 its wall time). Then the per-case overhead of each path on a cheap study (static sag, 400 cases, warm pools):
 ``wall * workers / cases - mean compute time``. Every row checks that it reproduces the serial arrays exactly.
@@ -18,7 +19,6 @@ its wall time). Then the per-case overhead of each path on a cheap study (static
 from __future__ import annotations
 
 import argparse
-import multiprocessing
 import os
 import time
 from concurrent.futures import ProcessPoolExecutor
@@ -26,6 +26,7 @@ from dataclasses import replace
 
 import numpy as np
 
+from rotorlab._sweep_run import process_pool
 from rotorlab.analyses.drives import SpeedRamp
 from rotorlab.metrics import MaxDeflection, PeakAmplitude, PeakSpeed
 from rotorlab.sweep import StaticAnalysis, TransientAnalysis, sweep
@@ -56,7 +57,7 @@ def _warm(executor: object, spec: TransientAnalysis) -> float:
 def _open_pools(workers: int, spec: TransientAnalysis) -> tuple[list[tuple[str, object, float]], list[object]]:
     """Warm executors (label, executor, start-up time [s]) and the objects to close."""
     start = time.perf_counter()
-    pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"))
+    pool = process_pool(workers)  # what sweep(executor=workers) opens: spawned, one BLAS thread each
     pool_t = time.perf_counter() - start + _warm(pool, spec)
     pools: list[tuple[str, object, float]] = [(f"{workers} processes, warm pool", pool, pool_t)]
     try:

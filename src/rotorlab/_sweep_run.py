@@ -28,7 +28,7 @@ from typing import Any
 import rotorlab
 from rotorlab.io import load_rotor
 
-__all__ = ["STATUS_NAMES", "CaseJob", "CaseOutcome", "run_case", "case_key", "code_version", "execute"]
+__all__ = ["STATUS_NAMES", "CaseJob", "CaseOutcome", "run_case", "case_key", "code_version", "execute", "process_pool"]
 
 STATUS_NAMES = ("ok", "failed", "diverged", "cancelled")
 """Status codes of a case: index 0 ok, 1 failed (exception), 2 diverged, 3 cancelled (not run)."""
@@ -167,7 +167,7 @@ def _is_dask_client(obj: object) -> bool:
     return type(obj).__module__.split(".")[0] == "distributed" and hasattr(obj, "get_executor")
 
 
-def _process_pool(workers: int) -> cf.ProcessPoolExecutor:
+def process_pool(workers: int) -> cf.ProcessPoolExecutor:
     """``workers`` spawned processes, started now with one BLAS/OpenMP thread each (``WORKER_ENVIRON``).
 
     The variables are set in this process only while the workers start (a child inherits the environment at
@@ -188,7 +188,7 @@ def _process_pool(workers: int) -> cf.ProcessPoolExecutor:
 def open_executor(executor: Any) -> tuple[cf.Executor, Callable[[], None]]:
     """A concurrent.futures executor for ``executor`` and the function that releases what was opened here."""
     if executor == "processes" or (isinstance(executor, int) and not isinstance(executor, bool) and executor > 0):
-        pool = _process_pool(os.cpu_count() or 1 if executor == "processes" else int(executor))
+        pool = process_pool(os.cpu_count() or 1 if executor == "processes" else int(executor))
         return pool, lambda: pool.shutdown(wait=True, cancel_futures=True)
     if isinstance(executor, cf.Executor):
         return executor, lambda: None
