@@ -9,7 +9,7 @@ ROTORLAB_ADDRESS ?= localhost
 ROTORLAB_PORT    ?= 5006
 CHROMIUM ?= /usr/bin/chromium
 
-.PHONY: run test lint bench bench-env lock clean
+.PHONY: run test lint screenshot bench bench-env lock clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -40,6 +40,10 @@ lint: $(VENV)/.installed-test
 # pytest exits 5 when it collects no test, which fails this target (and so .ci/run) as it should.
 test: $(VENV)/.installed-test $(CHROMIUM) lint
 	$(BIN)/python -m pytest
+
+# Refresh the README's picture (assets/screenshot.png) from the browser test.
+screenshot: $(VENV)/.installed-test $(CHROMIUM)
+	ROTORLAB_UPDATE_SCREENSHOT=1 $(BIN)/python -m pytest -q tests/ui/test_ui_app.py -k crack_slider
 
 # Benchmarks run against ROSS in their own environment: ROSS 2.3 needs plotly<7 and pandas<3.
 bench-env: .venv-bench/.installed

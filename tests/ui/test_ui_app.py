@@ -1,9 +1,13 @@
 """The served app in Debian's chromium: moving the crack-depth slider updates the eigenvalue diagram and the
 3D trajectory in the page, with no error shown, logged by the server, or reported by the browser console.
-It also saves the README's screenshot (assets/screenshot.png).
+It also saves a screenshot as a test artefact (test-results/screenshot.png); with ROTORLAB_UPDATE_SCREENSHOT=1
+(`make screenshot`) it refreshes the README's picture, assets/screenshot.png, so that a plain test run leaves the
+working tree clean.
 """
 
 import logging
+import os
+import shutil
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -12,7 +16,9 @@ from playwright.sync_api import Browser, ConsoleMessage, Error, FloatRect, Locat
 
 pytestmark = pytest.mark.ui
 
-SCREENSHOT = Path(__file__).resolve().parents[2] / "assets" / "screenshot.png"
+ROOT = Path(__file__).resolve().parents[2]
+SCREENSHOT = ROOT / "test-results" / "screenshot.png"
+README_SCREENSHOT = ROOT / "assets" / "screenshot.png"
 #: README image budget [bytes] (the brief: keep it under 300 kB).
 SCREENSHOT_MAX_BYTES = 300_000
 #: Layout size of the README picture [CSS px] and its pixel ratio [-] (tall enough for all three cards).
@@ -190,7 +196,10 @@ def _save_screenshot(browser: Browser, url: str) -> None:
         spinners = page.locator(".MuiCircularProgress-root, .pn-loading")
         expect(spinners).to_have_count(0, timeout=RENDER_TIMEOUT_MS)
         page.wait_for_timeout(1000)  # one more second for WebGL to paint
+        SCREENSHOT.parent.mkdir(exist_ok=True)
         page.screenshot(path=str(SCREENSHOT))
+        if os.environ.get("ROTORLAB_UPDATE_SCREENSHOT") == "1":
+            shutil.copyfile(SCREENSHOT, README_SCREENSHOT)
     finally:
         context.close()
 
