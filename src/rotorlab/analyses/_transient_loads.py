@@ -23,23 +23,10 @@ import numpy.typing as npt
 import scipy.linalg as sla
 
 from rotorlab.integrate.system import LoadFunction
-from rotorlab.models.fe_rotor import FERotor, _structure, assemble
+from rotorlab.models.fe_rotor import FERotor, assemble, gravity_load
 
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.intp]
-
-
-def gravity_load(rotor: FERotor, gravity: float) -> FloatArray:
-    """Global weight vector [N, N m] for gravity ``gravity`` [m/s^2] along +X."""
-    n = rotor.n_dof
-    m_weight, _, _ = _structure(rotor, n)
-    for k, (_, b) in enumerate(b for b in rotor.bearings if b[1].has_pedestal):
-        dof = 6 * rotor.n_nodes + 2 * k
-        m_weight[dof, dof] = b.pedestal_mass
-    accel = np.zeros(n)
-    accel[0 : 6 * rotor.n_nodes : 6] = gravity
-    accel[6 * rotor.n_nodes :: 2] = gravity
-    return np.asarray(m_weight @ accel, dtype=np.float64)
 
 
 def first_bending_shape(mass: FloatArray, stiffness: FloatArray, n_nodes: int) -> FloatArray:

@@ -18,11 +18,10 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from rotorlab.analyses._transient_loads import gravity_load
 from rotorlab.analyses.static import STANDARD_GRAVITY
 from rotorlab.analyses.transient import ElementCrack, _full_model
 from rotorlab.integrate.system import SecondOrderSystem
-from rotorlab.models.fe_rotor import FERotor, assemble
+from rotorlab.models.fe_rotor import FERotor, assemble, gravity_load
 
 FloatArray = npt.NDArray[np.float64]
 ComplexArray = npt.NDArray[np.complex128]

@@ -38,7 +38,7 @@ import numpy.typing as npt
 import scipy.linalg
 
 from rotorlab.analyses.modal import ModalBlock
-from rotorlab.models.fe_rotor import FERotor, assemble
+from rotorlab.models.fe_rotor import FERotor, assemble, crack_model
 
 __all__ = [
     "RotatingFrameResult",
@@ -142,22 +142,7 @@ def _crack_rows(rotor: FERotor, block: ModalBlock) -> tuple[npt.NDArray[np.int64
 
 def _crack_samples(rotor: FERotor, angles: FloatArray) -> FloatArray:
     """Stiffness change dK(Phi) = K_crack(Phi) - K_intact of the cracked element, shape (steps, 12, 12)."""
-    from rotorlab.cracks.models import make_crack_model
-    from rotorlab.elements.cracked_shaft import CrackedShaft, ElementKind
-
-    assert rotor.crack is not None
-    spec = rotor.crack
-    seg = rotor.shaft[spec.element]
-    shaft = CrackedShaft(
-        length=seg.length,
-        radius=seg.outer_diameter / 2.0,
-        material=seg.material,
-        depth_ratio=spec.depth_ratio,
-        crack_position=spec.crack_position,
-        kind=ElementKind(spec.kind),
-        timoshenko=rotor.timoshenko,
-    )
-    model = make_crack_model(spec.model, shaft)
+    model = crack_model(rotor)
     if model.response_dependent:
         k = np.stack([model.stiffness(float(a), None) for a in angles])
     else:

@@ -15,7 +15,7 @@ import numpy as np
 import numpy.typing as npt
 import scipy.linalg
 
-from rotorlab.models.fe_rotor import FERotor, _structure, assemble
+from rotorlab.models.fe_rotor import FERotor, assemble, gravity_load
 
 __all__ = ["StaticResult", "run_static", "STANDARD_GRAVITY"]
 
@@ -68,14 +68,7 @@ def run_static(rotor: FERotor, *, gravity: float = STANDARD_GRAVITY) -> StaticRe
     """
     system = assemble(rotor)
     n = rotor.n_dof
-    m_weight, _, _ = _structure(rotor, n)
-    for k, (_, b) in enumerate(b for b in rotor.bearings if b[1].has_pedestal):
-        dof = 6 * rotor.n_nodes + 2 * k
-        m_weight[dof, dof] = b.pedestal_mass
-    accel = np.zeros(n)
-    accel[0 : 6 * rotor.n_nodes : 6] = gravity
-    accel[6 * rotor.n_nodes :: 2] = gravity
-    load = m_weight @ accel
+    load = gravity_load(rotor, gravity)
     free = np.setdiff1d(np.arange(n), np.union1d([2, 5], system.constrained))
     k_free = system.stiffness[np.ix_(free, free)]
     try:

@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 import numpy.typing as npt
@@ -32,6 +33,9 @@ from rotorlab.elements.bearing import Bearing
 from rotorlab.elements.disk import Disk
 from rotorlab.elements.shaft import ElementMatrices, tube_element
 from rotorlab.materials import Material
+
+if TYPE_CHECKING:
+    from rotorlab.cracks.models import CrackModel
 
 __all__ = [
     "CrackSpec",
@@ -308,11 +312,13 @@ class FESystem:
         return int(self.node_positions.size)
 
 
-def cracked_element_stiffness(rotor: FERotor, crack_angle: float) -> FloatArray:
-    """Stiffness (12 x 12) of the cracked element at shaft angle ``crack_angle`` [rad] (stationary frame).
+def crack_model(rotor: FERotor) -> CrackModel:
+    """The breathing model of the rotor's crack, on its cracked element (``rotorlab.cracks.models``).
 
-    Uses ``rotorlab.elements.cracked_shaft.CrackedShaft`` and the breathing model of
-    ``rotorlab.cracks.models``; response-dependent models are evaluated for the static sag alone.
+    Raises
+    ------
+    ValueError
+        If the rotor has no crack.
     """
     from rotorlab.cracks.models import make_crack_model
     from rotorlab.elements.cracked_shaft import CrackedShaft, ElementKind
@@ -330,8 +336,28 @@ def cracked_element_stiffness(rotor: FERotor, crack_angle: float) -> FloatArray:
         kind=ElementKind(spec.kind),
         timoshenko=rotor.timoshenko,
     )
-    model = make_crack_model(spec.model, shaft)
-    return np.asarray(model.stiffness(crack_angle, None), dtype=np.float64)
+    return make_crack_model(spec.model, shaft)
+
+
+def cracked_element_stiffness(rotor: FERotor, crack_angle: float) -> FloatArray:
+    """Stiffness (12 x 12) of the cracked element at shaft angle ``crack_angle`` [rad] (stationary frame).
+
+    Response-dependent models are evaluated for the static sag alone.
+    """
+    return np.asarray(crack_model(rotor).stiffness(crack_angle, None), dtype=np.float64)
+
+
+def gravity_load(rotor: FERotor, gravity: float) -> FloatArray:
+    """Global weight vector [N, N m] of the shaft, disks and pedestals for ``gravity`` [m/s^2] along +X."""
+    n = rotor.n_dof
+    m_weight, _, _ = _structure(rotor, n)
+    for k, (_, b) in enumerate(b for b in rotor.bearings if b[1].has_pedestal):
+        dof = 6 * rotor.n_nodes + 2 * k
+        m_weight[dof, dof] = b.pedestal_mass
+    accel = np.zeros(n)
+    accel[0 : 6 * rotor.n_nodes : 6] = gravity
+    accel[6 * rotor.n_nodes :: 2] = gravity
+    return np.asarray(m_weight @ accel, dtype=np.float64)
 
 
 def _element_matrices(rotor: FERotor) -> list[ElementMatrices]:
