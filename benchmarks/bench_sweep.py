@@ -8,12 +8,16 @@ The run-up is the full one of tests/validation/test_transient_paper001.py (time 
 period at the top speed); ``--time-step 5e-4`` is 2.5x cheaper (the peak amplitude differs by 2e-3 relative).
 
 Rows: the same study serial (baseline, this process); with ``executor=workers`` (a fresh spawned pool per
-study, so the wall time includes starting the processes and importing rotorlab in them); on a warm
-``ProcessPoolExecutor`` of ``--workers`` spawned processes (the pool that ``sweep`` opens: one BLAS thread
-each); on a Dask LocalCluster of as many single-threaded
-worker processes (loopback). The start-up column is the time to start and warm the pool or cluster (not in
-its wall time). Then the per-case overhead of each path on a cheap study (static sag, 400 cases, warm pools):
-``wall * workers / cases - mean compute time``. Every row checks that it reproduces the serial arrays exactly.
+study, so the wall time includes starting the processes and importing rotorlab in them); on a warm pool of
+``--workers`` spawned processes (the pool that ``sweep`` opens: one BLAS thread each); on a Dask LocalCluster
+of as many single-threaded worker processes (loopback). The start-up column is the time to start and warm the
+pool or cluster (not in its wall time). Then the per-case overhead of each path on a cheap study (static sag,
+400 cases, warm pools): ``wall * workers / cases - mean compute time``. Every row checks that it reproduces
+the serial arrays exactly. The machine is shared: the load average is printed, and timings vary with it.
+
+The serial baseline runs in this process with the BLAS threads of its environment, the workers with one
+thread each; for a like-for-like scaling figure run ``OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1
+python benchmarks/bench_sweep.py`` (multi-threaded BLAS slows these small dense solves down on 2 CPUs).
 """
 
 from __future__ import annotations
