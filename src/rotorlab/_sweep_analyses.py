@@ -19,6 +19,7 @@ from rotorlab.analyses.campbell import CampbellResult, run_campbell
 from rotorlab.analyses.drives import Drive, SpeedRamp
 from rotorlab.analyses.harmonic import UnbalanceResponseResult, run_unbalance_response
 from rotorlab.analyses.modal import ModalResult, run_modal
+from rotorlab.analyses.stability import StabilityMapResult, run_stability_map
 from rotorlab.analyses.static import STANDARD_GRAVITY, StaticResult, run_static
 from rotorlab.analyses.transient import TransientOptions, TransientOutputs, TransientResult, run_transient
 from rotorlab.models.fe_rotor import FERotor
@@ -26,6 +27,7 @@ from rotorlab.models.fe_rotor import FERotor
 __all__ = [
     "Analysis",
     "CampbellAnalysis",
+    "FloquetAnalysis",
     "ModalAnalysis",
     "StaticAnalysis",
     "TransientAnalysis",
@@ -219,7 +221,44 @@ class TransientAnalysis:
         return None
 
 
-Analysis = ModalAnalysis | CampbellAnalysis | UnbalanceAnalysis | StaticAnalysis | TransientAnalysis
+@dataclass(frozen=True, slots=True, kw_only=True)
+class FloquetAnalysis:
+    """:func:`~rotorlab.analyses.stability.run_stability_map` of the rotor's crack at one speed (Floquet).
+
+    The crack (``[crack]`` of the rotor file, with its depth) must be present; sweep ``crack.depth_ratio`` and
+    ``analysis.speed`` for a depth x speed stability map.
+
+    Parameters
+    ----------
+    speed : float
+        Spin speed [rad/s], > 0.
+    n_modes : int
+        Undamped intact modes in the Ritz basis [-], >= 2.
+    steps : int
+        Exponential-midpoint intervals per revolution [-], >= 4.
+    """
+
+    speed: float
+    n_modes: int = 4
+    steps: int = 48
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.speed) and self.speed > 0.0):
+            raise ValueError(f"FloquetAnalysis.speed must be a finite number > 0 [rad/s], got {self.speed!r}")
+
+    def run(self, rotor: FERotor) -> StabilityMapResult:
+        """Floquet multipliers of ``rotor`` at ``speed`` and its crack depth."""
+        if rotor.crack is None:
+            raise ValueError("FloquetAnalysis needs a rotor with a [crack] table")
+        depth = [rotor.crack.depth_ratio]
+        return run_stability_map(rotor, [self.speed], depth, n_modes=self.n_modes, steps=self.steps)
+
+    def divergence(self, result: StabilityMapResult) -> str | None:
+        """Reason the case diverged, or None."""
+        return _non_finite(result.spectral_radius)
+
+
+Analysis = ModalAnalysis | CampbellAnalysis | UnbalanceAnalysis | StaticAnalysis | TransientAnalysis | FloquetAnalysis
 
 _BY_FUNCTION: dict[Callable[..., Any], type] = {
     run_modal: ModalAnalysis,
@@ -227,6 +266,7 @@ _BY_FUNCTION: dict[Callable[..., Any], type] = {
     run_unbalance_response: UnbalanceAnalysis,
     run_static: StaticAnalysis,
     run_transient: TransientAnalysis,
+    run_stability_map: FloquetAnalysis,
 }
 
 
@@ -236,7 +276,8 @@ def as_analysis(function: Callable[..., Any], **options: Any) -> Analysis:
     Parameters
     ----------
     function : callable
-        One of ``run_modal``, ``run_campbell``, ``run_unbalance_response``, ``run_static``, ``run_transient``.
+        One of ``run_modal``, ``run_campbell``, ``run_unbalance_response``, ``run_static``, ``run_transient``,
+        ``run_stability_map`` (one speed: ``speed=...``).
     **options
         Fields of the matching spec (:class:`ModalAnalysis`, ...).
 

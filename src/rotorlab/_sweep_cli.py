@@ -1,7 +1,7 @@
 """``rotorlab sweep``: a parameter study from the command line (arguments and handler).
 
     rotorlab sweep PRESET.toml --grid PATH=START:STOP:N[:log] ... --metric NAME[:key=value,...] ...
-                   [--analysis unbalance|campbell|modal|static|runup] [--workers N | --dask ADDRESS]
+                   [--analysis unbalance|campbell|modal|static|runup|floquet] [--workers N | --dask ADDRESS]
                    [--cache DIR] --out study.nc|study.csv
 
 Everything is SI (rad/s, N/m, ...). A text progress bar goes to stderr. This module imports the sweep machinery
@@ -71,14 +71,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--analysis",
-        choices=("unbalance", "campbell", "modal", "static", "runup"),
+        choices=("unbalance", "campbell", "modal", "static", "runup", "floquet"),
         default="unbalance",
         help="analysis run on each case (default unbalance)",
     )
     parser.add_argument(
         "--speeds", default="0:500:501", metavar="START:STOP:N", help="speed grid of unbalance / campbell [rad/s]"
     )
-    parser.add_argument("--speed", type=float, default=0.0, help="spin speed of modal [rad/s]")
+    parser.add_argument("--speed", type=float, default=0.0, help="spin speed of modal / floquet [rad/s]")
     parser.add_argument("--n-modes", type=int, default=None, help="modes (modal, campbell) or reduction (runup)")
     parser.add_argument("--end-speed", type=float, default=471.0, help="runup: final speed [rad/s]")
     parser.add_argument("--acceleration", type=float, default=157.08, help="runup: acceleration [rad/s^2]")
@@ -95,6 +95,7 @@ def _analysis(ns: argparse.Namespace) -> Any:
     from rotorlab.analyses.drives import SpeedRamp
     from rotorlab.sweep import (
         CampbellAnalysis,
+        FloquetAnalysis,
         ModalAnalysis,
         StaticAnalysis,
         TransientAnalysis,
@@ -109,6 +110,8 @@ def _analysis(ns: argparse.Namespace) -> Any:
         return ModalAnalysis(speed=ns.speed, n_modes=ns.n_modes or 12)
     if ns.analysis == "static":
         return StaticAnalysis()
+    if ns.analysis == "floquet":
+        return FloquetAnalysis(speed=ns.speed, n_modes=ns.n_modes or 4)
     ramp = SpeedRamp(start_speed=0.0, end_speed=ns.end_speed, acceleration=ns.acceleration)
     nodes = None if ns.nodes is None else tuple(ns.nodes)
     return TransientAnalysis(drive=ramp, time_step=ns.time_step, n_modes=ns.n_modes or 8, nodes=nodes)

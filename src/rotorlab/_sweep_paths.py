@@ -37,7 +37,7 @@ _SCHEMA: dict[str, dict[str, str]] = {
     },
     "unbalance": {"position": "m", "mass": "kg", "radius": "m", "phase": "rad"},
     "bow": {"amplitude": "m", "phase": "rad", "shape": ""},
-    "crack": {"position": "m", "depth_ratio": "-", "model": ""},
+    "crack": {"position": "m", "depth_ratio": "-", "model": "", "kind": ""},
     "fluid": {
         "start": "m", "end": "m", "density": "kg/m^3", "viscosity": "Pa s", "outer_radius": "m",
         "frequency": "rad/s",

@@ -13,8 +13,9 @@ Amplitudes of a transient run are whirl radii about the starting position (the s
 ``r(t) = hypot(x - x(0), y - y(0))`` at the node [m], as in paper 001 (Mehralian, Firouz-Abadi & Yousefi,
 figures 5-6: peak amplitude and passage of the critical speed vs support stiffness and damping).
 
-Stability: there is no Floquet (periodic-coefficient) analysis in rotorlab yet; :class:`MinDampingRatio` and
-:class:`Stable` use the eigenvalues of the time-invariant model (``run_modal`` / ``run_campbell``).
+Stability: :class:`MinDampingRatio` and :class:`Stable` use the eigenvalues of the time-invariant model
+(``run_modal`` / ``run_campbell``); :class:`SpectralRadius`, :class:`GrowthRate` and :class:`Stable` use the
+Floquet multipliers of a cracked rotor (``run_stability_map``, one speed and depth per case).
 """
 
 from __future__ import annotations
@@ -29,6 +30,7 @@ import numpy.typing as npt
 from rotorlab.analyses.campbell import UNSTABLE_ZETA_TOL, CampbellResult
 from rotorlab.analyses.harmonic import UnbalanceResponseResult
 from rotorlab.analyses.modal import ModalResult
+from rotorlab.analyses.stability import StabilityMapResult
 from rotorlab.analyses.static import StaticResult
 from rotorlab.analyses.transient import TransientResult
 
@@ -36,6 +38,7 @@ __all__ = [
     "METRICS",
     "CriticalSpeed",
     "FinalSpeed",
+    "GrowthRate",
     "IFOscillationIndex",
     "MaxDeflection",
     "Metric",
@@ -45,6 +48,7 @@ __all__ = [
     "Passed",
     "PeakAmplitude",
     "PeakSpeed",
+    "SpectralRadius",
     "Stable",
     "metric_from_string",
 ]
@@ -271,7 +275,7 @@ class MinDampingRatio:
 
 @dataclass(frozen=True, slots=True, kw_only=True)
 class Stable:
-    """1 if every mode has damping ratio >= -UNSTABLE_ZETA_TOL (rotorlab.analyses.campbell), else 0 [-].
+    """1 if every mode has damping ratio >= -UNSTABLE_ZETA_TOL (or no Floquet multiplier is unstable), else 0 [-].
 
     Parameters
     ----------
@@ -284,7 +288,51 @@ class Stable:
 
     def __call__(self, result: Any) -> float:
         """1.0 stable, 0.0 unstable [-]."""
+        if isinstance(result, StabilityMapResult):
+            return 0.0 if bool(np.any(result.unstable)) else 1.0
         return 1.0 if float(np.min(_damping_ratios(self, result))) >= -UNSTABLE_ZETA_TOL else 0.0
+
+
+def _floquet(metric: object, result: Any) -> StabilityMapResult:
+    if not isinstance(result, StabilityMapResult):
+        raise _unsupported(metric, result)
+    return result
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class SpectralRadius:
+    """Largest Floquet multiplier modulus of a cracked rotor [-]; > 1 unstable (``run_stability_map``).
+
+    Parameters
+    ----------
+    name : str
+        Variable name.
+    """
+
+    name: str = "spectral_radius"
+    unit: ClassVar[str] = "-"
+
+    def __call__(self, result: Any) -> float:
+        """Spectral radius of the monodromy matrix [-]."""
+        return float(np.max(_floquet(self, result).spectral_radius))
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class GrowthRate:
+    """Floquet growth rate ``log(spectral radius) / T`` of a cracked rotor [1/s]; > 0 unstable.
+
+    Parameters
+    ----------
+    name : str
+        Variable name.
+    """
+
+    name: str = "growth_rate"
+    unit: ClassVar[str] = "1/s"
+
+    def __call__(self, result: Any) -> float:
+        """Largest growth rate [1/s]."""
+        return float(np.max(_floquet(self, result).growth_rate))
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -414,6 +462,8 @@ METRICS: dict[str, type] = {
     "natural_frequency": NaturalFrequency,
     "min_damping_ratio": MinDampingRatio,
     "stable": Stable,
+    "spectral_radius": SpectralRadius,
+    "growth_rate": GrowthRate,
     "max_deflection": MaxDeflection,
     "order_amplitude": OrderAmplitude,
     "if_oscillation": IFOscillationIndex,

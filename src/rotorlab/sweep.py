@@ -41,7 +41,9 @@ import csv
 import itertools
 import json
 import math
+import sys
 import tomllib
+import types
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -53,6 +55,7 @@ import xarray as xr
 from rotorlab._sweep_analyses import (
     Analysis,
     CampbellAnalysis,
+    FloquetAnalysis,
     ModalAnalysis,
     StaticAnalysis,
     TransientAnalysis,
@@ -78,6 +81,7 @@ __all__ = [
     "STATUS_NAMES",
     "Analysis",
     "CampbellAnalysis",
+    "FloquetAnalysis",
     "ModalAnalysis",
     "StaticAnalysis",
     "SweepPathError",
@@ -284,7 +288,7 @@ def sweep(
         value (``"bearing.*.kxx,bearing.*.kyy"``); values are in the path's SI unit.
     analysis : Analysis
         Analysis spec (:class:`ModalAnalysis`, :class:`CampbellAnalysis`, :class:`UnbalanceAnalysis`,
-        :class:`StaticAnalysis`, :class:`TransientAnalysis`, or :func:`as_analysis`).
+        :class:`StaticAnalysis`, :class:`TransientAnalysis`, :class:`FloquetAnalysis`, or :func:`as_analysis`).
     metrics : sequence of Metric
         Scalar extractors (:mod:`rotorlab.metrics`) with distinct names.
     executor : str, int, concurrent.futures.Executor or dask.distributed.Client
@@ -366,3 +370,19 @@ def write_study(ds: xr.Dataset, path: str | Path) -> Path:
     else:
         raise ValueError(f"output must end in .nc or .csv, got {out.name!r}")
     return out
+
+
+class _CallableModule(types.ModuleType):
+    """This module, callable as :func:`sweep`.
+
+    ``rotorlab.sweep(...)`` is the API of issue 10, but the package attribute ``rotorlab.sweep`` holds this module
+    or the function depending on import order (importing ``rotorlab.sweep.X`` binds the module). Calling the
+    module calls the function, so both work.
+    """
+
+    def __call__(self, *args: Any, **kwargs: Any) -> xr.Dataset:
+        """:func:`sweep`."""
+        return sweep(*args, **kwargs)
+
+
+sys.modules[__name__].__class__ = _CallableModule

@@ -232,3 +232,33 @@ def test_netcdf_and_csv_round_trip(serial: xr.Dataset, tmp_path) -> None:
 def test_metric_names_must_be_distinct() -> None:
     with pytest.raises(ValueError, match="distinct"):
         sweep(PRESET, {SUPPORT_K: [1e5]}, MODAL, [NaturalFrequency(), NaturalFrequency()])
+
+
+def test_floquet_depth_by_speed_map_matches_run_stability_map() -> None:
+    """One case per (depth, speed): the swept map equals run_stability_map's own grid, entry by entry."""
+    from rotorlab.analyses.stability import run_stability_map
+    from rotorlab.io import load_rotor
+    from rotorlab.metrics import GrowthRate, SpectralRadius, Stable
+    from rotorlab.sweep import FloquetAnalysis
+
+    base = load_base(PRESET)
+    base["crack"] = {"position": 0.6, "depth_ratio": 0.2, "model": "open"}
+    depths, speeds = [0.1, 0.4], [50.0, 160.0, 330.0]
+    metrics = [SpectralRadius(), GrowthRate(), Stable()]
+    ds = sweep(base, {"crack.depth_ratio": depths, "analysis.speed": speeds}, FloquetAnalysis(speed=1.0), metrics)
+    direct = run_stability_map(load_rotor(base), speeds, depths)
+    np.testing.assert_array_equal(ds["spectral_radius"].values, direct.spectral_radius)
+    np.testing.assert_array_equal(ds["growth_rate"].values, direct.growth_rate)
+    np.testing.assert_array_equal(ds["stable"].values, ~direct.unstable)
+    assert ds["growth_rate"].attrs["units"] == "1/s" and ds["crack.depth_ratio"].attrs["units"] == "-"
+    # without a crack the case fails with a message, the study does not
+    intact = sweep(PRESET, {"analysis.speed": [50.0]}, FloquetAnalysis(speed=1.0), metrics)
+    assert intact["status"].values.tolist() == [FAILED] and "[crack]" in str(intact["message"].values[0])
+
+
+def test_the_module_is_callable_as_the_function() -> None:
+    import rotorlab.sweep as module
+
+    grid = {SUPPORT_K: [1e5]}
+    np.testing.assert_array_equal(module(PRESET, grid, MODAL, MODAL_METRICS)["f0"].values,
+                                  sweep(PRESET, grid, MODAL, MODAL_METRICS)["f0"].values)  # fmt: skip

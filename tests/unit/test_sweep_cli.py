@@ -81,3 +81,13 @@ def test_dask_address(tmp_path, capsys) -> None:
     finally:
         cluster.close()
     assert "3 ok" in capsys.readouterr().err and len(out.read_text().splitlines()) == 4
+
+
+def test_floquet_analysis(tmp_path, capsys) -> None:
+    cracked = tmp_path / "cracked.toml"
+    cracked.write_text(Path(PRESET).read_text() + '\n[crack]\nposition = 0.6\ndepth_ratio = 0.2\nmodel = "open"\n')
+    args = ["sweep", str(cracked), "--analysis", "floquet", "--speed", "100", "--grid", "crack.depth_ratio=0.1:0.3:2",
+            "--metric", "spectral_radius", "--metric", "stable", "--out", str(tmp_path / "f.nc")]  # fmt: skip
+    assert main(args) == 0
+    with xr.open_dataset(tmp_path / "f.nc", engine="scipy") as ds:
+        assert np.all(ds["spectral_radius"].values < 1.0) and np.all(ds["stable"].values == 1.0)
