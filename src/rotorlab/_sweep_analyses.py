@@ -7,6 +7,7 @@ are fields, so a study can sweep them too (``analysis.speed``, ``drive.accelerat
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -21,8 +22,14 @@ from rotorlab.analyses.harmonic import UnbalanceResponseResult, run_unbalance_re
 from rotorlab.analyses.modal import ModalResult, run_modal
 from rotorlab.analyses.stability import StabilityMapResult, run_stability_map
 from rotorlab.analyses.static import STANDARD_GRAVITY, StaticResult, run_static
-from rotorlab.analyses.transient import TransientOptions, TransientOutputs, TransientResult, run_transient
-from rotorlab.models.fe_rotor import FERotor
+from rotorlab.analyses.transient import (
+    ElementCrack,
+    TransientOptions,
+    TransientOutputs,
+    TransientResult,
+    run_transient,
+)
+from rotorlab.models.fe_rotor import FERotor, crack_model
 
 __all__ = [
     "Analysis",
@@ -194,7 +201,11 @@ class TransientAnalysis:
             raise ValueError(f"TransientAnalysis.duration must be a finite number > 0 [s], got {self.duration!r}")
 
     def run(self, rotor: FERotor) -> TransientResult:
-        """Time response of ``rotor``."""
+        """Time response of ``rotor`` (with its ``[crack]`` as a breathing element crack, if it has one)."""
+        crack = None
+        if rotor.crack is not None:  # ``assemble`` would freeze the crack at angle 0: pass it as the breathing
+            crack = ElementCrack(element=rotor.crack.element, model=crack_model(rotor))  # element crack instead
+            rotor = dataclasses.replace(rotor, crack=None)
         duration = self.duration
         if duration is None:
             assert isinstance(self.drive, SpeedRamp)
@@ -210,6 +221,7 @@ class TransientAnalysis:
                 gravity=self.gravity,
                 max_displacement=self.max_displacement,
             ),
+            crack=crack,
         )
 
     def divergence(self, result: TransientResult) -> str | None:

@@ -15,7 +15,7 @@ import xarray as xr
 
 from rotorlab._sweep_run import STATUS_NAMES, open_executor
 from rotorlab.analyses.drives import ConstantSpeed, SpeedRamp
-from rotorlab.metrics import FinalSpeed, MaxDeflection, NaturalFrequency, PeakAmplitude
+from rotorlab.metrics import FinalSpeed, MaxDeflection, NaturalFrequency, OrderAmplitude, PeakAmplitude
 from rotorlab.sweep import (
     ModalAnalysis,
     StaticAnalysis,
@@ -262,3 +262,16 @@ def test_the_module_is_callable_as_the_function() -> None:
     grid = {SUPPORT_K: [1e5]}
     np.testing.assert_array_equal(module(PRESET, grid, MODAL, MODAL_METRICS)["f0"].values,
                                   sweep(PRESET, grid, MODAL, MODAL_METRICS)["f0"].values)  # fmt: skip
+
+
+def test_swept_crack_depth_reaches_the_run_as_a_breathing_crack() -> None:
+    """A Mayes crack at 80 rad/s (near half the first critical, 166 rad/s): the 2X response grows with depth and
+    every run stays bounded (the Floquet map is stable there; a crack counted twice, frozen in the assembled
+    stiffness and breathing on top, made the deeper cases diverge)."""
+    base = load_base(PRESET)
+    base["crack"] = {"position": 0.6, "depth_ratio": 0.2, "model": "mayes"}
+    spec = TransientAnalysis(drive=ConstantSpeed(speed=80.0), duration=1.0, time_step=5e-4, nodes=(6,))
+    metrics = [OrderAmplitude(order=2, node=6, speed=80.0)]
+    ds = sweep(base, {"crack.depth_ratio": [0.05, 0.3, 0.5]}, spec, metrics)
+    assert ds["status"].values.tolist() == [OK, OK, OK]
+    assert np.all(np.diff(ds["amplitude_2x"].values) > 0.0)
