@@ -156,3 +156,31 @@ def test_residual_bow_on_rigid_supports_is_the_bow_shape(phase: float) -> None:
     expected = 1e-4 * np.sin(np.pi * res.node_positions / 1.2)
     np.testing.assert_allclose(along[0], expected, rtol=0, atol=1e-4 * 2e-3)
     np.testing.assert_allclose(across[0], 0.0, atol=1e-12)
+
+
+def test_rotor_file_crack_breathes_in_run_transient():
+    """A rotor whose file has a [crack] runs with that crack breathing, exactly as with an explicit ElementCrack
+    on the intact rotor (the frozen crack of ``assemble`` is not counted a second time)."""
+    from rotorlab.io import load_rotor
+    from rotorlab.models.fe_rotor import crack_model
+
+    data = {
+        "materials": {"steel": {"density": 7850.0, "youngs_modulus": 2.1e11, "poisson_ratio": 0.3}},
+        "shaft": [{"length": 1.0, "outer_diameter": 0.05, "material": "steel", "elements": 6}],
+        "disk": [{"position": 0.5, "mass": 10.0, "polar_inertia": 0.05, "diametral_inertia": 0.025}],
+        "bearing": [{"position": 0.0, "kxx": 1e7, "kyy": 1e7}, {"position": 1.0, "kxx": 1e7, "kyy": 1e7}],
+        "unbalance": [{"position": 0.5, "mass": 1e-3, "radius": 0.05}],
+        "crack": {"position": 0.5, "depth_ratio": 0.3, "model": "mayes"},
+    }
+    cracked = load_rotor(data)
+    drive = SpeedRamp(start_speed=0.0, end_speed=200.0, acceleration=400.0)
+    options = TransientOptions(time_step=5e-4, n_modes=6)
+    implicit = run_transient(cracked, drive, 0.2, options=options)
+    explicit_crack = ElementCrack(element=cracked.crack.element, model=crack_model(cracked))
+    intact = replace(cracked, crack=None)
+    explicit = run_transient(intact, drive, 0.2, options=options, crack=explicit_crack)
+    np.testing.assert_array_equal(implicit.x, explicit.x)
+    healthy = run_transient(intact, drive, 0.2, options=options)
+    assert np.abs(implicit.x - healthy.x).max() > 1e-3 * np.abs(healthy.x).max()
+    with pytest.raises(ValueError, match="already has a crack"):
+        run_transient(cracked, drive, 0.2, options=options, crack=explicit_crack)

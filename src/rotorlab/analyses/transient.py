@@ -23,6 +23,7 @@ passing through critical speed" (paper 001), eq. (1) and section 4 (Newmark inte
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 
@@ -36,7 +37,7 @@ from rotorlab.analyses.static import STANDARD_GRAVITY
 from rotorlab.cracks.models import CrackModel
 from rotorlab.integrate.newmark import NewmarkOptions, NewmarkResult, integrate_newmark, suggest_time_step
 from rotorlab.integrate.system import FreeSpin, SecondOrderSystem
-from rotorlab.models.fe_rotor import FERotor, _element_matrices, assemble
+from rotorlab.models.fe_rotor import FERotor, _element_matrices, assemble, crack_model
 
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.intp]
@@ -368,6 +369,17 @@ def _time_step(model: _Model, full: _Model, drive: Drive, duration: float, n_mod
     return suggest_time_step(model.system, _top_speed(drive, duration), frequency_limit=limit)
 
 
+def _breathing_crack(rotor: FERotor, crack: ElementCrack | None) -> tuple[FERotor, ElementCrack | None]:
+    """The intact rotor and its breathing crack: the rotor's ``[crack]`` moves from the frozen assembly
+    (``assemble`` holds it at one angle) into the time-varying local stiffness."""
+    if rotor.crack is None:
+        return rotor, crack
+    if crack is not None:
+        raise ValueError("the rotor already has a crack (its [crack] section); pass `crack` only for an intact rotor")
+    breathing = ElementCrack(element=rotor.crack.element, model=crack_model(rotor))
+    return dataclasses.replace(rotor, crack=None), breathing
+
+
 def run_transient(
     rotor: FERotor,
     drive: Drive,
@@ -392,7 +404,9 @@ def run_transient(
     options : TransientOptions, optional
         Step, gravity, bow, modal reduction, integrator options.
     crack : ElementCrack, optional
-        Breathing crack in one element (a local stiffness change, implicit in the step).
+        Breathing crack in one element (a local stiffness change, implicit in the step). When omitted, the
+        rotor's own ``crack`` (the ``[crack]`` of its rotor file) breathes with its model; passing both is an
+        error, since the crack would be counted twice.
 
     Returns
     -------
@@ -402,6 +416,7 @@ def run_transient(
     """
     out = outputs or TransientOutputs()
     opt = options or TransientOptions()
+    rotor, crack = _breathing_crack(rotor, crack)
     full = _full_model(rotor, crack)
     load = make_load(rotor, full.dofs, opt.gravity, (opt.bow_amplitude, opt.bow_phase))
     model = full if opt.n_modes is None else _reduce(full, opt.n_modes, _load_shapes(rotor, full, load))
