@@ -33,7 +33,7 @@ import numpy as np
 from rotorlab._sweep_run import process_pool
 from rotorlab.analyses.drives import SpeedRamp
 from rotorlab.metrics import MaxDeflection, PeakAmplitude, PeakSpeed
-from rotorlab.sweep import StaticAnalysis, TransientAnalysis, sweep
+from rotorlab.study import StaticAnalysis, TransientAnalysis, sweep
 
 PRESET = "paper001_fe_rotor"
 K = "bearing.*.kxx,bearing.*.kyy"

@@ -37,7 +37,7 @@ _EXPORTS = {
     "open_crack_compliance": "rotorlab.cracks.compliance",
     "cracked_section": "rotorlab.cracks.section",
     "make_crack_model": "rotorlab.cracks.models",
-    "sweep": "rotorlab.sweep",
+    "sweep": "rotorlab.study",
 }
 __getattr__, __dir__, _names = attach(__name__, _EXPORTS)
 __all__ = ["__version__", *_names]

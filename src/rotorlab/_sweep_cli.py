@@ -93,7 +93,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def _analysis(ns: argparse.Namespace) -> Any:
     from rotorlab.analyses.drives import SpeedRamp
-    from rotorlab.sweep import (
+    from rotorlab.study import (
         CampbellAnalysis,
         FloquetAnalysis,
         ModalAnalysis,
@@ -131,7 +131,7 @@ def _bar(stream: TextIO) -> Any:
 def run(ns: argparse.Namespace, err: TextIO | None = None) -> None:
     """Handler of ``rotorlab sweep``: run the study and write ``--out``; a summary goes to stderr."""
     from rotorlab.metrics import metric_from_string
-    from rotorlab.sweep import STATUS_NAMES, sweep, write_study
+    from rotorlab.study import STATUS_NAMES, sweep, write_study
 
     stream = err or sys.stderr
     if not ns.out.endswith((".nc", ".csv")):

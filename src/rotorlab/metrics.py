@@ -1,4 +1,4 @@
-"""Named scalar metrics of an analysis result, for parameter studies (:func:`rotorlab.sweep.sweep`).
+"""Named scalar metrics of an analysis result, for parameter studies (:func:`rotorlab.study.sweep`).
 
 A metric is a small frozen dataclass with a ``name``, a ``unit`` and ``__call__(result) -> float``; it is
 evaluated where the case runs (a worker process or a Dask worker), so only scalars travel back. Every metric

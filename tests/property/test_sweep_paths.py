@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 from rotorlab.analyses.static import run_static
 from rotorlab.io import load_rotor
 from rotorlab.metrics import MaxDeflection
-from rotorlab.sweep import StaticAnalysis, build_case, load_base, sweep
+from rotorlab.study import StaticAnalysis, build_case, load_base, sweep
 
 PRESET = "paper001_fe_rotor"
 BASE = load_base(PRESET)

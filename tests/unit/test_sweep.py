@@ -16,7 +16,7 @@ import xarray as xr
 from rotorlab._sweep_run import STATUS_NAMES, open_executor
 from rotorlab.analyses.drives import ConstantSpeed, SpeedRamp
 from rotorlab.metrics import FinalSpeed, MaxDeflection, NaturalFrequency, OrderAmplitude, PeakAmplitude
-from rotorlab.sweep import (
+from rotorlab.study import (
     ModalAnalysis,
     StaticAnalysis,
     SweepPathError,
@@ -239,7 +239,7 @@ def test_floquet_depth_by_speed_map_matches_run_stability_map() -> None:
     from rotorlab.analyses.stability import run_stability_map
     from rotorlab.io import load_rotor
     from rotorlab.metrics import GrowthRate, SpectralRadius, Stable
-    from rotorlab.sweep import FloquetAnalysis
+    from rotorlab.study import FloquetAnalysis
 
     base = load_base(PRESET)
     base["crack"] = {"position": 0.6, "depth_ratio": 0.2, "model": "open"}
@@ -256,12 +256,11 @@ def test_floquet_depth_by_speed_map_matches_run_stability_map() -> None:
     assert intact["status"].values.tolist() == [FAILED] and "[crack]" in str(intact["message"].values[0])
 
 
-def test_the_module_is_callable_as_the_function() -> None:
-    import rotorlab.sweep as module
+def test_rotorlab_sweep_is_the_function_whatever_was_imported_before() -> None:
+    import rotorlab
+    import rotorlab.study
 
-    grid = {SUPPORT_K: [1e5]}
-    np.testing.assert_array_equal(module(PRESET, grid, MODAL, MODAL_METRICS)["f0"].values,
-                                  sweep(PRESET, grid, MODAL, MODAL_METRICS)["f0"].values)  # fmt: skip
+    assert rotorlab.sweep is rotorlab.study.sweep is sweep
 
 
 def test_swept_crack_depth_reaches_the_run_as_a_breathing_crack() -> None:

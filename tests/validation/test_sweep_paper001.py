@@ -23,7 +23,7 @@ import pytest
 
 from rotorlab.analyses.drives import SpeedRamp
 from rotorlab.metrics import CriticalSpeed, NaturalFrequency, PeakAmplitude, PeakSpeed
-from rotorlab.sweep import CampbellAnalysis, ModalAnalysis, TransientAnalysis, UnbalanceAnalysis, sweep
+from rotorlab.study import CampbellAnalysis, ModalAnalysis, TransientAnalysis, UnbalanceAnalysis, sweep
 
 pytestmark = pytest.mark.validation
 

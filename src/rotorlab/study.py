@@ -24,7 +24,7 @@ critical speed over support stiffness (``bearing.*.kxx,bearing.*.kyy``) and damp
     import threading
     import numpy as np
     from rotorlab.metrics import PeakAmplitude, PeakSpeed
-    from rotorlab.sweep import UnbalanceAnalysis, sweep
+    from rotorlab.study import UnbalanceAnalysis, sweep
 
     grid = {"bearing.*.kxx,bearing.*.kyy": np.geomspace(5e4, 1e6, 20),     # [N/m]
             "bearing.*.cxx,bearing.*.cyy": np.geomspace(5.0, 500.0, 20)}   # [N s/m]
@@ -41,9 +41,7 @@ import csv
 import itertools
 import json
 import math
-import sys
 import tomllib
-import types
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -370,19 +368,3 @@ def write_study(ds: xr.Dataset, path: str | Path) -> Path:
     else:
         raise ValueError(f"output must end in .nc or .csv, got {out.name!r}")
     return out
-
-
-class _CallableModule(types.ModuleType):
-    """This module, callable as :func:`sweep`.
-
-    ``rotorlab.sweep(...)`` is the API of issue 10, but the package attribute ``rotorlab.sweep`` holds this module
-    or the function depending on import order (importing ``rotorlab.sweep.X`` binds the module). Calling the
-    module calls the function, so both work.
-    """
-
-    def __call__(self, *args: Any, **kwargs: Any) -> xr.Dataset:
-        """:func:`sweep`."""
-        return sweep(*args, **kwargs)
-
-
-sys.modules[__name__].__class__ = _CallableModule
