@@ -1,0 +1,202 @@
+"""Pure functions from the Cardan page's results (SI) to HoloViews elements in display units.
+
+Lateral displacements are drawn in mm, torsional deflections in rad, frequencies in Hz, times in s. Each plot
+has its own dimension names (prefixed ``cardan_``) so Panel links only the axes that should move together:
+the two waveforms share their time axis, the spectrogram and the synchrosqueezed view theirs.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import holoviews as hv
+import numpy as np
+import numpy.typing as npt
+
+from app.cardan.compute import ORDERS, SignalAnalysis, SqueezeAnalysis, steady_window
+from app.cardan.forms import SIGNALS
+from app.plots import PLOT_HEIGHT, _decimated, _square_limits
+from app.units import m_to_mm
+from rotorlab.analyses.cardan import CardanResult
+
+FloatArray = npt.NDArray[np.float64]
+
+if "bokeh" not in hv.Store.renderers:  # options below are validated against the Bokeh backend
+    hv.extension("bokeh", logo=False)
+
+TIME = hv.Dimension("cardan_time", label="time t [s]")
+LATERAL = hv.Dimension("cardan_lateral", label="disc displacement [mm]")
+TORSION = hv.Dimension("cardan_torsion", label="torsional deflection [rad]")
+FREQUENCY = hv.Dimension("cardan_frequency", label="frequency f [Hz]")
+TF_TIME = hv.Dimension("cardan_tf_time", label="time t [s]")
+TF_FREQUENCY = hv.Dimension("cardan_tf_frequency", label="frequency f [Hz]")
+ORBIT_Y = hv.Dimension("cardan_orbit_y", label="Y, horizontal [mm]")
+ORBIT_X = hv.Dimension("cardan_orbit_x", label="X, vertical (gravity down) [mm]")
+#: Highest order shown by the spectrum and the time-frequency views [-]: 1X-3X with room around 3X.
+MAX_ORDER_SHOWN = 4.0
+#: Most time columns of a time-frequency image sent to the browser [-].
+MAX_TF_COLUMNS = 400
+#: Floor of the log amplitude axis relative to the largest line [-]: 1e-6 (120 dB) hides round-off.
+LOG_FLOOR = 1.0e-6
+#: Dynamic range of the spectrogram colour scale [dB].
+STFT_RANGE_DB = 80.0
+ORDER_COLOURS = ("#d62728", "#2ca02c", "#9467bd")
+
+
+def is_lateral(signal: str) -> bool:
+    """Lateral displacement (drawn in mm) rather than torsion (drawn in rad)."""
+    return signal in ("x1", "y1")
+
+
+def to_display(signal: str) -> Callable[[FloatArray], FloatArray]:
+    """Converter of a signal's SI values to its display unit (m -> mm; rad unchanged)."""
+    if is_lateral(signal):
+        return m_to_mm
+    return lambda values: values
+
+
+def waveform_plots(result: CardanResult) -> tuple[hv.Overlay, hv.Overlay]:
+    """Lateral (drive disc X, Y in mm) and torsional (phi1, phi2 in rad) time waveforms of the whole record."""
+    t, x1, y1, p1, p2 = _decimated(
+        result.t, m_to_mm(result.x1), m_to_mm(result.y1), result.torsion_drive, result.torsion_driven
+    )
+    lateral = hv.Curve((t, x1), TIME, LATERAL, label="drive disc X") * hv.Curve(
+        (t, y1), TIME, LATERAL, label="drive disc Y"
+    )
+    torsion = hv.Curve((t, p1), TIME, TORSION, label="drive shaft φ₁") * hv.Curve(
+        (t, p2), TIME, TORSION, label="driven shaft φ₂"
+    )
+    style = {"responsive": True, "height": PLOT_HEIGHT - 100, "show_grid": True, "legend_position": "top_right"}
+    return (
+        lateral.opts(hv.opts.Curve(framewise=True), hv.opts.Overlay(title="Lateral waveforms", **style)),
+        torsion.opts(hv.opts.Curve(framewise=True), hv.opts.Overlay(title="Torsional waveforms", **style)),
+    )
+
+
+def _shown_band(frequency: FloatArray, shaft: float) -> npt.NDArray[np.bool_]:
+    return np.asarray((frequency > 0.0) & (frequency <= MAX_ORDER_SHOWN * shaft))
+
+
+def spectrum_plot(analysis: SignalAnalysis, healthy: SignalAnalysis | None = None) -> hv.Overlay:
+    """Amplitude spectrum of the steady window (flat-top window), 1X/2X/3X marked, healthy rotor overlaid.
+
+    Amplitudes in the signal's display unit (mm or rad), log scale, frequencies 0 to 4X.
+    """
+    convert, label = to_display(analysis.signal), SIGNALS[analysis.signal]
+    amplitude = hv.Dimension("cardan_amplitude", label=f"amplitude of {label}")
+    spec = analysis.spectrum
+    band = _shown_band(spec.frequency, analysis.shaft_frequency)
+    amp = convert(np.asarray(spec.amplitude[band]))
+    floor = LOG_FLOOR * float(np.nanmax(amp)) if amp.size and np.nanmax(amp) > 0 else LOG_FLOOR
+    elements: list[hv.Element] = []
+    if healthy is not None:
+        hband = _shown_band(healthy.spectrum.frequency, healthy.shaft_frequency)
+        hamp = np.maximum(convert(np.asarray(healthy.spectrum.amplitude[hband])), floor)
+        elements.append(
+            hv.Curve((healthy.spectrum.frequency[hband], hamp), FREQUENCY, amplitude, label="healthy rotor").opts(
+                color="gray", line_dash="dashed", line_width=1.5
+            )
+        )
+    elements.append(
+        hv.Curve((spec.frequency[band], np.maximum(amp, floor)), FREQUENCY, amplitude, label="this rotor").opts(
+            color="#1f77b4", line_width=2
+        )
+    )
+    orders = np.array([k * analysis.shaft_frequency for k in ORDERS])
+    marks = np.maximum(convert(analysis.order_amplitudes), floor)
+    elements.append(hv.Scatter((orders, marks), FREQUENCY, amplitude, label="1X, 2X, 3X").opts(size=9, color="black"))
+    lines = hv.VLines(list(orders), kdims=[FREQUENCY]).opts(color="gray", alpha=0.5, line_dash="dotted")
+    return hv.Overlay([lines, *elements]).opts(
+        hv.opts.Curve(framewise=True),
+        hv.opts.Overlay(
+            logy=True,
+            responsive=True,
+            height=PLOT_HEIGHT,
+            show_grid=True,
+            framewise=True,
+            legend_position="top_right",
+            title=f"Spectrum of {label.split(' [')[0]}",
+        ),
+    )
+
+
+def _columns(n: int) -> slice:
+    return slice(None, None, max(1, int(np.ceil(n / MAX_TF_COLUMNS))))
+
+
+def spectrogram_plot(analysis: SignalAnalysis) -> hv.Overlay:
+    """STFT magnitude (dB re the largest cell) of the steady window with the 1X/2X/3X order lines."""
+    stft = analysis.stft
+    band = np.asarray(stft.frequency <= MAX_ORDER_SHOWN * analysis.shaft_frequency)
+    mag = np.asarray(stft.magnitude[band])
+    ref = float(mag.max()) if mag.size and mag.max() > 0 else 1.0
+    db = 20.0 * np.log10(np.maximum(mag / ref, 10.0 ** (-STFT_RANGE_DB / 20.0)))
+    level = hv.Dimension("cardan_stft_db", label="amplitude [dB re max]")
+    image = hv.QuadMesh((stft.time, stft.frequency[band], db), [TF_TIME, TF_FREQUENCY], level).opts(
+        cmap="viridis", colorbar=True, clim=(-STFT_RANGE_DB, 0.0)
+    )
+    lines = [
+        hv.Curve((stft.time, stft.order_lines[i]), TF_TIME, TF_FREQUENCY, label=f"{order:g}X").opts(
+            color=ORDER_COLOURS[i % len(ORDER_COLOURS)], line_dash="dashed", line_width=2
+        )
+        for i, order in enumerate(stft.orders)
+    ]
+    return hv.Overlay([image, *lines]).opts(
+        hv.opts.Overlay(
+            responsive=True,
+            height=PLOT_HEIGHT,
+            framewise=True,
+            legend_position="top_right",
+            title="Spectrogram (STFT) with order lines",
+        )
+    )
+
+
+def squeeze_plot(sq: SqueezeAnalysis) -> hv.Overlay:
+    """Synchrosqueezed CWT magnitude (0 to 4X, decimated in time) with the instantaneous-frequency ridge."""
+    band = np.asarray((sq.frequency > 0.0) & (sq.frequency <= MAX_ORDER_SHOWN * sq.shaft_frequency))
+    cols = _columns(sq.time.size)
+    mag = sq.magnitude[band][:, cols]
+    ref = float(mag.max()) if mag.size and mag.max() > 0 else 1.0
+    level = hv.Dimension("cardan_ssq_level", label="|T| / max [-]")
+    image = hv.QuadMesh((sq.time[cols], sq.frequency[band], mag / ref), [TF_TIME, TF_FREQUENCY], level).opts(
+        cmap="magma", colorbar=True, clim=(0.0, 1.0)
+    )
+    t, f = _decimated(sq.ridge.time, sq.ridge.frequency)
+    ridge = hv.Curve((t, f), TF_TIME, TF_FREQUENCY, label="IF ridge").opts(color="cyan", line_width=2)
+    return (image * ridge).opts(
+        hv.opts.Overlay(
+            responsive=True,
+            height=PLOT_HEIGHT,
+            framewise=True,
+            legend_position="top_right",
+            title="Synchrosqueezed wavelet transform and its ridge",
+        )
+    )
+
+
+def orbit_plot(result: CardanResult) -> hv.Overlay:
+    """Orbit of the drive disc centre in mm: the whole record faint, the steady (analysed) half bold."""
+    x_mm, y_mm = m_to_mm(np.asarray(result.x1)), m_to_mm(np.asarray(result.y1))
+    window = steady_window(result)
+    x, y = _decimated(x_mm, y_mm)
+    xs, ys = _decimated(x_mm[window], y_mm[window])
+    ylim, xlim = _square_limits(y, x)
+    path = hv.Curve((y, x), ORBIT_Y, ORBIT_X, label="from start").opts(color="#9ecae1", line_width=1)
+    steady = hv.Curve((ys, xs), ORBIT_Y, ORBIT_X, label="steady half").opts(color="#08519c", line_width=2)
+    return (
+        (path * steady)
+        .redim.range(cardan_orbit_y=ylim, cardan_orbit_x=xlim)
+        .opts(
+            hv.opts.Curve(framewise=True),
+            hv.opts.Overlay(
+                invert_yaxis=True,
+                responsive=True,
+                aspect=1,
+                framewise=True,
+                show_grid=True,
+                legend_position="top_right",
+                title="Orbit of the drive disc",
+            ),
+        )
+    )
