@@ -1,0 +1,151 @@
+"""Cached calls into the FE numerics, keyed by the plain tuple of :class:`~app.fe.forms.FESettings`.
+
+``pn.cache`` is process-global and hashes its arguments by value only for plain values, so every public
+function flattens the settings into a tuple (``astuple``) and the cached function rebuilds them. Each result
+is computed from a rotor loaded with :func:`rotorlab.io.load_rotor` from :func:`app.fe.forms.rotor_data`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import astuple, dataclass, replace
+
+import numpy as np
+import numpy.typing as npt
+import panel as pn
+
+from app.fe.forms import FESettings, rotor_data
+from rotorlab.analyses.campbell import CampbellResult, run_campbell
+from rotorlab.analyses.drives import SpeedRamp
+from rotorlab.analyses.harmonic import UnbalanceResponseResult, run_unbalance_response
+from rotorlab.analyses.transient import TransientOptions, TransientResult, run_transient
+from rotorlab.io import load_rotor
+from rotorlab.models.fe_rotor import FERotor
+
+FloatArray = npt.NDArray[np.float64]
+SettingsKey = tuple[object, ...]
+#: Results kept per cached function [-]: a few slider sweeps' worth (a run-up is ~3 MB, a Campbell ~50 kB).
+CACHE_ITEMS = 32
+#: Speeds of the Campbell sweep [-]: the tracker follows the paper 001 modes over 0-6000 rpm with 60 (the
+#: crossings are refined by secant iterations, so the grid need not resolve them); ~0.2 s on this machine.
+N_CAMPBELL_SPEEDS = 60
+#: Speeds of the unbalance-response sweep [-]: ~30 points across the half-power band of the 20 N s/m peak.
+N_BODE_SPEEDS = 400
+#: Modes kept by the run-up's modal reduction [-] (the brief's speed budget; static corrections are added).
+RUNUP_MODES = 12
+#: Time steps per period of the fastest excitation, 3X at the end speed [-]. Paper 001 rotor, 0-2000 rpm at
+#: 100 rad/s^2: dt = 5e-4 s (20 steps per 3X period) and 2e-4 s give mid-span peaks 0.6137 and 0.6144 mm (0.1 %).
+STEPS_PER_PERIOD = 20
+#: Longest time step [s]: keeps >= 20 steps per period of the 1X critical speeds below 1000 rpm too.
+MAX_TIME_STEP = 5.0e-4
+#: Revolutions held at the end speed after the ramp [-]: the orbit of the last part is drawn from them.
+HOLD_REVOLUTIONS = 10
+#: Lowest speed of the sweeps [rad/s]: the unbalance force ~ speed^2 is zero at rest.
+MIN_SWEEP_SPEED = 1.0e-3
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class RunUp:
+    """A run-up and the node whose response the page shows.
+
+    Attributes
+    ----------
+    result : TransientResult
+        Displacements of every node [m] over time [s].
+    node : int
+        Index (into ``result.nodes``) of the mid-span node.
+    """
+
+    result: TransientResult
+    node: int
+
+
+def _settings(key: SettingsKey) -> FESettings:
+    (preset, k, c, depth, model, position, end, acc, unbalance) = key
+    return FESettings(
+        preset=str(preset), support_stiffness=float(k), support_damping=float(c), crack_depth=float(depth),  # type: ignore[arg-type]
+        crack_model=str(model), crack_position=float(position), end_speed=float(end), acceleration=float(acc),  # type: ignore[arg-type]
+        unbalance=bool(unbalance),
+    )  # fmt: skip
+
+
+def build_rotor(settings: FESettings, *, healthy: bool = False) -> FERotor:
+    """The FE rotor for ``settings`` (without its crack if ``healthy``)."""
+    return load_rotor(rotor_data(settings, healthy=healthy))
+
+
+def sweep_speeds(settings: FESettings, n: int) -> FloatArray:
+    """``n`` evenly spaced speeds from rest to the end speed [rad/s]."""
+    return np.linspace(MIN_SWEEP_SPEED, settings.end_speed, n)
+
+
+def output_node(rotor: FERotor) -> int:
+    """The node the Bode plot reads: the first unbalance, else the first disc, else the mid-span node."""
+    if rotor.unbalances:
+        return rotor.unbalances[0].node
+    if rotor.disks:
+        return rotor.disks[0][0]
+    return mid_span_node(rotor)
+
+
+def mid_span_node(rotor: FERotor) -> int:
+    """The node nearest mid-span (node 6 of the 12-element paper 001 rotor)."""
+    positions = rotor.node_positions
+    return int(np.argmin(np.abs(positions - 0.5 * positions[-1])))
+
+
+def time_step(settings: FESettings) -> float:
+    """Run-up step [s]: STEPS_PER_PERIOD per period of 3X at the end speed, at most MAX_TIME_STEP."""
+    top_frequency = 3.0 * settings.end_speed / (2.0 * math.pi)
+    return min(MAX_TIME_STEP, 1.0 / (STEPS_PER_PERIOD * top_frequency))
+
+
+def runup_duration(settings: FESettings) -> float:
+    """Ramp from rest to the end speed plus HOLD_REVOLUTIONS at the end speed [s]."""
+    return settings.end_speed / settings.acceleration + HOLD_REVOLUTIONS * 2.0 * math.pi / settings.end_speed
+
+
+@pn.cache(max_items=CACHE_ITEMS)
+def _campbell(key: SettingsKey, healthy: bool) -> CampbellResult:
+    settings = _settings(key)
+    return run_campbell(build_rotor(settings, healthy=healthy), sweep_speeds(settings, N_CAMPBELL_SPEEDS))
+
+
+@pn.cache(max_items=CACHE_ITEMS)
+def _unbalance(key: SettingsKey) -> UnbalanceResponseResult:
+    settings = _settings(key)
+    return run_unbalance_response(build_rotor(settings, healthy=True), sweep_speeds(settings, N_BODE_SPEEDS))
+
+
+@pn.cache(max_items=CACHE_ITEMS)
+def _runup(key: SettingsKey, healthy: bool) -> RunUp:
+    settings = _settings(key)
+    rotor = build_rotor(settings, healthy=healthy)
+    drive = SpeedRamp(start_speed=0.0, end_speed=settings.end_speed, acceleration=settings.acceleration)
+    options = TransientOptions(n_modes=RUNUP_MODES, time_step=time_step(settings))
+    result = run_transient(rotor, drive, runup_duration(settings), options=options)
+    return RunUp(result=result, node=int(np.flatnonzero(result.nodes == mid_span_node(rotor))[0]))
+
+
+def _healthy(settings: FESettings) -> FESettings:
+    """The same settings without the crack, so that every crack depth shares the healthy cache entry."""
+    return replace(settings, crack_depth=0.0, crack_model="open", crack_position=0.5)
+
+
+def campbell(settings: FESettings, *, healthy: bool = False) -> CampbellResult:
+    """Campbell diagram from rest to the end speed (cached); the crack frozen at angle 0 (``run_campbell``)."""
+    return _campbell(astuple(_healthy(settings) if healthy else settings), healthy or not settings.cracked)
+
+
+def unbalance_response(settings: FESettings) -> UnbalanceResponseResult:
+    """Steady unbalance response of the uncracked rotor over 0 to the end speed (cached).
+
+    ``run_unbalance_response`` is linear time-invariant: it has no breathing crack, so it is computed on the
+    healthy rotor whatever the crack; the run-up shows the crack's effect.
+    """
+    return _unbalance(astuple(_healthy(settings)))
+
+
+def runup(settings: FESettings, *, healthy: bool = False) -> RunUp:
+    """Run-up from rest to the end speed with the crack breathing (cached); see ``run_transient``."""
+    return _runup(astuple(_healthy(settings) if healthy else settings), healthy or not settings.cracked)

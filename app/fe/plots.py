@@ -1,0 +1,278 @@
+"""Pure functions from FE results (SI) to plots (display units: rpm, Hz, mm, degrees).
+
+Each function takes results of :mod:`app.fe.compute` and returns a HoloViews element (Bokeh backend) or a
+Plotly figure dictionary, so tests can check that the plotted data is the computed data. Dimension names
+start with ``fe_`` so that Panel links no axis with the de Laval page's plots.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import holoviews as hv
+import numpy as np
+import numpy.typing as npt
+
+from app.fe.compute import RunUp
+from app.plots import THOUSANDS
+from app.units import m_to_mm, rad_s_to_rpm
+from rotorlab.analyses.campbell import CampbellResult, CriticalSpeed
+from rotorlab.analyses.harmonic import UnbalanceResponseResult
+
+FloatArray = npt.NDArray[np.float64]
+
+if "bokeh" not in hv.Store.renderers:  # options below are validated against the Bokeh backend
+    hv.extension("bokeh", logo=False)
+
+SPEED = hv.Dimension("fe_campbell_speed", label="spin speed Ω [rpm]")
+FREQUENCY = hv.Dimension("fe_campbell_frequency", label="natural frequency [Hz]")
+BODE_SPEED = hv.Dimension("fe_bode_speed", label="spin speed Ω [rpm]")
+BODE_AMPLITUDE = hv.Dimension("fe_bode_amplitude", label="amplitude |X| [mm]")
+BODE_PHASE = hv.Dimension("fe_bode_phase", label="phase of X [deg]")
+RUNUP_SPEED = hv.Dimension("fe_runup_speed", label="spin speed Ω [rpm]")
+RUNUP_AMPLITUDE = hv.Dimension("fe_runup_amplitude", label="orbit radius at mid-span [mm]")
+TIME = hv.Dimension("fe_time", label="time t [s]")
+DISPLACEMENT = hv.Dimension("fe_displacement", label="displacement at mid-span [mm]")
+ORBIT_Y = hv.Dimension("fe_orbit_y", label="Y, horizontal [mm]")
+ORBIT_X = hv.Dimension("fe_orbit_x", label="X, vertical (gravity down) [mm]")
+#: Revolutions at the end of the run-up drawn as its orbit [-] (the held end speed, see compute.HOLD_REVOLUTIONS).
+ORBIT_REVOLUTIONS = 5
+#: Most points drawn for one time trace [-]: keeps the page update small (16 bytes a point per column).
+MAX_TRACE_POINTS = 4000
+#: Share of the Campbell y-range above the highest 1X line or tracked frequency in range [-].
+HEADROOM = 1.1
+PLOT_HEIGHT = 360
+SHAFT_HEIGHT = 480
+HARMONIC_COLOURS = {1: "#2ca02c", 2: "#9467bd", 3: "#8c564b"}
+WHIRL_STYLES = (
+    (1, "forward whirl", {"color": "#1f77b4", "line_width": 2.5}),
+    (-1, "backward whirl", {"color": "#ff7f0e", "line_width": 2.5, "line_dash": "dashed"}),
+    (0, "axial / torsional / mixed", {"color": "#7f7f7f", "line_width": 1.5, "line_dash": "dotted"}),
+)
+
+
+def hz(omega: FloatArray | float) -> Any:
+    """Angular frequency [rad/s] -> frequency [Hz] (a plotting unit: cycles per second)."""
+    return np.asarray(omega, dtype=float) / (2.0 * math.pi)
+
+
+def _joined(x: FloatArray, columns: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """Concatenate the curves ``(x, columns[:, j])`` into one line broken by NaN between them."""
+    n, m = columns.shape
+    xs, ys = np.full((m, n + 1), np.nan), np.full((m, n + 1), np.nan)
+    xs[:, :n], ys[:, :n] = x, columns.T
+    return xs.ravel(), ys.ravel()
+
+
+def unstable_ranges(cr: CampbellResult) -> list[tuple[float, float]]:
+    """Contiguous speed ranges [rad/s] of the grid where a tracked mode is unstable (neighbour midpoints)."""
+    flags, speeds = cr.unstable.any(axis=1), np.asarray(cr.speeds, dtype=float)
+    ranges: list[tuple[float, float]] = []
+    edges = np.diff(np.concatenate([[0], flags.astype(int), [0]]))
+    for start, stop in zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1), strict=True):
+        lo = speeds[start] if start == 0 else 0.5 * (speeds[start - 1] + speeds[start])
+        hi = speeds[stop - 1] if stop == speeds.size else 0.5 * (speeds[stop - 1] + speeds[stop])
+        ranges.append((float(lo), float(hi)))
+    return ranges
+
+
+def _whirl_curves(cr: CampbellResult, *, faint: bool) -> list[hv.Curve]:
+    speed, freq = rad_s_to_rpm(np.asarray(cr.speeds, dtype=float)), hz(cr.frequencies)
+    dims = {"kdims": [SPEED], "vdims": [FREQUENCY]}
+    curves = []
+    for whirl, label, style in WHIRL_STYLES:
+        mask = np.asarray(cr.whirl) == whirl
+        if not mask.any():
+            continue
+        xy = _joined(speed, np.where(mask, freq, np.nan))
+        extra = {"alpha": 0.35, "color": "black", "line_width": 1.5} if faint else {}
+        curves.append(hv.Curve(xy, label=f"healthy: {label}" if faint else label, **dims).opts(**{**style, **extra}))
+    return curves
+
+
+def campbell_plot(cr: CampbellResult, healthy: CampbellResult | None = None) -> hv.Overlay:
+    """Campbell diagram: tracked damped natural frequencies [Hz] vs spin speed [rpm].
+
+    Forward-whirl branches solid, backward dashed, axial/torsional/mixed dotted; the excitation lines
+    1X/2X/3X (frequency = h * speed / 60); the critical speeds (their crossings, from ``run_campbell``)
+    marked; speeds with an unstable mode shaded; ``healthy`` overlaid faint.
+    """
+    speed = rad_s_to_rpm(np.asarray(cr.speeds, dtype=float))
+    top = float(speed.max())
+    dims = {"kdims": [SPEED], "vdims": [FREQUENCY]}
+    lines = [
+        hv.Curve(([0.0, top], [0.0, h * top / 60.0]), label=f"{h}X", **dims).opts(
+            color=HARMONIC_COLOURS.get(h, "gray"), line_width=1.2, line_dash="dashdot"
+        )
+        for h in cr.harmonics
+    ]
+    spans = hv.VSpans(
+        [(rad_s_to_rpm(lo), rad_s_to_rpm(hi)) for lo, hi in unstable_ranges(cr)],
+        kdims=[SPEED, "fe_campbell_band_end"],
+        label="unstable",
+    )
+    crit = cr.critical_speeds
+    marks = hv.Scatter(
+        ([rad_s_to_rpm(c.speed) for c in crit], [float(hz(c.frequency)) for c in crit]), label="critical speeds", **dims
+    )
+    faint = _whirl_curves(healthy, faint=True) if healthy is not None else []
+    overlay = hv.Overlay([spans, *lines, *faint, *_whirl_curves(cr, faint=False), marks])
+    ymax = HEADROOM * max(max(cr.harmonics) * top / 60.0, 1.0)
+    return overlay.redim.range(**{SPEED.name: (0.0, top), FREQUENCY.name: (0.0, ymax)}).opts(
+        hv.opts.VSpans(color="#d62728", alpha=0.18, framewise=True),
+        hv.opts.Scatter(size=9, marker="diamond", color="black", framewise=True),
+        hv.opts.Curve(framewise=True),
+        hv.opts.Overlay(
+            xformatter=THOUSANDS, legend_position="right", responsive=True, height=PLOT_HEIGHT,
+            framewise=True, show_grid=True, title="Campbell diagram (paper 001, Fig. 3)",
+        ),
+    )  # fmt: skip
+
+
+def forward_criticals(cr: CampbellResult, harmonic: int = 1) -> list[CriticalSpeed]:
+    """The forward-whirl crossings with the ``harmonic`` line, ascending speed."""
+    return [c for c in cr.critical_speeds if c.harmonic == harmonic and c.whirl == 1]
+
+
+def bode_plots(ur: UnbalanceResponseResult, node: int) -> tuple[hv.Overlay, hv.Overlay]:
+    """Bode plot of the unbalance response at ``node``: amplitude of X [mm] (log) and its phase [deg]."""
+    speed = rad_s_to_rpm(np.asarray(ur.speeds, dtype=float))
+    amp = m_to_mm(np.abs(ur.x[:, node]))
+    amp_y = m_to_mm(np.abs(ur.y[:, node]))
+    positive = np.where(amp > 0.0, amp, np.nan)
+    phase = np.degrees(np.unwrap(np.angle(ur.x[:, node])))
+    where = f"node {node}, z = {ur.node_positions[node]:.3g} m"
+    amplitude = hv.Overlay([
+        hv.Curve((speed, positive), BODE_SPEED, BODE_AMPLITUDE, label="X (vertical)"),
+        hv.Curve((speed, np.where(amp_y > 0.0, amp_y, np.nan)), BODE_SPEED, BODE_AMPLITUDE, label="Y (horizontal)"),
+    ]).opts(
+        hv.opts.Curve(line_width=2, framewise=True),
+        hv.opts.Overlay(logy=True, xformatter=THOUSANDS, responsive=True, height=PLOT_HEIGHT - 60, framewise=True,
+                        show_grid=True, legend_position="top_left", title=f"Unbalance response amplitude ({where})"),
+    )  # fmt: skip
+    phase_plot = hv.Overlay([hv.Curve((speed, phase), BODE_SPEED, BODE_PHASE, label="phase of X")]).opts(
+        hv.opts.Curve(line_width=2, color="#d62728", framewise=True),
+        hv.opts.Overlay(xformatter=THOUSANDS, responsive=True, height=PLOT_HEIGHT - 100, framewise=True,
+                        show_grid=True, legend_position="top_right", title="Unbalance response phase (lag < 0)"),
+    )  # fmt: skip
+    return amplitude, phase_plot
+
+
+def envelope(run: RunUp) -> tuple[FloatArray, FloatArray]:
+    """Run-up envelope at mid-span: per shaft revolution, the mean speed [rad/s] and the largest distance [m]
+    of the node from its mean position over that revolution (the orbit radius, the static sag removed)."""
+    tr, j = run.result, run.node
+    revolution = np.floor(np.asarray(tr.angle) / (2.0 * math.pi)).astype(int)
+    edges = np.flatnonzero(np.diff(revolution)) + 1
+    starts, stops = np.concatenate([[0], edges]), np.concatenate([edges, [revolution.size]])
+    speeds, radii = [], []
+    for a, b in zip(starts, stops, strict=True):
+        if b - a < 2:
+            continue
+        x, y = tr.x[a:b, j], tr.y[a:b, j]
+        speeds.append(float(np.mean(tr.speed[a:b])))
+        radii.append(float(np.max(np.hypot(x - x.mean(), y - y.mean()))))
+    return np.asarray(speeds), np.asarray(radii)
+
+
+def envelope_plot(run: RunUp, healthy: RunUp | None = None) -> hv.Overlay:
+    """Run-up envelope (orbit radius per revolution [mm]) at mid-span vs spin speed [rpm]; healthy overlaid."""
+    curves = []
+    for label, item, style in (
+        ("healthy rotor", healthy, {"color": "black", "alpha": 0.45, "line_width": 1.5, "line_dash": "dashed"}),
+        ("this rotor", run, {"color": "#1f77b4", "line_width": 2.5}),
+    ):
+        if item is None:
+            continue
+        speed, radius = envelope(item)
+        curves.append(hv.Curve((rad_s_to_rpm(speed), m_to_mm(radius)), RUNUP_SPEED, RUNUP_AMPLITUDE, label=label)
+                      .opts(**style))  # fmt: skip
+    return hv.Overlay(curves).opts(
+        hv.opts.Curve(framewise=True),
+        hv.opts.Overlay(xformatter=THOUSANDS, responsive=True, height=PLOT_HEIGHT - 40, framewise=True,
+                        show_grid=True, legend_position="top_left", title="Run-up envelope at mid-span"),
+    )  # fmt: skip
+
+
+def _decimated(*series: FloatArray) -> list[FloatArray]:
+    step = max(1, int(np.ceil(len(series[0]) / MAX_TRACE_POINTS)))
+    return [np.asarray(s, dtype=float)[::step] for s in series]
+
+
+def waveform_plot(run: RunUp) -> hv.Overlay:
+    """Time waveform of the X and Y displacements [mm] of the mid-span node over the run-up."""
+    tr, j = run.result, run.node
+    t, x, y = _decimated(tr.t, m_to_mm(tr.x[:, j]), m_to_mm(tr.y[:, j]))
+    return hv.Overlay([
+        hv.Curve((t, x), TIME, DISPLACEMENT, label="X (vertical)").opts(color="#1f77b4"),
+        hv.Curve((t, y), TIME, DISPLACEMENT, label="Y (horizontal)").opts(color="#ff7f0e", alpha=0.8),
+    ]).opts(
+        hv.opts.Curve(line_width=1, framewise=True),
+        hv.opts.Overlay(responsive=True, height=PLOT_HEIGHT - 60, framewise=True, show_grid=True,
+                        legend_position="top_left", title="Time waveform at mid-span"),
+    )  # fmt: skip
+
+
+def orbit_plot(run: RunUp) -> hv.Overlay:
+    """Orbit (Y horizontal, X vertical drawn downwards) [mm] of the mid-span node over the last revolutions."""
+    tr, j = run.result, run.node
+    last = np.asarray(tr.angle) >= tr.angle[-1] - ORBIT_REVOLUTIONS * 2.0 * math.pi
+    x, y = m_to_mm(tr.x[last, j]), m_to_mm(tr.y[last, j])
+    half = 0.55 * max(float(np.ptp(x)) if x.size else 0.0, float(np.ptp(y)) if y.size else 0.0, 1e-9)
+    xmid, ymid = (0.5 * (x.min() + x.max()), 0.5 * (y.min() + y.max())) if x.size else (0.0, 0.0)
+    ranges = {ORBIT_Y.name: (ymid - half, ymid + half), ORBIT_X.name: (xmid - half, xmid + half)}
+    curve = hv.Curve((y, x), ORBIT_Y, ORBIT_X, label=f"last {ORBIT_REVOLUTIONS} revolutions")
+    return hv.Overlay([curve.opts(color="#08519c", line_width=2)]).redim.range(**ranges).opts(
+        hv.opts.Curve(framewise=True),
+        hv.opts.Overlay(invert_yaxis=True, responsive=True, aspect=1, framewise=True, show_grid=True,
+                        legend_position="top_right", title="Orbit at mid-span, end speed"),
+    )  # fmt: skip
+
+
+def peak_index(run: RunUp) -> int:
+    """Time index of the largest mid-span displacement from the rest position (the first sample)."""
+    tr, j = run.result, run.node
+    return int(np.argmax(np.hypot(tr.x[:, j] - tr.x[0, j], tr.y[:, j] - tr.y[0, j])))
+
+
+def _shaft_trace(run: RunUp, name: str, colour: str) -> dict[str, Any]:
+    tr, i = run.result, peak_index(run)
+    z = m_to_mm(np.asarray(tr.node_positions, dtype=float))
+    return {
+        "type": "scatter3d", "mode": "lines+markers", "name": name,
+        "x": z.tolist(), "y": m_to_mm(tr.y[i]).tolist(), "z": m_to_mm(tr.x[i]).tolist(),
+        "line": {"color": colour, "width": 6}, "marker": {"size": 3, "color": colour},
+        "hovertemplate": "z %{x:.0f} mm<br>Y %{y:.4f} mm<br>X %{z:.4f} mm<extra>" + name + "</extra>",
+    }  # fmt: skip
+
+
+def shaft_figure(run: RunUp, healthy: RunUp | None = None) -> dict[str, Any]:
+    """Plotly figure (a dict) of the deflected shaft at the time of the peak: X and Y [mm] along z [mm].
+
+    X (vertical, gravity +X) is drawn downwards; ``uirevision`` keeps a camera the user has rotated.
+    """
+    tr, i = run.result, peak_index(run)
+    z = m_to_mm(np.asarray(tr.node_positions, dtype=float))
+    axis = {"type": "scatter3d", "mode": "lines", "name": "undeflected axis", "x": [z[0], z[-1]], "y": [0.0, 0.0],
+            "z": [0.0, 0.0], "line": {"color": "gray", "width": 2, "dash": "dash"}, "hoverinfo": "skip"}  # fmt: skip
+    traces = [axis, _shaft_trace(run, f"this rotor, t = {tr.t[i]:.3f} s, Ω = {rad_s_to_rpm(tr.speed[i]):,.0f} rpm",
+                                 "#1f77b4")]  # fmt: skip
+    if healthy is not None:
+        traces.append(_shaft_trace(healthy, "healthy rotor at its peak", "#7f7f7f"))
+    return {
+        "data": traces,
+        "layout": {
+            "uirevision": "fe-shaft",
+            "title": {"text": "Deflected shaft at the peak of the run-up"},
+            "margin": {"l": 0, "r": 0, "t": 40, "b": 0},
+            "height": SHAFT_HEIGHT,
+            "legend": {"x": 0.0, "y": 1.0},
+            "scene": {
+                "aspectmode": "manual", "aspectratio": {"x": 2.5, "y": 1.0, "z": 1.0},
+                "xaxis": {"title": {"text": "z, along the shaft [mm]"}},
+                "yaxis": {"title": {"text": "Y, horizontal [mm]"}},
+                "zaxis": {"title": {"text": "X, vertical [mm]"}, "autorange": "reversed"},
+            },
+        },
+    }  # fmt: skip
