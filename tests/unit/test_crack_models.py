@@ -178,3 +178,40 @@ def test_station_stiffness_limits() -> None:
     np.testing.assert_array_equal(k, [[6.0, 0.0], [0.0, 9.0]])
     k90 = cm.station_stiffness(1.0, math.pi / 2, 10.0, 4.0, 1.0)
     np.testing.assert_allclose(k90, [[9.0, 0.0], [0.0, 6.0]], atol=1e-15)
+
+
+#: Linear interpolation of the response-dependent direction table (1024 intervals): measured 1.2e-5 of
+#: max |dK| at a/D = 0.3 (O(h^2), largest at the onset of closure); 5e-5 leaves margin, and a table off by
+#: one grid cell (an error of h |dD/dpsi| ~ 1e-2) would fail it.
+DIRECTION_RTOL = 5e-5
+
+
+@pytest.mark.parametrize("depth", [0.1, 0.3, 0.5])
+def test_response_dependent_table_matches_exact(depth: float) -> None:
+    """The tabulated stiffness change agrees with the exact open-front evaluation at random angles and loads."""
+    model = cm.ResponseDependentCrack(shaft=_shaft(depth))
+    exact_model = cm.ResponseDependentCrack(shaft=_shaft(depth), tabulated=False)
+    rng = np.random.default_rng(5)
+    scale = np.abs(exact_model.stiffness_change(0.0, SAG)).max()  # fully open: the largest change
+    for _ in range(40):
+        phi = float(rng.uniform(-4.0, 10.0))
+        q = rng.normal(size=12) * 1e-3
+        exact = exact_model.stiffness_change(phi, q)
+        np.testing.assert_allclose(model.stiffness_change(phi, q), exact, rtol=0, atol=DIRECTION_RTOL * scale)
+        np.testing.assert_array_equal(exact_model.stiffness(phi, q), model.exact_stiffness(phi, q))
+
+
+def test_response_dependent_table_depends_on_direction_only() -> None:
+    """Scaling the displacement leaves the change unchanged; zero moments give the closed (intact) element."""
+    model = cm.ResponseDependentCrack(shaft=_shaft(0.3))
+    q = np.random.default_rng(1).normal(size=12)
+    np.testing.assert_allclose(model.stiffness_change(0.4, 1e-6 * q), model.stiffness_change(0.4, 3.0 * q),
+                               rtol=0, atol=1e-12 * np.abs(model.stiffness_change(0.4, q)).max())  # fmt: skip
+    np.testing.assert_array_equal(model.stiffness_change(0.4, np.zeros(12)), np.zeros((12, 12)))
+    np.testing.assert_array_equal(model.stiffness(0.4, np.zeros(12)), model.intact_stiffness)
+    exact_closed = model.exact_stiffness(0.4, np.zeros(12))  # no open front: the intact element to rounding
+    np.testing.assert_allclose(exact_closed, model.intact_stiffness, rtol=0, atol=EIG_RTOL * np.abs(exact_closed).max())
+    # the table is continuous across its periodic seam psi = +-pi (fully closed there: P5 < 0, P4 = 0)
+    tab = model.direction_table
+    np.testing.assert_array_equal(tab[0], tab[-1])
+    assert np.abs(tab[0]).max() < 1e-9 * np.abs(tab[tab.shape[0] // 2]).max()

@@ -69,3 +69,52 @@ def test_newmark_settles_on_the_response_dependent_static_solution() -> None:
     k_open = shaft.flexibility_stiffness(shaft.crack_compliance(), angle)[6:, 6:]
     sag_intact, sag_open = np.linalg.solve(k, force)[0], np.linalg.solve(k_open, force)[0]
     assert sag_intact < new[0] < sag_open
+
+
+#: Compiled table loop vs the Python loop on the same tabulated crack: identical equations and iteration rule,
+#: so the histories differ by rounding amplified over 1500 steps (~1e-12 observed); a wrong rotation, moment
+#: map or iteration (e.g. a one-step lag) gives differences of order 1e-3 and fails.
+LOOPS_RTOL = 1e-9
+
+
+def test_compiled_table_loop_matches_python_loop() -> None:
+    """A spinning, accelerating cantilever with a response-dependent crack: numba table loop == Python loop."""
+    from rotorlab.analyses.drives import SpeedRamp
+    from rotorlab.integrate.system import DirectionTable
+
+    shaft = CrackedShaft(length=0.3, radius=0.01, material=STEEL, depth_ratio=0.3, crack_position=0.0)
+    crack = ResponseDependentCrack(shaft=shaft)
+    k = np.array(shaft.intact.stiffness[6:, 6:])
+    mass = np.diag([2.0, 2.0, 2.0, 1e-3, 1e-3, 1e-3])
+    gyro = np.zeros((6, 6))
+    gyro[3, 4], gyro[4, 3] = 2e-3, -2e-3
+    local_map = np.vstack([np.zeros((6, 6)), np.eye(6)])
+    keep = np.arange(6, 12)
+    table = DirectionTable(table=crack.direction_table, moment_map=crack.moment_map[:, keep], keep=keep)
+
+    def local(angle: float, q: np.ndarray) -> np.ndarray:
+        return crack.stiffness_change(angle, local_map @ q)[6:, 6:]
+
+    system = SecondOrderSystem(mass=mass, stiffness=k, damping=1e-4 * k, gyroscopic=gyro, local_map=np.eye(6),
+                               local_stiffness=local, response_dependent=True,
+                               local_stiffness_table=table)  # fmt: skip
+
+    def load(t: np.ndarray, a: np.ndarray, w: np.ndarray, acc: np.ndarray) -> np.ndarray:
+        f = np.zeros((t.size, 6))
+        f[:, 0] = 2.0 * 9.81 + 2e-3 * w**2 * np.cos(a)
+        f[:, 1] = 2e-3 * w**2 * np.sin(a)
+        return f
+
+    ramp = SpeedRamp(start_speed=50.0, end_speed=400.0, acceleration=1000.0)
+    runs = [
+        integrate_newmark(system, load, ramp, 0.3, time_step=2e-4, options=NewmarkOptions(compiled=c))
+        for c in (False, True)
+    ]
+    assert runs[0].success and runs[1].success and runs[1].n_steps == runs[0].n_steps == 1500
+    scale = np.abs(runs[0].displacement).max()
+    np.testing.assert_allclose(runs[1].displacement, runs[0].displacement, rtol=0, atol=LOOPS_RTOL * scale)
+    assert runs[1].n_iterations == runs[0].n_iterations > runs[0].n_steps  # same iteration, really iterated
+    # the crack breathes in this run: its open fraction spans both sides of one half over the run
+    pairs = zip(runs[1].angle[::50], runs[1].displacement[::50], strict=True)
+    fractions = [crack.open_fraction(float(a), local_map @ d) for a, d in pairs]
+    assert min(fractions) < 0.5 < max(fractions)

@@ -34,9 +34,9 @@ import scipy.linalg as sla
 from rotorlab.analyses._transient_loads import make_load, unbalance_reaction
 from rotorlab.analyses.drives import Drive, TorqueDrive
 from rotorlab.analyses.static import STANDARD_GRAVITY
-from rotorlab.cracks.models import CrackModel
+from rotorlab.cracks.models import CrackModel, ResponseDependentCrack
 from rotorlab.integrate.newmark import NewmarkOptions, NewmarkResult, integrate_newmark, suggest_time_step
-from rotorlab.integrate.system import FreeSpin, SecondOrderSystem
+from rotorlab.integrate.system import DirectionTable, FreeSpin, SecondOrderSystem
 from rotorlab.models.fe_rotor import FERotor, _element_matrices, assemble, crack_model
 
 FloatArray = npt.NDArray[np.float64]
@@ -208,8 +208,11 @@ class _Model:
 _INTACT_RTOL = 1e-6
 
 
-def _crack_block(rotor: FERotor, crack: ElementCrack, dofs: IntArray) -> tuple[FloatArray, object, object]:
-    """Selection map of the cracked element's retained DOFs, the restricted dK callable and its batch form."""
+def _crack_block(
+    rotor: FERotor, crack: ElementCrack, dofs: IntArray
+) -> tuple[FloatArray, object, object, DirectionTable | None]:
+    """Selection map of the cracked element's retained DOFs, the restricted dK callable, its batch form (angle
+    only) or its direction table (tabulated response-dependent crack)."""
     if crack.element >= len(rotor.shaft):
         raise ValueError(f"crack.element must be in [0, {len(rotor.shaft) - 1}], got {crack.element}")
     k_rotor = _element_matrices(rotor)[crack.element].stiffness
@@ -232,14 +235,17 @@ def _crack_block(rotor: FERotor, crack: ElementCrack, dofs: IntArray) -> tuple[F
         q12[keep12] = q_local
         return np.asarray(model.stiffness_change(angle, q12)[sel], dtype=np.float64)
 
+    if isinstance(model, ResponseDependentCrack) and model.tabulated and model.shaft.depth_ratio > 0.0:
+        table = DirectionTable(table=model.direction_table, moment_map=model.moment_map[:, keep12], keep=keep12)
+        return lmap, local, None, table
     if model.response_dependent:
-        return lmap, local, None
+        return lmap, local, None, None
     k_intact = np.asarray(model.intact_stiffness)[sel]
 
     def batch(angles: FloatArray) -> FloatArray:
         return np.asarray(model.stiffness(angles)[:, keep12][:, :, keep12] - k_intact, dtype=np.float64)
 
-    return lmap, local, batch
+    return lmap, local, batch, None
 
 
 def _full_model(rotor: FERotor, crack: ElementCrack | None) -> _Model:
@@ -249,7 +255,7 @@ def _full_model(rotor: FERotor, crack: ElementCrack | None) -> _Model:
     spin = np.zeros(rotor.n_dof)
     spin[5 : 6 * rotor.n_nodes : 6] = 1.0
     inertia = float(spin @ fe.mass @ spin)
-    lmap, local, batch = (None, None, None) if crack is None else _crack_block(rotor, crack, dofs)
+    lmap, local, batch, table = (None, None, None, None) if crack is None else _crack_block(rotor, crack, dofs)
     system = SecondOrderSystem(
         mass=fe.mass[ix],
         stiffness=fe.stiffness[ix],
@@ -259,6 +265,7 @@ def _full_model(rotor: FERotor, crack: ElementCrack | None) -> _Model:
         local_stiffness=local,  # type: ignore[arg-type]
         response_dependent=False if crack is None else bool(crack.model.response_dependent),
         local_stiffness_batch=batch,  # type: ignore[arg-type]
+        local_stiffness_table=table,
     )
     return _Model(system=system, dofs=dofs, basis=None, polar_inertia=inertia)
 
@@ -299,6 +306,7 @@ def _reduce(model: _Model, n_modes: int, load_shapes: FloatArray) -> _Model:
         local_stiffness=s.local_stiffness,
         response_dependent=s.response_dependent,
         local_stiffness_batch=s.local_stiffness_batch,
+        local_stiffness_table=s.local_stiffness_table,
     )
     return _Model(system=reduced, dofs=model.dofs, basis=t, polar_inertia=model.polar_inertia)
 

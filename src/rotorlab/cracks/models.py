@@ -460,6 +460,12 @@ def _truncate(rows: FloatArray, n_harmonics: int) -> FloatArray:
 
 
 # ---------------------------------------------------------------------------------- response dependent
+#: Intervals of the moment-direction grid of :class:`ResponseDependentCrack`'s table; linear interpolation
+#: error measured 1.2e-5 of ``max |dK|`` (a/D = 0.3; ``O(h^2)``, largest at the onset of closure),
+#: tests/unit/test_crack_models.py::test_response_dependent_table_matches_exact.
+N_DIRECTION_GRID: Final[int] = 1024
+
+
 @dataclass(frozen=True, slots=True, kw_only=True)
 class ResponseDependentCrack:
     """Closure line from the sign of ``K_I`` under the current moments (flexibility element).
@@ -467,15 +473,34 @@ class ResponseDependentCrack:
     The crack-frame moments ``P4, P5`` are those transmitted by the intact element at the current
     displacements (:meth:`CrackedShaft.section_loads`); the crack compliance is integrated over the open part
     (:func:`rotorlab.cracks.closure.partial_compliance`).
+
+    ``K_I`` along the front is linear in ``(P4, P5)``, so the open part, and hence the crack-frame stiffness,
+    depends only on the moment direction ``psi = atan2(P4, P5)`` (``psi = 0``: pure opening moment, fully
+    open), not on its magnitude; zero moments are taken as a closed crack (the intact element), as in
+    :func:`rotorlab.cracks.closure.open_front_intervals`. The stationary-frame stiffness is the crack-frame
+    one rotated by ``Phi``: ``K(Phi, q) = Q(Phi)^T K_rot(psi) Q(Phi)`` (the intact element is axisymmetric).
+
+    Parameters
+    ----------
+    shaft : CrackedShaft
+        Flexibility-based cracked element, a/D <= 0.5.
+    tabulated : bool
+        True (default): :meth:`stiffness` and :meth:`stiffness_change` (the integrator's block) interpolate
+        ``K_rot(psi) - K_intact`` linearly on :data:`N_DIRECTION_GRID` directions (built on first use, ~0.2 s;
+        ~10 us per evaluation instead of ~100, and the compiled Newmark loop applies). False: exact
+        evaluation, as :meth:`exact_stiffness` always is.
     """
 
     shaft: CrackedShaft
+    tabulated: bool = True
     name: ClassVar[CrackModelName] = CrackModelName.RESPONSE_DEPENDENT
     response_dependent: ClassVar[bool] = True
+    _cache: dict[str, FloatArray] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         if self.shaft.kind is not ElementKind.FLEXIBILITY:
             raise ValueError("ResponseDependentCrack.shaft must be a flexibility element")
+        object.__setattr__(self, "_cache", {})
 
     @property
     def max_depth_ratio(self) -> float:
@@ -486,6 +511,37 @@ class ResponseDependentCrack:
     def intact_stiffness(self) -> FloatArray:
         """Stiffness of the uncracked element [N/m, N, N m/rad]."""
         return np.asarray(self.shaft.intact.stiffness)
+
+    @property
+    def moment_map(self) -> FloatArray:
+        """``W`` (2, 12): stationary section moments ``(M_X, M_Y) = W q`` at the crack [N m per m, rad].
+
+        Crack frame: ``P4 = c M_X + s M_Y``, ``P5 = s M_X - c M_Y`` (:func:`crack_frame_map`).
+        """
+        if "moment_map" not in self._cache:
+            w = np.ascontiguousarray((self.shaft.load_map @ self.intact_stiffness[6:, :])[3:5])
+            w.setflags(write=False)
+            self._cache["moment_map"] = w
+        return self._cache["moment_map"]
+
+    @property
+    def direction_table(self) -> FloatArray:
+        """``K_rot(psi_k) - K_intact`` (N + 1, 12, 12) on ``psi_k = -pi + 2 pi k / N`` (last = first) [SI]."""
+        if "table" not in self._cache:
+            n = N_DIRECTION_GRID
+            psi = -math.pi + 2.0 * math.pi * np.arange(n + 1) / n
+            tab = np.array([self._rotating_change(math.sin(p), math.cos(p)) for p in psi[:n]])
+            tab = np.ascontiguousarray(np.concatenate([tab, tab[:1]]))
+            tab.setflags(write=False)
+            self._cache["table"] = tab
+        return self._cache["table"]
+
+    def _rotating_change(self, p4: float, p5: float) -> FloatArray:
+        """Exact crack-frame (``Phi = 0``) stiffness change under the moments ``P4, P5`` [SI]."""
+        s, mat = self.shaft, self.shaft.material
+        c = partial_compliance(s.depth_ratio, s.radius, mat.youngs_modulus, mat.poisson_ratio, p4, p5)
+        out: FloatArray = s.flexibility_stiffness(c, 0.0) - self.intact_stiffness
+        return out
 
     def moments(self, angle: float, local_displacement: FloatArray | None) -> tuple[float, float]:
         """Crack-frame ``(P4, P5)`` [N m]: from the displacements, or a unit static sag if None."""
@@ -499,7 +555,16 @@ class ResponseDependentCrack:
         return partial_strip_integrals(self.shaft.depth_ratio, *self.moments(angle, local_displacement))[1]
 
     def stiffness(self, angle: npt.ArrayLike, local_displacement: FloatArray | None = None) -> FloatArray:
-        """Element stiffness (12, 12) at one angle [N/m, N, N m/rad]."""
+        """Element stiffness (12, 12) at one angle [N/m, N, N m/rad] (interpolated if ``tabulated``)."""
+        if self.tabulated:
+            out: FloatArray = self.intact_stiffness + self.tabulated_change(
+                float(np.asarray(angle)), local_displacement
+            )
+            return out
+        return self.exact_stiffness(angle, local_displacement)
+
+    def exact_stiffness(self, angle: npt.ArrayLike, local_displacement: FloatArray | None = None) -> FloatArray:
+        """Element stiffness (12, 12) at one angle from the exact open front [N/m, N, N m/rad]."""
         phi = float(np.asarray(angle))
         s = self.shaft
         if s.depth_ratio == 0.0:
@@ -509,9 +574,28 @@ class ResponseDependentCrack:
         c = partial_compliance(s.depth_ratio, s.radius, mat.youngs_modulus, mat.poisson_ratio, p4, p5)
         return s.flexibility_stiffness(c, phi)
 
+    def tabulated_change(self, angle: float, local_displacement: FloatArray | None) -> FloatArray:
+        """``K(Phi, q) - K_intact`` interpolated in the moment direction (see the class docstring) [SI]."""
+        phi = float(angle)
+        p4, p5 = self.moments(phi, local_displacement)
+        if self.shaft.depth_ratio == 0.0 or (p4 == 0.0 and p5 == 0.0):
+            return np.zeros((12, 12))
+        n = N_DIRECTION_GRID
+        u = (math.atan2(p4, p5) + math.pi) * (n / (2.0 * math.pi))
+        k = min(int(u), n - 1)
+        w = u - k
+        tab = self.direction_table
+        rot = (1.0 - w) * tab[k] + w * tab[k + 1]
+        q = rotation_matrix(phi)
+        m = q.T @ rot @ q
+        out: FloatArray = 0.5 * (m + m.T)  # exactly symmetric, as the exact element
+        return out
+
     def stiffness_change(self, angle: float, local_displacement: FloatArray) -> FloatArray:
-        """``K(Phi, q) - K_intact`` [N/m, N, N m/rad]."""
-        out: FloatArray = self.stiffness(angle, local_displacement) - self.intact_stiffness
+        """``K(Phi, q) - K_intact`` [N/m, N, N m/rad] (interpolated if ``tabulated``, else exact)."""
+        if self.tabulated:
+            return self.tabulated_change(angle, local_displacement)
+        out: FloatArray = self.exact_stiffness(angle, local_displacement) - self.intact_stiffness
         return out
 
 

@@ -165,3 +165,126 @@ def initial_reference(
     """Reference inverse at the first step (``ref`` argument of :func:`step_chunk`)."""
     inv, z, s = _refresh(mats[4], mats[5], lmap, dk, ap, speed)
     return inv, z, s, np.ascontiguousarray(dk), float(speed)
+
+
+# ------------------------------------------------------------------ response-dependent block from a table
+@njit(cache=True)
+def table_block(table, wmap, keep, pairs, phi, q_local):  # type: ignore[no-untyped-def]
+    """Local block ``Q(phi)^T D(psi) Q(phi)`` restricted to ``keep`` (see ``system.DirectionTable``).
+
+    ``(M_X, M_Y) = wmap q_local``, ``P4 = c M_X + s M_Y``, ``P5 = s M_X - c M_Y``, ``psi = atan2(P4, P5)``;
+    ``D`` linear in ``psi`` on the uniform grid ``-pi + 2 pi k / N`` of ``table`` (N + 1, 12, 12); zero
+    moments give a zero block. ``pairs[a] = (partner, sign)``: column ``a`` of ``Q`` is ``c`` at row ``a`` and
+    ``sign * s`` at row ``partner`` (``sign = 0`` for an axial/torsional coordinate).
+    """
+    p = keep.size
+    out = np.zeros((p, p))
+    mx, my = 0.0, 0.0
+    for i in range(q_local.size):
+        mx += wmap[0, i] * q_local[i]
+        my += wmap[1, i] * q_local[i]
+    c, s = np.cos(phi), np.sin(phi)
+    p4, p5 = c * mx + s * my, s * mx - c * my
+    if p4 == 0.0 and p5 == 0.0:
+        return out
+    n = table.shape[0] - 1
+    u = (np.arctan2(p4, p5) + np.pi) * (n / (2.0 * np.pi))
+    k = min(int(u), n - 1)
+    w = u - k
+    t0, t1 = table[k], table[k + 1]
+    for ia in range(p):
+        a = keep[ia]
+        ra, pa = int(pairs[a, 0]), pairs[a, 1]
+        ca, sa = (c, pa * s) if pa != 0.0 else (1.0, 0.0)
+        for ib in range(p):
+            b = keep[ib]
+            rb, pb = int(pairs[b, 0]), pairs[b, 1]
+            cb, sb = (c, pb * s) if pb != 0.0 else (1.0, 0.0)
+            d_aa = (1.0 - w) * t0[a, b] + w * t1[a, b]
+            d_ab = (1.0 - w) * t0[a, rb] + w * t1[a, rb]
+            d_ba = (1.0 - w) * t0[ra, b] + w * t1[ra, b]
+            d_bb = (1.0 - w) * t0[ra, rb] + w * t1[ra, rb]
+            out[ia, ib] = ca * (cb * d_aa + sb * d_ab) + sa * (cb * d_ba + sb * d_bb)
+    return out
+
+
+@njit(cache=True)
+def _solve_local(inv, z, s, lmap, gyro_s, dk, dk_ref, w, w_ref, rhs, ap, use_gyro, guess):  # type: ignore[no-untyped-def]  # noqa: PLR0913
+    """Solve ``(B_ref + (w - w_ref) G_s + ap L^T (dk - dk_ref) L) x = rhs``; returns (x, converged, sweeps)."""
+    corr = _capacitance(dk - dk_ref, s, ap)
+    if not use_gyro or w == w_ref:
+        return _woodbury(inv, z, lmap, corr, rhs, True), True, 0
+    d1 = guess.copy()
+    for sweeps in range(1, _MAX_DEFECT + 1):
+        d_new = _woodbury(inv, z, lmap, corr, rhs - (w - w_ref) * _mv(gyro_s, d1), True)
+        change = np.max(np.abs(d_new - d1))
+        d1 = d_new
+        if change <= _DEFECT_RTOL * np.max(np.abs(d1)):
+            return d1, True, sweeps
+    return d1, False, _MAX_DEFECT
+
+
+@njit(cache=True)
+def step_chunk_table(  # type: ignore[no-untyped-def]  # noqa: PLR0913, PLR0915
+    mats, lmap, tab, angles, forces, speeds, state, coef, tol, use_gyro, out_d, out_v, out_a, ref
+):
+    """As :func:`step_chunk` with a response-dependent block ``dK(phi, L d)`` from a direction table.
+
+    ``tab = (table, wmap, keep, pairs)`` (arguments of :func:`table_block`); ``tol = (rtol, atol,
+    max_iterations)``. Each step is a fixed-point iteration from the Newmark predictor, as the Python loop
+    ``_Stepper.solve_lateral``: ``d <- K*(phi, dK(phi, L d))^-1 r`` until the max-norm update is
+    ``<= atol + rtol max|d|``. Returns (steps done, status 0/1/2/3, refreshes, iterations, largest
+    iteration count of a step, updated ref).
+    """
+    table, wmap, keep, pairs = tab
+    m_mat, c_mat, g_mat, k_mat, base, gyro_s = mats[0], mats[1], mats[2], mats[3], mats[4], mats[5]
+    c0, c1, ap, alpha, h, beta, gamma = coef[0], coef[1], coef[2], coef[3], coef[4], coef[5], coef[6]
+    max_disp, refresh_at = coef[7], int(coef[8])
+    rtol, atol, max_its = tol[0], tol[1], int(tol[2])
+    lmap_t = np.ascontiguousarray(lmap.T)
+    d, v, a, f_ext, f_int = state[0].copy(), state[1].copy(), state[2].copy(), state[3].copy(), state[4].copy()
+    inv, z, s, dk_ref, w_ref = ref
+    n_refresh, n_its, max_step = 0, 0, 0
+    for j in range(forces.shape[0]):
+        w, phi = speeds[j], angles[j]
+        d_p = d + h * v + h * h * (0.5 - beta) * a
+        v_p = v + h * (1.0 - gamma) * a
+        x = v_p - c1 * d_p
+        cx = _mv(c_mat, x)
+        if use_gyro:
+            cx += w * _mv(g_mat, x)
+        rhs = ap * forces[j] - alpha * f_ext + alpha * f_int + c0 * _mv(m_mat, d_p) - ap * cx
+        d1 = d_p.copy()
+        dk = dk_ref
+        its, ok = 0, False
+        while its < max_its:
+            its += 1
+            dk = table_block(table, wmap, keep, pairs, phi, _mv(lmap, d1))
+            d_new, conv, sweeps = _solve_local(inv, z, s, lmap, gyro_s, dk, dk_ref, w, w_ref, rhs, ap, use_gyro, d1)
+            if not conv or sweeps >= refresh_at:
+                w_ref, dk_ref = w, dk.copy()
+                inv, z, s = _refresh(base, gyro_s, lmap, dk_ref, ap, w_ref)
+                n_refresh += 1
+                d_new = _mv(inv, rhs)
+            change = np.max(np.abs(d_new - d1))
+            d1 = d_new
+            if change <= atol + rtol * np.max(np.abs(d1)):
+                ok = True
+                break
+        n_its += its if ok else its + 1
+        max_step = max(max_step, its if ok else its + 1)
+        a = c0 * (d1 - d_p)
+        v = v_p + gamma * h * a
+        d = d1
+        f_int = _mv(c_mat, v) + _mv(k_mat, d) + _mv(lmap_t, _mv(dk, _mv(lmap, d)))
+        if use_gyro:
+            f_int += w * _mv(g_mat, v)
+        f_ext = forces[j].copy()
+        out_d[j], out_v[j], out_a[j] = d, v, a
+        peak = np.max(np.abs(d))
+        status = 3 if not np.isfinite(peak) else (1 if peak > max_disp else (0 if ok else 2))
+        if status != 0:
+            state[0], state[1], state[2], state[3], state[4] = d, v, a, f_ext, f_int
+            return j + 1, status, n_refresh, n_its, max_step, (inv, z, s, dk_ref, w_ref)
+    state[0], state[1], state[2], state[3], state[4] = d, v, a, f_ext, f_int
+    return forces.shape[0], 0, n_refresh, n_its, max_step, (inv, z, s, dk_ref, w_ref)

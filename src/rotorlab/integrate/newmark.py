@@ -39,7 +39,7 @@ import numpy as np
 import numpy.typing as npt
 import scipy.linalg as sla
 
-from rotorlab.integrate._newmark_kernel import initial_reference, refresh_sweeps, step_chunk
+from rotorlab.integrate._newmark_kernel import initial_reference, refresh_sweeps, step_chunk, step_chunk_table
 from rotorlab.integrate.system import FreeSpin, LoadFunction, SecondOrderSystem
 
 FloatArray = npt.NDArray[np.float64]
@@ -90,8 +90,9 @@ class NewmarkOptions:
     save_every : int
         Keep every ``save_every``-th step in the result (the last step is always kept).
     compiled : bool
-        Use the numba loop (:mod:`rotorlab.integrate._newmark_kernel`) when it applies: prescribed spin and no
-        response-dependent block (an angle-only block needs ``local_stiffness_batch``). Same equations.
+        Use the numba loop (:mod:`rotorlab.integrate._newmark_kernel`) when it applies: prescribed spin, and an
+        angle-only block given as ``local_stiffness_batch`` or a response-dependent one given as
+        ``local_stiffness_table``. Same equations.
     """
 
     alpha: float = 0.0
@@ -574,8 +575,10 @@ def _run(
 
 
 def _compiled_applies(system: SecondOrderSystem, spin: PrescribedSpin | FreeSpin, opt: NewmarkOptions) -> bool:
-    if not opt.compiled or isinstance(spin, FreeSpin) or system.response_dependent:
+    if not opt.compiled or isinstance(spin, FreeSpin):
         return False
+    if system.response_dependent:
+        return system.local_stiffness_table is not None
     return system.local_stiffness is None or system.local_stiffness_batch is not None
 
 
@@ -598,6 +601,8 @@ def _run_compiled(
 ) -> tuple[int, int]:
     """The stepping loop through the numba kernel, chunk by chunk; returns (status, steps taken)."""
     assert not isinstance(spin, FreeSpin)
+    if stepper.sys.local_stiffness_table is not None:
+        return _run_compiled_table(stepper, load, spin, state, saver)
     sys, h, n_steps = stepper.sys, stepper.h, saver.n_steps
     mats, lmap, coef = _kernel_inputs(stepper)
     flags = np.array([sys.gyroscopic is not None, sys.local_map is not None])
@@ -620,6 +625,42 @@ def _run_compiled(
                                                      coef, flags, hist[0], hist[1], hist[2], ref)  # fmt: skip
         stepper.solver.n_factorizations += int(refreshes)
         stepper.count(int(done))
+        if status != STATUS_SUCCESS:
+            saver.n_steps = k0 + int(done) - 1
+        saver.save_chunk(k0, t[:done], hist[:, :done], angle[:done], speed[:done])
+        if status != STATUS_SUCCESS:
+            return int(status), k0 + int(done) - 1
+    return STATUS_SUCCESS, n_steps
+
+
+def _run_compiled_table(
+    stepper: _Stepper, load: LoadFunction, spin: PrescribedSpin, state: _State, saver: _Saver
+) -> tuple[int, int]:
+    """The compiled loop with a tabulated response-dependent block (:class:`DirectionTable`)."""
+    sys, h, n_steps, opt = stepper.sys, stepper.h, saver.n_steps, stepper.opt
+    tab = sys.local_stiffness_table
+    assert tab is not None and sys.local_map is not None
+    mats, lmap, coef = _kernel_inputs(stepper)
+    tables = (tab.table, tab.moment_map, tab.keep, tab.pairs)
+    tol = np.array([opt.rtol, opt.atol, float(opt.max_iterations)])
+    st = np.ascontiguousarray(np.stack([state.d, state.v, state.a, state.f_ext, state.f_int]))
+    dk0 = stepper.local_dk(state.angle, state.d)
+    assert dk0 is not None
+    ref = initial_reference(mats, lmap, np.ascontiguousarray(dk0), stepper.ap, state.speed)
+    stepper.solver.n_factorizations += 1
+    for k0 in range(1, n_steps + 1, _CHUNK):
+        k1 = min(k0 + _CHUNK, n_steps + 1)
+        t = h * np.arange(k0, k1, dtype=np.float64)
+        angle, speed, acc = spin.kinematics(t)
+        forces = np.ascontiguousarray(load(t, angle, speed, acc), dtype=np.float64)
+        hist = np.empty((3, t.size, sys.n))
+        done, status, refreshes, its, top, ref = step_chunk_table(
+            mats, lmap, tables, np.ascontiguousarray(angle), forces, np.ascontiguousarray(speed), st, coef, tol,
+            sys.gyroscopic is not None, hist[0], hist[1], hist[2], ref,
+        )  # fmt: skip
+        stepper.solver.n_factorizations += int(refreshes)
+        stepper.n_iterations += int(its)
+        stepper.max_step_iterations = max(stepper.max_step_iterations, int(top))
         if status != STATUS_SUCCESS:
             saver.n_steps = k0 + int(done) - 1
         saver.save_chunk(k0, t[:done], hist[:, :done], angle[:done], speed[:done])

@@ -27,6 +27,54 @@ LoadFunction = Callable[[FloatArray, FloatArray, FloatArray, FloatArray], FloatA
 SpinReaction = Callable[[float, float, FloatArray, FloatArray], float]
 
 
+#: Lateral coordinate pairs of a 12-DOF shaft element, rotated by the shaft angle (``q_rot = Q q``).
+_ELEMENT_PAIRS = ((0, 1), (3, 4), (6, 7), (9, 10))
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class DirectionTable:
+    """A response-dependent 12-DOF element block tabulated over the direction of its bending moment.
+
+    ``dK(phi, q_l) = [Q(phi)^T D(psi) Q(phi)][keep, keep]`` with ``(M_X, M_Y) = W q_l``,
+    ``P4 = cos(phi) M_X + sin(phi) M_Y``, ``P5 = sin(phi) M_X - cos(phi) M_Y``, ``psi = atan2(P4, P5)``, ``D``
+    linear between the rows of ``table`` on ``psi_k = -pi + 2 pi k / N``; ``dK = 0`` for zero moments. ``Q`` is
+    the element rotation (lateral pairs (0, 1), (3, 4), (6, 7), (9, 10)); this is the breathing crack of
+    :class:`rotorlab.cracks.models.ResponseDependentCrack`, which the compiled Newmark loop evaluates inside
+    its step iteration.
+
+    Parameters
+    ----------
+    table : ndarray, shape (N + 1, 12, 12)
+        ``D(psi_k)`` [N/m, N, N m/rad]; the last row equals the first (periodic).
+    moment_map : ndarray, shape (2, p)
+        ``W`` [N m per m, rad], acting on the block's coordinates.
+    keep : ndarray of int, shape (p,)
+        Element coordinates (0..11) of the block's rows.
+    """
+
+    table: FloatArray
+    moment_map: FloatArray
+    keep: npt.NDArray[np.intp]
+    pairs: FloatArray = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        tab = np.ascontiguousarray(self.table, dtype=np.float64)
+        keep = np.ascontiguousarray(self.keep, dtype=np.intp)
+        if tab.ndim != 3 or tab.shape[1:] != (12, 12) or tab.shape[0] < 3:
+            raise ValueError(f"table must have shape (N + 1, 12, 12) with N >= 2, got {tab.shape}")
+        if keep.ndim != 1 or np.any(keep < 0) or np.any(keep > 11) or np.unique(keep).size != keep.size:
+            raise ValueError(f"keep must be distinct element coordinates in [0, 11], got {keep}")
+        wmap = np.ascontiguousarray(self.moment_map, dtype=np.float64)
+        if wmap.shape != (2, keep.size):
+            raise ValueError(f"moment_map must have shape (2, {keep.size}), got {wmap.shape}")
+        pairs = np.array([[a, 0.0] for a in range(12)])
+        for i, j in _ELEMENT_PAIRS:
+            pairs[i], pairs[j] = (j, -1.0), (i, 1.0)
+        for name, arr in (("table", tab), ("keep", keep), ("moment_map", wmap), ("pairs", pairs)):
+            arr.setflags(write=False)
+            object.__setattr__(self, name, arr)
+
+
 def _square(name: str, a: FloatArray, n: int) -> FloatArray:
     arr = np.array(a, dtype=np.float64)
     if arr.shape != (n, n):
@@ -60,6 +108,8 @@ class SecondOrderSystem:
     local_stiffness_batch : callable, optional
         Vectorised ``dK`` of an angle-only block: ``angles (m,) [rad] -> (m, p, p)``; lets the integrator
         precompute a chunk of steps and run its compiled loop. Must agree with ``local_stiffness``.
+    local_stiffness_table : DirectionTable, optional
+        The same response-dependent ``dK`` as data, for the compiled loop. Must agree with ``local_stiffness``.
     """
 
     mass: FloatArray
@@ -70,6 +120,7 @@ class SecondOrderSystem:
     local_stiffness: LocalStiffness | None = None
     response_dependent: bool = False
     local_stiffness_batch: Callable[[FloatArray], FloatArray] | None = None
+    local_stiffness_table: DirectionTable | None = None
     n: int = field(init=False)
 
     def __post_init__(self) -> None:
@@ -96,6 +147,11 @@ class SecondOrderSystem:
             raise ValueError("response_dependent requires local_stiffness")
         if self.local_stiffness_batch is not None and (self.local_stiffness is None or self.response_dependent):
             raise ValueError("local_stiffness_batch needs an angle-only local_stiffness")
+        tab = self.local_stiffness_table
+        if tab is not None and not (self.response_dependent and self.local_map is not None):
+            raise ValueError("local_stiffness_table needs a response-dependent local_stiffness")
+        if tab is not None and self.local_map is not None and tab.keep.size != self.local_map.shape[0]:
+            raise ValueError(f"local_stiffness_table.keep must have {self.local_map.shape[0]} entries")
 
     @property
     def damping_matrix(self) -> FloatArray:
