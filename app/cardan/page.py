@@ -133,7 +133,8 @@ class CardanPage(pn.viewable.Viewer):
         event = "value_throttled" if "value_throttled" in widget.param else "value"
 
         def settle(change: param.parameterized.Event) -> None:
-            setattr(self.settled, name, change.new)
+            # the widget's value, not change.new: DiscreteSlider's value_throttled is the option *index*
+            setattr(self.settled, name, widget.value)
 
         widget.param.watch(settle, event)
         return widget

@@ -160,4 +160,8 @@ def test_page_renders_and_the_squeeze_follows_only_the_settled_form() -> None:
     assert page.form.settings.viscosity == 5.0 and page.settled.settings.viscosity == 0.5
     page.settle()
     assert page.settled.settings.viscosity == 5.0
+    slider = page.widgets["viscosity"]  # a DiscreteSlider: its value_throttled is the option index
+    slider.value = 1.0
+    slider.value_throttled = slider.options.index(1.0)
+    assert page.settled.settings.viscosity == 1.0
     assert create_cardan_app().sidebar
