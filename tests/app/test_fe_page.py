@@ -1,0 +1,180 @@
+"""The FE rotor page (app/fe) without a browser: form -> SI settings -> rotor file, plots carry the computed data
+in display units, and the physics the page shows moves the right way (stiffer supports, more damping)."""
+
+import dataclasses
+import math
+
+import numpy as np
+import panel as pn
+import pytest
+from app.fe import compute, plots
+from app.fe.forms import FERotorForm, FESettings, preset_supports, rotor_data
+from app.fe.page import FERotorPage, campbell_readout, create_fe_app, runup_readout
+from app.units import rad_s_to_rpm, rpm_to_rad_s
+
+from rotorlab.io import load_rotor
+
+#: Plotted vs computed values after a unit conversion [-]: only float rounding separates them.
+CONVERSION_RTOL = 1e-12
+#: Rigid-shaft estimates of the two lowest modes on soft supports (k = 1e4 N/m, sqrt(2k/m) bounce and
+#: sqrt(6k/m) rocking) vs the FE model [-]: the flexible shaft in series with the springs lowers them by about
+#: (f / f_bending)^2 plus rotary inertia; measured 0.8 % and 0.6 %.
+RIGID_SHAFT_RTOL = 0.015
+#: Paper 001 rotor (Table 1): aluminium, L = 1.2 m, D = 50 mm [kg/m^3, m, m].
+DENSITY, LENGTH, DIAMETER = 2700.0, 1.2, 0.05
+#: Damping step that must lower the run-up peak [N s/m]: the paper's 20 and ten times it.
+LOW_DAMPING, HIGH_DAMPING = 20.0, 200.0
+
+
+def _curve(overlay: object, label: str) -> tuple[np.ndarray, np.ndarray]:
+    (element,) = [el for el in overlay if el.label == label]  # type: ignore[attr-defined]
+    return np.asarray(element.dimension_values(0), float), np.asarray(element.dimension_values(1), float)
+
+
+@pytest.fixture(autouse=True)
+def _fresh_panel_state() -> None:
+    pn.state.clear_caches()
+
+
+def test_form_gives_si_settings_and_presets_reset_the_supports() -> None:
+    form = FERotorForm()
+    settings = form.settings
+    assert settings == form.to_params()
+    assert settings.support_stiffness == pytest.approx(1.0e5, rel=CONVERSION_RTOL)  # log10 slider at 5
+    assert settings.support_damping == 20.0
+    assert settings.end_speed == pytest.approx(rpm_to_rad_s(2500.0), rel=CONVERSION_RTOL)
+    assert not settings.cracked
+    form.crack_depth = 0.3
+    assert form.settings.crack_depth == 0.3 and form.settings.cracked
+    form.preset = "two_disk_rotor"
+    k, c = preset_supports("two_disk_rotor")
+    assert (form.settings.support_stiffness, form.settings.support_damping) == pytest.approx((k, c))
+    assert k == 1.0e6  # the file's value, not the previous slider position
+
+
+@pytest.mark.parametrize(
+    ("field", "value", "message"),
+    [
+        ("support_stiffness", 0.0, r"support_stiffness \[N/m\]"),
+        ("support_damping", -1.0, r"support_damping \[N s/m\]"),
+        ("crack_depth", 0.9, r"crack_depth a/D \[-\] must be in \[0, 0.5\]"),
+        ("crack_model", "glued", "crack_model"),
+        ("acceleration", 0.0, r"acceleration \[rad/s\^2\]"),
+        ("preset", "paper002_cardan", "preset"),
+    ],
+)
+def test_settings_reject_bad_values_naming_the_field(field: str, value: object, message: str) -> None:
+    with pytest.raises(ValueError, match=message):
+        FESettings(**{field: value})  # type: ignore[arg-type]
+
+
+def test_rotor_data_sets_supports_crack_and_unbalance() -> None:
+    settings = FESettings(support_stiffness=3.0e5, support_damping=50.0, crack_depth=0.3, crack_position=0.25)
+    rotor = load_rotor(rotor_data(settings))
+    assert all(b.kxx == b.kyy == 3.0e5 and b.cxx == b.cyy == 50.0 for _, b in rotor.bearings)
+    assert rotor.crack is not None and rotor.crack.depth_ratio == 0.3
+    assert rotor.crack.element == 3  # z = 0.3 m: the left end of element 3 of the 0.1 m elements
+    assert load_rotor(rotor_data(settings, healthy=True)).crack is None
+    assert not load_rotor(rotor_data(dataclasses.replace(settings, unbalance=False))).unbalances
+    two_disk = load_rotor(rotor_data(FESettings(preset="two_disk_rotor")))  # the file has no unbalance
+    assert [u.node for u in two_disk.unbalances] == [2]  # added at the first disc
+
+
+def test_campbell_plot_holds_the_computed_data_in_rpm_and_hz() -> None:
+    settings = FESettings(crack_depth=0.3)
+    cr, healthy = compute.campbell(settings), compute.campbell(settings, healthy=True)
+    overlay = plots.campbell_plot(cr, healthy)
+    x, y = _curve(overlay, "forward whirl")
+    forward = np.where(cr.whirl == 1, cr.frequencies, np.nan)
+    n = cr.speeds.size
+    np.testing.assert_allclose(x.reshape(-1, n + 1)[:, :n][0], rad_s_to_rpm(cr.speeds), rtol=CONVERSION_RTOL)
+    np.testing.assert_allclose(y.reshape(-1, n + 1)[:, :n], forward.T / (2 * math.pi), rtol=CONVERSION_RTOL)
+    mx, my = _curve(overlay, "critical speeds")
+    np.testing.assert_allclose(mx, [rad_s_to_rpm(c.speed) for c in cr.critical_speeds], rtol=CONVERSION_RTOL)
+    np.testing.assert_allclose(my, [c.frequency / (2 * math.pi) for c in cr.critical_speeds], rtol=CONVERSION_RTOL)
+    hx, hy = _curve(overlay, "1X")
+    assert hy[-1] == pytest.approx(hx[-1] / 60.0)  # 1X: one cycle per revolution
+    assert {"healthy: forward whirl", "backward whirl", "2X", "3X", "unstable"} <= {el.label for el in overlay}
+    text = campbell_readout(cr, healthy)
+    first = plots.forward_criticals(cr)[0]
+    assert f"{rad_s_to_rpm(first.speed):,.1f}" in text and "shift" in text
+
+
+def test_stiffer_supports_raise_the_first_critical_speed() -> None:
+    top = rpm_to_rad_s(6000.0)  # the sweep must reach the stiff rotor's bounce critical (~5000 rpm)
+    soft = FESettings(support_stiffness=1.0e5, end_speed=top)
+    stiff = FESettings(support_stiffness=1.0e6, end_speed=top)
+    first_soft = plots.forward_criticals(compute.campbell(soft))[0].speed
+    first_stiff = plots.forward_criticals(compute.campbell(stiff))[0].speed
+    assert first_stiff > 1.5 * first_soft  # bounce on the supports: ~sqrt(10) if the shaft were rigid
+
+
+def test_soft_support_modes_match_the_rigid_shaft_on_springs() -> None:
+    """Closed form: a rigid uniform shaft of mass m on two end springs k bounces at sqrt(2k/m) and rocks at
+    sqrt(6k/m); these are Rayleigh upper bounds of the flexible shaft's two lowest modes."""
+    k = 1.0e4
+    cr = compute.campbell(FESettings(support_stiffness=k))
+    mass = DENSITY * math.pi * DIAMETER**2 / 4 * LENGTH
+    lowest = cr.frequencies[0, :4].reshape(2, 2).mean(axis=1)  # the X/Y pairs at (practically) rest
+    ratios = lowest / np.sqrt(np.array([2.0, 6.0]) * k / mass)
+    assert np.all(ratios <= 1.0) and np.all(ratios > 1.0 - RIGID_SHAFT_RTOL)
+
+
+def test_bode_plot_holds_the_unbalance_response_at_the_unbalance_node() -> None:
+    settings = FESettings()
+    ur = compute.unbalance_response(settings)
+    amplitude, phase = plots.bode_plots(ur, 6)
+    speed, amp = _curve(amplitude, "X (vertical)")
+    np.testing.assert_allclose(speed, rad_s_to_rpm(ur.speeds), rtol=CONVERSION_RTOL)
+    np.testing.assert_allclose(amp, 1e3 * np.abs(ur.x[:, 6]), rtol=CONVERSION_RTOL)
+    peak = rad_s_to_rpm(float(ur.speeds[np.argmax(amp)]))
+    first = rad_s_to_rpm(plots.forward_criticals(compute.campbell(settings))[0].speed)
+    assert abs(peak - first) < 2 * rad_s_to_rpm(float(ur.speeds[1] - ur.speeds[0])) + 0.01 * first  # peak at 1X
+    _, lag = _curve(phase, "phase of X")
+    assert lag[-1] - lag[0] == pytest.approx(-180.0, abs=30.0)  # through the resonance the response lags by ~180°
+
+
+def test_more_support_damping_lowers_the_runup_peak() -> None:
+    low = compute.runup(FESettings(support_damping=LOW_DAMPING))
+    high = compute.runup(FESettings(support_damping=HIGH_DAMPING))
+    assert low.result.success and high.result.success
+    assert plots.envelope(high)[1].max() < 0.5 * plots.envelope(low)[1].max()
+
+
+def test_runup_views_hold_the_transient_data() -> None:
+    settings = FESettings(crack_depth=0.3)
+    run, healthy = compute.runup(settings), compute.runup(settings, healthy=True)
+    assert run.result.nodes[run.node] == 6  # mid-span of the 12 elements
+    speed, radius = plots.envelope(run)
+    x, y = _curve(plots.envelope_plot(run, healthy), "this rotor")
+    np.testing.assert_allclose(x, rad_s_to_rpm(speed), rtol=CONVERSION_RTOL)
+    np.testing.assert_allclose(y, 1e3 * radius, rtol=CONVERSION_RTOL)
+    # the passage: the peak comes after the steady 1X critical speed and stays below the steady peak
+    first = plots.forward_criticals(compute.campbell(settings, healthy=True))[0].speed
+    steady_peak = np.abs(compute.unbalance_response(settings).x[:, 6]).max()
+    h_speed, h_radius = plots.envelope(healthy)
+    assert h_speed[h_radius.argmax()] > first and h_radius.max() < steady_peak
+    figure = plots.shaft_figure(run, healthy)
+    i = plots.peak_index(run)
+    np.testing.assert_allclose(figure["data"][1]["z"], 1e3 * run.result.x[i], rtol=CONVERSION_RTOL)
+    assert len(figure["data"]) == 3 and figure["layout"]["uirevision"]
+    tx, _ = _curve(plots.waveform_plot(run), "X (vertical)")
+    assert tx[-1] <= run.result.t[-1] and tx.size <= plots.MAX_TRACE_POINTS
+    assert "healthy" in runup_readout(run, healthy) and "peak change" in runup_readout(run, healthy)
+
+
+def test_page_sliders_drive_live_and_settled_forms() -> None:
+    page = FERotorPage()
+    slider = page.widgets["log_support_stiffness"]
+    assert slider.label == "support stiffness log₁₀(k / 1 N/m) [-]"
+    assert slider.description == page.form.param.log_support_stiffness.doc  # tooltip
+    before = page.runup
+    slider.value = 6.0  # a drag in progress: the live form follows, the run-up waits
+    assert page.form.settings.support_stiffness == pytest.approx(1.0e6)
+    assert page.settled.settings.support_stiffness == pytest.approx(1.0e5) and page.runup is before
+    live = _curve(page.campbell_plot(page.form.settings, True), "critical speeds")[0]
+    slider.value_throttled = 6.0  # release
+    assert page.settled.settings.support_stiffness == pytest.approx(1.0e6)
+    assert page.runup is not before and page.runup[0].result.success
+    assert live[0] > 1.5 * _curve(page.campbell_plot(FESettings(), True), "critical speeds")[0][0]
+    assert page.sidebar.objects and create_fe_app().title.startswith("rotorlab")
