@@ -7,9 +7,10 @@ import math
 
 import holoviews as hv
 import numpy as np
+import param
 import pytest
 from app.cardan import compute, plots
-from app.cardan.forms import BASE_ROTOR, CardanForm, CardanSettings, build_rotor
+from app.cardan.forms import BASE_ROTOR, VISCOSITIES, CardanForm, CardanSettings, build_rotor
 from app.cardan.page import CardanPage, compare_readout, create_cardan_app, reynolds_readout
 from app.units import m_to_mm
 
@@ -162,6 +163,7 @@ def test_page_renders_and_the_squeeze_follows_only_the_settled_form() -> None:
     assert page.settled.settings.viscosity == 5.0
     slider = page.widgets["viscosity"]  # a DiscreteSlider: its value_throttled is the option index
     slider.value = 1.0
-    slider.value_throttled = slider.options.index(1.0)
+    with param.edit_constant(slider):  # as the browser's release event sets it
+        slider.value_throttled = VISCOSITIES.index(1.0)
     assert page.settled.settings.viscosity == 1.0
     assert create_cardan_app().sidebar
