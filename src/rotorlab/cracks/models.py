@@ -464,6 +464,9 @@ def _truncate(rows: FloatArray, n_harmonics: int) -> FloatArray:
 #: error measured 1.2e-5 of ``max |dK|`` (a/D = 0.3; ``O(h^2)``, largest at the onset of closure),
 #: tests/unit/test_crack_models.py::test_response_dependent_table_matches_exact.
 N_DIRECTION_GRID: Final[int] = 1024
+#: Direction tables by element (see ``ResponseDependentCrack.direction_table``); cleared when this many.
+_MAX_DIRECTION_TABLES: Final[int] = 64
+_DIRECTION_TABLES: dict[str, FloatArray] = {}
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -526,22 +529,34 @@ class ResponseDependentCrack:
 
     @property
     def direction_table(self) -> FloatArray:
-        """``K_rot(psi_k) - K_intact`` (N + 1, 12, 12) on ``psi_k = -pi + 2 pi k / N`` (last = first) [SI]."""
+        """``K_rot(psi_k) - K_intact`` (N + 1, 12, 12) on ``psi_k = -pi + 2 pi k / N`` (last = first) [SI].
+
+        Built on first use and shared by all models of an equal element (keyed by its repr, which holds
+        every defining field).
+        """
         if "table" not in self._cache:
-            n = N_DIRECTION_GRID
-            psi = -math.pi + 2.0 * math.pi * np.arange(n + 1) / n
-            tab = np.array([self._rotating_change(math.sin(p), math.cos(p)) for p in psi[:n]])
-            tab = np.ascontiguousarray(np.concatenate([tab, tab[:1]]))
-            tab.setflags(write=False)
+            key = repr(self.shaft)
+            tab = _DIRECTION_TABLES.get(key)
+            if tab is None:
+                tab = self._build_direction_table()
+                if len(_DIRECTION_TABLES) >= _MAX_DIRECTION_TABLES:
+                    _DIRECTION_TABLES.clear()
+                _DIRECTION_TABLES[key] = tab
             self._cache["table"] = tab
         return self._cache["table"]
 
-    def _rotating_change(self, p4: float, p5: float) -> FloatArray:
-        """Exact crack-frame (``Phi = 0``) stiffness change under the moments ``P4, P5`` [SI]."""
-        s, mat = self.shaft, self.shaft.material
-        c = partial_compliance(s.depth_ratio, s.radius, mat.youngs_modulus, mat.poisson_ratio, p4, p5)
-        out: FloatArray = s.flexibility_stiffness(c, 0.0) - self.intact_stiffness
-        return out
+    def _build_direction_table(self) -> FloatArray:
+        """Exact crack-frame (``Phi = 0``) stiffness change on the direction grid [SI]."""
+        s, mat, n = self.shaft, self.shaft.material, N_DIRECTION_GRID
+        psi = -math.pi + 2.0 * math.pi * np.arange(n) / n
+        comp = np.array(
+            [partial_compliance(s.depth_ratio, s.radius, mat.youngs_modulus, mat.poisson_ratio, math.sin(p),
+                                math.cos(p)) for p in psi]
+        )  # fmt: skip
+        tab = s.flexibility_stiffness(comp, 0.0) - self.intact_stiffness
+        tab = np.ascontiguousarray(np.concatenate([tab, tab[:1]]))
+        tab.setflags(write=False)
+        return tab
 
     def moments(self, angle: float, local_displacement: FloatArray | None) -> tuple[float, float]:
         """Crack-frame ``(P4, P5)`` [N m]: from the displacements, or a unit static sag if None."""

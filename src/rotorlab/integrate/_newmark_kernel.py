@@ -65,17 +65,57 @@ def _refresh(base, gyro_s, lmap, dk, ap, speed):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
+def _pivot(a, b, col):  # type: ignore[no-untyped-def]
+    """Swap into row ``col`` the row of largest ``|a[r, col]|``, ``r >= col`` (in ``a`` and ``b``)."""
+    piv = col
+    for r in range(col + 1, a.shape[0]):
+        if abs(a[r, col]) > abs(a[piv, col]):
+            piv = r
+    if piv != col:
+        for j in range(a.shape[0]):
+            a[col, j], a[piv, j] = a[piv, j], a[col, j]
+            b[col, j], b[piv, j] = b[piv, j], b[col, j]
+
+
+@njit(cache=True)
+def _solve_small(a, b):  # type: ignore[no-untyped-def]
+    """``a^-1 b`` for small square ``a`` by Gaussian elimination with partial pivoting (``a``, ``b`` overwritten).
+
+    Written out: for p ~ 12 a LAPACK call through numba costs more (checks, copies) than the ~p^3 flops.
+    """
+    p = a.shape[0]
+    for col in range(p):
+        _pivot(a, b, col)
+        for r in range(col + 1, p):
+            f = a[r, col] / a[col, col]
+            if f != 0.0:
+                for j in range(col, p):
+                    a[r, j] -= f * a[col, j]
+                for j in range(p):
+                    b[r, j] -= f * b[col, j]
+    for col in range(p - 1, -1, -1):
+        for j in range(p):
+            acc = b[col, j]
+            for k in range(col + 1, p):
+                acc -= a[col, k] * b[k, j]
+            b[col, j] = acc / a[col, col]
+    return b
+
+
+@njit(cache=True)
 def _capacitance(ddk, s, ap):  # type: ignore[no-untyped-def]
     """``(I + ap ddk S)^-1 ap ddk`` (p x p), the Woodbury correction of one step."""
     p = ddk.shape[0]
     cap = np.eye(p)
+    rhs = np.empty((p, p))
     for i in range(p):
         for j in range(p):
             acc = 0.0
             for k in range(p):
                 acc += ddk[i, k] * s[k, j]
             cap[i, j] += ap * acc
-    return np.linalg.solve(cap, ap * ddk)
+            rhs[i, j] = ap * ddk[i, j]
+    return _solve_small(cap, rhs)
 
 
 @njit(cache=True)
