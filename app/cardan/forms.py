@@ -7,6 +7,7 @@ from the project's preset ``assets/presets/paper002_cardan.toml`` and replacing 
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -18,7 +19,7 @@ from app.units import MM_PER_M, rad_s_to_rpm, rpm_to_rad_s
 from rotorlab.cracks.compliance import MAX_DEPTH_RATIO
 from rotorlab.cracks.models import CrackModelName
 from rotorlab.elements.fluid import FluidProperties
-from rotorlab.models.cardan import CardanRotor, load_cardan_preset, make_cardan_crack
+from rotorlab.models.cardan import CardanCrack, CardanRotor, load_cardan_preset, make_cardan_crack
 
 PRESET = Path(__file__).resolve().parents[2] / "assets" / "presets" / "paper002_cardan.toml"
 #: The preset's twin-rotor without fluid or crack; every control replaces one of its fields.
@@ -35,6 +36,8 @@ SIGNALS: dict[str, str] = {
 }
 #: Crack-angle harmonics of the weight-dominated model (as in the preset; paper 002 truncates the series).
 WEIGHT_DOMINATED_HARMONICS = 4
+#: Cracks kept by the crack cache [-]: every depth step of two breathing models (each table a few kB).
+CRACK_CACHE_ITEMS = 128
 #: Shaft radius of the drive shaft [mm] (the confinement radius must exceed it).
 SHAFT_RADIUS_MM = BASE_ROTOR.drive.radius * MM_PER_M
 
@@ -116,24 +119,27 @@ class CardanSettings:
 _SIMULATION_FIELDS = tuple(n for n in CardanSettings.__dataclass_fields__ if n != "signal")
 
 
+@functools.lru_cache(maxsize=CRACK_CACHE_ITEMS)
+def _crack(model: str, depth_ratio: float) -> CardanCrack:
+    """The drive-shaft crack (cached: the weight-dominated area-moment table takes about 0.3 s to build)."""
+    drive = BASE_ROTOR.drive
+    return make_cardan_crack(
+        model,
+        depth_ratio=depth_ratio,
+        radius=drive.radius,
+        span=drive.length,
+        youngs_modulus=drive.youngs_modulus,
+        poisson_ratio=drive.poisson_ratio,
+        n_harmonics=WEIGHT_DOMINATED_HARMONICS if model == CrackModelName.WEIGHT_DOMINATED else None,
+    )
+
+
 def build_rotor(settings: CardanSettings) -> CardanRotor:
     """The :class:`CardanRotor` (SI) of the preset with the fields of ``settings`` replaced.
 
     The mean motor torque stays equal to the load torque (preset), so the speed regulator idles.
     """
-    drive = BASE_ROTOR.drive
-    crack = None
-    if settings.crack:
-        model = settings.crack_model
-        crack = make_cardan_crack(
-            model,
-            depth_ratio=settings.depth_ratio,
-            radius=drive.radius,
-            span=drive.length,
-            youngs_modulus=drive.youngs_modulus,
-            poisson_ratio=drive.poisson_ratio,
-            n_harmonics=WEIGHT_DOMINATED_HARMONICS if model == CrackModelName.WEIGHT_DOMINATED else None,
-        )
+    crack = _crack(settings.crack_model, settings.depth_ratio) if settings.crack else None
     fluid = None
     if settings.fluid:
         fluid = FluidProperties(
