@@ -237,7 +237,3 @@ def create_cardan_app() -> Page:
     """A standalone page (sidebar controls, main views) for this page's own tests and demos."""
     page = CardanPage()
     return Page(title=TITLE, sidebar=[page.sidebar], main=[page], sidebar_width=330)
-
-
-if pn.state.served:
-    create_cardan_app().servable(title=TITLE)
