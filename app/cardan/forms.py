@@ -250,7 +250,7 @@ class CardanForm(param.Parameterized):
         doc="Length of the simulation (RK4, 1 ms step); the analyses use its second half.",
     )
     signal: param.Selector[Any] = param.Selector(
-        objects=list(SIGNALS),
+        objects={label: key for key, label in SIGNALS.items()},
         default="x1",
         label="signal analysed",
         doc="Which response the spectrum, spectrogram and synchrosqueezed views analyse.",

@@ -99,9 +99,13 @@ def compare_readout(cracked: compute.SignalAnalysis, healthy: compute.SignalAnal
 def squeeze_readout(sq: compute.SqueezeAnalysis) -> str:
     """Markdown line with the IF-oscillation index of paper 002."""
     osc = sq.oscillation
+    mean = float(np.mean(sq.ridge.frequency))
+    row = int(np.clip(np.searchsorted(sq.frequency, mean), 1, sq.frequency.size - 1))
+    grid = float(sq.frequency[row] - sq.frequency[row - 1])
     return (
         f"**IF-oscillation index R = {osc.mean_range:.3g} Hz** (mean IF range over {osc.n_cycles} revolutions; "
-        f"ridge mean {float(np.mean(sq.ridge.frequency)):.2f} Hz)."
+        f"ridge mean {mean:.2f} Hz). The ridge moves on the transform's frequency grid, {grid:.2g} Hz apart "
+        "there: a smaller R cannot be resolved."
     )
 
 

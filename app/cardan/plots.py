@@ -132,11 +132,12 @@ def spectrogram_plot(analysis: SignalAnalysis) -> hv.Overlay:
     ref = float(mag.max()) if mag.size and mag.max() > 0 else 1.0
     db = 20.0 * np.log10(np.maximum(mag / ref, 10.0 ** (-STFT_RANGE_DB / 20.0)))
     level = hv.Dimension("cardan_stft_db", label="amplitude [dB re max]")
-    image = hv.QuadMesh((stft.time, stft.frequency[band], db), [TF_TIME, TF_FREQUENCY], level).opts(
+    time = np.asarray(stft.time) + float(analysis.t[0])  # slice centres from the window start -> simulation time
+    image = hv.QuadMesh((time, stft.frequency[band], db), [TF_TIME, TF_FREQUENCY], level).opts(
         cmap="viridis", colorbar=True, clim=(-STFT_RANGE_DB, 0.0)
     )
     lines = [
-        hv.Curve((stft.time, stft.order_lines[i]), TF_TIME, TF_FREQUENCY, label=f"{order:g}X").opts(
+        hv.Curve((time, stft.order_lines[i]), TF_TIME, TF_FREQUENCY, label=f"{order:g}X").opts(
             color=ORDER_COLOURS[i % len(ORDER_COLOURS)], line_dash="dashed", line_width=2
         )
         for i, order in enumerate(stft.orders)
@@ -176,12 +177,12 @@ def squeeze_plot(sq: SqueezeAnalysis) -> hv.Overlay:
 
 
 def orbit_plot(result: CardanResult) -> hv.Overlay:
-    """Orbit of the drive disc centre in mm: the whole record faint, the steady (analysed) half bold."""
+    """Orbit of the drive disc centre in mm: the whole record faint, the steady (analysed) half bold and framed."""
     x_mm, y_mm = m_to_mm(np.asarray(result.x1)), m_to_mm(np.asarray(result.y1))
     window = steady_window(result)
     x, y = _decimated(x_mm, y_mm)
     xs, ys = _decimated(x_mm[window], y_mm[window])
-    ylim, xlim = _square_limits(y, x)
+    ylim, xlim = _square_limits(ys, xs)  # framed on the steady orbit; the start-up transient may leave it
     path = hv.Curve((y, x), ORBIT_Y, ORBIT_X, label="from start").opts(color="#9ecae1", line_width=1)
     steady = hv.Curve((ys, xs), ORBIT_Y, ORBIT_X, label="steady half").opts(color="#08519c", line_width=2)
     return (

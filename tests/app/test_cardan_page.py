@@ -23,6 +23,9 @@ ONE_X_RTOL = 2e-3
 #: Without crack and misalignment nothing excites 2X: what the spectrum shows there is leakage of 1X and of the
 #: decaying start-up transient, measured 1e-6 of 1X for a 2 s record [-].
 HEALTHY_2X_SHARE = 1e-4
+#: Mean of the STFT's 1X line vs the mean shaft frequency of the window [-]: both average the same speed, the
+#: STFT only at its slice centres, so the 5 Hz torque ripple (speed ripple well under 1 %) can differ a little.
+SPEED_RIPPLE = 1e-2
 #: Least 2X growth the a/D = 0.3 crack must show against the healthy rotor [-] (measured about 3e4).
 CRACK_2X_GROWTH = 100.0
 
@@ -167,3 +170,15 @@ def test_page_renders_and_the_squeeze_follows_only_the_settled_form() -> None:
         slider.value_throttled = VISCOSITIES.index(1.0)
     assert page.settled.settings.viscosity == 1.0
     assert create_cardan_app().sidebar
+
+
+def test_spectrogram_is_drawn_in_simulation_time_with_its_order_lines() -> None:
+    """Same time axis as the synchrosqueezed view (they are linked): the analysed half, not 0 to its length."""
+    analysis = compute.analyse(CardanForm().settings)
+    element = plots.spectrogram_plot(analysis)
+    mesh = next(el for el in element if isinstance(el, hv.QuadMesh))
+    times = np.asarray(mesh.dimension_values("cardan_tf_time", expanded=False))
+    assert analysis.t[0] <= times.min() and times.max() <= analysis.t[-1]
+    one_x = _data(element, "1X", "cardan_tf_frequency")
+    np.testing.assert_allclose(one_x, analysis.stft.order_lines[0], rtol=CONVERSION_RTOL)
+    assert np.mean(one_x) == pytest.approx(analysis.shaft_frequency, rel=SPEED_RIPPLE)
