@@ -198,8 +198,9 @@ class CardanPage(pn.viewable.Viewer):
         """The 1X/2X/3X readout and the growth against the healthy rotor."""
         return compare_readout(compute.analyse(settings), compute.analyse(settings.healthy()), settings.crack)
 
-    def _plot(self, fn: Any) -> pn.pane.HoloViews:
-        return pn.pane.HoloViews(hv.DynamicMap(pn.bind(fn, self.form.param.settings)), sizing_mode="stretch_width")
+    def _plot(self, fn: Any, *, stretch: bool = True) -> pn.pane.HoloViews:
+        sizing = {"sizing_mode": "stretch_width"} if stretch else {}
+        return pn.pane.HoloViews(hv.DynamicMap(pn.bind(fn, self.form.param.settings)), **sizing)
 
     def _reynolds(self) -> pmui.Alert:
         text = self.form.param.settings.rx.pipe(lambda s: reynolds_readout(compute.simulate(s))[0])
@@ -232,7 +233,12 @@ class CardanPage(pn.viewable.Viewer):
                     sizing_mode="stretch_width",
                 ),
             ),
-            _card("Orbit of the drive disc", self._plot(self.orbit), pn.pane.Markdown(ORBIT_NOTE)),
+            _card(
+                "Orbit of the drive disc",
+                pmui.Row(
+                    self._plot(self.orbit, stretch=False), pn.pane.Markdown(ORBIT_NOTE), sizing_mode="stretch_width"
+                ),
+            ),
             sizing_mode="stretch_width",
         )
 

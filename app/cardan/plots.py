@@ -1,8 +1,8 @@
 """Pure functions from the Cardan page's results (SI) to HoloViews elements in display units.
 
 Lateral displacements are drawn in mm, torsional deflections in rad, frequencies in Hz, times in s. Each plot
-has its own dimension names (prefixed ``cardan_``) so Panel links only the axes that should move together:
-the two waveforms share their time axis, the spectrogram and the synchrosqueezed view theirs.
+has its own dimension names (prefixed ``cardan_``) and axis labels (Panel links axes of equal label): the two
+waveforms share their time axis; the time-frequency views have their own, over the analysed half only.
 """
 
 from __future__ import annotations
@@ -28,7 +28,7 @@ TIME = hv.Dimension("cardan_time", label="time t [s]")
 LATERAL = hv.Dimension("cardan_lateral", label="disc displacement [mm]")
 TORSION = hv.Dimension("cardan_torsion", label="torsional deflection [rad]")
 FREQUENCY = hv.Dimension("cardan_frequency", label="frequency f [Hz]")
-TF_TIME = hv.Dimension("cardan_tf_time", label="time t [s]")
+TF_TIME = hv.Dimension("cardan_tf_time", label="time t, analysed half [s]")
 TF_FREQUENCY = hv.Dimension("cardan_tf_frequency", label="frequency f [Hz]")
 ORBIT_Y = hv.Dimension("cardan_orbit_y", label="Y, horizontal [mm]")
 ORBIT_X = hv.Dimension("cardan_orbit_x", label="X, vertical (gravity down) [mm]")
@@ -40,6 +40,8 @@ MAX_TF_COLUMNS = 400
 LOG_FLOOR = 1.0e-6
 #: Dynamic range of the spectrogram colour scale [dB].
 STFT_RANGE_DB = 80.0
+#: Side of the orbit's square frame [px]: equal scales on both axes, fits beside its note at 1280 px.
+ORBIT_FRAME = 420
 ORDER_COLOURS = ("#d62728", "#2ca02c", "#9467bd")
 
 
@@ -142,13 +144,20 @@ def spectrogram_plot(analysis: SignalAnalysis) -> hv.Overlay:
         )
         for i, order in enumerate(stft.orders)
     ]
-    return hv.Overlay([image, *lines]).opts(
-        hv.opts.Overlay(
-            responsive=True,
-            height=PLOT_HEIGHT,
-            framewise=True,
-            legend_position="top_right",
-            title="Spectrogram (STFT) with order lines",
+    span = (float(analysis.t[0]), float(analysis.t[-1]))
+    return (
+        hv.Overlay([image, *lines])
+        .redim.range(cardan_tf_time=span)
+        .opts(
+            hv.opts.QuadMesh(framewise=True),
+            hv.opts.Curve(framewise=True),
+            hv.opts.Overlay(
+                responsive=True,
+                height=PLOT_HEIGHT,
+                framewise=True,
+                legend_position="top_right",
+                title="Spectrogram (STFT) with order lines",
+            ),
         )
     )
 
@@ -165,13 +174,20 @@ def squeeze_plot(sq: SqueezeAnalysis) -> hv.Overlay:
     )
     t, f = _decimated(sq.ridge.time, sq.ridge.frequency)
     ridge = hv.Curve((t, f), TF_TIME, TF_FREQUENCY, label="IF ridge").opts(color="cyan", line_width=2)
-    return (image * ridge).opts(
-        hv.opts.Overlay(
-            responsive=True,
-            height=PLOT_HEIGHT,
-            framewise=True,
-            legend_position="top_right",
-            title="Synchrosqueezed wavelet transform and its ridge",
+    span = (float(sq.time[0]), float(sq.time[-1]))
+    return (
+        (image * ridge)
+        .redim.range(cardan_tf_time=span)
+        .opts(
+            hv.opts.QuadMesh(framewise=True),
+            hv.opts.Curve(framewise=True),
+            hv.opts.Overlay(
+                responsive=True,
+                height=PLOT_HEIGHT,
+                framewise=True,
+                legend_position="top_right",
+                title="Synchrosqueezed wavelet transform and its ridge",
+            ),
         )
     )
 
@@ -192,8 +208,8 @@ def orbit_plot(result: CardanResult) -> hv.Overlay:
             hv.opts.Curve(framewise=True),
             hv.opts.Overlay(
                 invert_yaxis=True,
-                responsive=True,
-                aspect=1,
+                frame_width=ORBIT_FRAME,
+                frame_height=ORBIT_FRAME,
                 framewise=True,
                 show_grid=True,
                 legend_position="top_right",
