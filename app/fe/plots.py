@@ -44,7 +44,8 @@ MAX_TRACE_POINTS = 4000
 HEADROOM = 1.1
 PLOT_HEIGHT = 360
 SHAFT_HEIGHT = 480
-#: Side of the orbit's square frame [px]: equal spans on both axes (see orbit_plot) then draw to one scale.
+#: Side of the orbit's plot area [px] (axes and title add 80 x 60): equal spans on both axes then draw to
+#: nearly one scale.
 ORBIT_SIZE = 300
 HARMONIC_COLOURS = {1: "#2ca02c", 2: "#9467bd", 3: "#8c564b"}
 WHIRL_STYLES = (
@@ -227,7 +228,7 @@ def orbit_plot(run: RunUp) -> hv.Overlay:
     curve = hv.Curve((y, x), ORBIT_Y, ORBIT_X, label=f"last {ORBIT_REVOLUTIONS} revolutions")
     return hv.Overlay([curve.opts(color="#08519c", line_width=2)]).redim.range(**ranges).opts(
         hv.opts.Curve(framewise=True),
-        hv.opts.Overlay(invert_yaxis=True, frame_width=ORBIT_SIZE, frame_height=ORBIT_SIZE, framewise=True,
+        hv.opts.Overlay(invert_yaxis=True, width=ORBIT_SIZE + 80, height=ORBIT_SIZE + 60, framewise=True,
                         show_grid=True, legend_position="top_right", title="Orbit at mid-span, end speed"),
     )  # fmt: skip
 

@@ -1,0 +1,116 @@
+"""The FE rotor page served alone (``create_fe_app``) in Debian's chromium: one step of the support-stiffness
+slider changes the Campbell diagram's data in the page, with no error shown, logged by the server, or reported
+by the browser console. Browser fixtures come from tests/ui/conftest.py; the server fixture is this module's."""
+
+import logging
+import re
+import socket
+import time
+from collections.abc import Iterator
+
+import pytest
+import requests
+from playwright.sync_api import ConsoleMessage, Error, Page, expect
+
+pytestmark = pytest.mark.ui
+
+#: Longest wait for the server to answer /liveness [s]: the first import builds numba/holoviews state.
+SERVER_START_TIMEOUT = 60.0
+#: Longest wait for the first render and for an update to reach the page [ms]: 2-5 s measured on 2 cores with
+#: software WebGL; generous because the browser and the server share those cores with other work.
+RENDER_TIMEOUT_MS = 60_000
+SLIDER = "support stiffness log₁₀(k / 1 N/m) [-]"
+
+_MODELS = "[...Bokeh.documents[0].all_models]"
+_FLAT = "(col => Array.from(col.length === 1 && col[0] && col[0].length !== undefined ? col[0] : col))"
+#: Checksum of every FE Campbell source in the page: the sum of its finite frequencies, one number per source.
+CAMPBELL = f"""() => {_MODELS}
+    .filter(m => m.type === 'ColumnDataSource' && 'fe_campbell_frequency' in m.data)
+    .map(s => {_FLAT}(s.data.fe_campbell_frequency).filter(Number.isFinite).reduce((a, b) => a + b, 0))"""
+READY = f"() => window.Bokeh && Bokeh.documents.length > 0 && ({CAMPBELL})().length >= 3"
+
+
+def _free_port() -> int:
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        port: int = sock.getsockname()[1]
+        return port
+
+
+def _alive(url: str) -> bool:
+    try:
+        return requests.get(url, timeout=1).ok
+    except requests.RequestException:
+        return False
+
+
+@pytest.fixture(scope="module")
+def served_fe() -> Iterator[str]:
+    """URL of ``create_fe_app`` served in this process (threaded, like tests/ui/conftest.py serves main.py)."""
+    import panel as pn
+    from app.fe.page import create_fe_app
+
+    pn.extension("plotly")
+    port = _free_port()
+    server = pn.serve(
+        {"fe": create_fe_app}, port=port, address="127.0.0.1", threaded=True, show=False, liveness=True, verbose=False
+    )
+    deadline = time.monotonic() + SERVER_START_TIMEOUT
+    while not _alive(f"http://127.0.0.1:{port}/liveness"):
+        if time.monotonic() > deadline:
+            server.stop()
+            pytest.fail(f"the FE page server did not answer /liveness within {SERVER_START_TIMEOUT} s")
+        time.sleep(0.2)
+    yield f"http://127.0.0.1:{port}/fe"
+    server.stop()
+    server.join(timeout=SERVER_START_TIMEOUT)
+    pn.state.reset()
+
+
+class _Errors(logging.Handler):
+    def __init__(self) -> None:
+        super().__init__(level=logging.ERROR)
+        self.records: list[logging.LogRecord] = []
+
+    def emit(self, record: logging.LogRecord) -> None:
+        self.records.append(record)
+
+
+def test_support_stiffness_slider_updates_the_campbell_diagram(page: Page, served_fe: str) -> None:
+    handler = _Errors()
+    logging.getLogger().addHandler(handler)
+    console: list[ConsoleMessage] = []
+    page_errors: list[Error] = []
+    page.on("console", lambda message: console.append(message))
+    page.on("pageerror", lambda error: page_errors.append(error))
+    try:
+        page.goto(served_fe)
+        page.wait_for_function(READY, timeout=RENDER_TIMEOUT_MS)
+        slider = page.get_by_role("slider", name=SLIDER)
+        expect(slider).to_have_attribute("aria-valuetext", re.compile(r"^5(\.00?)?$"), timeout=RENDER_TIMEOUT_MS)
+        before = page.evaluate(CAMPBELL)
+        readout = page.locator("p", has_text="Run-up peak at mid-span")
+        runup_before = readout.inner_text(timeout=RENDER_TIMEOUT_MS)
+        slider.focus()
+        slider.press("ArrowRight")  # one step: log10 k from 5.0 to 5.1
+        # MUI formats the text from the value ("5" at first, "5.10" after a step): match the number
+        expect(slider).to_have_attribute("aria-valuetext", re.compile(r"^5\.10?$"), timeout=RENDER_TIMEOUT_MS)
+        page.wait_for_function(
+            f"before => JSON.stringify(({CAMPBELL})()) !== JSON.stringify(before)",
+            arg=before,
+            timeout=RENDER_TIMEOUT_MS,
+        )
+        after = page.evaluate(CAMPBELL)
+        assert len(after) == len(before) and after != before  # same curves, new data
+        # the run-up follows on release (a key press sets value_throttled too), computed off the event loop
+        expect(readout).not_to_have_text(runup_before, timeout=RENDER_TIMEOUT_MS)
+        expect(page.locator(".pn-loading")).to_have_count(0, timeout=RENDER_TIMEOUT_MS)
+        body = page.inner_text("body")
+        for marker in ("Traceback", "Exception", "Error"):
+            assert marker not in body
+    finally:
+        logging.getLogger().removeHandler(handler)
+    errors = [m for m in console if m.type == "error"]
+    assert not errors, [f"{m.type}: {m.text}" for m in errors]
+    assert not page_errors, [str(e) for e in page_errors]
+    assert not handler.records, [r.getMessage() for r in handler.records]
