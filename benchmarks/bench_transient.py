@@ -39,14 +39,16 @@ import time  # noqa: E402
 import tracemalloc  # noqa: E402
 import warnings  # noqa: E402
 from collections.abc import Callable  # noqa: E402
-from typing import Any  # noqa: E402
+from dataclasses import dataclass, field  # noqa: E402
+from pathlib import Path  # noqa: E402
+from typing import Any, ClassVar  # noqa: E402
 
 import numpy as np  # noqa: E402
 
 from rotorlab.analyses.drives import SpeedRamp  # noqa: E402
 from rotorlab.analyses.harmonic import run_unbalance_response  # noqa: E402
 from rotorlab.analyses.transient import ElementCrack, TransientOptions, TransientOutputs, run_transient  # noqa: E402
-from rotorlab.cracks.models import make_crack_model  # noqa: E402
+from rotorlab.cracks.models import CrackModelName, MayesCrack, make_crack_model  # noqa: E402
 from rotorlab.elements.bearing import Bearing  # noqa: E402
 from rotorlab.elements.cracked_shaft import CrackedShaft  # noqa: E402
 from rotorlab.materials import Material  # noqa: E402
@@ -76,6 +78,146 @@ def rotorlab_crack(name: str) -> ElementCrack:
     shaft = CrackedShaft(length=L_EL, radius=D / 2, material=al, depth_ratio=DEPTH, crack_position=L_EL,
                          timoshenko=False)  # fmt: skip
     return ElementCrack(element=MID - 1, model=make_crack_model(name, shaft))
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class _OverriddenCompliance(CrackedShaft):
+    """Benchmark-only: the element with an explicit crack-frame compliance instead of the library's."""
+
+    compliance: np.ndarray = field(compare=False, repr=False)
+
+    def crack_compliance(self) -> np.ndarray:
+        return self.compliance
+
+
+def ross_convention_compliance() -> np.ndarray:
+    """ROSS's Mayes crack description in our crack frame (P1..P6) [SI].
+
+    ROSS (faults/crack.py) takes c44, c45, c55 from its PAPADOPOULOS.csv at a/R = 2 a/D, scaled by
+    (1 - nu^2)/(E R^3), and ignores every other term. Its c55 is our full-width c55; its c44 is the
+    one-sided integral (half ours) and its c45 the one-sided integral of an odd integrand (zero for our
+    symmetric crack); physics reference section 2. Frames: ROSS x = our Y, ROSS y = -X (gravity -y vs +X), so
+    ROSS's moments about x and y at zero angle are -P5 and -P4 and its c45 Mx My term is +c45 P4 P5.
+    """
+    import csv
+
+    import ross
+
+    path = Path(ross.__file__).parent / "faults" / "data" / "PAPADOPOULOS.csv"
+    with path.open() as fh:
+        rows = [{k: [float(x) for x in v.strip("[]").split(",")] for k, v in row.items()} for row in csv.DictReader(fh)]
+    row = next(r for r in rows if r["c44"][1] >= 2 * DEPTH)
+    scale = (1 - NU**2) / (E * (D / 2) ** 3)
+    c = np.zeros((6, 6))
+    c[3, 3], c[4, 4] = row["c44"][0] * scale, row["c55"][0] * scale
+    c[3, 4] = c[4, 3] = row["c45"][0] * scale
+    return c
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class _HalfTurn:
+    """Benchmark-only: a crack model seen with ROSS's angle convention, ``K_ross(Phi) = K_ours(Phi + pi)``."""
+
+    inner: Any
+    name: ClassVar[CrackModelName] = CrackModelName.MAYES
+    response_dependent: ClassVar[bool] = False
+
+    @property
+    def shaft(self) -> CrackedShaft:
+        return self.inner.shaft  # type: ignore[no-any-return]
+
+    @property
+    def max_depth_ratio(self) -> float:
+        return float(self.inner.max_depth_ratio)
+
+    @property
+    def intact_stiffness(self) -> np.ndarray:
+        return np.asarray(self.inner.intact_stiffness)
+
+    def stiffness(self, angle: Any, local_displacement: Any = None) -> np.ndarray:
+        return np.asarray(self.inner.stiffness(np.asarray(angle, dtype=np.float64) + math.pi))
+
+    def stiffness_change(self, angle: float, local_displacement: np.ndarray) -> np.ndarray:
+        return np.asarray(self.inner.stiffness_change(angle + math.pi, local_displacement))
+
+
+def ross_convention_crack(case: str) -> ElementCrack:
+    """The ROSS-convention cases of the Mayes crack, cumulatively.
+
+    ``ross_angle``: our symmetric crack with ROSS's angle convention (open at ``Phi = pi``);
+    ``ross_compliance``: and ROSS's compliance (half c44, one-sided c45); ``ross_element``: and ROSS's element
+    law (:class:`RossStyleMayes`), i.e. ROSS's Mayes crack in our integrator.
+    """
+    al = rotorlab_rotor().shaft[0].material
+    if case == "ross_angle":
+        return ElementCrack(element=MID - 1, model=_HalfTurn(inner=rotorlab_crack("mayes").model))
+    if case == "ross_element":
+        shaft = CrackedShaft(length=L_EL, radius=D / 2, material=al, depth_ratio=DEPTH, crack_position=L_EL,
+                             timoshenko=False)  # fmt: skip
+        return ElementCrack(element=MID - 1, model=RossStyleMayes(shaft=shaft, compliance=ross_convention_compliance()))  # type: ignore[arg-type]
+    shaft = _OverriddenCompliance(length=L_EL, radius=D / 2, material=al, depth_ratio=DEPTH, crack_position=L_EL,
+                                  timoshenko=False, compliance=ross_convention_compliance())  # fmt: skip
+    return ElementCrack(element=MID - 1, model=_HalfTurn(inner=MayesCrack(shaft=shaft)))
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class RossStyleMayes:
+    """Benchmark-only angle-only crack model following ROSS's Mayes element law, in our frame and DOF order.
+
+    ROSS (faults/crack.py) inverts a 4x4 Euler-Bernoulli cantilever flexibility (tip forces and moments of both
+    bending planes, over E I) plus the crack terms c55 (opening moment), c44 and c45, and keeps only the two
+    translational diagonal entries ``kc_edge, kc_normal`` of the inverse; the moment-rotation and coupling
+    entries stay intact. Mayes with ROSS's angle convention (closed at ``Phi = 0``, open at ``pi``):
+    ``k = (k_o + k_c)/2 + (k_o - k_c)/2 cos(Phi)`` along the crack normal (``kc_normal``) and edge
+    (``kc_edge``), rotated to the stationary frame, of which again only the diagonal ``k_XX, k_YY`` replaces
+    the intact node-2 entries. Element: ``G^T k22 G``. At a/D = 0.3 the open tip block
+    ``[[kc_normal, -6EI/L^2], [-6EI/L^2, 4EI/L]]`` has a negative determinant (the law is not a stiffness).
+    """
+
+    shaft: CrackedShaft
+    compliance: np.ndarray = field(compare=False, repr=False)
+    name: ClassVar[CrackModelName] = CrackModelName.MAYES
+    response_dependent: ClassVar[bool] = False
+
+    @property
+    def max_depth_ratio(self) -> float:
+        return self.shaft.max_depth_ratio
+
+    @property
+    def intact_stiffness(self) -> np.ndarray:
+        return np.asarray(self.shaft.intact.stiffness)
+
+    def _tip_stiffness(self) -> tuple[float, float, float]:
+        el = self.shaft
+        ei = el.material.youngs_modulus * math.pi * el.radius**4 / 4
+        length = el.length
+        f, m, r = length**3 / 3, length**2 / 2, length
+        co = np.array([[f, 0, 0, m], [0, f, -m, 0], [0, -m, r, 0], [m, 0, 0, r]]) / ei
+        cc = co.copy()
+        c = self.compliance
+        cc[2, 2] += c[4, 4]
+        cc[3, 3] += c[3, 3]
+        cc[2, 3] += c[3, 4]
+        cc[3, 2] += c[3, 4]
+        ko, kc = np.linalg.inv(co), np.linalg.inv(cc)
+        return float(ko[0, 0]), float(kc[0, 0]), float(kc[1, 1])
+
+    def stiffness(self, angle: Any, local_displacement: Any = None) -> np.ndarray:
+        phi = np.asarray(angle, dtype=np.float64)
+        ko, kc_edge, kc_normal = self._tip_stiffness()
+        k_n = 0.5 * (ko + kc_normal) + 0.5 * (ko - kc_normal) * np.cos(phi)  # ROSS: closed at 0, open at pi
+        k_e = 0.5 * (ko + kc_edge) + 0.5 * (ko - kc_edge) * np.cos(phi)
+        c2, s2 = np.cos(phi) ** 2, np.sin(phi) ** 2
+        k22 = np.broadcast_to(self.intact_stiffness[6:, 6:], (*phi.shape, 6, 6)).copy()
+        k22[..., 0, 0] = k_n * c2 + k_e * s2
+        k22[..., 1, 1] = k_n * s2 + k_e * c2
+        g = self.shaft.rigid_transfer
+        out: np.ndarray = g.T @ k22 @ g
+        return out
+
+    def stiffness_change(self, angle: float, local_displacement: np.ndarray) -> np.ndarray:
+        out: np.ndarray = self.stiffness(angle) - self.intact_stiffness
+        return out
 
 
 def ross_rotor() -> Any:
@@ -119,11 +261,17 @@ def traced_peak(fn: Callable[[], Any]) -> float:
 def run_rotorlab(
     duration: float, crack: str | None, n_modes: int | None, nodes: tuple[int, ...] | None = (MID,)
 ) -> Any:
+    """``crack``: None (intact), a model name, or a ROSS-convention case (:func:`ross_convention_crack`)."""
     drive = SpeedRamp(start_speed=0.0, end_speed=TOP, acceleration=TOP / 2.0)
+    if crack is None:
+        element = None
+    elif crack.startswith("ross_"):  # the ROSS-convention cases
+        element = ross_convention_crack(crack)
+    else:
+        element = rotorlab_crack(crack)
     return run_transient(
         rotorlab_rotor(), drive, duration, outputs=TransientOutputs(nodes=nodes),
-        options=TransientOptions(time_step=DT, n_modes=n_modes),
-        crack=None if crack is None else rotorlab_crack(crack),
+        options=TransientOptions(time_step=DT, n_modes=n_modes), crack=element,
     )  # fmt: skip
 
 
@@ -166,25 +314,35 @@ def run_ross(duration: float) -> tuple[float, Any, np.ndarray]:
     return call(duration)
 
 
+#: (label, crack, modes) of the rotorlab run-ups compared with ROSS's Mayes run.
+_TRANSIENT_CASES = (
+    ("Mayes, 12 modes", "mayes", 12),
+    ("Mayes, full 65 DOF", "mayes", None),
+    ("response-dependent, 12 modes", "response_dependent", 12),
+    ("ROSS-conv.: angle (open at pi)", "ross_angle", 12),
+    ("ROSS-conv.: angle + compliance", "ross_compliance", 12),
+    ("ROSS-conv.: + ROSS element law", "ross_element", 12),
+)
+
+
 def transient_rows(duration: float, repeat: int) -> list[tuple[str, float, float, str]]:
     n_steps = round(duration / DT)
-    for crack in ("mayes", "response_dependent"):
+    for _, crack, _ in _TRANSIENT_CASES:
         run_rotorlab(0.01, crack, 12)  # warm-up: numba cache, crack tables
-    t_red, r_red = timed(lambda: run_rotorlab(duration, "mayes", 12), repeat)
-    t_full, r_full = timed(lambda: run_rotorlab(duration, "mayes", None), repeat)
-    t_rd, r_rd = timed(lambda: run_rotorlab(duration, "response_dependent", 12), 1)
     t_ross, r_ross, t_axis = run_ross(duration)
     phi = 0.5 * (TOP / 2.0) * t_axis**2
     window = min(0.2, 0.5 * duration)
     a_ross = one_x(t_axis, phi, np.asarray(r_ross.yout[:, 6 * MID]), window)
     rows = []
-    for label, el, res in (("Mayes, 12 modes", t_red, r_red), ("Mayes, full 65 DOF", t_full, r_full),
-                           ("response-dependent, 12 modes", t_rd, r_rd)):  # fmt: skip
-        a = one_x(res.t, res.angle, res.x[:, 0], window)
-        note = f"1X {a * 1e6:.3f} um vs ROSS {a_ross * 1e6:.3f} um ({100 * (a / a_ross - 1):+.2f} %), {res.message}"
-        rows.append((label, el, t_ross / el, note))
-        print(f"  {label:30s} {n_steps / el:10.0f} steps/s  {duration / el:8.3f} sim s / wall s  "
-              f"iterations/step {res.n_iterations / res.n_steps:.2f}")  # fmt: skip
+    print(f"  {'case':34s} {'steps/s':>10s} {'sim s/wall s':>13s} {'iter/step':>9s} {'max iter':>8s} {'peak MB':>8s}")
+    for label, crack, modes in _TRANSIENT_CASES:
+        el, res = timed(lambda c=crack, m=modes: run_rotorlab(duration, c, m), repeat)  # type: ignore[misc]
+        mem = traced_peak(lambda c=crack, m=modes: run_rotorlab(duration, c, m))  # type: ignore[misc]
+        a = one_x(res.t, res.angle, res.x[:, 0], window) if res.success else math.nan
+        note = f"1X {a * 1e6:.3f} um vs ROSS {a_ross * 1e6:.3f} um ({100 * (a / a_ross - 1):+.2f} %)"
+        rows.append((label, el, t_ross / el, note if res.success else f"{note}: {res.message}"))
+        print(f"  {label:34s} {n_steps / el:10.0f} {duration / el:13.3f} {res.n_iterations / max(res.n_steps, 1):9.2f}"
+              f" {res.max_step_iterations:8d} {mem:8.1f}")  # fmt: skip
     rows.append(("ROSS run_crack Mayes (12 modes)", t_ross, 1.0, f"1X {a_ross * 1e6:.3f} um"))
     return rows
 
@@ -222,10 +380,12 @@ def main() -> None:
     rows = [intact_row(args.duration, args.repeat), *transient_rows(args.duration, args.repeat)]
     rows += harmonic_rows(args.repeat)
     mem = traced_peak(lambda: run_rotorlab(args.duration, "mayes", None, nodes=None))
+    mem_rd = traced_peak(lambda: run_rotorlab(args.duration, "response_dependent", 12, nodes=None))
     print(f"\n{'case':34s} {'time [s]':>10s} {'ROSS / rotorlab':>16s}  notes")
     for label, el, ratio, note in rows:
         print(f"{label:34s} {el:10.3f} {ratio:16.1f}  {note}")
-    print(f"\nPeak traced memory of the rotorlab Mayes run-up (full model, all 13 nodes saved): {mem:.1f} MB")
+    print(f"\nPeak traced memory, all 13 nodes saved: Mayes full model {mem:.1f} MB, response-dependent 12 modes"
+          f" {mem_rd:.1f} MB")  # fmt: skip
 
 
 if __name__ == "__main__":

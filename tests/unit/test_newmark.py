@@ -242,3 +242,25 @@ def test_compiled_loop_stops_on_divergence() -> None:
     assert res.status == STATUS_DIVERGED
     assert res.t[-1] == pytest.approx(math.acosh(1000.0), abs=0.02)
     assert res.t.size == res.n_steps + 1
+
+
+def test_direction_table_validation() -> None:
+    from rotorlab.integrate.system import DirectionTable
+
+    good = {"table": np.zeros((5, 12, 12)), "moment_map": np.zeros((2, 3)), "keep": np.array([0, 4, 7])}
+    table = DirectionTable(**good)
+    assert table.pairs[0].tolist() == [1.0, -1.0] and table.pairs[1].tolist() == [0.0, 1.0]
+    assert table.pairs[2].tolist() == [2.0, 0.0]  # axial: not rotated
+    with pytest.raises(ValueError, match="table must have shape"):
+        DirectionTable(**{**good, "table": np.zeros((5, 6, 6))})
+    with pytest.raises(ValueError, match="keep must be distinct"):
+        DirectionTable(**{**good, "keep": np.array([0, 0, 12])})
+    with pytest.raises(ValueError, match="moment_map must have shape"):
+        DirectionTable(**{**good, "moment_map": np.zeros((2, 4))})
+    system = {"mass": np.eye(3), "stiffness": np.eye(3), "local_map": np.eye(3),
+              "local_stiffness": lambda a, q: np.zeros((3, 3))}  # fmt: skip
+    with pytest.raises(ValueError, match="needs a response-dependent"):
+        SecondOrderSystem(**system, local_stiffness_table=table)  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match="keep must have 2 entries"):
+        SecondOrderSystem(**{**system, "local_map": np.eye(3)[:2]}, response_dependent=True,  # type: ignore[arg-type]
+                          local_stiffness_table=table)  # fmt: skip

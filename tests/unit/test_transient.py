@@ -184,3 +184,34 @@ def test_rotor_file_crack_breathes_in_run_transient():
     assert np.abs(implicit.x - healthy.x).max() > 1e-3 * np.abs(healthy.x).max()
     with pytest.raises(ValueError, match="already has a crack"):
         run_transient(cracked, drive, 0.2, options=options, crack=explicit_crack)
+
+
+#: Tabulated vs exact response-dependent crack in a run-up: the table's interpolation error (<= 5e-5 of the
+#: crack's stiffness change, itself ~40 % of the element's bending stiffness) moves the response by a few
+#: 1e-7 of its size over 300 steps (measured); 1e-5 also bounds any loss in the compiled loop's iteration,
+#: while a missing crack (the intact rotor) differs by ~1e-3 at mid-span, which the last assertion checks.
+TABLE_RUN_RTOL = 1e-5
+
+
+def test_response_dependent_run_up_table_matches_exact_evaluation() -> None:
+    """run_transient's compiled table loop vs the Python loop with the exact open-front crack."""
+    from rotorlab.cracks.models import ResponseDependentCrack
+
+    rotor = paper001_rotor()
+    al = rotor.shaft[0].material
+    shaft = CrackedShaft(length=0.1, radius=0.025, material=al, depth_ratio=0.3, crack_position=0.1,
+                         timoshenko=False)  # fmt: skip
+    drive = SpeedRamp(start_speed=150.0, end_speed=200.0, acceleration=150.0)
+    opts = TransientOptions(time_step=1e-4, n_modes=8)
+    out = TransientOutputs(nodes=(MID,))
+    runs = [
+        run_transient(rotor, drive, 0.03, outputs=out, options=opts,
+                      crack=ElementCrack(element=MID - 1, model=ResponseDependentCrack(shaft=shaft, tabulated=t)))
+        for t in (True, False)
+    ]  # fmt: skip
+    intact = run_transient(rotor, drive, 0.03, outputs=out, options=opts)
+    assert all(r.success for r in runs) and runs[0].n_steps == runs[1].n_steps == 300
+    assert runs[0].n_iterations > runs[0].n_steps and runs[1].n_iterations > runs[1].n_steps
+    scale = np.abs(runs[1].x).max()
+    np.testing.assert_allclose(runs[0].x, runs[1].x, rtol=0, atol=TABLE_RUN_RTOL * scale)
+    assert np.abs(intact.x - runs[1].x).max() > 100 * TABLE_RUN_RTOL * scale

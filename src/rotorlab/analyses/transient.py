@@ -154,6 +154,8 @@ class TransientResult:
         Step used [s].
     n_steps, n_iterations, n_factorizations : int
         Integrator counters.
+    max_step_iterations : int
+        Largest fixed-point iteration count of one step (1 when the step is not iterated).
     status : int
         0 success, 1 diverged (unbounded growth), 2 iteration not converged, 3 non-finite.
     message : str
@@ -176,6 +178,7 @@ class TransientResult:
     n_factorizations: int
     status: int
     message: str
+    max_step_iterations: int = 1
 
     @property
     def success(self) -> bool:
@@ -482,5 +485,5 @@ def _to_result(rotor: FERotor, model: _Model, nodes: tuple[int, ...] | None, res
         t=res.t, angle=res.angle, speed=res.speed, nodes=sel, node_positions=rotor.node_positions[sel],
         x=q[:, :, 0], y=q[:, :, 1], z=q[:, :, 2], rx=q[:, :, 3], ry=q[:, :, 4], time_step=res.time_step,
         n_steps=res.n_steps, n_iterations=res.n_iterations, n_factorizations=res.n_factorizations,
-        status=res.status, message=res.message,
+        status=res.status, message=res.message, max_step_iterations=res.max_step_iterations,
     )  # fmt: skip

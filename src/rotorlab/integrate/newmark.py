@@ -624,7 +624,8 @@ def _run_compiled(
         done, status, refreshes, _, ref = step_chunk(mats, lmap, dks, forces, np.ascontiguousarray(speed), st,
                                                      coef, flags, hist[0], hist[1], hist[2], ref)  # fmt: skip
         stepper.solver.n_factorizations += int(refreshes)
-        stepper.count(int(done))
+        stepper.n_iterations += int(done)  # one solve per step: the angle-only step is not iterated
+        stepper.max_step_iterations = max(stepper.max_step_iterations, 1)
         if status != STATUS_SUCCESS:
             saver.n_steps = k0 + int(done) - 1
         saver.save_chunk(k0, t[:done], hist[:, :done], angle[:done], speed[:done])
