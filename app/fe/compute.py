@@ -40,8 +40,11 @@ STEPS_PER_PERIOD = 20
 MAX_TIME_STEP = 5.0e-4
 #: Revolutions held at the end speed after the ramp [-]: the orbit of the last part is drawn from them.
 HOLD_REVOLUTIONS = 10
-#: Lowest speed of the sweeps [rad/s]: the unbalance force ~ speed^2 is zero at rest.
+#: Lowest speed of the Campbell sweep [rad/s] (practically at rest: its first row is the non-rotating modes).
 MIN_SWEEP_SPEED = 1.0e-3
+#: Lowest speed of the unbalance sweep as a share of the end speed [-]: the response ~ speed^2 vanishes at rest,
+#: which would stretch the log amplitude axis over many empty decades.
+BODE_START = 0.02
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -114,7 +117,8 @@ def _campbell(key: SettingsKey, healthy: bool) -> CampbellResult:
 @pn.cache(max_items=CACHE_ITEMS)
 def _unbalance(key: SettingsKey) -> UnbalanceResponseResult:
     settings = _settings(key)
-    return run_unbalance_response(build_rotor(settings, healthy=True), sweep_speeds(settings, N_BODE_SPEEDS))
+    speeds = np.linspace(BODE_START * settings.end_speed, settings.end_speed, N_BODE_SPEEDS)
+    return run_unbalance_response(build_rotor(settings, healthy=True), speeds)
 
 
 @pn.cache(max_items=CACHE_ITEMS)

@@ -57,8 +57,9 @@ crack breathing (HHT-α time integration on 12 modes plus static corrections). T
 radius at mid-span per revolution: it peaks just **after** the 1X critical speed, later and lower the faster
 the run-up (the rotor has no time to build the steady resonance). A crack adds 2X and 3X peaks at 1/2 and
 1/3 of the critical speed (sub-critical resonances) and lowers the main one; the dashed curve is the healthy
-rotor. The waveform shows the beating after the passage; the orbit shows the held end speed (an inner loop
-is the crack's 2X).
+rotor. The waveform shows the beating after the passage; the orbit shows the last revolutions at the held end
+speed, where the free vibration left by the passage still beats with the 1X orbit while the support damping
+removes it (an inner loop would be the crack's 2X).
 """
 SHAFT_NOTE = r"""
 **What to look for.** The whole shaft at the instant of the largest mid-span deflection, X (vertical,

@@ -148,7 +148,8 @@ def bode_plots(ur: UnbalanceResponseResult, node: int) -> tuple[hv.Overlay, hv.O
     where = f"node {node}, z = {ur.node_positions[node]:.3g} m"
     amplitude = hv.Overlay([
         hv.Curve((speed, positive), BODE_SPEED, BODE_AMPLITUDE, label="X (vertical)"),
-        hv.Curve((speed, np.where(amp_y > 0.0, amp_y, np.nan)), BODE_SPEED, BODE_AMPLITUDE, label="Y (horizontal)"),
+        hv.Curve((speed, np.where(amp_y > 0.0, amp_y, np.nan)), BODE_SPEED, BODE_AMPLITUDE,
+                 label="Y (horizontal)").opts(line_dash="dashed"),
     ]).opts(
         hv.opts.Curve(line_width=2, framewise=True),
         hv.opts.Overlay(logy=True, xformatter=THOUSANDS, responsive=True, height=PLOT_HEIGHT - 60, framewise=True,
@@ -272,7 +273,8 @@ def shaft_figure(run: RunUp, healthy: RunUp | None = None) -> dict[str, Any]:
             "height": SHAFT_HEIGHT,
             "legend": {"x": 0.0, "y": 1.0},
             "scene": {
-                "aspectmode": "manual", "aspectratio": {"x": 2.5, "y": 1.0, "z": 1.0},
+                "aspectmode": "manual", "aspectratio": {"x": 2.0, "y": 0.8, "z": 0.8},
+                "camera": {"eye": {"x": 0.9, "y": -2.0, "z": 0.9}},
                 "xaxis": {"title": {"text": "z, along the shaft [mm]"}},
                 "yaxis": {"title": {"text": "Y, horizontal [mm]"}},
                 "zaxis": {"title": {"text": "X, vertical [mm]"}, "autorange": "reversed"},
