@@ -252,7 +252,7 @@ def test_direction_table_validation() -> None:
     assert table.pairs[0].tolist() == [1.0, -1.0] and table.pairs[1].tolist() == [0.0, 1.0]
     assert table.pairs[2].tolist() == [2.0, 0.0]  # axial: not rotated
     with pytest.raises(ValueError, match="table must have shape"):
-        DirectionTable(**{**good, "table": np.zeros((5, 6, 6))})
+        DirectionTable(**{**good, "table": np.zeros((5, 7, 7))})
     with pytest.raises(ValueError, match="keep must be distinct"):
         DirectionTable(**{**good, "keep": np.array([0, 0, 12])})
     with pytest.raises(ValueError, match="moment_map must have shape"):

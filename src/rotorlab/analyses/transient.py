@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -231,6 +232,8 @@ def _crack_block(
     keep12 = np.array([j for j in range(12) if int(glob[j]) in pos], dtype=np.intp)
     lmap = np.zeros((keep12.size, dofs.size))
     lmap[np.arange(keep12.size), [pos[int(glob[j])] for j in keep12]] = 1.0
+    if _rigid_body_free(model):
+        return _node2_block(model, keep12, lmap)
     sel = np.ix_(keep12, keep12)
 
     def local(angle: float, q_local: FloatArray) -> FloatArray:
@@ -238,9 +241,6 @@ def _crack_block(
         q12[keep12] = q_local
         return np.asarray(model.stiffness_change(angle, q12)[sel], dtype=np.float64)
 
-    if isinstance(model, ResponseDependentCrack) and model.tabulated and model.shaft.depth_ratio > 0.0:
-        table = DirectionTable(table=model.direction_table, moment_map=model.moment_map[:, keep12], keep=keep12)
-        return lmap, local, None, table
     if model.response_dependent:
         return lmap, local, None, None
     k_intact = np.asarray(model.intact_stiffness)[sel]
@@ -249,6 +249,92 @@ def _crack_block(
         return np.asarray(model.stiffness(angles)[:, keep12][:, :, keep12] - k_intact, dtype=np.float64)
 
     return lmap, local, batch, None
+
+
+#: ``dK = G^T dK[6:, 6:] G`` must hold to this relative tolerance for the 6x6 form of the block (rounding).
+_RIGID_RTOL = 1e-9
+
+
+def _rigid_body_free(model: CrackModel) -> bool:
+    """True when the model's change of stiffness does no work on rigid-body motions, ``dK = G^T dK22 G``.
+
+    Every element stiffness (intact or cracked) annihilates the element's rigid-body motions, so this holds
+    for all the library's models; it is checked once, on a sample state, before it is relied on.
+    """
+    g = model.shaft.rigid_transfer
+    q = np.linspace(1e-4, 1.2e-3, 12) * np.array([1, -1, 1, 1, -1, 1, -1, 1, 1, -1, 1, 1])
+    dk = np.asarray(model.stiffness_change(0.7, q))
+    scale = float(np.abs(dk).max())
+    return scale == 0.0 or bool(np.abs(g.T @ dk[6:, 6:] @ g - dk).max() <= _RIGID_RTOL * scale)
+
+
+def _node2_block(
+    model: CrackModel, keep12: IntArray, lmap12: FloatArray
+) -> tuple[FloatArray, object, object, DirectionTable | None]:
+    """The crack block as a 6x6 on the node-2 displacement relative to node 1's rigid motion, ``L = G L12``.
+
+    Half the rank of the 12x12 form, so a quarter of the integrator's work per step on the block (Woodbury
+    capacitance ``p^3``). ``L12`` has zero rows for the element coordinates the model does not keep (fixed).
+    """
+    full = np.zeros((12, lmap12.shape[1]))
+    full[keep12] = lmap12
+    lmap = model.shaft.rigid_transfer @ full
+    k22 = np.asarray(model.intact_stiffness)[6:, 6:]
+
+    def local(angle: float, q6: FloatArray) -> FloatArray:
+        q12 = np.zeros(12)
+        q12[6:] = q6  # node 1 at rest: G q12 = q6
+        return np.asarray(model.stiffness_change(angle, q12)[6:, 6:], dtype=np.float64)
+
+    if isinstance(model, ResponseDependentCrack) and model.tabulated and model.shaft.depth_ratio > 0.0:
+        table = DirectionTable(table=model.direction_table[:, 6:, 6:], moment_map=model.moment_map[:, 6:],
+                               keep=np.arange(6))  # fmt: skip
+        return lmap, local, None, table
+    if model.response_dependent:
+        return lmap, local, None, None
+
+    def batch(angles: FloatArray) -> FloatArray:
+        return np.asarray(model.stiffness(angles)[:, 6:, 6:] - k22, dtype=np.float64)
+
+    return lmap, local, _trigonometric_batch(batch) or batch, None
+
+
+#: Highest harmonic tried for an angle-only block (the cosine-weighted Mayes change has degree 3).
+_MAX_HARMONIC = 3
+#: The fitted trigonometric polynomial must reproduce the block to this relative error (rounding) to be used.
+_TRIG_RTOL = 1e-12
+
+
+def _trig_columns(angles: FloatArray) -> FloatArray:
+    k = np.arange(1, _MAX_HARMONIC + 1)
+    arg = np.asarray(angles, dtype=np.float64)[:, None] * k
+    return np.hstack([np.ones((arg.shape[0], 1)), np.cos(arg), np.sin(arg)])
+
+
+def _trigonometric_batch(batch: Callable[[FloatArray], FloatArray]) -> Callable[[FloatArray], FloatArray] | None:
+    """The block as ``sum_k w_k(angle) A_k`` over harmonics ``0..3`` when it is exactly such a polynomial.
+
+    The Mayes and open models are (``Q^T D Q`` has degree 2, the Mayes weight adds 1): the run-up then costs a
+    ``(m, 7) @ (7, p^2)`` product per chunk instead of ``m`` evaluations of the model. The coefficients are
+    the discrete Fourier coefficients on 2 * 3 + 2 equally spaced angles (exact for degree 3), checked at
+    other angles; None if the check fails (e.g. the tabulated weight-dominated model).
+    """
+    n = 2 * _MAX_HARMONIC + 2
+    grid = 2.0 * np.pi * np.arange(n) / n
+    samples = batch(grid)
+    p = samples.shape[-1]
+    coef = np.linalg.lstsq(_trig_columns(grid), samples.reshape(n, p * p), rcond=None)[0]
+    probe = np.array([0.3141, 1.234, 2.718, 4.0, 5.55])
+    exact = batch(probe).reshape(probe.size, p * p)
+    scale = float(np.abs(samples).max())
+    if scale == 0.0 or np.abs(_trig_columns(probe) @ coef - exact).max() > _TRIG_RTOL * scale:
+        return None
+
+    def fitted(angles: FloatArray) -> FloatArray:
+        out: FloatArray = (_trig_columns(angles) @ coef).reshape(-1, p, p)
+        return out
+
+    return fitted
 
 
 def _full_model(rotor: FERotor, crack: ElementCrack | None) -> _Model:

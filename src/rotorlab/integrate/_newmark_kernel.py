@@ -183,15 +183,16 @@ def step_chunk(  # type: ignore[no-untyped-def]  # noqa: PLR0913, PLR0915
         a = c0 * (d1 - d_p)
         v = v_p + gamma * h * a
         d = d1
-        f_int = _mv(c_mat, v) + _mv(k_mat, d)
-        if use_gyro:
-            f_int += w * _mv(g_mat, v)
-        if use_local:
-            f_int += _mv(lmap_t, _mv(dk, _mv(lmap, d)))
         f_ext = forces[j].copy()
         out_d[j], out_v[j], out_a[j] = d, v, a
         peak = np.max(np.abs(d))
         status = 3 if not np.isfinite(peak) else (1 if peak > max_disp else 0)
+        if alpha != 0.0 or status != 0 or j == forces.shape[0] - 1:  # f_int only enters the HHT (alpha) term
+            f_int = _mv(c_mat, v) + _mv(k_mat, d)
+            if use_gyro:
+                f_int += w * _mv(g_mat, v)
+            if use_local:
+                f_int += _mv(lmap_t, _mv(dk, _mv(lmap, d)))
         if status != 0:
             state[0], state[1], state[2], state[3], state[4] = d, v, a, f_ext, f_int
             return j + 1, status, n_refresh, n_sweeps, (inv, z, s, dk_ref, w_ref)
@@ -316,13 +317,14 @@ def step_chunk_table(  # type: ignore[no-untyped-def]  # noqa: PLR0913, PLR0915
         a = c0 * (d1 - d_p)
         v = v_p + gamma * h * a
         d = d1
-        f_int = _mv(c_mat, v) + _mv(k_mat, d) + _mv(lmap_t, _mv(dk, _mv(lmap, d)))
-        if use_gyro:
-            f_int += w * _mv(g_mat, v)
         f_ext = forces[j].copy()
         out_d[j], out_v[j], out_a[j] = d, v, a
         peak = np.max(np.abs(d))
         status = 3 if not np.isfinite(peak) else (1 if peak > max_disp else (0 if ok else 2))
+        if alpha != 0.0 or status != 0 or j == forces.shape[0] - 1:  # f_int only enters the HHT (alpha) term
+            f_int = _mv(c_mat, v) + _mv(k_mat, d) + _mv(lmap_t, _mv(dk, _mv(lmap, d)))
+            if use_gyro:
+                f_int += w * _mv(g_mat, v)
         if status != 0:
             state[0], state[1], state[2], state[3], state[4] = d, v, a, f_ext, f_int
             return j + 1, status, n_refresh, n_its, max_step, (inv, z, s, dk_ref, w_ref)

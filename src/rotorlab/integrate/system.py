@@ -27,29 +27,30 @@ LoadFunction = Callable[[FloatArray, FloatArray, FloatArray, FloatArray], FloatA
 SpinReaction = Callable[[float, float, FloatArray, FloatArray], float]
 
 
-#: Lateral coordinate pairs of a 12-DOF shaft element, rotated by the shaft angle (``q_rot = Q q``).
-_ELEMENT_PAIRS = ((0, 1), (3, 4), (6, 7), (9, 10))
+#: Lateral coordinate pairs of a shaft element (12) or of one node (6), rotated by the shaft angle.
+_ELEMENT_PAIRS = {12: ((0, 1), (3, 4), (6, 7), (9, 10)), 6: ((0, 1), (3, 4))}
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
 class DirectionTable:
-    """A response-dependent 12-DOF element block tabulated over the direction of its bending moment.
+    """A response-dependent element block tabulated over the direction of its bending moment.
 
     ``dK(phi, q_l) = [Q(phi)^T D(psi) Q(phi)][keep, keep]`` with ``(M_X, M_Y) = W q_l``,
     ``P4 = cos(phi) M_X + sin(phi) M_Y``, ``P5 = sin(phi) M_X - cos(phi) M_Y``, ``psi = atan2(P4, P5)``, ``D``
     linear between the rows of ``table`` on ``psi_k = -pi + 2 pi k / N``; ``dK = 0`` for zero moments. ``Q`` is
-    the element rotation (lateral pairs (0, 1), (3, 4), (6, 7), (9, 10)); this is the breathing crack of
+    the rotation of the lateral pairs (0, 1), (3, 4) (and (6, 7), (9, 10) for a 12x12 element block; a 6x6 is
+    one node's block, e.g. the node-2 block relative to node 1); this is the breathing crack of
     :class:`rotorlab.cracks.models.ResponseDependentCrack`, which the compiled Newmark loop evaluates inside
     its step iteration.
 
     Parameters
     ----------
-    table : ndarray, shape (N + 1, 12, 12)
+    table : ndarray, shape (N + 1, m, m), m = 12 or 6
         ``D(psi_k)`` [N/m, N, N m/rad]; the last row equals the first (periodic).
     moment_map : ndarray, shape (2, p)
         ``W`` [N m per m, rad], acting on the block's coordinates.
     keep : ndarray of int, shape (p,)
-        Element coordinates (0..11) of the block's rows.
+        Coordinates (0..m-1) of the block's rows.
     """
 
     table: FloatArray
@@ -60,15 +61,16 @@ class DirectionTable:
     def __post_init__(self) -> None:
         tab = np.ascontiguousarray(self.table, dtype=np.float64)
         keep = np.ascontiguousarray(self.keep, dtype=np.intp)
-        if tab.ndim != 3 or tab.shape[1:] != (12, 12) or tab.shape[0] < 3:
-            raise ValueError(f"table must have shape (N + 1, 12, 12) with N >= 2, got {tab.shape}")
-        if keep.ndim != 1 or np.any(keep < 0) or np.any(keep > 11) or np.unique(keep).size != keep.size:
-            raise ValueError(f"keep must be distinct element coordinates in [0, 11], got {keep}")
+        if tab.ndim != 3 or tab.shape[1] != tab.shape[2] or tab.shape[1] not in _ELEMENT_PAIRS or tab.shape[0] < 3:
+            raise ValueError(f"table must have shape (N + 1, m, m), m = 12 or 6, N >= 2, got {tab.shape}")
+        m = tab.shape[1]
+        if keep.ndim != 1 or np.any(keep < 0) or np.any(keep >= m) or np.unique(keep).size != keep.size:
+            raise ValueError(f"keep must be distinct coordinates in [0, {m - 1}], got {keep}")
         wmap = np.ascontiguousarray(self.moment_map, dtype=np.float64)
         if wmap.shape != (2, keep.size):
             raise ValueError(f"moment_map must have shape (2, {keep.size}), got {wmap.shape}")
-        pairs = np.array([[a, 0.0] for a in range(12)])
-        for i, j in _ELEMENT_PAIRS:
+        pairs = np.array([[a, 0.0] for a in range(m)])
+        for i, j in _ELEMENT_PAIRS[m]:
             pairs[i], pairs[j] = (j, -1.0), (i, 1.0)
         for name, arr in (("table", tab), ("keep", keep), ("moment_map", wmap), ("pairs", pairs)):
             arr.setflags(write=False)
