@@ -26,9 +26,10 @@ FloatArray = npt.NDArray[np.float64]
 SettingsKey = tuple[object, ...]
 #: Results kept per cached function [-]: a few slider sweeps' worth (a run-up is ~3 MB, a Campbell ~50 kB).
 CACHE_ITEMS = 32
-#: Speeds of the Campbell sweep [-]: the tracker follows the paper 001 modes over 0-6000 rpm with 60 (the
-#: crossings are refined by secant iterations, so the grid need not resolve them); ~0.2 s on this machine.
-N_CAMPBELL_SPEEDS = 60
+#: Speeds of the Campbell sweep [-]: the crossings are refined by secant iterations, so the grid need not
+#: resolve them; on the paper 001 rotor with a/D = 0.3 over 0-2500 rpm, 30, 40 and 60 speeds give the same 1X
+#: critical speeds (1582.0 / 1585.8 rpm); 40 keeps the live view at ~0.1-0.25 s on this (shared) machine.
+N_CAMPBELL_SPEEDS = 40
 #: Speeds of the unbalance-response sweep [-]: ~30 points across the half-power band of the 20 N s/m peak.
 N_BODE_SPEEDS = 400
 #: Modes kept by the run-up's modal reduction [-] (the brief's speed budget; static corrections are added).
@@ -128,6 +129,12 @@ def _runup(key: SettingsKey, healthy: bool) -> RunUp:
     drive = SpeedRamp(start_speed=0.0, end_speed=settings.end_speed, acceleration=settings.acceleration)
     options = TransientOptions(n_modes=RUNUP_MODES, time_step=time_step(settings))
     result = run_transient(rotor, drive, runup_duration(settings), options=options)
+    if result.status == 1:
+        # The reduced run checks divergence on modal coordinates against max_displacement / ||T||_inf, which
+        # may stop it early (TransientOptions); on the near-massless paper 000 shaft it stops at the first
+        # step. Say it with the physical displacements of the full model instead (45-78 DOF here: ~0.2 s).
+        options = replace(options, n_modes=None)
+        result = run_transient(rotor, drive, runup_duration(settings), options=options)
     return RunUp(result=result, node=int(np.flatnonzero(result.nodes == mid_span_node(rotor))[0]))
 
 

@@ -178,3 +178,18 @@ def test_page_sliders_drive_live_and_settled_forms() -> None:
     assert page.runup is not before and page.runup[0].result.success
     assert live[0] > 1.5 * _curve(page.campbell_plot(FESettings(), True), "critical speeds")[0][0]
     assert page.sidebar.objects and create_fe_app().title.startswith("rotorlab")
+
+
+@pytest.mark.parametrize("preset", ["two_disk_rotor", "paper000_delaval_fe"])
+def test_every_preset_runs_cracked_through_the_page(preset: str) -> None:
+    page = FERotorPage()
+    page.form.param.update(preset=preset, crack_depth=0.3)
+    page.settle()
+    settings = page.settled.settings
+    run, healthy = page.runup
+    assert run.result.success and healthy is not None and healthy.result.success  # full length, both rotors
+    assert run.result.t[-1] == pytest.approx(compute.runup_duration(settings))
+    # the frozen crack mixes the whirl of paper 000's massless shaft (no "F"), so check the 1X crossings only
+    assert "**Critical speeds [rpm]:** 1X: " in page.campbell_text(settings, True)
+    speed, amp = _curve(page.bode(settings, 0), "X (vertical)")
+    assert speed.size == compute.N_BODE_SPEEDS and np.isfinite(amp).all()
