@@ -59,6 +59,9 @@ and aligned, it is a circle at 1X around the static sag; 2X from a crack or the 
 flattens it. The fluid's added mass and damping shrink and shift it.
 """
 
+#: Height kept for the synchrosqueezed view while it is computed [px] (its readout and plot).
+SQUEEZE_MIN_HEIGHT = plots.PLOT_HEIGHT + 120
+
 _WIDGETS: dict[type[param.Parameter[Any]], type[Any]] = {
     param.Number: pmui.FloatSlider,
     param.Boolean: pmui.Switch,
@@ -185,7 +188,7 @@ class CardanPage(pn.viewable.Viewer):
 
     @staticmethod
     def squeezed(settings: CardanSettings) -> pn.viewable.Viewable:
-        """Synchrosqueezed view and its IF-oscillation readout."""
+        """Synchrosqueezed view and its IF-oscillation readout (bound to the settled form)."""
         sq = compute.squeeze(settings)
         return pmui.Column(
             pn.pane.Markdown(squeeze_readout(sq), sizing_mode="stretch_width"),
@@ -209,7 +212,12 @@ class CardanPage(pn.viewable.Viewer):
 
     def __panel__(self) -> pn.viewable.Viewable:
         live = self.form.param.settings
-        squeezed = pn.panel(pn.bind(self.squeezed, self.settled.param.settings), loading_indicator=True)
+        squeezed = pn.panel(
+            pn.bind(self.squeezed, self.settled.param.settings),
+            loading_indicator=True,
+            sizing_mode="stretch_width",
+            min_height=SQUEEZE_MIN_HEIGHT,
+        )
         compare = pn.pane.Markdown(pn.bind(self.compare, live), sizing_mode="stretch_width")
         return pmui.Column(
             pn.pane.Markdown(INTRO, sizing_mode="stretch_width"),
@@ -228,8 +236,10 @@ class CardanPage(pn.viewable.Viewer):
             _card(
                 "Time-frequency: spectrogram and synchrosqueezing",
                 pmui.Row(
-                    pmui.Column(self._plot(self.spectrogram), pn.pane.Markdown(SPECTROGRAM_NOTE)),
-                    pmui.Column(squeezed, pn.pane.Markdown(SQUEEZE_NOTE)),
+                    pmui.Column(
+                        self._plot(self.spectrogram), pn.pane.Markdown(SPECTROGRAM_NOTE), sizing_mode="stretch_width"
+                    ),
+                    pmui.Column(squeezed, pn.pane.Markdown(SQUEEZE_NOTE), sizing_mode="stretch_width"),
                     sizing_mode="stretch_width",
                 ),
             ),

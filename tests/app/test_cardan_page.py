@@ -146,6 +146,13 @@ def test_reynolds_readout_and_turbulent_warning() -> None:
     assert reynolds_readout(compute.simulate(CardanForm(fluid=False).settings))[1] == "info"
 
 
+def test_squeezed_view_shows_the_index() -> None:
+    settings = CardanForm(duration=1.0).settings
+    view = CardanPage.squeezed(settings)
+    readout = view.objects[0].object
+    assert f"R = {compute.squeeze(settings).oscillation.mean_range:.3g} Hz" in readout
+
+
 def test_squeeze_plot_holds_the_ridge_and_the_index() -> None:
     sq = compute.squeeze(CardanForm(duration=1.0).settings)
     element = plots.squeeze_plot(sq)
