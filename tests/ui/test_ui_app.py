@@ -1,6 +1,6 @@
 """The served app in Debian's chromium: moving the crack-depth slider updates the eigenvalue diagram and the
 3D trajectory in the page, with no error shown, logged by the server, or reported by the browser console.
-It also saves a screenshot as a test artefact (test-results/screenshot.png); with ROTORLAB_UPDATE_SCREENSHOT=1
+It also saves a screenshot as a test artefact (artifacts/screenshot.png); with ROTORLAB_UPDATE_SCREENSHOT=1
 (`make screenshot`) it refreshes the README's picture, assets/screenshot.png, so that a plain test run leaves the
 working tree clean.
 """
@@ -17,7 +17,8 @@ from playwright.sync_api import Browser, ConsoleMessage, Error, FloatRect, Locat
 pytestmark = pytest.mark.ui
 
 ROOT = Path(__file__).resolve().parents[2]
-SCREENSHOT = ROOT / "test-results" / "screenshot.png"
+# Not test-results/: pytest-playwright empties that folder when a session starts.
+SCREENSHOT = ROOT / "artifacts" / "screenshot.png"
 README_SCREENSHOT = ROOT / "assets" / "screenshot.png"
 #: README image budget [bytes] (the brief: keep it under 300 kB).
 SCREENSHOT_MAX_BYTES = 300_000
