@@ -255,6 +255,12 @@ class FERotorForm(param.Parameterized):
             unbalance=bool(self.unbalance),
         )
 
+    def current(self) -> FESettings:
+        """The settings for the current values (``settings``, typed)."""
+        settings = self.settings
+        assert isinstance(settings, FESettings)  # set in __init__ and on every change
+        return settings
+
     @param.depends("preset", watch=True)
     def _preset_supports(self) -> None:
         k, c = preset_supports(str(self.preset))

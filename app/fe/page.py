@@ -147,7 +147,7 @@ class FERotorPage(pn.viewable.Viewer):
         self.widgets: dict[str, Any] = {name: self._widget(name) for name in field_names(self.form)}
         self._generation = 0
         self._runup_box = pmui.Column(sizing_mode="stretch_width")
-        self.runup = runups(self.settled.settings, self.settled.compare)
+        self.runup = runups(self.settled.current(), self.settled.compare)
         self.settled.param.watch(self._request_runup, ["settings", "compare"])
         self.sidebar = pn.Column(
             pmui.Typography("FE rotor (paper 001)", variant="subtitle2"),
@@ -177,7 +177,7 @@ class FERotorPage(pn.viewable.Viewer):
 
     def _request_runup(self, *_: Any) -> None:
         self._generation += 1
-        generation, settings, compare = self._generation, self.settled.settings, self.settled.compare
+        generation, settings, compare = self._generation, self.settled.current(), self.settled.compare
         doc = pn.state.curdoc
         if doc is None or doc.session_context is None:  # no server session (tests, notebooks): compute here
             self.runup = runups(settings, compare)
@@ -241,7 +241,7 @@ class FERotorPage(pn.viewable.Viewer):
                 sizing_mode="stretch_width",
             ),
             pn.pane.Markdown(RUNUP_NOTE, sizing_mode="stretch_width"),
-            pn.pane.Plotly(pn.bind(lambda r: plots.shaft_figure(*r), run), sizing_mode="stretch_width",
+            pn.pane.Plotly(pn.bind(_shaft, run), sizing_mode="stretch_width",
                            name="fe_shaft"),
             pn.pane.Markdown(SHAFT_NOTE, sizing_mode="stretch_width"),
         ]  # fmt: skip
@@ -253,6 +253,10 @@ class FERotorPage(pn.viewable.Viewer):
             _card("Run-up through the critical speed", self._runup_box),
             sizing_mode="stretch_width",
         )
+
+
+def _shaft(runs: RunUps) -> dict[str, Any]:
+    return plots.shaft_figure(*runs)
 
 
 def _support_text(settings: FESettings) -> str:
