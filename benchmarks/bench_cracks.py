@@ -92,7 +92,14 @@ def main() -> None:
     rows.append(("weight_dominated K(Phi)", lambda: wd.stiffness(1.234), 20e-6, "exact section+element", exact_wd))
     gasch, rd = models["gasch"], models["response_dependent"]
     rows.append(("gasch K(Phi, q)", lambda: gasch.stiffness(1.234, sag), 200e-6, "intact element", intact))
-    rows.append(("response_dependent K(Phi, q)", lambda: rd.stiffness(1.234, sag), 200e-6, "intact element", intact))
+    rd_exact = cm.ResponseDependentCrack(shaft=flex, tabulated=False)
+    rd.stiffness(0.0, sag)  # builds the direction table once (not timed)
+    rows.append(("response_dependent K(Phi, q), table", lambda: rd.stiffness(1.234, sag), 200e-6,
+                 "exact open front", lambda: rd_exact.stiffness(1.234, sag)))  # fmt: skip
+    rows.append(("response_dependent dK(Phi, q), table", lambda: rd.stiffness_change(1.234, sag), 200e-6,
+                 "exact open front", lambda: rd_exact.stiffness_change(1.234, sag)))  # fmt: skip
+    rows.append(("response_dependent table build (once)", lambda: rd._build_direction_table(), 1.0,
+                 "intact element", intact))  # fmt: skip
     for name in ("mayes", "weight_dominated"):
         m = models[name]
         rows.append((f"{name} K, 1000 angles (per angle)", lambda m=m: m.stiffness(angles), 20e-6 * 1000,

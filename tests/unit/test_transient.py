@@ -215,3 +215,33 @@ def test_response_dependent_run_up_table_matches_exact_evaluation() -> None:
     scale = np.abs(runs[1].x).max()
     np.testing.assert_allclose(runs[0].x, runs[1].x, rtol=0, atol=TABLE_RUN_RTOL * scale)
     assert np.abs(intact.x - runs[1].x).max() > 100 * TABLE_RUN_RTOL * scale
+
+
+def test_crack_block_forms_are_exact() -> None:
+    """The node-2 form of every library model and the trigonometric form of the angle-only ones are exact."""
+    from rotorlab.analyses import transient as tr
+
+    al = paper001_rotor().shaft[0].material
+    flex = CrackedShaft(length=0.1, radius=0.025, material=al, depth_ratio=0.3, crack_position=0.1,
+                        timoshenko=False)  # fmt: skip
+    area = CrackedShaft(length=0.1, radius=0.025, material=al, depth_ratio=0.3, kind="area_moment",
+                        timoshenko=False)  # fmt: skip
+    g = flex.rigid_transfer
+    for name in ("open", "mayes", "gasch", "weight_dominated", "response_dependent"):
+        model = make_crack_model(name, area if name == "weight_dominated" else flex)
+        assert tr._rigid_body_free(model)
+        dk = np.asarray(model.stiffness_change(2.0, np.linspace(-1e-3, 1e-3, 12)))
+        np.testing.assert_allclose(g.T @ dk[6:, 6:] @ g, dk, rtol=0, atol=1e-9 * np.abs(dk).max())
+    angles = np.linspace(-3.0, 9.0, 37)
+    for name, polynomial in (("open", True), ("mayes", True), ("weight_dominated", False)):
+        model = make_crack_model(name, area if name == "weight_dominated" else flex)
+
+        def batch(a: np.ndarray, m: object = model) -> np.ndarray:
+            k = np.asarray(m.stiffness(a))  # type: ignore[attr-defined]
+            return k[:, 6:, 6:] - np.asarray(m.intact_stiffness)[6:, 6:]  # type: ignore[attr-defined]
+
+        fitted = tr._trigonometric_batch(batch)
+        assert (fitted is not None) is polynomial
+        if fitted is not None:
+            exact = batch(angles)
+            np.testing.assert_allclose(fitted(angles), exact, rtol=0, atol=1e-12 * np.abs(exact).max())

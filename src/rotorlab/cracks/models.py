@@ -467,6 +467,14 @@ N_DIRECTION_GRID: Final[int] = 1024
 #: Direction tables by element (see ``ResponseDependentCrack.direction_table``); cleared when this many.
 _MAX_DIRECTION_TABLES: Final[int] = 64
 _DIRECTION_TABLES: dict[str, FloatArray] = {}
+#: ``rotation_matrix(Phi) = R0 + cos(Phi) R1 + sin(Phi) R2`` (constant parts, for the scalar fast path).
+_ROTATION_PARTS: Final[FloatArray] = np.stack(
+    [
+        0.5 * (rotation_matrix(0.5 * math.pi) + rotation_matrix(-0.5 * math.pi)),
+        0.5 * (rotation_matrix(0.0) - rotation_matrix(math.pi)),
+        0.5 * (rotation_matrix(0.5 * math.pi) - rotation_matrix(-0.5 * math.pi)),
+    ]
+)
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -592,7 +600,12 @@ class ResponseDependentCrack:
     def tabulated_change(self, angle: float, local_displacement: FloatArray | None) -> FloatArray:
         """``K(Phi, q) - K_intact`` interpolated in the moment direction (see the class docstring) [SI]."""
         phi = float(angle)
-        p4, p5 = self.moments(phi, local_displacement)
+        c, s = math.cos(phi), math.sin(phi)
+        if local_displacement is None:
+            p4, p5 = sag_moments(phi)
+        else:
+            mx, my = self.moment_map @ np.asarray(local_displacement, dtype=np.float64)
+            p4, p5 = c * mx + s * my, s * mx - c * my
         if self.shaft.depth_ratio == 0.0 or (p4 == 0.0 and p5 == 0.0):
             return np.zeros((12, 12))
         n = N_DIRECTION_GRID
@@ -601,7 +614,7 @@ class ResponseDependentCrack:
         w = u - k
         tab = self.direction_table
         rot = (1.0 - w) * tab[k] + w * tab[k + 1]
-        q = rotation_matrix(phi)
+        q = _ROTATION_PARTS[0] + c * _ROTATION_PARTS[1] + s * _ROTATION_PARTS[2]
         m = q.T @ rot @ q
         out: FloatArray = 0.5 * (m + m.T)  # exactly symmetric, as the exact element
         return out
