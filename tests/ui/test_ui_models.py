@@ -1,0 +1,55 @@
+"""The served dashboard switches between the three models: the selector in the sidebar builds the chosen page, the
+URL query ``?model=`` opens a model directly (shareable links), and neither shows an error."""
+
+import pytest
+from playwright.sync_api import ConsoleMessage, Error, Page
+
+pytestmark = pytest.mark.ui
+
+#: Longest wait for a page's first render [ms]: the FE page's first run-up takes a few seconds on 2 shared cores.
+RENDER_TIMEOUT_MS = 90_000
+_MODELS = "[...Bokeh.documents[0].all_models]"
+
+
+def _has_source(column: str) -> str:
+    """JS predicate: the page holds a Bokeh data source with ``column`` (a view of that model was drawn)."""
+    return (
+        "() => window.Bokeh && Bokeh.documents.length > 0 && "
+        f"{_MODELS}.some(m => m.type === 'ColumnDataSource' && '{column}' in m.data)"
+    )
+
+
+def _watch(page: Page) -> tuple[list[ConsoleMessage], list[Error]]:
+    console: list[ConsoleMessage] = []
+    errors: list[Error] = []
+    page.on("console", lambda message: console.append(message))
+    page.on("pageerror", lambda error: errors.append(error))
+    return console, errors
+
+
+def _assert_clean(page: Page, console: list[ConsoleMessage], errors: list[Error]) -> None:
+    body = page.inner_text("body")
+    for marker in ("Traceback", "Exception"):
+        assert marker not in body
+    assert [m.text for m in console if m.type == "error"] == []
+    assert errors == []
+
+
+def test_selector_switches_to_the_fe_and_cardan_pages(page: Page, served_app: str) -> None:
+    console, errors = _watch(page)
+    page.goto(served_app)
+    page.wait_for_function(_has_source("campbell_frequency"), timeout=RENDER_TIMEOUT_MS)
+    page.get_by_role("button", name="FE rotor on flexible supports (paper 001)").click()
+    page.wait_for_function(_has_source("fe_campbell_frequency"), timeout=RENDER_TIMEOUT_MS)
+    page.get_by_role("button", name="Cardan twin-rotor in fluid (paper 002)").click()
+    page.wait_for_function(_has_source("cardan_amplitude"), timeout=RENDER_TIMEOUT_MS)
+    page.wait_for_url("**model=cardan", timeout=RENDER_TIMEOUT_MS)  # the choice is in the URL: a shareable link
+    _assert_clean(page, console, errors)
+
+
+def test_url_query_opens_a_model_directly(page: Page, served_app: str) -> None:
+    console, errors = _watch(page)
+    page.goto(f"{served_app}?model=fe")
+    page.wait_for_function(_has_source("fe_campbell_frequency"), timeout=RENDER_TIMEOUT_MS)
+    assert not page.evaluate(_has_source("campbell_frequency"))  # the de Laval page was never built
+    _assert_clean(page, console, errors)
