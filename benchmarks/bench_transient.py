@@ -15,11 +15,18 @@ mid-span (end of element 5, at node 6), run-up 0 -> 3000 rpm in 2 s, dt = 1e-4 s
   full-model Newmark does not converge at its default tolerance on this rotor: it raises "Newton-Raphson
   algorithm is taking a long time to converge"). Same-answer check: the 1X amplitude at node 6 over the last
   0.2 s of the run (least-squares fit of cos/sin of the shaft angle).
-* Response-dependent breathing (rotorlab ``ResponseDependentCrack``) vs the same ROSS Mayes run.
+* Response-dependent breathing (rotorlab ``ResponseDependentCrack``, tabulated over the moment direction) vs
+  the same ROSS Mayes run.
+* ROSS-convention cases (same-answer check, benchmark-side overrides; the library's physics is unchanged):
+  ROSS's Mayes crack is closed at angle 0 and open at pi (ours: open at 0), i.e. its crack sits half a turn
+  from ours relative to the unbalance; "angle" applies that convention to our symmetric crack, "angle +
+  compliance" also ROSS's compliance (half c44, one-sided c45, nothing else), "+ ROSS element law" also its
+  element (only the translational tip stiffness reduced, cross terms dropped), which is indefinite when open
+  at a/D = 0.3 and diverges in our implicit integrator with static corrections.
 * Unbalance response over 500 speeds: ``run_unbalance_response`` vs ROSS ``run_unbalance_response``; time and
   traced peak memory.
-* Peak traced memory (tracemalloc) of the rotorlab Mayes run-up with all nodes saved, steps per second and
-  simulated seconds per wall second.
+* Per case: steps per second, simulated seconds per wall second, fixed-point iterations per step (mean and
+  largest) and peak traced memory (tracemalloc) with node 6 saved; at the end the peak with all nodes saved.
 
 BLAS is pinned to one thread for both libraries (set before numpy is imported). Timings are best of
 ``--repeat`` (rotorlab) after a warm-up that compiles/loads the numba cache; ROSS runs once after an untimed

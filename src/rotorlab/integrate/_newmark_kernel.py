@@ -43,10 +43,11 @@ def refresh_sweeps(n: int) -> int:
     return 3 if n <= 48 else 5
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath={"reassoc", "contract"})
 def _mv(a, x):  # type: ignore[no-untyped-def]
+    """``a @ x``; reassociation lets the row sums vectorise (SIMD), changing only rounding."""
     n, m = a.shape
-    out = np.zeros(n)
+    out = np.empty(n)
     for i in range(n):
         s = 0.0
         for j in range(m):
