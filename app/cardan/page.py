@@ -187,14 +187,14 @@ class CardanPage(pn.viewable.Viewer):
         return plots.orbit_plot(compute.simulate(settings))
 
     @staticmethod
-    def squeezed(settings: CardanSettings) -> pn.viewable.Viewable:
-        """Synchrosqueezed view and its IF-oscillation readout (bound to the settled form)."""
-        sq = compute.squeeze(settings)
-        return pmui.Column(
-            pn.pane.Markdown(squeeze_readout(sq), sizing_mode="stretch_width"),
-            pn.pane.HoloViews(plots.squeeze_plot(sq), sizing_mode="stretch_width", linked_axes=False),
-            sizing_mode="stretch_width",
-        )
+    def squeezed(settings: CardanSettings) -> hv.Overlay:
+        """Synchrosqueezed view with its ridge (bound to the settled form)."""
+        return plots.squeeze_plot(compute.squeeze(settings))
+
+    @staticmethod
+    def squeeze_index(settings: CardanSettings) -> str:
+        """The IF-oscillation readout (bound to the settled form; it runs the synchrosqueezing first)."""
+        return squeeze_readout(compute.squeeze(settings))
 
     @staticmethod
     def compare(settings: CardanSettings) -> str:
@@ -212,9 +212,14 @@ class CardanPage(pn.viewable.Viewer):
 
     def __panel__(self) -> pn.viewable.Viewable:
         live = self.form.param.settings
-        squeezed = pn.panel(
-            pn.bind(self.squeezed, self.settled.param.settings),
-            loading_indicator=True,
+        settled = self.settled.param.settings
+        # The readout runs the synchrosqueezing (cached) under a busy indicator; the plot is a DynamicMap, so an
+        # update patches its data instead of rebuilding the figure in the browser.
+        squeezed = pmui.Column(
+            pn.panel(pn.bind(self.squeeze_index, settled), loading_indicator=True, sizing_mode="stretch_width"),
+            pn.pane.HoloViews(
+                hv.DynamicMap(pn.bind(self.squeezed, settled)), sizing_mode="stretch_width", linked_axes=False
+            ),
             sizing_mode="stretch_width",
             min_height=SQUEEZE_MIN_HEIGHT,
         )

@@ -34,8 +34,10 @@ ORBIT_Y = hv.Dimension("cardan_orbit_y", label="Y, horizontal [mm]")
 ORBIT_X = hv.Dimension("cardan_orbit_x", label="X, vertical (gravity down) [mm]")
 #: Highest order shown by the spectrum and the time-frequency views [-]: 1X-3X with room around 3X.
 MAX_ORDER_SHOWN = 4.0
-#: Most time columns of a time-frequency image sent to the browser [-].
-MAX_TF_COLUMNS = 400
+#: Most time columns of a time-frequency image sent to the browser [-]: 5 ms apart over 1 s (a revolution: 40 ms).
+MAX_TF_COLUMNS = 200
+#: Rows of the synchrosqueezed image on its uniform display grid [-]: 0.5 Hz apart at 1500 rpm (0-100 Hz).
+TF_DISPLAY_ROWS = 200
 #: Floor of the log amplitude axis relative to the largest line [-]: 1e-6 (120 dB) hides round-off.
 LOG_FLOOR = 1.0e-6
 #: Dynamic range of the spectrogram colour scale [dB].
@@ -135,7 +137,7 @@ def spectrogram_plot(analysis: SignalAnalysis) -> hv.Overlay:
     db = 20.0 * np.log10(np.maximum(mag / ref, 10.0 ** (-STFT_RANGE_DB / 20.0)))
     level = hv.Dimension("cardan_stft_db", label="amplitude [dB re max]")
     time = np.asarray(stft.time) + float(analysis.t[0])  # slice centres from the window start -> simulation time
-    image = hv.QuadMesh((time, stft.frequency[band], db), [TF_TIME, TF_FREQUENCY], level).opts(
+    image = hv.Image((time, stft.frequency[band], db), [TF_TIME, TF_FREQUENCY], level).opts(
         cmap="viridis", colorbar=True, clim=(-STFT_RANGE_DB, 0.0)
     )
     lines = [
@@ -149,7 +151,7 @@ def spectrogram_plot(analysis: SignalAnalysis) -> hv.Overlay:
         hv.Overlay([image, *lines])
         .redim.range(cardan_tf_time=span)
         .opts(
-            hv.opts.QuadMesh(framewise=True),
+            hv.opts.Image(framewise=True),
             hv.opts.Curve(framewise=True),
             hv.opts.Overlay(
                 responsive=True,
@@ -162,14 +164,28 @@ def spectrogram_plot(analysis: SignalAnalysis) -> hv.Overlay:
     )
 
 
+def uniform_rows(frequency: FloatArray) -> tuple[FloatArray, npt.NDArray[np.intp]]:
+    """A uniform frequency grid over ``frequency`` (ascending, log-spaced CWT rows) and the nearest row of each.
+
+    Display only: an image on a uniform grid draws far faster in the browser than a mesh of log-spaced rows.
+    """
+    if frequency.size < 2:
+        return frequency, np.arange(frequency.size)
+    grid = np.linspace(frequency[0], frequency[-1], TF_DISPLAY_ROWS)
+    upper = np.clip(np.searchsorted(frequency, grid), 1, frequency.size - 1)
+    nearer_lower = grid - frequency[upper - 1] < frequency[upper] - grid
+    return grid, np.where(nearer_lower, upper - 1, upper)
+
+
 def squeeze_plot(sq: SqueezeAnalysis) -> hv.Overlay:
-    """Synchrosqueezed CWT magnitude (0 to 4X, decimated in time) with the instantaneous-frequency ridge."""
+    """Synchrosqueezed CWT magnitude (0 to 4X, decimated in time, on a uniform display grid) with its IF ridge."""
     band = np.asarray((sq.frequency > 0.0) & (sq.frequency <= MAX_ORDER_SHOWN * sq.shaft_frequency))
     cols = _columns(sq.time.size)
-    mag = sq.magnitude[band][:, cols]
+    freq, rows = uniform_rows(np.asarray(sq.frequency[band]))
+    mag = sq.magnitude[band][rows][:, cols]
     ref = float(mag.max()) if mag.size and mag.max() > 0 else 1.0
     level = hv.Dimension("cardan_ssq_level", label="|T| / max [-]")
-    image = hv.QuadMesh((sq.time[cols], sq.frequency[band], mag / ref), [TF_TIME, TF_FREQUENCY], level).opts(
+    image = hv.Image((sq.time[cols], freq, mag / ref), [TF_TIME, TF_FREQUENCY], level).opts(
         cmap="magma", colorbar=True, clim=(0.0, 1.0)
     )
     t, f = _decimated(sq.ridge.time, sq.ridge.frequency)
@@ -179,7 +195,7 @@ def squeeze_plot(sq: SqueezeAnalysis) -> hv.Overlay:
         (image * ridge)
         .redim.range(cardan_tf_time=span)
         .opts(
-            hv.opts.QuadMesh(framewise=True),
+            hv.opts.Image(framewise=True),
             hv.opts.Curve(framewise=True),
             hv.opts.Overlay(
                 responsive=True,

@@ -148,8 +148,7 @@ def test_reynolds_readout_and_turbulent_warning() -> None:
 
 def test_squeezed_view_shows_the_index() -> None:
     settings = CardanForm(duration=1.0).settings
-    view = CardanPage.squeezed(settings)
-    readout = view.objects[0].object
+    readout = CardanPage.squeeze_index(settings)
     assert f"R = {compute.squeeze(settings).oscillation.mean_range:.3g} Hz" in readout
 
 
@@ -183,9 +182,17 @@ def test_spectrogram_is_drawn_in_simulation_time_with_its_order_lines() -> None:
     """Same time axis as the synchrosqueezed view (they are linked): the analysed half, not 0 to its length."""
     analysis = compute.analyse(CardanForm().settings)
     element = plots.spectrogram_plot(analysis)
-    mesh = next(el for el in element if isinstance(el, hv.QuadMesh))
+    mesh = next(el for el in element if isinstance(el, hv.Image))
     times = np.asarray(mesh.dimension_values("cardan_tf_time", expanded=False))
     assert analysis.t[0] <= times.min() and times.max() <= analysis.t[-1]
     one_x = _data(element, "1X", "cardan_tf_frequency")
     np.testing.assert_allclose(one_x, analysis.stft.order_lines[0], rtol=CONVERSION_RTOL)
     assert np.mean(one_x) == pytest.approx(analysis.shaft_frequency, rel=SPEED_RIPPLE)
+
+
+def test_uniform_display_rows_pick_the_nearest_transform_row() -> None:
+    rows = np.geomspace(1.0, 100.0, 50)  # log-spaced like CWT rows
+    grid, index = plots.uniform_rows(rows)
+    assert grid.size == plots.TF_DISPLAY_ROWS and np.allclose(np.diff(grid), np.diff(grid)[0])
+    nearest = np.abs(grid[:, None] - rows[None, :]).argmin(axis=1)
+    np.testing.assert_array_equal(index, nearest)
