@@ -18,6 +18,6 @@ _EXPORTS = {
         ],
         "rotorlab.integrate.newmark",
     ),
-    **dict.fromkeys(["FreeSpin", "SecondOrderSystem", "selection_map"], "rotorlab.integrate.system"),
+    **dict.fromkeys(["DirectionTable", "FreeSpin", "SecondOrderSystem", "selection_map"], "rotorlab.integrate.system"),
 }
 __getattr__, __dir__, __all__ = attach(__name__, _EXPORTS)
