@@ -1,0 +1,247 @@
+"""Pieces every page shares: validated URL state, downloads (CSV, JSON, TOML) and a TOML writer.
+
+* :func:`link_url` puts a form's fields in the page's query string (``?crack_depth=0.3&...``) so a link
+  reproduces the view. Values arriving from the URL are untrusted: each is parsed and checked by the form's own
+  parameter (type and bounds) one at a time; a bad one is ignored, the default kept, and the returned alert
+  says which and why. Nothing from the URL is evaluated.
+* :func:`download_buttons` offers the current result as CSV (one table, or a zip of one CSV per table), JSON
+  (the parameters and every table) and the parameters as TOML, computed when the button is pressed.
+* :func:`to_toml` writes the nested mappings of a rotor or preset file (the standard library reads TOML but
+  does not write it).
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import math
+import zipfile
+from collections.abc import Callable, Mapping, Sequence
+from typing import Any
+
+import numpy as np
+import panel as pn
+import panel_material_ui as pmui
+import param
+
+#: A result as tables: table name -> column name (with its unit, e.g. ``"speed [rpm]"``) -> 1-D values.
+Tables = Mapping[str, Mapping[str, Any]]
+
+
+# -- URL state ---------------------------------------------------------------------------------------------------
+def _parse_scalar(parameter: param.Parameter, raw: str) -> Any:
+    """``raw`` as a Boolean, Integer or Number value; raises ValueError if it is not one."""
+    if isinstance(parameter, param.Boolean):
+        text = raw.strip().lower()
+        if text not in ("true", "1", "yes", "on", "false", "0", "no", "off"):
+            raise ValueError("expected true or false")
+        return text in ("true", "1", "yes", "on")
+    value = float(raw)
+    if not math.isfinite(value):
+        raise ValueError("expected a finite number")
+    if isinstance(parameter, param.Integer):
+        if not value.is_integer():
+            raise ValueError("expected an integer")
+        return int(value)
+    return value
+
+
+def _parse(parameter: param.Parameter, raw: str) -> Any:
+    """``raw`` (a query-string value) as a value of ``parameter``; raises ValueError if it is not one."""
+    if isinstance(parameter, param.Boolean | param.Number):  # param.Integer is a Number
+        return _parse_scalar(parameter, raw)
+    if isinstance(parameter, param.Range):
+        pair = json.loads(raw)
+        if not (isinstance(pair, list) and len(pair) == 2):
+            raise ValueError("expected [low, high]")
+        low, high = (float(v) for v in pair)
+        if not (math.isfinite(low) and math.isfinite(high) and low <= high):
+            raise ValueError("expected finite low <= high")
+        return (low, high)
+    if isinstance(parameter, param.Selector):
+        options = parameter.objects
+        values = list(options.values()) if isinstance(options, Mapping) else list(options)
+        names = [str(v) for v in values]
+        if raw not in names:
+            raise ValueError(f"expected one of {', '.join(names)}")
+        return values[names.index(raw)]
+    raise ValueError(f"{type(parameter).__name__} parameters are not read from the URL")
+
+
+def apply_query(form: param.Parameterized, fields: Sequence[str], query: Mapping[str, Any]) -> list[str]:
+    """Set ``form``'s ``fields`` from the ``query`` strings, each validated by its parameter.
+
+    Returns one message per rejected value (the field keeps its value); unknown keys are ignored.
+    """
+    problems: list[str] = []
+    for name in fields:
+        if name not in query:
+            continue
+        raw = query[name]
+        raw = raw[0] if isinstance(raw, list | tuple) and raw else raw
+        raw = raw.decode() if isinstance(raw, bytes) else str(raw)
+        parameter = form.param[name]
+        try:
+            setattr(form, name, _parse(parameter, raw))
+        except Exception as exc:  # the parameter's own check (bounds, type): report, keep the default
+            label = parameter.label or name
+            problems.append(f"`{name}={raw[:40]}` ignored ({label}): {str(exc)[:160]}")
+    return problems
+
+
+def link_url(form: param.Parameterized, fields: Sequence[str]) -> pmui.Alert:
+    """Keep ``fields`` of ``form`` in the URL query string, reading the validated values on load.
+
+    Returns an alert that is visible only when a value of the URL was rejected (a page shows it at the top).
+    Outside a server session (tests, notebooks) nothing is linked and the alert stays hidden.
+    """
+    alert = pmui.Alert(
+        "", title="Some values in the link were not valid and were ignored", alert_type="warning",
+        visible=False, sizing_mode="stretch_width",
+    )  # fmt: skip
+    location = pn.state.location
+    if location is None or pn.state.curdoc is None or pn.state.curdoc.session_context is None:
+        return alert
+    problems = apply_query(form, fields, location.query_params)
+    if problems:
+        alert.object = "\n".join(f"- {p}" for p in problems)
+        alert.visible = True
+    # The rejected values are still in the query string: Panel's own sync would try them again and fail;
+    # they were reported above, and sync then writes the valid current values back to the URL.
+    location.sync(form, {name: name for name in fields}, on_error=lambda _rejected: None)
+    return alert
+
+
+# -- downloads ---------------------------------------------------------------------------------------------------
+def _column(values: Any) -> list[Any]:
+    array = np.asarray(values)
+    if array.dtype.kind == "c":
+        raise TypeError("complex columns: export magnitude and phase as separate real columns")
+    return array.ravel().tolist()
+
+
+def tables_to_csv(table: Mapping[str, Any]) -> str:
+    """One table as CSV text: a header of the column names, then one row per index (columns of equal length)."""
+    columns = {name: _column(values) for name, values in table.items()}
+    lengths = {len(v) for v in columns.values()}
+    if len(lengths) > 1:
+        raise ValueError(f"columns of one table need equal lengths, got {sorted(lengths)}")
+    out = io.StringIO()
+    out.write(",".join(_csv_field(name) for name in columns) + "\n")
+    for row in zip(*columns.values(), strict=True):
+        out.write(",".join(repr(float(v)) if isinstance(v, float) else _csv_field(str(v)) for v in row) + "\n")
+    return out.getvalue()
+
+
+def _csv_field(text: str) -> str:
+    return '"' + text.replace('"', '""') + '"' if any(c in text for c in ',"\n') else text
+
+
+def _json_default(value: Any) -> Any:
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, np.generic):
+        return value.item()
+    raise TypeError(f"cannot write {type(value).__name__} as JSON")
+
+
+def to_json(parameters: Mapping[str, Any], tables: Tables) -> str:
+    """The parameters and every table as one JSON document (non-finite numbers written as null)."""
+    doc = {"parameters": parameters, "tables": {k: {c: _column(v) for c, v in t.items()} for k, t in tables.items()}}
+    text = json.dumps(doc, default=_json_default, allow_nan=True, indent=1)
+    return text.replace("NaN", "null").replace("-Infinity", "null").replace("Infinity", "null")
+
+
+def csv_payload(stem: str, tables: Tables) -> tuple[bytes, str]:
+    """(content, filename): a CSV for one table, a zip of ``<stem>_<table>.csv`` files for several."""
+    if len(tables) == 1:
+        (table,) = tables.values()
+        return tables_to_csv(table).encode(), f"{stem}.csv"
+    buffer = io.BytesIO()
+    with zipfile.ZipFile(buffer, "w", zipfile.ZIP_DEFLATED) as archive:
+        for name, table in tables.items():
+            archive.writestr(f"{stem}_{name}.csv", tables_to_csv(table))
+    return buffer.getvalue(), f"{stem}_csv.zip"
+
+
+def download_buttons(
+    stem: str,
+    tables: Callable[[], Tables],
+    parameters: Callable[[], Mapping[str, Any]],
+) -> pmui.Row:
+    """CSV, JSON and TOML download buttons; each calls ``tables`` / ``parameters`` when pressed."""
+
+    def _csv() -> io.BytesIO:
+        content, filename = csv_payload(stem, tables())
+        csv_button.filename = filename
+        return io.BytesIO(content)
+
+    def _json() -> io.BytesIO:
+        return io.BytesIO(to_json(parameters(), tables()).encode())
+
+    def _toml() -> io.BytesIO:
+        return io.BytesIO(to_toml(parameters()).encode())
+
+    common = {"embed": False, "variant": "outlined", "sizing_mode": "stretch_width"}
+    csv_button = pmui.FileDownload(callback=_csv, filename=f"{stem}.csv", label="CSV", **common)
+    buttons = [
+        csv_button,
+        pmui.FileDownload(callback=_json, filename=f"{stem}.json", label="JSON", **common),
+        pmui.FileDownload(callback=_toml, filename=f"{stem}.toml", label="TOML (parameters)", **common),
+    ]
+    for button, what in zip(buttons, ("the plotted data as CSV", "parameters and data as JSON", "the inputs"),
+                            strict=True):  # fmt: skip
+        button.description = f"Download {what}."
+    return pmui.Row(*buttons, sizing_mode="stretch_width")
+
+
+# -- TOML ----------------------------------------------------------------------------------------------------------
+def _toml_key(key: str) -> str:
+    return key if key and all(c.isalnum() or c in "_-" for c in key) else json.dumps(key)
+
+
+def _toml_value(value: Any) -> str:
+    if isinstance(value, bool | np.bool_):
+        return "true" if value else "false"
+    if isinstance(value, int | np.integer):
+        return str(int(value))
+    if isinstance(value, float | np.floating):
+        number = float(value)
+        if math.isnan(number):
+            return "nan"
+        if math.isinf(number):
+            return "inf" if number > 0 else "-inf"
+        return repr(number)
+    if isinstance(value, str):
+        return json.dumps(value)  # a JSON string is a valid TOML basic string
+    if isinstance(value, np.ndarray):
+        return _toml_value(value.tolist())
+    if isinstance(value, list | tuple):
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+    raise TypeError(f"cannot write {type(value).__name__} as a TOML value")
+
+
+def _is_table_array(value: Any) -> bool:
+    return isinstance(value, list | tuple) and bool(value) and all(isinstance(v, Mapping) for v in value)
+
+
+def to_toml(data: Mapping[str, Any], _prefix: str = "") -> str:
+    """``data`` (nested mappings, lists of mappings as arrays of tables, scalars and lists) as TOML text."""
+    lines: list[str] = []
+    nested: list[tuple[str, Any]] = []
+    for key, value in data.items():
+        if value is None:
+            continue  # TOML has no null: an absent key means "not given"
+        if isinstance(value, Mapping) or _is_table_array(value):
+            nested.append((key, value))
+        else:
+            lines.append(f"{_toml_key(key)} = {_toml_value(value)}")
+    for key, value in nested:
+        path = f"{_prefix}{_toml_key(key)}"
+        if isinstance(value, Mapping):
+            lines += ["", f"[{path}]", to_toml(value, path + ".").rstrip("\n")]
+        else:
+            for item in value:
+                lines += ["", f"[[{path}]]", to_toml(item, path + ".").rstrip("\n")]
+    text = "\n".join(line for line in lines if line is not None)
+    return text.lstrip("\n") + "\n"

@@ -1,0 +1,97 @@
+"""app.common: URL values validated one by one, CSV/JSON/TOML payloads that read back to what was written."""
+
+import csv
+import io
+import json
+import tomllib
+import zipfile
+
+import numpy as np
+import param
+import pytest
+from app.common import apply_query, csv_payload, tables_to_csv, to_json, to_toml
+
+
+class _Form(param.Parameterized):
+    depth = param.Number(0.2, bounds=(0.0, 0.5), label="Crack depth a/D [-]")
+    n = param.Integer(10, bounds=(2, 100))
+    model = param.Selector(default="open", objects=["open", "mayes"])
+    gravity = param.Boolean(True)
+    speeds = param.Range((0.0, 100.0), bounds=(0.0, 1000.0))
+
+
+FIELDS = ("depth", "n", "model", "gravity", "speeds")
+
+
+def test_valid_query_values_are_applied() -> None:
+    form = _Form()
+    query = {"depth": "0.35", "n": "20", "model": "mayes", "gravity": "false", "speeds": "[10, 500]"}
+    assert apply_query(form, FIELDS, query) == []
+    assert (form.depth, form.n, form.model, form.gravity, form.speeds) == (0.35, 20, "mayes", False, (10.0, 500.0))
+
+
+@pytest.mark.parametrize(
+    ("key", "raw"),
+    [
+        ("depth", "0.9"),  # above the bound
+        ("depth", "nan"),
+        ("depth", "inf"),
+        ("depth", "__import__('os')"),  # never evaluated
+        ("n", "2.5"),
+        ("n", "1"),
+        ("model", "gasch"),
+        ("gravity", "maybe"),
+        ("speeds", "[500, 10]"),
+        ("speeds", "not json"),
+    ],
+)
+def test_bad_query_value_is_reported_and_the_default_kept(key: str, raw: str) -> None:
+    form, default = _Form(), _Form()
+    problems = apply_query(
+        form, FIELDS, {key: raw, "depth" if key != "depth" else "n": "0.3" if key != "depth" else "12"}
+    )
+    assert len(problems) == 1 and f"`{key}=" in problems[0]
+    assert getattr(form, key) == getattr(default, key)
+    # the good value given beside the bad one was still applied
+    assert (form.depth == 0.3) if key != "depth" else (form.n == 12)
+
+
+def test_unknown_query_keys_are_ignored() -> None:
+    form = _Form()
+    assert apply_query(form, FIELDS, {"name": "x", "other": "1"}) == []
+    assert form.depth == 0.2
+
+
+def test_csv_round_trip_and_zip_for_several_tables() -> None:
+    table = {"speed [rpm]": np.array([0.0, 1.5, 3.25]), "amplitude [mm]": [1e-3, 2.0, 3.0]}
+    rows = list(csv.reader(io.StringIO(tables_to_csv(table))))
+    assert rows[0] == ["speed [rpm]", "amplitude [mm]"]
+    assert np.allclose(np.array(rows[1:], dtype=float), np.column_stack(list(table.values())), rtol=0, atol=0)
+    content, name = csv_payload("run", {"a": table})
+    assert name == "run.csv" and content.decode().startswith("speed [rpm]")
+    content, name = csv_payload("run", {"a": table, "b": {"t [s]": [0.0, 1.0]}})
+    with zipfile.ZipFile(io.BytesIO(content)) as archive:
+        assert name == "run_csv.zip" and sorted(archive.namelist()) == ["run_a.csv", "run_b.csv"]
+    with pytest.raises(ValueError, match="equal lengths"):
+        tables_to_csv({"x": [1.0, 2.0], "y": [1.0]})
+
+
+def test_json_holds_parameters_and_tables_with_null_for_non_finite() -> None:
+    doc = json.loads(to_json({"depth": 0.3}, {"run": {"x [m]": np.array([1.0, np.nan, np.inf])}}))
+    assert doc == {"parameters": {"depth": 0.3}, "tables": {"run": {"x [m]": [1.0, None, None]}}}
+
+
+def test_toml_reads_back_with_tomllib() -> None:
+    data = {
+        "title": 'rotor "A"',
+        "n": np.int64(3),
+        "on": True,
+        "materials": {"steel": {"density": 7850.0, "youngs_modulus": 2.1e11}},
+        "shaft": [{"length": 0.5, "outer_diameter": 0.02}, {"length": 0.25, "outer_diameter": 0.03}],
+        "crack": {"position": 0.5, "depth_ratio": 0.3, "model": "mayes", "nothing": None},
+        "speeds": np.array([1.0, 2.0]),
+    }
+    back = tomllib.loads(to_toml(data))
+    expected = {**data, "n": 3, "speeds": [1.0, 2.0]}
+    expected["crack"] = {k: v for k, v in data["crack"].items() if v is not None}  # type: ignore[union-attr]
+    assert back == expected
