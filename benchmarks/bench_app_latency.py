@@ -1,0 +1,331 @@
+"""Benchmark: dashboard latency in headless chromium (issue #8 targets).
+
+Run: ``.venv/bin/python benchmarks/bench_app_latency.py [--reps 7] [--models delaval,fe,cardan]``.
+
+It serves ``app/main.py`` in this process (``pn.serve`` on a free port, as ``tests/ui/conftest.py`` does),
+opens ``?model=<key>`` for each model in Debian's chromium (Playwright, the browser tests' headless flags) and
+measures
+
+* **first page**: from ``page.goto`` to the page fully rendered: every plot's data in the page, no busy
+  indicator, the Bokeh document idle (all views report they finished drawing), and nothing changed for a
+  quiet window. The first visit of each model in the server process is *cold* (its page module imported, its
+  caches empty); the later visits are reported apart, as *warm*;
+* **slider -> plots updated**: a key press on a slider's thumb (Playwright ``press``: key down, then release)
+  until the last data change of the visible plots has been painted, split into the *modal / steady* views
+  (eigenvalues, Campbell, forced / Bode response, stability map) and the *transient* views (anything computed
+  from a time integration: waveforms, spectra, spectrograms, orbits, run-ups, 3D trajectories). Every press
+  moves the slider one step further in the same direction, so every value is new (no cache hit).
+
+How a change is seen: an init script polls, once per animation frame, a checksum (length, finite sum, ends)
+of every ColumnDataSource in ``Bokeh.documents[0]`` (HoloViews plots and the Plotly pane's traces both keep
+their arrays there) and stamps the time of the frame after the one in which the checksum changed (the frame
+in which Bokeh draws it). An update is finished when no busy indicator shows and no checksum has changed for a
+quiet window (longer than the slowest step of the warm-up press, so a late transient view is not missed).
+A view group that no data source of changed for a slider is printed as "-".
+
+Targets (issue #8): median <= 150 ms (modal / steady), <= 400 ms (transient), first page <= 5 s; the ratio
+column is measured / target (<= 1 meets it). The browser and the server share the machine's cores with any
+other work, so run it on a quiet machine, or repeat and report the spread. Bounded: every wait has a timeout
+and the whole run stops at ``--budget`` seconds (default 900).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import socket
+import statistics
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+ROOT = Path(__file__).resolve().parents[1]
+APP = ROOT / "app" / "main.py"
+CHROMIUM = "/usr/bin/chromium"
+CHROMIUM_ARGS = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+]
+#: The issue's laptop/projector size is 1280x720; the pages are measured at that viewport [CSS px].
+VIEWPORT = {"width": 1280, "height": 720}
+#: Targets of issue #8 [s].
+TARGETS = {"modal/steady": 0.150, "transient": 0.400, "first page": 5.0}
+#: Sliders moved per model: (aria label, preferred direction); the direction flips if there is no room.
+SLIDERS: dict[str, list[str]] = {
+    "delaval": ["crack depth a/D [-]", "damping ratio ζ [-]", "operating speed Ω [rpm]"],
+    "fe": ["crack depth a/D [-]", "support stiffness log₁₀(k / 1 N/m) [-]", "angular acceleration α [rad/s²]"],
+    "cardan": ["viscosity μ [Pa s]", "motor speed Ω [rpm]", "misalignment angle β [deg]"],
+}
+#: Column-name prefixes of the data sources of the modal / steady-state views (all other plots are transient).
+STEADY_PREFIXES = ("campbell_", "forced_", "stability_", "fe_campbell_", "fe_bode_")
+#: Longest wait for a page or an update [s], and the quiet windows [s]: an update is over when nothing has
+#: changed for QUIET (at least; see --quiet), the first page when nothing has changed for FIRST_QUIET.
+PAGE_TIMEOUT, UPDATE_TIMEOUT = 120.0, 60.0
+QUIET, FIRST_QUIET = 0.8, 2.0
+SERVER_START_TIMEOUT = 60.0
+
+PROBE = r"""
+(() => {
+  const P = window.__probe = {key: null, changes: {}, groups: {}, last: 0, idleAt: null, busy: false};
+  const seen = new Map();
+  const now = () => performance.timeOrigin + performance.now();
+  const sumOf = (a, acc) => {
+    if (a == null) return acc;
+    if (typeof a === 'number') { if (Number.isFinite(a)) { acc.s += a; } acc.n += 1; return acc; }
+    if (typeof a === 'string' || typeof a === 'boolean') { acc.n += 1; acc.t += String(a).length; return acc; }
+    if (a.length !== undefined) {
+      for (let i = 0; i < a.length; i++) {
+        const v = a[i];
+        if (typeof v === 'number') { if (Number.isFinite(v)) acc.s += v; acc.n += 1; } else sumOf(v, acc);
+      }
+    }
+    return acc;
+  };
+  const sig = (m) => {
+    const parts = [];
+    for (const [k, v] of Object.entries(m.data)) {
+      const acc = sumOf(v, {s: 0, n: 0, t: 0});
+      parts.push(k + ':' + acc.n + ':' + acc.s.toPrecision(12) + ':' + acc.t);
+    }
+    return parts.join('|');
+  };
+  const groupOf = (m, plotly) => {
+    if (plotly.has(m.id)) return 'transient';
+    const keys = Object.keys(m.data);
+    if (keys.some(k => STEADY.some(p => k.startsWith(p)))) return 'modal/steady';
+    if (keys.some(k => k.startsWith('fe_') || k.startsWith('cardan_') || k.startsWith('orbit_')
+        || k.startsWith('spectrum_') || k.startsWith('spectrogram_') || k.startsWith('time_')
+        || k.startsWith('keyphasor_'))) return 'transient';
+    return null;  // tools, selections, glyphs without data of a view
+  };
+  const tick = () => {
+    try {
+      if (window.Bokeh && Bokeh.documents.length) {
+        const doc = Bokeh.documents[0];
+        const t = now();
+        const plotly = new Set();
+        let busy = false;
+        for (const m of doc.all_models) {
+          if (m.type === 'panel.models.plotly.PlotlyPlot') for (const s of m.data_sources) plotly.add(s.id);
+          const css = m.css_classes;
+          if (css && css.includes && css.includes('pn-loading')) busy = true;
+        }
+        let changed = false;
+        for (const m of doc.all_models) {
+          if (m.type !== 'ColumnDataSource') continue;
+          const g = groupOf(m, plotly);
+          if (g === null) continue;
+          const s = sig(m);
+          if (seen.get(m.id) !== s) {
+            seen.set(m.id, s);
+            changed = true;
+            requestAnimationFrame(() => {
+              const p = now();  // the frame after the change: Bokeh has drawn it
+              P.changes[m.id] = p;
+              P.groups[m.id] = g;
+              P.last = Math.max(P.last, p);
+            });
+          }
+        }
+        P.busy = busy;
+        if (changed || busy || !doc.is_idle) P.idleAt = null;
+        else if (P.idleAt === null) P.idleAt = t;
+      }
+    } catch (e) { P.error = String(e); }
+    requestAnimationFrame(tick);
+  };
+  document.addEventListener('keydown', () => { P.key = now(); P.changes = {}; P.groups = {}; }, true);
+  requestAnimationFrame(tick);
+})();
+"""
+
+
+@dataclass
+class Samples:
+    """Seconds per (model, measure)."""
+
+    rows: dict[tuple[str, str], list[float]] = field(default_factory=dict)
+
+    def add(self, model: str, what: str, value: float) -> None:
+        self.rows.setdefault((model, what), []).append(value)
+
+
+def _free_port() -> int:
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        port: int = sock.getsockname()[1]
+        return port
+
+
+def _serve() -> tuple[Any, str]:
+    import panel as pn
+    import requests
+
+    port = _free_port()
+    server = pn.serve(
+        {"main": str(APP)}, port=port, address="127.0.0.1", threaded=True, show=False, liveness=True, verbose=False
+    )
+    deadline = time.monotonic() + SERVER_START_TIMEOUT
+    while True:
+        try:
+            if requests.get(f"http://127.0.0.1:{port}/liveness", timeout=1).ok:
+                break
+        except requests.RequestException:
+            pass
+        if time.monotonic() > deadline:
+            server.stop()
+            raise SystemExit(f"the server did not answer /liveness within {SERVER_START_TIMEOUT} s")
+        time.sleep(0.1)
+    return server, f"http://127.0.0.1:{port}/main"
+
+
+def _state(page: Any) -> dict[str, Any]:
+    state: dict[str, Any] = page.evaluate(
+        """() => { const P = window.__probe || {}; return {now: performance.timeOrigin + performance.now(),
+        key: P.key, changes: P.changes || {}, groups: P.groups || {}, last: P.last || 0, idleAt: P.idleAt,
+        busy: !!P.busy, error: P.error || null, n: Object.keys(P.changes || {}).length} }"""
+    )
+    return state
+
+
+def first_page(page: Any, url: str) -> float:
+    """Seconds from goto to fully rendered (see the module docstring)."""
+    start = time.time() * 1e3
+    page.goto(url, timeout=PAGE_TIMEOUT * 1e3)
+    deadline = time.monotonic() + PAGE_TIMEOUT
+    while time.monotonic() < deadline:
+        s = _state(page)
+        if s["error"]:
+            raise RuntimeError(f"probe: {s['error']}")
+        quiet = s["last"] > 0 and s["now"] - s["last"] > FIRST_QUIET * 1e3
+        if quiet and s["idleAt"] is not None and not s["busy"]:
+            return (max(s["last"], s["idleAt"]) - start) / 1e3
+        page.wait_for_timeout(100)
+    raise TimeoutError(f"{url} was not fully rendered within {PAGE_TIMEOUT} s")
+
+
+def _direction(slider: Any, preferred: str, steps: int) -> str:
+    low = float(slider.get_attribute("aria-valuemin") or "nan")
+    high = float(slider.get_attribute("aria-valuemax") or "nan")
+    value = float(slider.get_attribute("aria-valuenow") or "nan")
+    if math.isnan(low + high + value):
+        return preferred
+    room_up, room_down = high - value, value - low
+    return "ArrowRight" if room_up >= room_down else "ArrowLeft"
+
+
+def press(page: Any, slider: Any, key: str, quiet: float) -> dict[str, float]:
+    """Seconds from the key press to the last painted change, per view group (absent: nothing changed)."""
+    slider.press(key)
+    deadline = time.monotonic() + UPDATE_TIMEOUT
+    while time.monotonic() < deadline:
+        page.wait_for_timeout(50)
+        s = _state(page)
+        if s["key"] is None:
+            continue
+        since = s["now"] - max(s["last"] if s["n"] else 0.0, s["key"])
+        if since > quiet * 1e3 and not s["busy"]:
+            out: dict[str, float] = {}
+            for model_id, stamp in s["changes"].items():
+                group = s["groups"][model_id]
+                out[group] = max(out.get(group, 0.0), (stamp - s["key"]) / 1e3)
+            return out
+    raise TimeoutError(f"no quiet window within {UPDATE_TIMEOUT} s after {key}")
+
+
+def _open(browser: Any, url: str, model: str, errors: list[str]) -> tuple[Any, Any, float]:
+    """A new browser context on ``?model=``: (context, page, seconds to the first page fully rendered)."""
+    context = browser.new_context(viewport=VIEWPORT)
+    context.add_init_script(PROBE.replace("STEADY", repr(list(STEADY_PREFIXES))))
+    page = context.new_page()
+    page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
+    page.on("pageerror", lambda e: errors.append(str(e)))
+    return context, page, first_page(page, f"{url}?model={model}")
+
+
+def measure_model(browser: Any, url: str, model: str, reps: int, quiet: float, samples: Samples) -> None:
+    """Cold first page and the slider presses, then a second (warm) first page, into ``samples``."""
+    errors: list[str] = []
+    context, page, seconds = _open(browser, url, model, errors)  # the first visit in this server process
+    samples.add(model, "first page (cold)", seconds)
+    for label in SLIDERS[model]:
+        slider = page.get_by_role("slider", name=label)
+        slider.focus()
+        key = _direction(slider, "ArrowRight", reps + 1)
+        warm = press(page, slider, key, max(quiet, 2.0))  # warm-up: calibrates the quiet window
+        window = max(quiet, 1.5 * max(warm.values(), default=0.0))
+        for _ in range(reps):
+            for group, seconds in press(page, slider, key, window).items():
+                samples.add(model, f"{group}: {label}", seconds)
+                samples.add(model, group, seconds)
+    context.close()
+    context, page, seconds = _open(browser, url, model, errors)  # caches filled, modules imported
+    samples.add(model, "first page (warm)", seconds)
+    context.close()
+    if errors:
+        print(f"  {model}: {len(errors)} console errors, first: {errors[0][:200]}", file=sys.stderr)
+
+
+def _p90(values: list[float]) -> float:
+    ordered = sorted(values)
+    return ordered[min(len(ordered) - 1, math.ceil(0.9 * len(ordered)) - 1)]
+
+
+def report(samples: Samples) -> None:
+    print(f"{'model':8s} {'measure':58s} {'n':>3s} {'median':>8s} {'p90':>8s} {'target':>7s} {'ratio':>6s}")
+
+    def order(item: tuple[tuple[str, str], list[float]]) -> tuple[int, int]:
+        (model, what), _ = item
+        return (
+            list(SLIDERS).index(model) if model in SLIDERS else 99,
+            0 if "page" in what else 1 if ":" not in what else 2,
+        )
+
+    for (model, what), values in sorted(samples.rows.items(), key=order):
+        target = next((v for k, v in TARGETS.items() if what.startswith(k)), None)
+        med, p90 = statistics.median(values), _p90(values)
+        ratio = f"{med / target:6.2f}" if target else "      "
+        tgt = f"{target * 1e3:5.0f}ms" if target and target < 1 else f"{target:6.1f}s" if target else "       "
+        print(f"{model:8s} {what:58s} {len(values):3d} {med * 1e3:6.0f}ms {p90 * 1e3:6.0f}ms {tgt} {ratio}")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--reps", type=int, default=7, help="measured presses per slider (after one warm-up)")
+    parser.add_argument("--models", default="delaval,fe,cardan", help="comma-separated model keys")
+    parser.add_argument("--quiet", type=float, default=QUIET, help="shortest quiet window after an update [s]")
+    parser.add_argument("--budget", type=float, default=900.0, help="stop after this many seconds [s]")
+    args = parser.parse_args()
+    from playwright.sync_api import sync_playwright
+
+    started = time.monotonic()
+    server, url = _serve()
+    print(f"server ready after {time.monotonic() - started:.1f} s at {url}", flush=True)
+    samples = Samples()
+    try:
+        with sync_playwright() as pw:
+            browser = pw.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
+            for model in args.models.split(","):
+                if time.monotonic() - started > args.budget:
+                    print(f"budget of {args.budget:.0f} s spent: {model} skipped", file=sys.stderr)
+                    continue
+                t0 = time.monotonic()
+                measure_model(browser, url, model, args.reps, args.quiet, samples)
+                print(f"  {model}: measured in {time.monotonic() - t0:.0f} s", flush=True)
+            browser.close()
+    finally:
+        server.stop()
+        server.join(timeout=SERVER_START_TIMEOUT)
+    report(samples)
+
+
+if __name__ == "__main__":
+    main()
