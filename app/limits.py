@@ -1,0 +1,195 @@
+"""The served app's compute budget in one place: bounded sizes and a wall-time budget per request.
+
+A class of 20-50 people shares one small server, so every computation a page starts has a bounded size and a
+bounded wall time, and runs in a shared, bounded pool of worker threads (never on the event loop, never more
+threads than the pool holds, whatever the number of sessions):
+
+* sizes: :data:`MAX_SPEEDS`, :data:`MAX_SAMPLES`, :data:`MAX_STEPS`, :data:`MAX_ELEMENTS` and
+  :data:`MAX_UPLOAD_BYTES`, checked with :func:`check_size` (raises :class:`SizeLimitError`, a ``ValueError``);
+* time: :func:`session_budget` reads ``ROTORLAB_SESSION_BUDGET`` [s] (default :data:`DEFAULT_SESSION_BUDGET`),
+  and :func:`run_within_budget` awaits a computation in the pool for at most that long, then raises
+  :class:`BudgetExceeded` with a message for the user. A request still queued is cancelled; one already running
+  cannot be interrupted (Python threads cannot be killed), but the size bounds make it finish in bounded time
+  and its result is dropped, while the server keeps serving the others.
+
+Typical use in a page (the generation counter keeps the newest request)::
+
+    try:
+        result = await run_within_budget(runups, settings, compare)
+    except BudgetExceeded as exc:
+        self.message.object = str(exc)       # shown in the page, never a traceback
+        return
+
+This module imports neither panel nor the numerics, so :mod:`app.server` can use it before Panel starts.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import functools
+import math
+import os
+import threading
+from collections.abc import Callable, Mapping
+from concurrent.futures import ThreadPoolExecutor
+from typing import Any, TypeVar
+
+__all__ = [
+    "BUDGET_ENV",
+    "BudgetExceeded",
+    "COMPUTE_THREADS_ENV",
+    "DEFAULT_COMPUTE_THREADS",
+    "DEFAULT_SESSION_BUDGET",
+    "LimitError",
+    "MAX_ELEMENTS",
+    "MAX_SAMPLES",
+    "MAX_SESSION_BUDGET",
+    "MAX_SPEEDS",
+    "MAX_STEPS",
+    "MAX_UPLOAD_BYTES",
+    "MIN_SESSION_BUDGET",
+    "SizeLimitError",
+    "check_size",
+    "compute_pool",
+    "compute_threads",
+    "run_within_budget",
+    "session_budget",
+]
+
+T = TypeVar("T")
+
+#: Environment variable of the wall-time budget of one request [s].
+BUDGET_ENV = "ROTORLAB_SESSION_BUDGET"
+#: Default budget [s]: the slowest run-up the FE form allows (6000 rpm at 20 rad/s^2, ~190 000 steps) takes
+#: about 5 s on the 2-core development machine alone; 20 s leaves room for a few of them queued at once.
+DEFAULT_SESSION_BUDGET = 20.0
+#: Accepted range of the budget [s]: below 0.5 s even the de Laval time response (~50 ms alone, several
+#: times that under load) would be refused; above 10 min one request could hold a worker for a whole lesson.
+MIN_SESSION_BUDGET, MAX_SESSION_BUDGET = 0.5, 600.0
+
+#: Environment variable of the number of compute worker threads shared by all sessions of a process [-].
+COMPUTE_THREADS_ENV = "ROTORLAB_NUM_THREADS"
+#: Default number of compute threads [-]: the numerics release the GIL in LAPACK/numba, so a few threads keep
+#: two cores busy; more would only interleave the same work and delay every request.
+DEFAULT_COMPUTE_THREADS = 4
+
+#: Most speeds in one sweep (Campbell, eigenvalue, forced or unbalance response) [-]. The pages use 40-400;
+#: 2000 keeps the largest sweep (de Laval eigenvalues, 6x6 per speed) well under a second.
+MAX_SPEEDS = 2_000
+#: Most output samples of one time response [-] (de Laval orbit: at most 20 001; Cardan: 1 kHz for <= 5 s).
+#: 100 000 samples of three signals are 2.4 MB of float64, already more than a browser plots smoothly.
+MAX_SAMPLES = 100_000
+#: Most integrator steps of one run-up or transient [-]: the FE form's slowest run-up (0-6000 rpm at 20 rad/s^2
+#: plus 10 held revolutions, dt = 1.7e-4 s) needs about 190 000 steps.
+MAX_STEPS = 250_000
+#: Most shaft finite elements of a rotor computed for a request [-]: the presets have 12-24; 60 elements
+#: (366 DOF) keep a 40-speed Campbell diagram and a 12-mode run-up within the default budget.
+MAX_ELEMENTS = 60
+#: Largest rotor file accepted from a browser upload [bytes]: the presets are 1-3 kB.
+MAX_UPLOAD_BYTES = 64 * 1024
+
+
+class LimitError(ValueError):
+    """A request or a server setting outside the served app's limits; the message names the bound."""
+
+
+class SizeLimitError(LimitError):
+    """A computation larger than the bounded sizes of this module."""
+
+
+class BudgetExceeded(TimeoutError):
+    """A computation that did not finish within the session budget; ``str()`` is the message for the user."""
+
+
+def _float_env(environ: Mapping[str, str], name: str, default: float, low: float, high: float, unit: str) -> float:
+    raw = environ.get(name, "").strip()
+    if not raw:
+        return default
+    try:
+        value = float(raw)
+    except ValueError:
+        raise LimitError(f"{name} must be a number of {unit} in [{low:g}, {high:g}], got {raw!r}") from None
+    if not (math.isfinite(value) and low <= value <= high):
+        raise LimitError(f"{name} must be a number of {unit} in [{low:g}, {high:g}], got {raw!r}")
+    return value
+
+
+def session_budget(environ: Mapping[str, str] | None = None) -> float:
+    """The wall-time budget of one request [s], from ``ROTORLAB_SESSION_BUDGET`` (default 20 s).
+
+    Raises
+    ------
+    LimitError
+        If the variable is set to something other than a number in [0.5, 600] s.
+    """
+    env = os.environ if environ is None else environ
+    return _float_env(env, BUDGET_ENV, DEFAULT_SESSION_BUDGET, MIN_SESSION_BUDGET, MAX_SESSION_BUDGET, "seconds")
+
+
+def compute_threads(environ: Mapping[str, str] | None = None) -> int:
+    """Size of the shared compute pool [-], from ``ROTORLAB_NUM_THREADS`` (0 or unset: the default 4)."""
+    env = os.environ if environ is None else environ
+    value = _float_env(env, COMPUTE_THREADS_ENV, DEFAULT_COMPUTE_THREADS, 0, 64, "threads")
+    if value != int(value):
+        raise LimitError(f"{COMPUTE_THREADS_ENV} must be an integer in [0, 64], got {env[COMPUTE_THREADS_ENV]!r}")
+    return int(value) or DEFAULT_COMPUTE_THREADS
+
+
+def check_size(name: str, value: int, maximum: int) -> int:
+    """``value`` if it is an integer in [1, ``maximum``], else :class:`SizeLimitError` naming the bound.
+
+    Parameters
+    ----------
+    name : str
+        What is counted, for the message (e.g. ``"time steps"``).
+    value : int
+        The requested count [-].
+    maximum : int
+        Its bound, one of this module's ``MAX_*`` constants [-].
+    """
+    if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= maximum:
+        raise SizeLimitError(f"{name} must be an integer in [1, {maximum}] on this server, got {value!r}")
+    return value
+
+
+_POOL: ThreadPoolExecutor | None = None
+_POOL_LOCK = threading.Lock()
+
+
+def compute_pool() -> ThreadPoolExecutor:
+    """The process-wide pool of compute threads (created on first use with :func:`compute_threads` workers)."""
+    global _POOL
+    with _POOL_LOCK:
+        if _POOL is None:
+            _POOL = ThreadPoolExecutor(max_workers=compute_threads(), thread_name_prefix="rotorlab-compute")
+        return _POOL
+
+
+async def run_within_budget(fn: Callable[..., T], /, *args: Any, budget: float | None = None, **kwargs: Any) -> T:
+    """``fn(*args, **kwargs)`` in the shared compute pool, awaited for at most ``budget`` seconds.
+
+    Parameters
+    ----------
+    fn : callable
+        The computation (a pure function of its arguments, e.g. a cached ``app.*.compute`` call).
+    *args, **kwargs
+        Its arguments.
+    budget : float, optional
+        Wall-time limit [s], queueing included; default :func:`session_budget`.
+
+    Raises
+    ------
+    BudgetExceeded
+        After ``budget`` seconds; the message says so in words a user can act on.
+    """
+    limit = session_budget() if budget is None else budget
+    loop = asyncio.get_running_loop()
+    future = loop.run_in_executor(compute_pool(), functools.partial(fn, *args, **kwargs))
+    try:
+        return await asyncio.wait_for(future, timeout=limit)
+    except TimeoutError:
+        raise BudgetExceeded(
+            f"This computation took longer than the server's budget of {limit:g} s and was stopped. "
+            "Choose a smaller case (fewer speeds, a shorter or faster run-up) or try again when fewer people "
+            "are computing."
+        ) from None

@@ -1,0 +1,352 @@
+"""Serve the dashboard: the one way to start it (``make run``, the Dockerfile and ``rotorlab serve`` use it).
+
+``python -m app.server`` (from the repository root) reads its configuration from the environment, checks
+every value (a bad one stops it with a message naming the variable, exit status 2), then replaces itself with
+``panel serve app/main.py`` with:
+
+* ``/liveness`` on (the container's HEALTHCHECK), the admin page and every REST endpoint off;
+* the websocket origins allowed explicitly (Bokeh refuses any other ``Origin``);
+* sessions whose browser went away destroyed after :data:`UNUSED_SESSION_LIFETIME_MS` (checked every
+  :data:`CHECK_UNUSED_SESSIONS_MS`), a websocket ping every :data:`KEEP_ALIVE_MS` (proxies drop idle
+  connections after about a minute), and client messages capped at :data:`WEBSOCKET_MAX_MESSAGE_BYTES`;
+* this file as Panel's ``--setup`` script, run in every server process before it serves: it registers the
+  panel-material-ui extension bundle (with ``--num-procs`` a page rendered by one process would otherwise get
+  404s for its assets from another, /work/shared/reference/panel.md section 6.6), releases what a session holds
+  when it is destroyed, and refuses sessions beyond ``ROTORLAB_MAX_SESSIONS`` with a notice.
+
+Environment variables
+---------------------
+ROTORLAB_ADDRESS
+    Interface to listen on (default ``localhost``; ``0.0.0.0`` in the container).
+ROTORLAB_PORT
+    TCP port, 1-65535 (default 5006).
+ROTORLAB_ALLOW_WEBSOCKET_ORIGIN
+    Comma-separated ``host[:port]`` the browser uses to reach the app, e.g. the public name behind a reverse
+    proxy (default ``localhost:PORT,127.0.0.1:PORT``; the older ``BOKEH_ALLOW_WS_ORIGIN`` is read if this is
+    unset). A bare ``*`` is refused: it would let any web page drive the sessions.
+ROTORLAB_NUM_PROCS
+    Server processes, 1-32 (default 1). Each has its own caches and sessions; Tornado does not balance them.
+ROTORLAB_NUM_THREADS
+    Threads for Panel's callbacks and for the shared compute pool of :mod:`app.limits`, 0-64 (default 4).
+ROTORLAB_SESSION_BUDGET
+    Wall-time budget of one computation [s], 0.5-600 (default 20), see :func:`app.limits.session_budget`.
+ROTORLAB_MAX_SESSIONS
+    Optional: most live sessions per process; a further visitor sees a "laboratory full" notice instead of the
+    app (no computation is started for it).
+"""
+
+import contextlib
+import ipaddress
+import os
+import re
+import sys
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+ROOT = Path(__file__).resolve().parent.parent
+if str(ROOT) not in sys.path:  # run as a file (Panel's --setup) or with -m from elsewhere
+    sys.path.insert(0, str(ROOT))
+
+from app import limits  # noqa: E402  (light: no panel, no numerics)
+
+APP = ROOT / "app" / "main.py"
+SERVER_SCRIPT = Path(__file__).resolve()
+
+DEFAULT_ADDRESS = "localhost"
+DEFAULT_PORT = 5006
+DEFAULT_NUM_PROCS = 1
+#: Panel callbacks' thread pool [-] (``--num-threads``); the same number sizes the compute pool.
+DEFAULT_NUM_THREADS = limits.DEFAULT_COMPUTE_THREADS
+MAX_NUM_PROCS = 32
+MAX_NUM_THREADS = 64
+MAX_SESSIONS_LIMIT = 10_000
+#: How often sessions without a connection are looked for [ms] (Bokeh's default: 17 s).
+CHECK_UNUSED_SESSIONS_MS = 5_000
+#: How long a session may stay without a connection before it is destroyed [ms]. It also covers the time
+#: between the page's HTTP request and its websocket connection, which is well under a second on a LAN but can
+#: take seconds on a loaded class Wi-Fi (Bokeh's default: 15 s).
+UNUSED_SESSION_LIFETIME_MS = 15_000
+#: Websocket ping interval [ms]: below the usual 60 s idle timeout of reverse proxies (nginx proxy_read_timeout).
+KEEP_ALIVE_MS = 20_000
+#: Largest message a browser may send [bytes]. Widget changes are a few hundred bytes; a file upload arrives
+#: base64-encoded (4/3) in one message, so this is the upload limit of app.limits with margin for the framing.
+#: Bokeh's default is 20 MiB.
+WEBSOCKET_MAX_MESSAGE_BYTES = 1024 * 1024
+#: Minimum time between two garbage collections after destroyed sessions [s]: a full collection of the
+#: server's heap blocks the event loop for ~0.1 s, so a class leaving at once triggers a few, not fifty.
+GC_INTERVAL = 5.0
+
+ENV_VARIABLES = (
+    "ROTORLAB_ADDRESS",
+    "ROTORLAB_PORT",
+    "ROTORLAB_ALLOW_WEBSOCKET_ORIGIN",
+    "ROTORLAB_NUM_PROCS",
+    "ROTORLAB_NUM_THREADS",
+    "ROTORLAB_SESSION_BUDGET",
+    "ROTORLAB_MAX_SESSIONS",
+)
+_LABEL = r"[A-Za-z0-9_]([A-Za-z0-9_-]{0,61}[A-Za-z0-9])?"
+_HOSTNAME = re.compile(rf"(?=.{{1,253}}$){_LABEL}(\.{_LABEL})*\.?")
+_ORIGIN_HOST = re.compile(r"(\*\.)?" + _HOSTNAME.pattern)
+
+
+class ConfigError(ValueError):
+    """A bad server setting; the message names the environment variable, what it must be and what it got."""
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class ServerConfig:
+    """The validated settings of one server (see the module docstring for their meaning).
+
+    Parameters
+    ----------
+    address : str
+        Interface to listen on.
+    port : int
+        TCP port [-].
+    allow_websocket_origin : tuple of str
+        ``host[:port]`` entries a websocket ``Origin`` may name.
+    num_procs, num_threads : int
+        Server processes and callback threads [-].
+    session_budget : float
+        Wall-time budget of one computation [s].
+    max_sessions : int or None
+        Most live sessions per process [-] (None: no limit).
+    """
+
+    address: str = DEFAULT_ADDRESS
+    port: int = DEFAULT_PORT
+    allow_websocket_origin: tuple[str, ...] = ()
+    num_procs: int = DEFAULT_NUM_PROCS
+    num_threads: int = DEFAULT_NUM_THREADS
+    session_budget: float = limits.DEFAULT_SESSION_BUDGET
+    max_sessions: int | None = None
+
+
+def _integer(environ: Mapping[str, str], name: str, default: int | None, low: int, high: int) -> int | None:
+    raw = environ.get(name, "").strip()
+    if not raw:
+        return default
+    if not re.fullmatch(r"[+]?\d{1,9}", raw) or not low <= int(raw) <= high:
+        raise ConfigError(f"{name} must be an integer in [{low}, {high}], got {raw!r}")
+    return int(raw)
+
+
+def _address(environ: Mapping[str, str]) -> str:
+    raw = environ.get("ROTORLAB_ADDRESS", "").strip() or DEFAULT_ADDRESS
+    try:
+        return str(ipaddress.ip_address(raw))
+    except ValueError:
+        pass
+    if not _HOSTNAME.fullmatch(raw):
+        raise ConfigError(f"ROTORLAB_ADDRESS must be an IP address or a host name (e.g. 0.0.0.0), got {raw!r}")
+    return raw
+
+
+def _origins(environ: Mapping[str, str], port: int) -> tuple[str, ...]:
+    name = "ROTORLAB_ALLOW_WEBSOCKET_ORIGIN"
+    raw = environ.get(name, "").strip()
+    if not raw and environ.get("BOKEH_ALLOW_WS_ORIGIN", "").strip():
+        name, raw = "BOKEH_ALLOW_WS_ORIGIN", environ["BOKEH_ALLOW_WS_ORIGIN"].strip()
+    if not raw:
+        return (f"localhost:{port}", f"127.0.0.1:{port}")
+    origins = []
+    for item in (part.strip() for part in raw.split(",")):
+        host, _, origin_port = item.rpartition(":") if ":" in item else (item, "", "")
+        valid_port = not origin_port or (origin_port.isdigit() and 1 <= int(origin_port) <= 65535)
+        if item == "*" or not host or not _ORIGIN_HOST.fullmatch(host) or not valid_port:
+            raise ConfigError(
+                f"{name} must be a comma-separated list of host[:port] without scheme or path "
+                f"(e.g. rotorlab.example.org or localhost:5006; '*' is refused), got {item!r} in {raw!r}"
+            )
+        origins.append(item)
+    return tuple(dict.fromkeys(origins))
+
+
+def config_from_env(environ: Mapping[str, str] | None = None) -> ServerConfig:
+    """The :class:`ServerConfig` described by ``environ`` (default ``os.environ``).
+
+    Raises
+    ------
+    ConfigError
+        (a ``ValueError``) naming the first bad variable, its allowed values and what it got.
+    """
+    env = os.environ if environ is None else environ
+    port = _integer(env, "ROTORLAB_PORT", DEFAULT_PORT, 1, 65535)
+    assert port is not None
+    try:
+        budget = limits.session_budget(env)
+    except limits.LimitError as exc:
+        raise ConfigError(str(exc)) from None
+    return ServerConfig(
+        address=_address(env),
+        port=port,
+        allow_websocket_origin=_origins(env, port),
+        num_procs=_integer(env, "ROTORLAB_NUM_PROCS", DEFAULT_NUM_PROCS, 1, MAX_NUM_PROCS) or DEFAULT_NUM_PROCS,
+        num_threads=_integer(env, "ROTORLAB_NUM_THREADS", DEFAULT_NUM_THREADS, 0, MAX_NUM_THREADS) or 0,
+        session_budget=budget,
+        max_sessions=_integer(env, "ROTORLAB_MAX_SESSIONS", None, 1, MAX_SESSIONS_LIMIT),
+    )
+
+
+def panel_command(config: ServerConfig) -> list[str]:
+    """The ``panel serve`` command line for ``config`` (run with this interpreter: ``python -m panel``)."""
+    cmd = [sys.executable, "-m", "panel", "serve", str(APP), "--index", "main"]
+    cmd += ["--address", config.address, "--port", str(config.port)]
+    for origin in config.allow_websocket_origin:
+        cmd += ["--allow-websocket-origin", origin]
+    cmd += ["--num-procs", str(config.num_procs), "--num-threads", str(config.num_threads)]
+    cmd += ["--liveness", "--setup", str(SERVER_SCRIPT)]
+    cmd += ["--check-unused-sessions", str(CHECK_UNUSED_SESSIONS_MS)]
+    cmd += ["--unused-session-lifetime", str(UNUSED_SESSION_LIFETIME_MS)]
+    cmd += ["--keep-alive", str(KEEP_ALIVE_MS)]
+    cmd += ["--websocket-max-message-size", str(WEBSOCKET_MAX_MESSAGE_BYTES)]
+    return cmd
+
+
+def server_environment(config: ServerConfig, environ: Mapping[str, str] | None = None) -> dict[str, str]:
+    """The environment of the server: the validated values written back, Bokeh's own origin list removed.
+
+    ``BOKEH_ALLOW_WS_ORIGIN`` is dropped because Bokeh would add it to the origins given on the command line;
+    the command line is the one list.
+    """
+    env = dict(os.environ if environ is None else environ)
+    env.pop("BOKEH_ALLOW_WS_ORIGIN", None)
+    env.update(
+        ROTORLAB_NUM_THREADS=str(config.num_threads),
+        ROTORLAB_SESSION_BUDGET=repr(config.session_budget),
+    )
+    if config.max_sessions is None:
+        env.pop("ROTORLAB_MAX_SESSIONS", None)
+    else:
+        env["ROTORLAB_MAX_SESSIONS"] = str(config.max_sessions)
+    return env
+
+
+def main(argv: Sequence[str] | None = None, environ: Mapping[str, str] | None = None) -> int:
+    """Check the configuration and become the server (``os.execve``); returns 2 on a bad configuration.
+
+    ``--check`` only prints the command that would run.
+    """
+    args = list(sys.argv[1:] if argv is None else argv)
+    if args not in ([], ["--check"]):
+        print(f"usage: python -m app.server [--check]; configure with {', '.join(ENV_VARIABLES)}", file=sys.stderr)
+        return 2
+    try:
+        config = config_from_env(environ)
+    except ConfigError as exc:
+        print(f"rotorlab server: configuration error: {exc}", file=sys.stderr)
+        return 2
+    cmd = panel_command(config)
+    if args == ["--check"]:
+        print(" ".join(cmd))
+        return 0
+    os.execve(sys.executable, cmd, server_environment(config, environ))
+    return 0  # pragma: no cover  (execve does not return)
+
+
+# ------------------------------------------------------------------------- inside the server (--setup)
+#: Ids of this process's sessions that were shown the "full" notice (they do not count as live).
+_REFUSED: set[str] = set()
+#: Monotonic time of the last garbage collection after a destroyed session [s], and whether one is scheduled.
+_GC_STATE: dict[str, Any] = {"last": 0.0, "scheduled": False}
+
+
+def _register_extensions() -> None:
+    """Register panel-material-ui's Bokeh extension bundle in this process (the --num-procs 404 fix)."""
+    import panel_material_ui  # noqa: F401  (registers the MUI Bokeh models)
+    from bokeh.embed.bundle import _bundle_extensions  # private, Bokeh 3.9: fills extension_dirs
+    from bokeh.resources import Resources
+
+    _bundle_extensions(None, Resources(mode="server"))
+
+
+def live_sessions(session_context: Any) -> int:
+    """Sessions of this process's app that show the app, the one being created included [-]."""
+    app_context = session_context.server_context.application_context
+    ids = {s.id for s in app_context.sessions} | set(getattr(app_context, "_pending_sessions", {}))
+    return len(ids - _REFUSED)
+
+
+def _refuse_if_full(session_context: Any) -> None:
+    """Session-created hook: beyond ROTORLAB_MAX_SESSIONS the document gets a notice instead of the app."""
+    raw = os.environ.get("ROTORLAB_MAX_SESSIONS", "").strip()
+    if not raw or live_sessions(session_context) <= int(raw):
+        return
+    import panel as pn
+
+    _REFUSED.add(session_context.id)
+    doc = session_context._document
+    notice = pn.pane.Alert(
+        f"The laboratory is full: this server takes {int(raw)} people at a time. Please try again in a minute.",
+        alert_type="warning",
+    )
+
+    def replace() -> None:  # runs after the app script: its page is dropped before anything is computed
+        doc.clear()
+        notice.server_doc(doc, title="rotorlab: full")
+
+    doc.add_next_tick_callback(replace)
+
+
+def _collect() -> None:
+    """A full garbage collection (the pages' param watchers form reference cycles), then a heap trim."""
+    import gc
+    import time
+
+    _GC_STATE.update(last=time.monotonic(), scheduled=False)
+    gc.collect()
+    _trim_heap()
+
+
+def _release_session(session_context: Any) -> None:
+    """Session-destroyed hook: forget the session here and collect its garbage (at most every GC_INTERVAL).
+
+    Panel itself destroys the document, its models, callbacks and location; what remains of a session are
+    the app's objects, freed by the cyclic collector. A collection is scheduled rather than run each time so
+    that a class leaving at once costs a few collections, not fifty.
+    """
+    import time
+
+    from tornado.ioloop import IOLoop
+
+    _REFUSED.discard(session_context.id)
+    if _GC_STATE["scheduled"]:
+        return
+    _GC_STATE["scheduled"] = True
+    wait = max(0.0, GC_INTERVAL - (time.monotonic() - _GC_STATE["last"]))
+    IOLoop.current().call_later(wait, _collect)
+
+
+def _trim_heap() -> None:
+    """Give freed heap pages back to the OS (glibc ``malloc_trim``); a no-op elsewhere."""
+    import ctypes
+    import ctypes.util
+
+    name = ctypes.util.find_library("c")
+    if name is None:
+        return
+    with contextlib.suppress(OSError, AttributeError):
+        ctypes.CDLL(name).malloc_trim(0)
+
+
+def install_session_hooks() -> None:
+    """What the --setup run does in each server process."""
+    import panel as pn
+
+    _register_extensions()
+    pn.state.on_session_created(_refuse_if_full)
+    pn.state.on_session_destroyed(_release_session)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
+elif __name__ == "panel_setup_module":
+    # `panel serve --setup app/server.py` executes this file in a module it does not register in sys.modules
+    # (so this file has no `from __future__ import annotations`: dataclasses would look the module up). The
+    # hooks are taken from the imported module, so that one copy of their state exists per process.
+    import app.server
+
+    app.server.install_session_hooks()
