@@ -34,6 +34,8 @@ DEFAULT_PRESET = "paper001_fe_rotor"
 DEFAULT_UNBALANCE = 0.003 * 0.025
 #: Support stiffness range offered, as log10 of k in N/m [-]: soft pedestals (1e4) to rigid (1e10).
 LOG_K_BOUNDS = (4.0, 10.0)
+#: Orbit views offered (label -> order kept; 0 = the raw orbit).
+ORBIT_FILTERS: dict[str, float] = {"raw": 0.0, "1X": 1.0, "2X": 2.0}
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -229,6 +231,13 @@ class FERotorForm(param.Parameterized):
         label="compare with the healthy rotor",
         doc="Overlay the uncracked rotor's Campbell diagram and run-up and show the critical-speed shift "
         "and the peak change (only when a/D > 0).",
+    )
+    orbit_filter: param.Selector[str] = param.Selector(
+        default="raw",
+        objects=list(ORBIT_FILTERS),
+        label="orbit shown",
+        doc="The run-up orbit at the output node: raw (with the static sag and every order), or filtered to 1X "
+        "or 2X by angle-domain order filtering; red dots mark the keyphasor (shaft angle 0).",
     )
     settings = param.ClassSelector(
         class_=FESettings,

@@ -10,16 +10,19 @@ drives the run-up, which is computed off the event loop with a busy indicator, t
 from __future__ import annotations
 
 import asyncio
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import holoviews as hv
+import numpy as np
 import panel as pn
 import panel_material_ui as pmui
 import param
 from panel_material_ui.template.base import Page
 
-from app.fe import compute, plots
+from app.fe import analysis_plots, compute, notes, plots
+from app.fe.analysis import RunUpAnalysis, analyse
 from app.fe.compute import RunUp
 from app.fe.forms import PRESETS, FERotorForm, FESettings
 from app.forms import field_names
@@ -28,61 +31,44 @@ from rotorlab.analyses.campbell import CampbellResult
 
 ASSETS = Path(__file__).resolve().parents[2] / "assets"
 TITLE = "rotorlab · cracked FE rotor"
-INTRO = (
-    "A finite-element rotor on flexible, damped supports after Mehralian, Firouz-Abadi & Yousefi (paper 001): "
-    "by default the aluminium shaft of their Table 1 (L = 1.2 m, D = 50 mm, 12 Euler-Bernoulli elements, "
-    "supports k = 1e5 N/m, c = 20 N s/m, 3 g unbalance at 25 mm at mid-span). Set a crack depth a/D > 0 to "
-    "crack it. The Campbell diagram and the unbalance response follow the sliders at once; the run-up is "
-    "recomputed when a slider is released."
-)
-CAMPBELL_NOTE = r"""
-**What to look for.** Each curve is a damped natural frequency f = Im(λ)/2π of the rotor at spin speed Ω,
-from the quadratic eigenproblem (λ²M + λ(C + ΩG) + K)φ = 0 (paper 001, eq. 20). The gyroscopic matrix G
-splits each pair into a forward whirl (rising, solid) and a backward whirl (falling, dashed). Where a branch
-crosses a line f = hΩ/60 (1X, 2X, 3X) the rotor has a critical speed (diamonds): 1X by unbalance, 2X and 3X
-by the breathing crack and gravity. Stiffer supports raise the low, support-dominated modes. A crack lowers
-the bending frequencies (here frozen open at shaft angle 0) and, with the healthy rotor overlaid (faint),
-the shift of the first critical speed is its signature; red bands would mark speeds with an unstable mode.
-"""
-BODE_NOTE = r"""
-**What to look for.** The steady response X(t) = Re(x e^{iΩt}) to the unbalance force mεΩ² at the unbalance
-(or disc) node of the uncracked rotor: the amplitude peaks at the 1X critical speeds of the Campbell diagram
-and the phase of X lags by 90° there and by ~180° above. Support damping c lowers and widens the peak; with
-c = 0 the peak is unbounded. A linear harmonic solution has no breathing crack, so the crack's effect shows
-in the run-up below.
-"""
-RUNUP_NOTE = r"""
-**What to look for.** The rotor accelerates from rest at α to the end speed (Ω = αt) with gravity and its
-crack breathing (HHT-α time integration on 12 modes plus static corrections). The envelope is the orbit
-radius at mid-span per revolution: it peaks just **after** the 1X critical speed, later and lower the faster
-the run-up (the rotor has no time to build the steady resonance). A crack adds 2X and 3X peaks at 1/2 and
-1/3 of the critical speed (sub-critical resonances) and lowers the main one; the dashed curve is the healthy
-rotor. The waveform shows the beating after the passage; the orbit shows the last revolutions at the held end
-speed, where the free vibration left by the passage still beats with the 1X orbit while the support damping
-removes it (an inner loop would be the crack's 2X).
-"""
-SHAFT_NOTE = r"""
-**What to look for.** The whole shaft at the instant of the largest mid-span deflection, X (vertical,
-gravity down) and Y along the axis z, nodes marked; drag to rotate, the view is kept when the data change.
-On soft supports the first critical speed is a near-rigid bounce of the shaft on its supports, so the shape
-is almost straight; stiff supports leave the bending shape.
-"""
 _WIDGETS: dict[type[param.Parameter[Any]], type[Any]] = {
     param.Number: pmui.FloatSlider,
     param.Selector: pmui.Select,
     param.Boolean: pmui.Switch,
 }
-RunUps = tuple[RunUp, RunUp | None]
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class RunUpViews:
+    """What the run-up views draw: the run-up, the healthy rotor's (or None) and their analyses."""
+
+    run: RunUp
+    healthy: RunUp | None
+    analysis: RunUpAnalysis
+    healthy_analysis: RunUpAnalysis | None
 
 
 def _values(form: FERotorForm) -> dict[str, Any]:
     return {name: getattr(form, name) for name in field_names(form)}
 
 
-def runups(settings: FESettings, compare: bool) -> RunUps:
-    """The run-up for ``settings`` and, if ``compare`` and cracked, the healthy rotor's (cached)."""
-    healthy = compute.runup(settings, healthy=True) if compare and settings.cracked else None
-    return compute.runup(settings), healthy
+def _finite(run: RunUp) -> RunUp:
+    tr = run.result
+    if not all(np.isfinite(a).all() for a in (tr.t, tr.speed, tr.angle, tr.x, tr.y)):
+        raise ValueError("the run-up produced non-finite values (NaN or inf); nothing was plotted")
+    return run
+
+
+def runups(settings: FESettings, compare: bool) -> RunUpViews:
+    """The run-up for ``settings`` and, if ``compare`` and cracked, the healthy rotor's (cached), analysed.
+
+    Raises ValueError when a result holds NaN or inf (the page then shows the message and keeps its views).
+    """
+    healthy = _finite(compute.runup(settings, healthy=True)) if compare and settings.cracked else None
+    run = _finite(compute.runup(settings))
+    return RunUpViews(
+        run=run, healthy=healthy, analysis=analyse(run), healthy_analysis=analyse(healthy) if healthy else None
+    )
 
 
 def _criticals_line(cr: CampbellResult) -> str:
@@ -136,17 +122,20 @@ def runup_readout(run: RunUp, healthy: RunUp | None) -> str:
 class FERotorPage(pn.viewable.Viewer):
     """The FE rotor page: ``sidebar`` (controls) and ``__panel__`` (the views)."""
 
-    runup = param.Parameter(default=None, doc="(run-up, healthy run-up or None) for the settled form.")
+    runup = param.Parameter(default=None, doc="RunUpViews of the settled form (run-up, healthy, analyses).")
 
     def __init__(self, **params: Any) -> None:
         super().__init__(**params)
-        #: Live form: follows every slider movement (Campbell, unbalance response).
+        #: Live form: follows every slider movement (Campbell, unbalance response, mode shape).
         self.form = FERotorForm()
-        #: Settled form: follows a slider when it is released (the run-up).
+        #: Settled form: follows a slider when it is released (the run-up and its analysis).
         self.settled = FERotorForm(**_values(self.form))
         self.widgets: dict[str, Any] = {name: self._widget(name) for name in field_names(self.form)}
         self._generation = 0
+        self.runup_alert = pmui.Alert("", alert_type="error", visible=False, sizing_mode="stretch_width",
+                                      title="The run-up could not be shown")  # fmt: skip
         self._runup_box = pmui.Column(sizing_mode="stretch_width")
+        self._analysis_box = pmui.Column(sizing_mode="stretch_width")
         self.runup = runups(self.settled.current(), self.settled.compare)
         self.settled.param.watch(self._request_runup, ["settings", "compare"])
         self.sidebar = pn.Column(
@@ -156,6 +145,8 @@ class FERotorPage(pn.viewable.Viewer):
             *[self.widgets[n] for n in ("crack_depth", "crack_model", "crack_position")],
             pmui.Typography("Run-up", variant="subtitle2"),
             *[self.widgets[n] for n in ("end_speed", "acceleration", "unbalance", "compare")],
+            pmui.Typography("Views", variant="subtitle2"),
+            self.widgets["orbit_filter"],
             pn.pane.Markdown(self.form.param.settings.rx.pipe(_support_text), sizing_mode="stretch_width"),
             sizing_mode="stretch_width",
         )
@@ -175,20 +166,28 @@ class FERotorPage(pn.viewable.Viewer):
         """Copy the live values into the settled form (e.g. after a programmatic change)."""
         self.settled.param.update(**_values(self.form))
 
+    def _show(self, result: RunUpViews | Exception) -> None:
+        if isinstance(result, Exception):
+            self.runup_alert.object = f"{result} (the views show the last valid run-up)."
+            self.runup_alert.visible = True
+            return
+        self.runup_alert.visible = False
+        self.runup = result
+
     def _request_runup(self, *_: Any) -> None:
         self._generation += 1
         generation, settings, compare = self._generation, self.settled.current(), self.settled.compare
         doc = pn.state.curdoc
         if doc is None or doc.session_context is None:  # no server session (tests, notebooks): compute here
-            self.runup = runups(settings, compare)
+            self._show(_attempt(settings, compare))
             return
-        self._runup_box.loading = True
+        self._runup_box.loading = self._analysis_box.loading = True
 
         async def job() -> None:
-            result = await asyncio.to_thread(runups, settings, compare)
+            result = await asyncio.to_thread(_attempt, settings, compare)
             if generation == self._generation:  # a newer request owns the view
-                self.runup = result
-                self._runup_box.loading = False
+                self._show(result)
+                self._runup_box.loading = self._analysis_box.loading = False
 
         pn.state.execute(job)
 
@@ -212,51 +211,83 @@ class FERotorPage(pn.viewable.Viewer):
         rotor = compute.build_rotor(settings, healthy=True)
         return plots.bode_plots(compute.unbalance_response(settings), compute.output_node(rotor))[which]
 
+    @staticmethod
+    def orbit(views: RunUpViews, which: str) -> hv.Overlay:
+        """The run-up orbit at the output node, raw or filtered to ``which``, healthy overlaid."""
+        return analysis_plots.keyphasor_orbit_plot(views.analysis, which, views.healthy_analysis)
+
+    def _dmap(self, fn: Any, *refs: Any, stretch: bool = True) -> pn.pane.HoloViews:
+        return pn.pane.HoloViews(hv.DynamicMap(pn.bind(fn, *refs)), sizing_mode="stretch_width" if stretch else None)
+
+    def _runup_views(self) -> list[Any]:
+        run = self.param.runup
+        return [
+            self.runup_alert,
+            pn.pane.Markdown(run.rx.pipe(lambda v: runup_readout(v.run, v.healthy)), sizing_mode="stretch_width"),
+            self._dmap(lambda v: plots.envelope_plot(v.run, v.healthy), run),
+            self._dmap(lambda v: plots.waveform_plot(v.run), run),
+            pn.pane.Markdown(notes.RUNUP, sizing_mode="stretch_width"),
+            pn.pane.Plotly(run.rx.pipe(lambda v: plots.shaft_figure(v.run, v.healthy)), sizing_mode="stretch_width",
+                           name="fe_shaft"),
+            pn.pane.Markdown(notes.SHAFT, sizing_mode="stretch_width"),
+        ]  # fmt: skip
+
+    def _analysis_views(self) -> list[Any]:
+        run = self.param.runup
+        side = {"sizing_mode": "stretch_width"}
+        return [
+            self._dmap(lambda v: analysis_plots.spectrogram_plot(v.analysis), run),
+            pn.pane.Markdown(notes.SPECTROGRAM, **side),
+            self._dmap(lambda v: analysis_plots.order_bode_plots(v.analysis, v.healthy_analysis)[0], run),
+            pmui.Row(
+                self._dmap(lambda v: analysis_plots.order_bode_plots(v.analysis, v.healthy_analysis)[1], run),
+                self._dmap(lambda v: analysis_plots.polar_plot(v.analysis, v.healthy_analysis), run, stretch=False),
+                **side,
+            ),
+            pn.pane.Markdown(notes.ORDERS, **side),
+            pn.pane.Plotly(run.rx.pipe(lambda v: analysis_plots.waterfall_figure(v.analysis)), name="fe_waterfall",
+                           **side),
+            pn.pane.Markdown(notes.WATERFALL, **side),
+            pmui.Row(
+                self._dmap(lambda v: analysis_plots.full_spectrum_plot(v.analysis, v.healthy_analysis), run),
+                self._dmap(self.orbit, run, self.form.param.orbit_filter, stretch=False),
+                **side,
+            ),
+            pmui.Row(pn.pane.Markdown(notes.FULL, **side), pn.pane.Markdown(notes.ORBIT, **side), **side),
+        ]  # fmt: skip
+
     def __panel__(self) -> pn.viewable.Viewable:
         live = (self.form.param.settings, self.form.param.compare)
-        run = self.param.runup
         campbell = pmui.Column(
-            pn.pane.HoloViews(hv.DynamicMap(pn.bind(self.campbell_plot, *live)), sizing_mode="stretch_width"),
+            self._dmap(self.campbell_plot, *live),
             pn.pane.Markdown(pn.bind(self.campbell_text, *live), sizing_mode="stretch_width"),
-            pn.pane.Markdown(CAMPBELL_NOTE, sizing_mode="stretch_width"),
+            pn.pane.Markdown(notes.CAMPBELL, sizing_mode="stretch_width"),
             sizing_mode="stretch_width",
         )
         bode = pmui.Column(
-            *[
-                pn.pane.HoloViews(hv.DynamicMap(pn.bind(self.bode, self.form.param.settings, i)),
-                                  sizing_mode="stretch_width")
-                for i in (0, 1)
-            ],
-            pn.pane.Markdown(BODE_NOTE, sizing_mode="stretch_width"),
+            *[self._dmap(self.bode, self.form.param.settings, i) for i in (0, 1)],
+            pn.pane.Markdown(notes.BODE, sizing_mode="stretch_width"),
             sizing_mode="stretch_width",
-        )  # fmt: skip
-        self._runup_box[:] = [
-            pn.pane.Markdown(run.rx.pipe(lambda r: runup_readout(*r)), sizing_mode="stretch_width"),
-            pn.pane.HoloViews(hv.DynamicMap(pn.bind(lambda r: plots.envelope_plot(*r), run)),
-                              sizing_mode="stretch_width"),
-            pmui.Row(
-                pn.pane.HoloViews(hv.DynamicMap(pn.bind(lambda r: plots.waveform_plot(r[0]), run)),
-                                  sizing_mode="stretch_width"),
-                pn.pane.HoloViews(hv.DynamicMap(pn.bind(lambda r: plots.orbit_plot(r[0]), run))),
-                sizing_mode="stretch_width",
-            ),
-            pn.pane.Markdown(RUNUP_NOTE, sizing_mode="stretch_width"),
-            pn.pane.Plotly(pn.bind(_shaft, run), sizing_mode="stretch_width",
-                           name="fe_shaft"),
-            pn.pane.Markdown(SHAFT_NOTE, sizing_mode="stretch_width"),
-        ]  # fmt: skip
+        )
+        self._runup_box[:] = self._runup_views()
+        self._analysis_box[:] = self._analysis_views()
         return pmui.Column(
-            pn.pane.Markdown(INTRO, sizing_mode="stretch_width"),
+            pn.pane.Markdown(notes.INTRO, sizing_mode="stretch_width"),
             pn.pane.Markdown(self.form.param.preset.rx.pipe(lambda p: f"**Preset:** {PRESETS[p]}")),
             _card("Campbell diagram: natural frequencies, critical speeds, stability", campbell),
             _card("Unbalance response (Bode)", bode),
             _card("Run-up through the critical speed", self._runup_box),
+            _card("Run-up analysis: spectrogram, order tracking, waterfall, full spectrum, orbit", self._analysis_box),
             sizing_mode="stretch_width",
         )
 
 
-def _shaft(runs: RunUps) -> dict[str, Any]:
-    return plots.shaft_figure(*runs)
+def _attempt(settings: FESettings, compare: bool) -> RunUpViews | Exception:
+    """``runups`` or the error it raised (shown by the page instead of a traceback)."""
+    try:
+        return runups(settings, compare)
+    except (ValueError, ArithmeticError) as exc:
+        return exc
 
 
 def _support_text(settings: FESettings) -> str:

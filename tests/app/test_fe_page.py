@@ -175,7 +175,7 @@ def test_page_sliders_drive_live_and_settled_forms() -> None:
     live = _curve(page.campbell_plot(page.form.settings, True), "critical speeds")[0]
     slider.value_throttled = 6.0  # release
     assert page.settled.settings.support_stiffness == pytest.approx(1.0e6)
-    assert page.runup is not before and page.runup[0].result.success
+    assert page.runup is not before and page.runup.run.result.success
     assert live[0] > 1.5 * _curve(page.campbell_plot(FESettings(), True), "critical speeds")[0][0]
     assert page.sidebar.objects and create_fe_app().title.startswith("rotorlab")
 
@@ -186,7 +186,7 @@ def test_every_preset_runs_cracked_through_the_page(preset: str) -> None:
     page.form.param.update(preset=preset, crack_depth=0.3)
     page.settle()
     settings = page.settled.settings
-    run, healthy = page.runup
+    run, healthy = page.runup.run, page.runup.healthy
     assert run.result.success and healthy is not None and healthy.result.success  # full length, both rotors
     assert run.result.t[-1] == pytest.approx(compute.runup_duration(settings))
     # the frozen crack mixes the whirl of paper 000's massless shaft (no "F"), so check the 1X crossings only
