@@ -139,3 +139,127 @@ def test_bow_has_first_mode_shape() -> None:
     np.testing.assert_allclose(bow[:, 0], 0.0, atol=1e-20)
     assert np.max(np.abs(bow[:, 1])) == pytest.approx(1e-4)
     assert np.argmax(np.abs(bow[:, 1])) == 2  # symmetric rotor: bow peaks at mid-span
+
+
+# ------------------------------------------------------------------------------ untrusted input (issue 9)
+from rotorlab.io import BOUNDS, MAX_ELEMENTS, MAX_TABLES, parse_rotor_file  # noqa: E402
+
+
+def test_bytes_and_path_forms_agree(tmp_path: Path) -> None:
+    content = (PRESETS / "two_disk_rotor.toml").read_bytes()
+    (tmp_path / "r.toml").write_bytes(content)
+    assert load_rotor(content) == load_rotor(tmp_path / "r.toml") == load_rotor(str(tmp_path / "r.toml"))
+
+
+def test_file_size_is_checked_before_reading(tmp_path: Path) -> None:
+    big = tmp_path / "big.toml"
+    big.write_bytes(b"# padding\n" * 30_000)  # 300 kB of valid TOML comments, over the 256 kB default
+    with pytest.raises(RotorFileError, match=r"rotor file is 300000 bytes; at most 262144 bytes"):
+        load_rotor(big)
+    with pytest.raises(RotorFileError, match=r"at most 262144 bytes"):
+        load_rotor(big.read_bytes())
+    small = (PRESETS / "two_disk_rotor.toml").read_bytes()
+    with pytest.raises(RotorFileError, match=r"at most 100 bytes"):
+        load_rotor(small, max_bytes=100)
+
+
+def test_special_files_and_folders_are_refused(tmp_path: Path) -> None:
+    with pytest.raises(RotorFileError, match="not a regular file"):
+        load_rotor(tmp_path)  # a folder
+    if Path("/dev/zero").exists():  # endless: would never finish reading without the regular-file check
+        with pytest.raises(RotorFileError, match="not a regular file"):
+            load_rotor("/dev/zero")
+    with pytest.raises(RotorFileError, match="cannot be read"):
+        load_rotor(tmp_path / "missing.toml")
+
+
+@pytest.mark.parametrize(
+    ("content", "match"),
+    [
+        (b"\xff\xfe[shaft]", r"not UTF-8 text \(byte 0\)"),
+        (b"[materials\n", r"not valid TOML"),
+        (b"x = " + b"[" * 5000 + b"]" * 5000, r"not valid TOML|unknown key"),
+        (
+            b"shaft = 3\n[materials.s]\ndensity = 1.0\nyoungs_modulus = 1.0\npoisson_ratio = 0.3",
+            r"\[\[shaft\]\] must be a list of tables",
+        ),
+    ],
+    ids=["not-utf8", "unclosed-table", "deep-nesting", "shaft-not-a-list"],
+)
+def test_malformed_files_give_a_message(content: bytes, match: str) -> None:
+    with pytest.raises(RotorFileError, match=match):
+        load_rotor(content)
+
+
+@pytest.mark.parametrize("literal", ["nan", "inf", "-inf", "+nan"])
+def test_nan_and_infinity_literals_are_refused(literal: str) -> None:
+    text = (PRESETS / "two_disk_rotor.toml").read_text(encoding="utf-8")
+    import re
+
+    bad, count = re.subn(r"(?m)^(density\s*=\s*)[^#\n]+", rf"\g<1>{literal}", text, count=1)
+    assert count == 1, "the preset has a density line to replace"
+    with pytest.raises(RotorFileError, match=r"density must be a finite number \[kg/m\^3\]"):
+        load_rotor(bad.encode())
+
+
+@pytest.mark.parametrize(
+    ("path", "value", "match"),
+    [
+        (("materials", "steel", "density"), float("nan"), r"density must be a finite number"),
+        (("materials", "steel", "youngs_modulus"), 10**400, r"youngs_modulus must be a finite number"),
+        (("materials", "steel", "youngs_modulus"), 1e15, r"youngs_modulus must be in \[0, 1e\+13\] \[Pa\]"),
+        (("materials", "steel", "density"), True, r"density must be a finite number"),
+        (("shaft", 0, "length"), 5e3, r"shaft\[0\].length must be in \[0, 1000\] \[m\]"),
+        (("shaft", 0, "elements"), 10**18, r"at most 500 elements \[-\] in all"),
+        (("shaft", 0, "elements"), 2.0, r"elements must be an integer >= 1"),
+        (("shaft", 0, "material"), ["steel"], r"material \['steel'\] is not defined"),
+        (("disk", 0, "mass"), 1e9, r"disk\[0\].mass must be in \[0, 1e\+07\] \[kg\]"),
+        (("disk", 0), "heavy", r"disk\[0\] must be a table"),
+        (("bearing", 0, "kxy"), -1e14, r"bearing\[0\].kxy must be in \[-1e\+13, 1e\+13\] \[N/m\]"),
+        (("bearing",), {"position": 0.0}, r"\[\[bearing\]\] must be a list of tables"),
+        (("materials", "steel"), 7800.0, r"materials.steel must be a table"),
+        (("model",), {"timoshenko": "yes"}, r"model.timoshenko must be true or false"),
+        (("model",), "fast", r"model must be a table"),
+    ],
+    ids=lambda v: str(v)[:20],
+)
+def test_untrusted_values_are_refused_with_their_bound(path: tuple[Any, ...], value: Any, match: str) -> None:
+    with pytest.raises(RotorFileError, match=match):
+        load_rotor(_with(path, value))
+
+
+def test_unknown_keys_are_named_even_when_not_strings() -> None:
+    with pytest.raises(RotorFileError, match=r"rotor file: unknown key\(s\) 'seals', 3; allowed: bearing, bow"):
+        load_rotor({**BASE, "seals": [], 3: 1})
+
+
+def test_element_and_table_counts_are_bounded() -> None:
+    with pytest.raises(RotorFileError, match=r"at most 3 elements"):
+        load_rotor(BASE, max_elements=3)  # the dashboard asks for fewer than MAX_ELEMENTS
+    assert load_rotor(BASE, max_elements=4).n_nodes == 5
+    many = {**BASE, "unbalance": [{"position": 0.5, "mass": 1e-3, "radius": 0.01}] * (MAX_TABLES + 1)}
+    with pytest.raises(RotorFileError, match=rf"\[\[unbalance\]\] may have at most {MAX_TABLES} entries"):
+        load_rotor(many)
+    assert MAX_ELEMENTS * 6 < 4000  # dense eigenproblems of the library stay below ~4000 DOF
+
+
+def test_bounds_admit_every_preset_value() -> None:
+    """The physical ranges are generous: every number of every preset lies well inside them."""
+    import tomllib
+
+    for name in FE_PRESETS:
+        load_rotor(PRESETS / name)  # no bound hit
+        data = tomllib.loads((PRESETS / name).read_text(encoding="utf-8"))
+        for table in data.get("bearing", []):
+            assert all(abs(v) <= BOUNDS["stiffness"][1] / 1e3 for k, v in table.items() if k.startswith("k"))
+
+
+def test_parse_never_writes_or_executes(tmp_path: Path) -> None:
+    """A rotor file is data: parsing a file with code-looking strings returns them as strings, writes nothing."""
+    before = sorted(tmp_path.iterdir())
+    content = b"__import__ = \"os.system('touch pwned')\"\n[model]\ntimoshenko = true\n"
+    parsed = parse_rotor_file(content)
+    assert parsed["__import__"].startswith("os.system")
+    with pytest.raises(RotorFileError, match=r"unknown key\(s\) '__import__'"):
+        load_rotor(content)
+    assert sorted(tmp_path.iterdir()) == before and not Path("pwned").exists()
