@@ -149,9 +149,10 @@ class StudyOutcome:
 
 
 def axis_values(name: str, low: float, high: float, points: int, log: bool) -> tuple[float, ...]:
-    """``points`` values from ``low`` to ``high`` (display units), evenly or log-spaced, in SI units."""
+    """``points`` values from ``low`` to ``high`` (display units), evenly or log-spaced, in SI units, rounded to
+    12 significant digits (50 rather than 49.99999999999999 in a file or a link)."""
     spaced = np.geomspace(low, high, points) if log else np.linspace(low, high, points)
-    return tuple(float(v) for v in spaced * PARAMETERS[name].scale)
+    return tuple(float(f"{v:.12g}") for v in spaced * PARAMETERS[name].scale)
 
 
 def _nearest_node_position(data: Mapping[str, Any], position: float) -> float:

@@ -25,6 +25,7 @@ import panel_material_ui as pmui
 import param
 from panel_material_ui.template.base import Page
 
+from app.common import link_url
 from app.study import compute, plots
 from app.study.compute import StudyOutcome
 from app.study.forms import MAX_CASES, METRICS, NONE, PARAMETERS, StudyForm
@@ -35,6 +36,8 @@ PRESET_FILE = ASSETS / "presets" / "paper001_support_study.toml"
 TITLE = "rotorlab · parameter studies"
 #: Seconds between two refreshes of the progress bar while a study runs.
 POLL_INTERVAL = 0.25
+#: Form fields kept in the URL (prefixed ``study_``, so they do not collide with another page's).
+URL_FIELDS = [name for name in StudyForm.param if name.startswith("study_")]
 INTRO = (
     "Parameter studies of the FE rotor: every case is a full analysis of the rotor with the swept values "
     f"(`rotorlab.sweep`), at most {MAX_CASES} cases per study. Choose the parameters and the metric in the sidebar "
@@ -282,10 +285,12 @@ class StudyPage(pn.viewable.Viewer):
                 self.param.outcome.rx.pipe(lambda o: "" if o is None else plots.summary(o)), sizing_mode="stretch_width"
             ),  # fmt: skip
         ]
+        url_alert = link_url(self.form, URL_FIELDS)
         alert = pmui.Alert(self.param.message, alert_type="warning", sizing_mode="stretch_width",
                            visible=self.param.message.rx.pipe(bool))  # fmt: skip
         return pmui.Column(
             pn.pane.Markdown(INTRO, sizing_mode="stretch_width"),
+            url_alert,
             alert,
             pmui.Row(self.progress, self.progress_text, sizing_mode="stretch_width"),
             pmui.Card(self._plot_box, title="Study", collapsible=False, sizing_mode="stretch_width", margin=(5, 5)),
@@ -295,9 +300,13 @@ class StudyPage(pn.viewable.Viewer):
         )
 
 
-def create_study_app() -> Page:
-    """A standalone page with only the Study page (for its tests and ``panel serve app/study/page.py``)."""
+def create_study_app(on_open: Callable[[dict[str, float]], None] | None = None) -> Page:
+    """A standalone page with only the Study page (for its tests and ``panel serve app/study/page.py``).
+
+    ``on_open`` becomes the page's :attr:`StudyPage.on_open` (a test records the opened cases with it).
+    """
     study = StudyPage()
+    study.on_open = on_open
     return Page(
         title=TITLE,
         sidebar=[study.sidebar],
