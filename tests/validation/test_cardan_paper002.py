@@ -3,8 +3,9 @@
 Source: paper 002 of this project, "Cardan shaft with a breathing crack in a viscous fluid (twin-rotor,
 Hooke's joint)", sections 4.3 and 5: (i) the hydrodynamic forces attenuate the drive-shaft vibration
 amplitude, and more viscosity means less vibration; (ii) the breathing crack adds the 2X and 3X harmonics;
-(iii) the Hooke's joint under misalignment adds a 2X torsional fluctuation. The paper gives no numbers that
-survived extraction (its figures are lost), so these are qualitative claims, each asserted with a ratio
+(iii) the Hooke's joint under misalignment adds a 2X torsional fluctuation; (iv) section 4.1, the mean range of
+the oscillating instantaneous frequency grows with the crack (asserted with the joint aligned). The paper gives
+no numbers that survived extraction (its figures are lost), so these are qualitative claims, each asserted with a ratio
 against the same model with the one cause removed. Model numbers: assets/presets/paper002_cardan.toml (crack:
 the weight-dominated breathing of rotorlab.cracks.models as a 4-harmonic truncated Fourier series, a/D = 0.3).
 Spectra: plain numpy FFT with a Hann window over the settled part (t >= 2 s) of a 4 s RK4 (1 ms) run.
@@ -20,9 +21,9 @@ import numpy as np
 import numpy.typing as npt
 import pytest
 
-from rotorlab.analyses.cardan import CardanResult, run_cardan
+from rotorlab.analyses.cardan import CardanResult, cardan_if_index, run_cardan
 from rotorlab.elements.fluid import FluidProperties
-from rotorlab.models.cardan import CardanRotor, load_cardan_preset
+from rotorlab.models.cardan import CardanRotor, load_cardan_preset, make_cardan_crack
 
 pytestmark = pytest.mark.validation
 
@@ -115,3 +116,44 @@ def test_misalignment_adds_2x_torsional_fluctuation(signal: str) -> None:
     # and it is the dominant torsional harmonic of the misaligned shaft (above 1X and 3X)
     for order in (1, 3):
         assert amp_mis > order_amplitude(misaligned, getattr(misaligned, signal), order)
+
+
+# (iv) Section 4.1: the mean range of the oscillating instantaneous frequency indicates the crack ("the
+# periodically oscillated feature of the IF taken as an index ... to extract the crack's symptoms"). With the
+# joint aligned only the crack makes 2X/3X, so the index must grow with depth; the healthy rotor's index is the
+# leakage of a nearly pure 1X (measured 0.03-0.06 Hz) and a/D = 0.1 already doubles it (measured 0.17-0.19 Hz).
+INDEX_DEPTHS = (0.1, 0.3, 0.5)
+#: Least growth of the index from one depth to the next and from healthy to a/D = 0.1 [-] (measured >= 1.1).
+INDEX_STEP_GROWTH = 1.05
+#: Least index at a/D = 0.5 against the healthy rotor [-] (measured 30-50x).
+INDEX_DEEP_GROWTH = 10.0
+
+
+def if_index(depth: float | None, signal: str) -> float:
+    base = load_cardan_preset(PRESET, with_fluid=True, with_crack=False)
+    crack = None
+    if depth is not None:
+        d = base.drive
+        crack = make_cardan_crack(
+            "weight_dominated",
+            depth_ratio=depth,
+            radius=d.radius,
+            span=d.length,
+            youngs_modulus=d.youngs_modulus,
+            poisson_ratio=d.poisson_ratio,
+            n_harmonics=4,
+        )
+    model = dataclasses.replace(base, misalignment=0.0, crack=crack)
+    result = run_cardan(model, duration=2.0)
+    steady = result.t >= 1.0
+    shaft = float(np.mean(result.drive_speed[steady])) / (2.0 * np.pi)
+    return cardan_if_index(result.t[steady], getattr(result, signal)[steady], shaft).mean_range
+
+
+@pytest.mark.parametrize("signal", ["x1", "y1"])
+def test_deeper_crack_raises_the_if_oscillation_index(signal: str) -> None:
+    healthy = if_index(None, signal)
+    indices = [if_index(depth, signal) for depth in INDEX_DEPTHS]
+    ladder = [healthy, *indices]
+    assert all(b > INDEX_STEP_GROWTH * a for a, b in zip(ladder, ladder[1:], strict=False)), ladder
+    assert indices[-1] > INDEX_DEEP_GROWTH * healthy

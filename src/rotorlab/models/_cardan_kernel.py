@@ -176,13 +176,26 @@ def rhs(t: float, y: FloatArray, p: FloatArray, table: FloatArray) -> FloatArray
 
 
 @numba.njit(cache=True)
-def rk4(y0: FloatArray, p: FloatArray, table: FloatArray, dt: float, n_steps: int, save_every: int) -> FloatArray:
-    """Classical fixed-step RK4; returns the states at steps 0, save_every, 2 save_every, ... (rows)."""
+def rk4(
+    y0: FloatArray,
+    p: FloatArray,
+    table: FloatArray,
+    dt: float,
+    n_steps: int,
+    save_every: int,
+    first_step: int = 0,
+) -> FloatArray:
+    """Classical fixed-step RK4 from step ``first_step`` (time ``first_step dt``), ``n_steps`` steps.
+
+    Returns the states after steps 0, save_every, 2 save_every, ... of this call (rows; row 0 is ``y0``).
+    Calls chained with ``first_step`` advanced by ``n_steps`` (a multiple of ``save_every``) give the same
+    states as one call: the time of every stage is ``(first_step + step) dt``.
+    """
     n_out = n_steps // save_every + 1
     out = np.empty((n_out, N_STATE))
     y = y0.copy()
     out[0] = y
-    t = 0.0
+    t = first_step * dt
     k = 1
     for step in range(1, n_steps + 1):
         k1 = rhs(t, y, p, table)
@@ -190,7 +203,7 @@ def rk4(y0: FloatArray, p: FloatArray, table: FloatArray, dt: float, n_steps: in
         k3 = rhs(t + 0.5 * dt, y + 0.5 * dt * k2, p, table)
         k4 = rhs(t + dt, y + dt * k3, p, table)
         y = y + (dt / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
-        t = step * dt
+        t = (first_step + step) * dt
         if step % save_every == 0:
             out[k] = y
             k += 1
