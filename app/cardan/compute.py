@@ -14,10 +14,12 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 import panel as pn
+from scipy.signal import decimate
 
 from app.cardan.forms import CardanSettings, build_rotor
-from rotorlab.analyses.cardan import CardanResult, run_cardan
-from rotorlab.signal.spectrum import Spectrum, amplitude_spectrum
+from rotorlab.analyses.cardan import CardanIFIndex, CardanResult, cardan_if_index, run_cardan
+from rotorlab.signal.keyphasor import KeyphasorMarks, keyphasor_marks
+from rotorlab.signal.spectrum import FullSpectrum, Spectrum, amplitude_spectrum, full_spectrum
 from rotorlab.signal.stft import Spectrogram, spectrogram
 from rotorlab.signal.synchrosqueeze import IFOscillation, Ridge, if_mean_range, ssq_ridge, synchrosqueeze
 
@@ -40,6 +42,14 @@ STFT_SEGMENT = 256
 #: Synchrosqueezing: voices per octave [-] and ridge jump penalty [-] (rotorlab.signal defaults).
 SSQ_VOICES = 32
 RIDGE_PENALTY = 2.0
+#: Decimation of the analysed window before the synchrosqueezing [-]: 1 kHz -> 500 Hz keeps everything up to
+#: 4X = 100 Hz (the views' band) well below the new Nyquist frequency (250 Hz) and halves its cost.
+SSQ_DECIMATION = 2
+#: Wall-clock budget of one simulation [s]: a 5 s record takes milliseconds, so hitting it means a stuck or
+#: overloaded server; the page then shows the partial run's status instead of waiting.
+SIM_WALL_BUDGET = 10.0
+#: Most RK4 steps of one simulation [-]: twice the longest record the form allows (5 s at 1 ms).
+SIM_MAX_STEPS = 10_000
 
 
 def _settings(key: tuple[Any, ...], signal: str = "x1") -> CardanSettings:
@@ -50,7 +60,13 @@ def _settings(key: tuple[Any, ...], signal: str = "x1") -> CardanSettings:
 @pn.cache(max_items=CACHE_ITEMS)
 def _simulate(key: tuple[Any, ...]) -> CardanResult:
     settings = _settings(key)
-    return run_cardan(build_rotor(settings), duration=settings.duration, time_step=TIME_STEP)
+    return run_cardan(
+        build_rotor(settings),
+        duration=settings.duration,
+        time_step=TIME_STEP,
+        max_wall_time=SIM_WALL_BUDGET,
+        max_steps=SIM_MAX_STEPS,
+    )
 
 
 def simulate(settings: CardanSettings) -> CardanResult:
@@ -76,6 +92,9 @@ class SignalAnalysis:
         Peak amplitude at 1X, 2X, 3X [m or rad].
     stft : Spectrogram
         Spectrogram of the window with 1X/2X/3X order lines [m or rad].
+    if_index : CardanIFIndex or None
+        Instantaneous frequency of the window and its oscillation index (paper 002 section 4.1) [Hz]; None if
+        the window is too short for it.
     """
 
     signal: str
@@ -85,6 +104,7 @@ class SignalAnalysis:
     spectrum: Spectrum
     order_amplitudes: FloatArray
     stft: Spectrogram
+    if_index: CardanIFIndex | None
 
 
 def steady_window(result: CardanResult) -> slice:
@@ -114,6 +134,10 @@ def _analyse(key: tuple[Any, ...], signal: str) -> SignalAnalysis:
     stft = spectrogram(
         values - values.mean(), fs, nperseg=min(STFT_SEGMENT, values.size), speed=result.drive_speed[window]
     )
+    try:
+        if_index: CardanIFIndex | None = cardan_if_index(t, values, shaft)
+    except ValueError:  # fewer than one revolution after the filter's edges
+        if_index = None
     return SignalAnalysis(
         signal=signal,
         t=t,
@@ -122,6 +146,7 @@ def _analyse(key: tuple[Any, ...], signal: str) -> SignalAnalysis:
         spectrum=spectrum,
         order_amplitudes=order_amplitudes(spectrum, shaft),
         stft=stft,
+        if_index=if_index,
     )
 
 
@@ -145,9 +170,12 @@ class SqueezeAnalysis:
     ridge : Ridge
         Instantaneous-frequency ridge [Hz] (times of the simulation).
     oscillation : IFOscillation
-        Mean range of the ridge over one-revolution cycles [Hz] (paper 002 section 4.1 crack index).
+        Mean range of the (grid-quantised) ridge over one-revolution cycles [Hz]; kept for comparison: the
+        ridge moves in 2.2 % steps, so this number cannot resolve the crack (``if_index`` does).
     shaft_frequency : float
         Mean shaft frequency of the window [Hz].
+    if_index : CardanIFIndex or None
+        The band-passed instantaneous frequency and its index (the page's crack index) [Hz].
     """
 
     time: FloatArray
@@ -156,13 +184,15 @@ class SqueezeAnalysis:
     ridge: Ridge
     oscillation: IFOscillation
     shaft_frequency: float
+    if_index: CardanIFIndex | None
 
 
 @pn.cache(max_items=CACHE_ITEMS)
 def _squeeze(key: tuple[Any, ...], signal: str) -> SqueezeAnalysis:
     base = _analyse(key, signal)
-    fs = 1.0 / TIME_STEP
-    ssq = synchrosqueeze(base.values - base.values.mean(), fs, nv=SSQ_VOICES)
+    fs = 1.0 / TIME_STEP / SSQ_DECIMATION
+    reduced = decimate(base.values - base.values.mean(), SSQ_DECIMATION, ftype="fir", zero_phase=True)
+    ssq = synchrosqueeze(reduced, fs, nv=SSQ_VOICES)
     ridge = ssq_ridge(ssq, penalty=RIDGE_PENALTY)
     t0 = float(base.t[0])
     ridge_t = np.asarray(ridge.time) + t0
@@ -177,9 +207,96 @@ def _squeeze(key: tuple[Any, ...], signal: str) -> SqueezeAnalysis:
         ridge=shifted,
         oscillation=oscillation,
         shaft_frequency=base.shaft_frequency,
+        if_index=base.if_index,
     )
 
 
 def squeeze(settings: CardanSettings) -> SqueezeAnalysis:
-    """Synchrosqueezing, ridge and IF-oscillation index of the selected signal (cached; hundreds of ms)."""
+    """Synchrosqueezing and ridge of the selected signal (cached; tens of ms on the decimated window)."""
     return _squeeze(settings.simulation_key(), settings.signal)
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class OrbitAnalysis:
+    """Drive-disc orbit of the steady window: keyphasor marks and the full (forward/backward) spectrum (SI).
+
+    Attributes
+    ----------
+    marks : KeyphasorMarks or None
+        Once-per-revolution marks of the drive disc (theta1 = 0 mod 2 pi) with the orbit point there [m].
+    full : FullSpectrum
+        Forward / backward whirl radii of x1 + i y1 [m] (Hann window, mean removed).
+    shaft_frequency : float
+        Mean drive-disc speed / 2 pi [Hz].
+    """
+
+    marks: KeyphasorMarks | None
+    full: FullSpectrum
+    shaft_frequency: float
+
+
+@pn.cache(max_items=CACHE_ITEMS)
+def _orbit(key: tuple[Any, ...]) -> OrbitAnalysis:
+    result = _simulate(key)
+    window = steady_window(result)
+    fs = 1.0 / TIME_STEP
+    x, y = np.asarray(result.x1[window]), np.asarray(result.y1[window])
+    angle = np.asarray(result.drive_angle[window])
+    try:
+        marks: KeyphasorMarks | None = keyphasor_marks(angle, fs, x=x, y=y)
+    except ValueError:  # the drive disc did not turn monotonically (a stopped or unstable run)
+        marks = None
+    full = full_spectrum(x, y, fs, window="hann", detrend="constant")
+    shaft = float(np.mean(result.drive_speed[window])) / (2.0 * math.pi)
+    return OrbitAnalysis(marks=marks, full=full, shaft_frequency=shaft)
+
+
+def orbit(settings: CardanSettings) -> OrbitAnalysis:
+    """Keyphasor marks and full spectrum of the drive-disc orbit (cached)."""
+    return _orbit(settings.simulation_key())
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class LiveViews:
+    """Everything the live views draw for one settings value (computed off the event loop).
+
+    Attributes
+    ----------
+    settings : CardanSettings
+        What was computed.
+    result, healthy_result, other_fluid_result : CardanResult
+        This rotor, the same without crack, the same with the fluid switched.
+    analysis, healthy, other_fluid : SignalAnalysis
+        The selected signal of each.
+    orbit : OrbitAnalysis
+        Keyphasor marks and full spectrum of this rotor.
+    finite : bool
+        Every array to plot is finite (False: the page shows a message, not the plots).
+    """
+
+    settings: CardanSettings
+    result: CardanResult
+    healthy_result: CardanResult
+    other_fluid_result: CardanResult
+    analysis: SignalAnalysis
+    healthy: SignalAnalysis
+    other_fluid: SignalAnalysis
+    orbit: OrbitAnalysis
+    finite: bool
+
+
+def live(settings: CardanSettings) -> LiveViews:
+    """All live views' data for ``settings`` (three cached simulations and their analyses)."""
+    results = [simulate(s) for s in (settings, settings.healthy(), settings.other_fluid())]
+    finite = all(np.all(np.isfinite(r.states)) for r in results)
+    return LiveViews(
+        settings=settings,
+        result=results[0],
+        healthy_result=results[1],
+        other_fluid_result=results[2],
+        analysis=analyse(settings),
+        healthy=analyse(settings.healthy()),
+        other_fluid=analyse(settings.other_fluid()),
+        orbit=orbit(settings),
+        finite=finite,
+    )

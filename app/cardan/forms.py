@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import functools
 import math
+import re
+import tomllib
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
@@ -68,6 +70,8 @@ class CardanSettings:
         Motor reference speed Omega_ref [rad/s], > 0.
     torque_amplitude : float
         Amplitude of the oscillating motor torque [N m], >= 0.
+    torque_frequency : float
+        Angular frequency of that oscillation [rad/s], >= 0.
     duration : float
         Simulated time [s], > 0.
     signal : str
@@ -84,6 +88,7 @@ class CardanSettings:
     misalignment: float
     speed: float
     torque_amplitude: float
+    torque_frequency: float = BASE_ROTOR.motor.torque_frequency
     duration: float
     signal: str = "x1"
 
@@ -104,6 +109,8 @@ class CardanSettings:
             raise ValueError(f"misalignment must be in [0, pi/2) [rad], got {self.misalignment!r}")
         if not self.torque_amplitude >= 0.0:
             raise ValueError(f"torque_amplitude must be >= 0 [N m], got {self.torque_amplitude!r}")
+        if not (math.isfinite(self.torque_frequency) and self.torque_frequency >= 0.0):
+            raise ValueError(f"torque_frequency must be finite and >= 0 [rad/s], got {self.torque_frequency!r}")
         if self.signal not in SIGNALS:
             raise ValueError(f"signal must be one of {list(SIGNALS)}, got {self.signal!r}")
 
@@ -114,6 +121,10 @@ class CardanSettings:
     def healthy(self) -> CardanSettings:
         """The same settings with the crack removed (the "compare with the healthy rotor" reference)."""
         return replace(self, crack=False)
+
+    def other_fluid(self) -> CardanSettings:
+        """The same settings with the fluid switched (the "with / without fluid" reference)."""
+        return replace(self, fluid=not self.fluid)
 
 
 _SIMULATION_FIELDS = tuple(n for n in CardanSettings.__dataclass_fields__ if n != "signal")
@@ -145,7 +156,12 @@ def build_rotor(settings: CardanSettings) -> CardanRotor:
         fluid = FluidProperties(
             density=settings.density, viscosity=settings.viscosity, outer_radius=settings.outer_radius
         )
-    motor = replace(BASE_ROTOR.motor, reference_speed=settings.speed, torque_amplitude=settings.torque_amplitude)
+    motor = replace(
+        BASE_ROTOR.motor,
+        reference_speed=settings.speed,
+        torque_amplitude=settings.torque_amplitude,
+        torque_frequency=settings.torque_frequency,
+    )
     return replace(BASE_ROTOR, motor=motor, misalignment=settings.misalignment, crack=crack, fluid=fluid)
 
 
@@ -164,6 +180,7 @@ FORM_FIELDS = (
     "misalignment",
     "speed",
     "torque_amplitude",
+    "torque_frequency",
     "duration",
     "signal",
 )
@@ -240,7 +257,15 @@ class CardanForm(param.Parameterized):
         bounds=(0.0, 50.0),
         step=1.0,
         label="torque oscillation amplitude [N m]",
-        doc="Amplitude of the 5 Hz oscillation of the motor torque (mean 100 N m = the load).",
+        doc="Amplitude of the oscillation of the motor torque (mean 100 N m = the load).",
+    )
+    torque_frequency = param.Number(
+        round(BASE_ROTOR.motor.torque_frequency / (2.0 * math.pi), 9),
+        bounds=(0.0, 50.0),
+        step=0.5,
+        label="torque oscillation frequency [Hz]",
+        doc="Frequency of the motor-torque oscillation (preset 5 Hz, away from 1X-3X). Near the torsional "
+        "natural frequency of the drive line it winds the shafts up strongly.",
     )
     duration = param.Number(
         2.0,
@@ -276,6 +301,7 @@ class CardanForm(param.Parameterized):
             misalignment=math.radians(float(self.misalignment)),
             speed=rpm_to_rad_s(float(self.speed)),
             torque_amplitude=float(self.torque_amplitude),
+            torque_frequency=2.0 * math.pi * float(self.torque_frequency),
             duration=float(self.duration),
             signal=str(self.signal),
         )
@@ -283,3 +309,45 @@ class CardanForm(param.Parameterized):
     @param.depends(*FORM_FIELDS, watch=True)
     def _refresh(self) -> None:
         self.settings = self.to_params()
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class FigurePreset:
+    """A one-click reproduction of a paper-002 figure: form values (display units) and a caption."""
+
+    key: str
+    title: str
+    caption: str
+    values: dict[str, Any]
+
+
+def load_figure_presets(directory: Path = PRESET.parent) -> dict[str, FigurePreset]:
+    """The ``paper002_*.toml`` files of ``directory`` that hold a ``[form]`` table, by file stem, in name order.
+
+    Every value is checked by the form's own parameter (a bad preset raises ValueError naming file and field).
+    """
+    out: dict[str, FigurePreset] = {}
+
+    def natural(path: Path) -> list[Any]:  # fig3 before fig10
+        return [int(part) if part.isdigit() else part for part in re.split(r"(\d+)", path.stem)]
+
+    for path in sorted(directory.glob("paper002_*.toml"), key=natural):
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+        if "form" not in data:
+            continue  # the model file paper002_cardan.toml
+        values = dict(data["form"])
+        unknown = set(values) - set(FORM_FIELDS)
+        if unknown:
+            raise ValueError(f"{path.name}: unknown form fields {sorted(unknown)}")
+        try:
+            CardanForm(**values)
+        except Exception as exc:
+            raise ValueError(f"{path.name}: {exc}") from exc
+        out[path.stem] = FigurePreset(key=path.stem, title=str(data["title"]), caption=str(data["caption"]),
+                                      values=values)  # fmt: skip
+    return out
+
+
+def form_values(form: CardanForm) -> dict[str, Any]:
+    """The form's field values (display units), as a preset's ``[form]`` table holds them."""
+    return {name: getattr(form, name) for name in FORM_FIELDS}

@@ -1,12 +1,19 @@
 """The Cardan-in-fluid and signal-analysis page (paper 002): :class:`CardanPage` and a standalone app.
 
-The simulation (RK4 at 1 ms, numba: milliseconds), the spectrum, the spectrogram and the orbit follow the
-sliders live; the synchrosqueezing (hundreds of ms) follows the *settled* form, which copies a slider's value
-only on release (``value_throttled``), and shows a busy indicator while it runs.
+The live views (waveforms, spectrum, spectrogram, orbit, full spectrum, 3D trajectory, readouts) follow the
+sliders: every change of the live form starts a computation in a worker thread (``asyncio.to_thread``; three
+cached simulations of milliseconds and their analyses), and only the newest request may replace the views (a
+generation counter). The synchrosqueezing follows the *settled* form, which copies a slider's value only on
+release (``value_throttled``), also in a worker thread, under a busy indicator. The views are DynamicMaps bound
+to the page's result parameters, so an update patches the figures' data.
 """
 
 from __future__ import annotations
 
+import asyncio
+import dataclasses
+import warnings
+from collections.abc import Callable
 from typing import Any
 
 import holoviews as hv
@@ -17,7 +24,17 @@ import param
 from panel_material_ui.template.base import Page
 
 from app.cardan import compute, plots
-from app.cardan.forms import FORM_FIELDS, SIGNALS, CardanForm, CardanSettings
+from app.cardan.forms import (
+    FORM_FIELDS,
+    SIGNALS,
+    CardanForm,
+    CardanSettings,
+    FigurePreset,
+    form_values,
+    load_figure_presets,
+)
+from app.common import download_buttons, link_url
+from app.units import m_to_mm, rad_s_to_rpm
 from rotorlab.analyses.cardan import CardanResult
 from rotorlab.elements.fluid import LAMINAR_REYNOLDS_LIMIT
 
@@ -25,8 +42,10 @@ TITLE = "rotorlab · Cardan twin-rotor in fluid"
 INTRO = (
     "Two de Laval shafts joined by a Hooke's joint, driven by a motor with an oscillating torque; the drive "
     "shaft runs in a viscous fluid and may carry a breathing crack (paper 002 of this project; parameters of "
-    "`assets/presets/paper002_cardan.toml`). The simulation, spectrum, spectrogram and orbit follow the sliders "
-    "live; the synchrosqueezed view follows when a slider is released."
+    "`assets/presets/paper002_cardan.toml`; the paper's Tables 1-2 are lost, so every number not printed in "
+    "its text is chosen and explained there). Pick a figure preset to reproduce a figure of the paper. The "
+    "views follow the sliders live; the synchrosqueezed view follows when a slider is released. Plots save as "
+    "PNG with the toolbar's save tool (the 3D view: the camera button of its bar)."
 )
 
 WAVEFORM_NOTE = """
@@ -49,14 +68,29 @@ order line are synchronous vibration; the torque oscillation modulates them at 5
 """
 SQUEEZE_NOTE = """
 **What to look for.** The synchrosqueezed wavelet transform sharpens each component to its instantaneous
-frequency (IF); the cyan line is the strongest ridge. A breathing crack makes the IF oscillate within each
-revolution: paper 002's crack index is the mean range of the IF over the revolutions,
-R = (1/n) Σⱼ (IF_max,j − IF_min,j). Computed when a slider is released.
+frequency (IF); the cyan line is the strongest ridge (on the transform's 2.2 % frequency grid). The white
+line is the IF of the signal band-passed to 0.5X-3.5X, f(t) = (1/2π) d arg z/dt (z the analytic signal): the
+crack's 2X and 3X beat against 1X and make it oscillate within each revolution, by about f·2A₂/A₁. Paper 002's
+crack index is its mean range over the revolutions, R = (1/n) Σⱼ (IF_max,j − IF_min,j). With the joint
+aligned R grows with the crack depth; with misalignment the joint's own 2X dominates it. Computed when a
+slider is released.
+"""
+FULL_NOTE = """
+**What to look for.** The FFT of x + iy splits the orbit into circles whirling forward (+f, with the shaft)
+and backward (−f). Unbalance whirls forward at +1X; the joint's secondary moments and the crack add ±2X; an
+elliptical orbit (anisotropic stiffness of an open crack) has a backward −1X part.
+"""
+TRAJECTORY_NOTE = """
+**What to look for.** The drive-disc centre (X, Y) drawn along time t over the analysed half: a helix at 1X
+whose radius breathes with the torque oscillation; 2X from the crack or the joint adds a second twist per
+turn. Drag to rotate; the camera button saves a PNG.
 """
 ORBIT_NOTE = """
 **What to look for.** The path of the drive-disc centre (X vertical, gravity down, equal scales). Healthy
-and aligned, it is a circle at 1X around the static sag; 2X from a crack or the joint adds an inner loop or
-flattens it. The fluid's added mass and damping shrink and shift it.
+and aligned, it is a circle at 1X around the static sag, x = m e Ω²/(k − (m + mₐ)Ω² + i(c + c_f)Ω); 2X from a
+crack or the joint adds an inner loop or flattens it. The red dots are the keyphasor marks (θ₁ = 0 once per
+revolution): at steady 1X they sit on one spot; a spread of marks shows non-synchronous motion. The fluid's
+added mass and damping shrink and shift the orbit.
 """
 
 #: Height kept for the synchrosqueezed view while it is computed [px] (its readout and plot).
@@ -83,6 +117,18 @@ def reynolds_readout(result: CardanResult) -> tuple[str, str]:
     return text, "success"
 
 
+def status_readout(views: compute.LiveViews) -> tuple[str, str]:
+    """Markdown line on the simulation's status and the alert severity ("success", "warning", "error")."""
+    result = views.result
+    if not views.finite:
+        return (f"**Not plotted:** the simulation gave non-finite values ({result.message}); the views keep the "
+                "last valid result.", "error")  # fmt: skip
+    if not result.success:
+        return f"**Simulation stopped early:** {result.message}. The views show the part computed.", "warning"
+    return (f"Simulated {result.t[-1]:.2f} s in {1e3 * result.wall_time:.1f} ms ({result.n_steps} RK4 steps of "
+            f"{1e3 * compute.TIME_STEP:g} ms).", "success")  # fmt: skip
+
+
 def compare_readout(cracked: compute.SignalAnalysis, healthy: compute.SignalAnalysis, crack: bool) -> str:
     """Markdown line: 1X/2X/3X amplitudes of this rotor, and the 2X/3X growth against the healthy rotor."""
     convert, label = plots.to_display(cracked.signal), SIGNALS[cracked.signal]
@@ -99,25 +145,83 @@ def compare_readout(cracked: compute.SignalAnalysis, healthy: compute.SignalAnal
     return text + " **Against the healthy rotor:** " + ", ".join(ratios) + "."
 
 
+def index_readout(views: compute.LiveViews) -> str:
+    """Markdown line: the IF-oscillation index of this rotor, of the healthy one, and 1X with / without fluid."""
+    this, healthy = views.analysis.if_index, views.healthy.if_index
+    parts = []
+    if this is not None:
+        text = f"**IF-oscillation index R = {this.mean_range:.3g} Hz** over {this.oscillation.n_cycles} revolutions"
+        if views.settings.crack and healthy is not None:
+            change = this.mean_range - healthy.mean_range
+            text += f" (healthy rotor {healthy.mean_range:.3g} Hz, difference {change:+.3g} Hz)"
+        parts.append(text + ".")
+    other = views.other_fluid.order_amplitudes[0]
+    if other > 0:
+        here = "in fluid" if views.settings.fluid else "in air"
+        there = "in air" if views.settings.fluid else "in fluid"
+        parts.append(f"1X {here} is ×{views.analysis.order_amplitudes[0] / other:.3g} of 1X {there}.")
+    return " ".join(parts)
+
+
 def squeeze_readout(sq: compute.SqueezeAnalysis) -> str:
-    """Markdown line with the IF-oscillation index of paper 002."""
+    """Markdown line with the IF-oscillation index of paper 002 (band-passed IF) and the ridge's own range."""
     osc = sq.oscillation
     mean = float(np.mean(sq.ridge.frequency))
     row = int(np.clip(np.searchsorted(sq.frequency, mean), 1, sq.frequency.size - 1))
     grid = float(sq.frequency[row] - sq.frequency[row - 1])
+    index = f"**R = {sq.if_index.mean_range:.3g} Hz** (band-passed IF). " if sq.if_index is not None else ""
     return (
-        f"**IF-oscillation index R = {osc.mean_range:.3g} Hz** (mean IF range over {osc.n_cycles} revolutions; "
-        f"ridge mean {mean:.2f} Hz). The ridge moves on the transform's frequency grid, {grid:.2g} Hz apart "
-        "there: a smaller R cannot be resolved."
+        f"{index}The ridge (mean {mean:.2f} Hz) moves on the transform's frequency grid, {grid:.2g} Hz apart "
+        f"there; its own per-revolution range, {osc.mean_range:.3g} Hz, cannot resolve a smaller oscillation."
     )
+
+
+#: URL query prefix of this page's fields: several pages share one document (``crack``, ``speed`` elsewhere).
+URL_PREFIX = "cd_"
+NO_PRESET = ""
 
 
 def _card(title: str, *body: Any) -> pmui.Card:
     return pmui.Card(*body, title=title, collapsible=False, sizing_mode="stretch_width", margin=(5, 5))
 
 
+def _clone(parameter: param.Parameter) -> param.Parameter:
+    """A new parameter of the same type, default, bounds and options (param forbids sharing one)."""
+    kw: dict[str, Any] = {"default": parameter.default, "label": parameter.label, "doc": parameter.doc}
+    if isinstance(parameter, param.Number):
+        kw.update(bounds=parameter.bounds, step=parameter.step)
+    if isinstance(parameter, param.Selector):
+        kw.update(objects=list(parameter.objects.values()) if parameter.names else list(parameter.objects))
+    return type(parameter)(**kw)
+
+
+#: The form's fields under prefixed names, so the URL reads ``?cd_speed=1200`` (validated by the same bounds).
+CardanURLState = type(
+    "CardanURLState", (param.Parameterized,), {URL_PREFIX + n: _clone(CardanForm.param[n]) for n in FORM_FIELDS}
+)
+
+
+def _mirror(form: CardanForm) -> param.Parameterized:
+    """A CardanURLState kept equal to ``form`` in both directions."""
+    state = CardanURLState(**{URL_PREFIX + n: getattr(form, n) for n in FORM_FIELDS})
+
+    def to_form(*events: param.parameterized.Event) -> None:
+        form.param.update(**{e.name[len(URL_PREFIX) :]: e.new for e in events})
+
+    def to_state(*events: param.parameterized.Event) -> None:
+        state.param.update(**{URL_PREFIX + e.name: e.new for e in events})
+
+    state.param.watch(to_form, [URL_PREFIX + n for n in FORM_FIELDS])
+    form.param.watch(to_state, list(FORM_FIELDS))
+    return state
+
+
 class CardanPage(pn.viewable.Viewer):
     """The Cardan page: ``.sidebar`` holds the controls, ``__panel__`` the views."""
+
+    views = param.Parameter(default=None, doc="compute.LiveViews of the newest live settings.")
+    squeezed = param.Parameter(default=None, doc="compute.SqueezeAnalysis of the newest settled settings.")
+    problem = param.String(default="", doc="Why the newest live result is not plotted ('' when it is).")
 
     def __init__(self, **params: Any) -> None:
         super().__init__(**params)
@@ -125,7 +229,30 @@ class CardanPage(pn.viewable.Viewer):
         self.form = CardanForm()
         #: Settled form: follows a slider when it is released (synchrosqueezing).
         self.settled = CardanForm()
+        self.presets: dict[str, FigurePreset] = load_figure_presets()
         self.widgets = {name: self._widget(name) for name in FORM_FIELDS}
+        self.preset = pmui.Select(
+            label="paper 002 figure",
+            options={"(none: set by the controls)": NO_PRESET, **{p.title: k for k, p in self.presets.items()}},
+            value=NO_PRESET,
+            sizing_mode="stretch_width",
+            description="Set every control to reproduce a figure of paper 002 (its caption appears above the views).",
+        )
+        self.preset.param.watch(self._apply_preset, "value")
+        self.caption = pn.pane.Markdown("", sizing_mode="stretch_width")
+        self._generation = {"live": 0, "squeeze": 0}
+        self.busy = pmui.LinearProgress(variant="indeterminate", visible=False, sizing_mode="stretch_width")
+        self._deliver("live", compute.live(self.form.settings))
+        self.squeezed = compute.squeeze(self.settled.settings)
+        self.form.param.watch(self._request_live, "settings")
+        self.settled.param.watch(self._request_squeeze, "settings")
+        self._squeeze_box = pmui.Column(sizing_mode="stretch_width", min_height=SQUEEZE_MIN_HEIGHT)
+        self.url_state = _mirror(self.form)
+        self.url_alert = link_url(self.url_state, [URL_PREFIX + n for n in FORM_FIELDS])
+        self.settle()
+        with warnings.catch_warnings():  # app.common passes variant= to pmui.FileDownload (reported to the lead)
+            warnings.filterwarnings("ignore", "Both 'variant' and 'button_style'", PendingDeprecationWarning)
+            self.downloads = download_buttons("cardan", self.tables, self.parameters)
         self.sidebar = pmui.Column(*self._sidebar_items(), sizing_mode="stretch_width")
 
     def _widget(self, name: str) -> Any:
@@ -149,116 +276,203 @@ class CardanPage(pn.viewable.Viewer):
     def _sidebar_items(self) -> list[Any]:
         w = self.widgets
         head = {"fluid": "Fluid", "crack": "Crack", "misalignment": "Drive line", "signal": "Analysis"}
-        items: list[Any] = []
+        items: list[Any] = [pmui.Typography("Figures of paper 002", variant="subtitle2"), self.preset]
         for name in FORM_FIELDS:
             if name in head:
                 items.append(pmui.Typography(head[name], variant="subtitle2"))
             items.append(w[name])
+        items += [pmui.Typography("Export", variant="subtitle2"), self.downloads]
         return items
 
     def settle(self) -> None:
         """Copy the live values into the settled form (e.g. after a programmatic change)."""
-        self.settled.param.update(**{n: getattr(self.form, n) for n in FORM_FIELDS})
+        self.settled.param.update(**form_values(self.form))
 
-    # pure views of a settings value (tests call them directly)
+    def _apply_preset(self, event: param.parameterized.Event) -> None:
+        preset = self.presets.get(event.new)
+        if preset is None:
+            self.caption.object = ""
+            return
+        self.form.param.update(**preset.values)
+        self.settle()
+        self.caption.object = f"**{preset.title}.** {preset.caption}"
+
+    # -- computations off the event loop, newest request wins -----------------------------------------------
+    def _deliver(self, which: str, result: Any) -> None:
+        if which == "squeeze":
+            self.squeezed = result
+        elif result.finite:
+            self.problem = ""
+            self.views = result
+        else:  # never plot non-finite values: keep the last valid views and say why
+            self.problem = status_readout(result)[0]
+
+    def _run(self, which: str, fn: Callable[[CardanSettings], Any], settings: CardanSettings) -> None:
+        self._generation[which] += 1
+        generation = self._generation[which]
+        doc = pn.state.curdoc
+        if doc is None or doc.session_context is None:  # no server session (tests, notebooks): compute here
+            self._deliver(which, fn(settings))
+            return
+        if which == "live":
+            self.busy.visible = True
+        else:
+            self._squeeze_box.loading = True
+
+        async def job() -> None:
+            result = await asyncio.to_thread(fn, settings)
+            if generation != self._generation[which]:  # a newer request owns the view
+                return
+            self._deliver(which, result)
+            if which == "live":
+                self.busy.visible = False
+            else:
+                self._squeeze_box.loading = False
+
+        pn.state.execute(job)
+
+    def _request_live(self, *_: Any) -> None:
+        self._run("live", compute.live, self.form.settings)
+
+    def _request_squeeze(self, *_: Any) -> None:
+        self._run("squeeze", compute.squeeze, self.settled.settings)
+
+    # -- exports ---------------------------------------------------------------------------------------------
+    def tables(self) -> dict[str, dict[str, Any]]:
+        """The plotted data in display units: waveforms, spectra (this rotor, healthy, other fluid), orders."""
+        v: compute.LiveViews = self.views
+        r = v.result
+        unit = SIGNALS[v.analysis.signal].rsplit("[", 1)[-1].rstrip("]")
+        convert = plots.to_display(v.analysis.signal)
+        spectra = {"frequency [Hz]": v.analysis.spectrum.frequency}
+        for label, a in (("this rotor", v.analysis), ("healthy", v.healthy), ("other fluid", v.other_fluid)):
+            spectra[f"{label} amplitude [{unit}]"] = convert(np.asarray(a.spectrum.amplitude))
+        return {
+            "waveforms": {
+                "time [s]": r.t,
+                "x1 [mm]": m_to_mm(np.asarray(r.x1)),
+                "y1 [mm]": m_to_mm(np.asarray(r.y1)),
+                "x2 [mm]": m_to_mm(np.asarray(r.x2)),
+                "y2 [mm]": m_to_mm(np.asarray(r.y2)),
+                "torsion drive [rad]": r.torsion_drive,
+                "torsion driven [rad]": r.torsion_driven,
+                "drive speed [rpm]": rad_s_to_rpm(np.asarray(r.drive_speed)),
+            },
+            "spectrum": spectra,
+            "orders": {
+                "order [-]": np.asarray(compute.ORDERS, dtype=float),
+                f"this rotor [{unit}]": convert(v.analysis.order_amplitudes),
+                f"healthy [{unit}]": convert(v.healthy.order_amplitudes),
+            },
+        }
+
+    def parameters(self) -> dict[str, Any]:
+        """The controls (display units, a ``[form]`` table a figure preset can hold) and the SI settings."""
+        si = dataclasses.asdict(self.form.settings)
+        return {"title": "Cardan page settings", "caption": "exported from the rotorlab dashboard",
+                "form": form_values(self.form), "settings_si": si}  # fmt: skip
+
+    # -- views of a LiveViews / SqueezeAnalysis value (tests call them directly) ------------------------------
     @staticmethod
-    def spectrum(settings: CardanSettings) -> hv.Overlay:
-        """Spectrum of the selected signal with the healthy rotor overlaid."""
-        return plots.spectrum_plot(compute.analyse(settings), compute.analyse(settings.healthy()))
+    def spectrum(views: compute.LiveViews) -> hv.Overlay:
+        """Spectrum of the selected signal with the healthy rotor and the other fluid state overlaid."""
+        other = "in air" if views.settings.fluid else "in fluid"
+        return plots.spectrum_plot(views.analysis, views.healthy, (views.other_fluid, other))
 
     @staticmethod
-    def lateral(settings: CardanSettings) -> hv.Overlay:
+    def lateral(views: compute.LiveViews) -> hv.Overlay:
         """Lateral waveforms."""
-        return plots.waveform_plots(compute.simulate(settings))[0]
+        return plots.waveform_plots(views.result)[0]
 
     @staticmethod
-    def torsion(settings: CardanSettings) -> hv.Overlay:
+    def torsion(views: compute.LiveViews) -> hv.Overlay:
         """Torsional waveforms."""
-        return plots.waveform_plots(compute.simulate(settings))[1]
+        return plots.waveform_plots(views.result)[1]
 
     @staticmethod
-    def spectrogram(settings: CardanSettings) -> hv.Overlay:
+    def spectrogram(views: compute.LiveViews) -> hv.Overlay:
         """Spectrogram with order lines."""
-        return plots.spectrogram_plot(compute.analyse(settings))
+        return plots.spectrogram_plot(views.analysis)
 
     @staticmethod
-    def orbit(settings: CardanSettings) -> hv.Overlay:
-        """Drive-disc orbit."""
-        return plots.orbit_plot(compute.simulate(settings))
+    def orbit(views: compute.LiveViews) -> hv.Overlay:
+        """Drive-disc orbit with keyphasor marks."""
+        return plots.orbit_plot(views.result, views.orbit)
 
     @staticmethod
-    def squeezed(settings: CardanSettings) -> hv.Overlay:
-        """Synchrosqueezed view with its ridge (bound to the settled form)."""
-        return plots.squeeze_plot(compute.squeeze(settings))
+    def full(views: compute.LiveViews) -> hv.Overlay:
+        """Full spectrum of the drive-disc orbit."""
+        return plots.full_spectrum_plot(views.orbit)
 
     @staticmethod
-    def squeeze_index(settings: CardanSettings) -> str:
-        """The IF-oscillation readout (bound to the settled form; it runs the synchrosqueezing first)."""
-        return squeeze_readout(compute.squeeze(settings))
+    def trajectory(views: compute.LiveViews) -> dict[str, Any]:
+        """3D x-y-t trajectory (plotly figure dict)."""
+        return plots.trajectory_figure(views.result)
 
     @staticmethod
-    def compare(settings: CardanSettings) -> str:
-        """The 1X/2X/3X readout and the growth against the healthy rotor."""
-        return compare_readout(compute.analyse(settings), compute.analyse(settings.healthy()), settings.crack)
+    def compare(views: compute.LiveViews) -> str:
+        """The 1X/2X/3X readout, the growth against the healthy rotor, the IF index and the fluid's effect."""
+        text = compare_readout(views.analysis, views.healthy, views.settings.crack)
+        return text + " " + index_readout(views)
 
     def _plot(self, fn: Any, *, stretch: bool = True) -> pn.pane.HoloViews:
         sizing = {"sizing_mode": "stretch_width"} if stretch else {}
-        return pn.pane.HoloViews(hv.DynamicMap(pn.bind(fn, self.form.param.settings)), **sizing)
+        return pn.pane.HoloViews(hv.DynamicMap(pn.bind(fn, self.param.views)), **sizing)
 
-    def _reynolds(self) -> pmui.Alert:
-        text = self.form.param.settings.rx.pipe(lambda s: reynolds_readout(compute.simulate(s))[0])
-        severity = self.form.param.settings.rx.pipe(lambda s: reynolds_readout(compute.simulate(s))[1])
-        return pmui.Alert(object=text, severity=severity, sizing_mode="stretch_width")
+    def _alerts(self) -> list[Any]:
+        views = self.param.views
+        reynolds = pmui.Alert(
+            object=views.rx.pipe(lambda v: reynolds_readout(v.result)[0]),
+            severity=views.rx.pipe(lambda v: reynolds_readout(v.result)[1]),
+            sizing_mode="stretch_width",
+        )
+        problem = self.param.problem
+        status = pmui.Alert(
+            object=pn.bind(lambda v, p: p or status_readout(v)[0], views, problem),
+            severity=pn.bind(lambda v, p: "error" if p else status_readout(v)[1], views, problem),
+            sizing_mode="stretch_width",
+        )
+        return [self.url_alert, self.busy, reynolds, status]
 
     def __panel__(self) -> pn.viewable.Viewable:
-        live = self.form.param.settings
-        settled = self.settled.param.settings
-        # The readout runs the synchrosqueezing (cached) under a busy indicator; the plot is a DynamicMap, so an
-        # update patches its data instead of rebuilding the figure in the browser.
-        squeezed = pmui.Column(
-            pn.panel(pn.bind(self.squeeze_index, settled), loading_indicator=True, sizing_mode="stretch_width"),
-            pn.pane.HoloViews(
-                hv.DynamicMap(pn.bind(self.squeezed, settled)), sizing_mode="stretch_width", linked_axes=False
-            ),
-            sizing_mode="stretch_width",
-            min_height=SQUEEZE_MIN_HEIGHT,
-        )
-        compare = pn.pane.Markdown(pn.bind(self.compare, live), sizing_mode="stretch_width")
+        sq = self.param.squeezed
+        self._squeeze_box[:] = [
+            pn.pane.Markdown(sq.rx.pipe(squeeze_readout), sizing_mode="stretch_width"),
+            pn.pane.HoloViews(hv.DynamicMap(pn.bind(plots.squeeze_plot, sq)), sizing_mode="stretch_width",
+                              linked_axes=False),
+        ]  # fmt: skip
+        compare = pn.pane.Markdown(self.param.views.rx.pipe(self.compare), sizing_mode="stretch_width")
+        trajectory = pn.pane.Plotly(self.param.views.rx.pipe(self.trajectory), sizing_mode="stretch_width",
+                                    config={"displaylogo": False})  # fmt: skip
         return pmui.Column(
             pn.pane.Markdown(INTRO, sizing_mode="stretch_width"),
-            self._reynolds(),
-            _card(
-                "Spectrum: compare with the healthy rotor",
-                compare,
-                self._plot(self.spectrum),
-                pn.pane.Markdown(SPECTRUM_NOTE),
-            ),
-            _card(
-                "Time waveforms",
-                pmui.Row(self._plot(self.lateral), self._plot(self.torsion), sizing_mode="stretch_width"),
-                pn.pane.Markdown(WAVEFORM_NOTE),
-            ),
-            _card(
-                "Time-frequency: spectrogram and synchrosqueezing",
-                pmui.Row(
-                    pmui.Column(
-                        self._plot(self.spectrogram), pn.pane.Markdown(SPECTROGRAM_NOTE), sizing_mode="stretch_width"
-                    ),
-                    pmui.Column(squeezed, pn.pane.Markdown(SQUEEZE_NOTE), sizing_mode="stretch_width"),
-                    sizing_mode="stretch_width",
-                ),
-            ),
-            _card(
-                "Orbit of the drive disc",
-                pmui.Row(
-                    self._plot(self.orbit, stretch=False), pn.pane.Markdown(ORBIT_NOTE), sizing_mode="stretch_width"
-                ),
-            ),
+            self.caption,
+            *self._alerts(),
+            _card("Spectrum: compare with the healthy rotor and the other fluid state", compare,
+                  self._plot(self.spectrum), pn.pane.Markdown(SPECTRUM_NOTE)),
+            _card("Time waveforms",
+                  pmui.Row(self._plot(self.lateral), self._plot(self.torsion), sizing_mode="stretch_width"),
+                  pn.pane.Markdown(WAVEFORM_NOTE)),
+            _card("Time-frequency: spectrogram and synchrosqueezing",
+                  pmui.Row(
+                      pmui.Column(self._plot(self.spectrogram), pn.pane.Markdown(SPECTROGRAM_NOTE),
+                                  sizing_mode="stretch_width"),
+                      pmui.Column(self._squeeze_box, pn.pane.Markdown(SQUEEZE_NOTE), sizing_mode="stretch_width"),
+                      sizing_mode="stretch_width")),
+            _card("Orbit of the drive disc, with keyphasor marks",
+                  pmui.Row(self._plot(self.orbit, stretch=False), pn.pane.Markdown(ORBIT_NOTE),
+                           sizing_mode="stretch_width")),
+            _card("Full spectrum and 3D trajectory",
+                  pmui.Row(
+                      pmui.Column(self._plot(self.full), pn.pane.Markdown(FULL_NOTE), sizing_mode="stretch_width"),
+                      pmui.Column(trajectory, pn.pane.Markdown(TRAJECTORY_NOTE), sizing_mode="stretch_width"),
+                      sizing_mode="stretch_width")),
             sizing_mode="stretch_width",
-        )
+        )  # fmt: skip
 
 
 def create_cardan_app() -> Page:
     """A standalone page (sidebar controls, main views) for this page's own tests and demos."""
+    pn.extension("plotly")
     page = CardanPage()
     return Page(title=TITLE, sidebar=[page.sidebar], main=[page], sidebar_width=330)

@@ -8,14 +8,14 @@ waveforms share their time axis; the time-frequency views have their own, over t
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import Any
 
 import holoviews as hv
 import numpy as np
 import numpy.typing as npt
 
-from app.cardan.compute import ORDERS, SignalAnalysis, SqueezeAnalysis, steady_window
+from app.cardan.compute import ORDERS, OrbitAnalysis, SignalAnalysis, SqueezeAnalysis, steady_window
 from app.cardan.forms import SIGNALS
-from app.plots import PLOT_HEIGHT, _decimated, _square_limits
 from app.units import m_to_mm
 from rotorlab.analyses.cardan import CardanResult
 
@@ -45,6 +45,30 @@ STFT_RANGE_DB = 80.0
 #: Side of the orbit's square frame [px]: equal scales on both axes, fits beside its note at 1280 px.
 ORBIT_FRAME = 420
 ORDER_COLOURS = ("#d62728", "#2ca02c", "#9467bd")
+#: Height of a plot [px] (the page's own, so it does not follow the de Laval page's layout).
+PLOT_HEIGHT = 360
+#: Most points of a trace sent to the browser [-].
+MAX_TRACE_POINTS = 4000
+WHIRL = hv.Dimension("cardan_whirl", label="whirl frequency f (− backward, + forward) [Hz]")
+RADIUS = hv.Dimension("cardan_radius", label="whirl radius [mm]")
+#: Most points of the 3D trajectory sent to the browser [-] (plotly's WebGL-free 3D is slow beyond a few k).
+MAX_3D_POINTS = 1500
+
+
+def _decimated(*series: FloatArray) -> list[FloatArray]:
+    """Every k-th sample of each series, k chosen so that at most MAX_TRACE_POINTS remain."""
+    step = max(1, int(np.ceil(len(series[0]) / MAX_TRACE_POINTS)))
+    return [np.asarray(s, dtype=float)[::step] for s in series]
+
+
+def _square_limits(a: FloatArray, b: FloatArray) -> tuple[tuple[float, float], tuple[float, float]]:
+    """Axis limits of equal span around the data, so a square frame draws both axes to the same scale."""
+    if not (a.size and np.isfinite(a).any() and np.isfinite(b).any()):
+        return (-1.0, 1.0), (-1.0, 1.0)
+    lo_a, hi_a, lo_b, hi_b = np.nanmin(a), np.nanmax(a), np.nanmin(b), np.nanmax(b)
+    half = 0.55 * max(hi_a - lo_a, hi_b - lo_b, 1e-9)
+    mid_a, mid_b = 0.5 * (lo_a + hi_a), 0.5 * (lo_b + hi_b)
+    return (mid_a - half, mid_a + half), (mid_b - half, mid_b + half)
 
 
 def is_lateral(signal: str) -> bool:
@@ -81,10 +105,15 @@ def _shown_band(frequency: FloatArray, shaft: float) -> npt.NDArray[np.bool_]:
     return np.asarray((frequency > 0.0) & (frequency <= MAX_ORDER_SHOWN * shaft))
 
 
-def spectrum_plot(analysis: SignalAnalysis, healthy: SignalAnalysis | None = None) -> hv.Overlay:
+def spectrum_plot(
+    analysis: SignalAnalysis,
+    healthy: SignalAnalysis | None = None,
+    other_fluid: tuple[SignalAnalysis, str] | None = None,
+) -> hv.Overlay:
     """Amplitude spectrum of the steady window (flat-top window), 1X/2X/3X marked, healthy rotor overlaid.
 
-    Amplitudes in the signal's display unit (mm or rad), log scale, frequencies 0 to 4X.
+    Amplitudes in the signal's display unit (mm or rad), log scale, frequencies 0 to 4X. ``other_fluid`` is the
+    same rotor with the fluid switched and its legend label ("in air" or "in fluid").
     """
     convert, label = to_display(analysis.signal), SIGNALS[analysis.signal]
     amplitude = hv.Dimension("cardan_amplitude", label=f"amplitude of {label}")
@@ -99,6 +128,15 @@ def spectrum_plot(analysis: SignalAnalysis, healthy: SignalAnalysis | None = Non
         elements.append(
             hv.Curve((healthy.spectrum.frequency[hband], hamp), FREQUENCY, amplitude, label="healthy rotor").opts(
                 color="gray", line_dash="dashed", line_width=1.5
+            )
+        )
+    if other_fluid is not None:
+        other, other_label = other_fluid
+        oband = _shown_band(other.spectrum.frequency, other.shaft_frequency)
+        oamp = np.maximum(convert(np.asarray(other.spectrum.amplitude[oband])), floor)
+        elements.append(
+            hv.Curve((other.spectrum.frequency[oband], oamp), FREQUENCY, amplitude, label=other_label).opts(
+                color="#ff7f0e", line_dash="dotted", line_width=1.5
             )
         )
     elements.append(
@@ -190,9 +228,14 @@ def squeeze_plot(sq: SqueezeAnalysis) -> hv.Overlay:
     )
     t, f = _decimated(sq.ridge.time, sq.ridge.frequency)
     ridge = hv.Curve((t, f), TF_TIME, TF_FREQUENCY, label="IF ridge").opts(color="cyan", line_width=2)
+    if sq.if_index is not None:
+        ti, fi = _decimated(sq.if_index.time, sq.if_index.frequency)
+    else:
+        ti, fi = np.zeros(0), np.zeros(0)
+    inst = hv.Curve((ti, fi), TF_TIME, TF_FREQUENCY, label="IF, 0.5X-3.5X band").opts(color="white", line_width=1)
     span = (float(sq.time[0]), float(sq.time[-1]))
     return (
-        (image * ridge)
+        (image * ridge * inst)
         .redim.range(cardan_tf_time=span)
         .opts(
             hv.opts.Image(framewise=True),
@@ -208,8 +251,11 @@ def squeeze_plot(sq: SqueezeAnalysis) -> hv.Overlay:
     )
 
 
-def orbit_plot(result: CardanResult) -> hv.Overlay:
-    """Orbit of the drive disc centre in mm: the whole record faint, the steady (analysed) half bold and framed."""
+def orbit_plot(result: CardanResult, orbit: OrbitAnalysis | None = None) -> hv.Overlay:
+    """Orbit of the drive disc centre in mm: the whole record faint, the steady (analysed) half bold and framed.
+
+    ``orbit`` adds the keyphasor marks (the disc position once per revolution, at theta1 = 0 mod 2 pi).
+    """
     x_mm, y_mm = m_to_mm(np.asarray(result.x1)), m_to_mm(np.asarray(result.y1))
     window = steady_window(result)
     x, y = _decimated(x_mm, y_mm)
@@ -217,8 +263,13 @@ def orbit_plot(result: CardanResult) -> hv.Overlay:
     ylim, xlim = _square_limits(ys, xs)  # framed on the steady orbit; the start-up transient may leave it
     path = hv.Curve((y, x), ORBIT_Y, ORBIT_X, label="from start").opts(color="#9ecae1", line_width=1)
     steady = hv.Curve((ys, xs), ORBIT_Y, ORBIT_X, label="steady half").opts(color="#08519c", line_width=2)
+    marks = orbit.marks if orbit is not None else None
+    mx, my = (m_to_mm(np.asarray(marks.x)), m_to_mm(np.asarray(marks.y))) if marks is not None else ([], [])
+    keys = hv.Scatter((my, mx), ORBIT_Y, ORBIT_X, label="keyphasor (θ₁ = 0)").opts(
+        color="#d62728", size=7, marker="circle"
+    )
     return (
-        (path * steady)
+        (path * steady * keys)
         .redim.range(cardan_orbit_y=ylim, cardan_orbit_x=xlim)
         .opts(
             hv.opts.Curve(framewise=True),
@@ -233,3 +284,67 @@ def orbit_plot(result: CardanResult) -> hv.Overlay:
             ),
         )
     )
+
+
+def full_spectrum_plot(orbit: OrbitAnalysis) -> hv.Overlay:
+    """Full spectrum of the drive-disc orbit: forward (+f) and backward (−f) whirl radii in mm, ±4X, log scale."""
+    full = orbit.full
+    f, r = np.asarray(full.signed_frequency), m_to_mm(np.asarray(full.signed_amplitude))
+    band = np.abs(f) <= MAX_ORDER_SHOWN * orbit.shaft_frequency
+    f, r = f[band], r[band]
+    floor = LOG_FLOOR * float(r.max()) if r.size and r.max() > 0 else LOG_FLOOR
+    forward = hv.Curve((f[f >= 0], np.maximum(r[f >= 0], floor)), WHIRL, RADIUS, label="forward whirl")
+    backward = hv.Curve((f[f <= 0], np.maximum(r[f <= 0], floor)), WHIRL, RADIUS, label="backward whirl")
+    orders = [s * k * orbit.shaft_frequency for k in ORDERS for s in (-1, 1)]
+    lines = hv.VLines(orders, kdims=[WHIRL]).opts(color="gray", alpha=0.5, line_dash="dotted")
+    return hv.Overlay(
+        [lines, forward.opts(color="#1f77b4", line_width=2), backward.opts(color="#ff7f0e", line_width=2)]
+    ).opts(
+        hv.opts.Curve(framewise=True),
+        hv.opts.Overlay(
+            logy=True,
+            responsive=True,
+            height=PLOT_HEIGHT,
+            show_grid=True,
+            framewise=True,
+            legend_position="top_right",
+            title="Full spectrum of the drive-disc orbit",
+        ),
+    )
+
+
+def trajectory_figure(result: CardanResult) -> dict[str, Any]:
+    """Plotly figure (dict) of the drive-disc centre over time, (t, Y, X) in (s, mm, mm), steady half.
+
+    ``uirevision`` keeps the user's camera across updates; the modebar keeps plotly's PNG button.
+    """
+    window = steady_window(result)
+    step = max(1, int(np.ceil(result.t[window].size / MAX_3D_POINTS)))
+    t = np.asarray(result.t[window])[::step]
+    x = m_to_mm(np.asarray(result.x1[window]))[::step]
+    y = m_to_mm(np.asarray(result.y1[window]))[::step]
+    trace = {
+        "type": "scatter3d",
+        "mode": "lines",
+        "x": t.tolist(),
+        "y": y.tolist(),
+        "z": x.tolist(),
+        "line": {"color": t.tolist(), "colorscale": "Viridis", "width": 4},
+        "name": "drive disc centre",
+        "showlegend": True,
+    }
+    layout = {
+        "title": {"text": "Drive-disc centre in time (x-y-t trajectory)"},
+        "uirevision": "cardan-trajectory",
+        "height": PLOT_HEIGHT + 60,
+        "margin": {"l": 0, "r": 0, "t": 40, "b": 0},
+        "scene": {
+            "xaxis": {"title": {"text": "time t [s]"}},
+            "yaxis": {"title": {"text": "Y, horizontal [mm]"}},
+            "zaxis": {"title": {"text": "X, vertical [mm]"}},
+            "aspectmode": "manual",
+            "aspectratio": {"x": 2.0, "y": 1.0, "z": 1.0},
+        },
+        "legend": {"x": 0.0, "y": 1.0},
+    }
+    return {"data": [trace], "layout": layout}

@@ -10,8 +10,18 @@ import numpy as np
 import param
 import pytest
 from app.cardan import compute, plots
-from app.cardan.forms import BASE_ROTOR, VISCOSITIES, CardanForm, CardanSettings, build_rotor
-from app.cardan.page import CardanPage, compare_readout, create_cardan_app, reynolds_readout
+from app.cardan.forms import BASE_ROTOR, VISCOSITIES, CardanForm, CardanSettings, build_rotor, load_figure_presets
+from app.cardan.page import (
+    URL_PREFIX,
+    CardanPage,
+    compare_readout,
+    create_cardan_app,
+    index_readout,
+    reynolds_readout,
+    squeeze_readout,
+    status_readout,
+)
+from app.common import apply_query, csv_payload, to_toml
 from app.units import m_to_mm
 
 #: Float round trip of display-unit conversions (rpm, mm, degrees) [-].
@@ -148,8 +158,10 @@ def test_reynolds_readout_and_turbulent_warning() -> None:
 
 def test_squeezed_view_shows_the_index() -> None:
     settings = CardanForm(duration=1.0).settings
-    readout = CardanPage.squeeze_index(settings)
-    assert f"R = {compute.squeeze(settings).oscillation.mean_range:.3g} Hz" in readout
+    sq = compute.squeeze(settings)
+    assert sq.if_index is not None
+    readout = squeeze_readout(sq)
+    assert f"R = {sq.if_index.mean_range:.3g} Hz" in readout and f"{sq.oscillation.mean_range:.3g} Hz" in readout
 
 
 def test_squeeze_plot_holds_the_ridge_and_the_index() -> None:
@@ -160,6 +172,9 @@ def test_squeeze_plot_holds_the_ridge_and_the_index() -> None:
     np.testing.assert_array_equal(ridge, sq.ridge.frequency[::step])
     cycles = sq.oscillation.cycle_range
     assert sq.oscillation.mean_range == pytest.approx(float(np.mean(cycles)), rel=CONVERSION_RTOL)
+    assert sq.if_index is not None
+    inst = _data(element, "IF, 0.5X-3.5X band", "cardan_tf_frequency")
+    np.testing.assert_array_equal(inst, sq.if_index.frequency[:: math.ceil(sq.if_index.frequency.size / 4000)])
 
 
 def test_page_renders_and_the_squeeze_follows_only_the_settled_form() -> None:
@@ -196,3 +211,136 @@ def test_uniform_display_rows_pick_the_nearest_transform_row() -> None:
     assert grid.size == plots.TF_DISPLAY_ROWS and np.allclose(np.diff(grid), np.diff(grid)[0])
     nearest = np.abs(grid[:, None] - rows[None, :]).argmin(axis=1)
     np.testing.assert_array_equal(index, nearest)
+
+
+#: Least rise of the IF-oscillation index from one depth to the next with the joint aligned [-] (measured >= 1.3;
+#: tests/validation/test_cardan_paper002.py asserts the same on the model directly).
+INDEX_STEP_GROWTH = 1.05
+#: Least growth of the healthy rotor's 2X when the joint is misaligned by 10 deg instead of 0 [-]: aligned and
+#: uncracked, 2X is leakage (1e-6 of 1X); the joint's secondary moments make it about 0.3 of 1X.
+MISALIGNMENT_2X_GROWTH = 100.0
+
+
+def test_deeper_crack_raises_the_if_index_in_the_page() -> None:
+    page = CardanPage()
+    page.form.param.update(misalignment=0.0, signal="y1")
+    indices = []
+    for depth in (0.1, 0.3, 0.5):
+        page.form.param.update(crack=True, depth_ratio=depth)
+        index = page.views.analysis.if_index
+        assert index is not None
+        indices.append(index.mean_range)
+        assert f"R = {index.mean_range:.3g} Hz" in index_readout(page.views)
+    healthy = page.views.healthy.if_index
+    assert healthy is not None
+    ladder = [healthy.mean_range, *indices]
+    assert all(b > INDEX_STEP_GROWTH * a for a, b in zip(ladder, ladder[1:], strict=False)), ladder
+
+
+def test_misalignment_raises_two_x() -> None:
+    aligned = compute.analyse(CardanForm(misalignment=0.0).settings)
+    misaligned = compute.analyse(CardanForm(misalignment=10.0).settings)
+    assert misaligned.order_amplitudes[1] > MISALIGNMENT_2X_GROWTH * aligned.order_amplitudes[1]
+    element = CardanPage.spectrum(compute.live(CardanForm(misalignment=10.0).settings))
+    assert _data(element, "1X, 2X, 3X", "cardan_amplitude")[1] == pytest.approx(
+        m_to_mm(misaligned.order_amplitudes[1]), rel=CONVERSION_RTOL
+    )
+
+
+def test_viscosity_damps_the_lateral_waveform() -> None:
+    """More viscous fluid, smaller steady whirl: the waveform's steady half shrinks (1X checked above)."""
+    spans = []
+    for viscosity in (0.01, 5.0):
+        views = compute.live(CardanForm(viscosity=viscosity).settings)
+        x = _data(CardanPage.lateral(views), "drive disc X", "cardan_lateral")
+        spans.append(float(np.ptp(x[x.size // 2 :])))
+    assert spans[1] < spans[0]
+
+
+def test_other_fluid_and_healthy_curves_are_overlaid() -> None:
+    views = compute.live(CardanForm(crack=True).settings)
+    element = CardanPage.spectrum(views)
+    other = _data(element, "in air", "cardan_amplitude")
+    band = (views.other_fluid.spectrum.frequency > 0) & (
+        views.other_fluid.spectrum.frequency <= plots.MAX_ORDER_SHOWN * views.other_fluid.shaft_frequency
+    )
+    expected = m_to_mm(np.asarray(views.other_fluid.spectrum.amplitude[band]))
+    shown = expected > plots.LOG_FLOOR * expected.max()
+    np.testing.assert_allclose(other[shown], expected[shown], rtol=CONVERSION_RTOL)
+    assert "in fluid is ×" in index_readout(views)
+
+
+def test_orbit_keyphasor_marks_sit_on_the_orbit_once_per_revolution() -> None:
+    views = compute.live(CardanForm().settings)
+    marks = views.orbit.marks
+    assert marks is not None
+    assert np.median(np.diff(marks.time)) == pytest.approx(1.0 / views.orbit.shaft_frequency, rel=SPEED_RIPPLE)
+    shown = _data(CardanPage.orbit(views), "keyphasor (θ₁ = 0)", "cardan_orbit_x")
+    np.testing.assert_allclose(shown, m_to_mm(np.asarray(marks.x)), rtol=CONVERSION_RTOL)
+
+
+def test_full_spectrum_has_forward_one_x() -> None:
+    """Unbalance whirls forward: the +1X radius is the largest line and is the 1X amplitude of the disc."""
+    views = compute.live(CardanForm(misalignment=0.0, torque_amplitude=0.0).settings)
+    element = CardanPage.full(views)
+    f = _data(element, "forward whirl", "cardan_whirl")
+    r = _data(element, "forward whirl", "cardan_radius")
+    back = _data(element, "backward whirl", "cardan_radius")
+    peak = f[np.argmax(r)]
+    assert peak == pytest.approx(views.orbit.shaft_frequency, abs=2.0 / (views.result.t[-1] / 2))  # 2 bins
+    assert r.max() > 10 * back.max()
+
+
+def test_trajectory_figure_holds_the_steady_half_in_mm() -> None:
+    views = compute.live(CardanForm().settings)
+    fig = CardanPage.trajectory(views)
+    trace = fig["data"][0]
+    window = compute.steady_window(views.result)
+    step = math.ceil(views.result.t[window].size / plots.MAX_3D_POINTS)
+    np.testing.assert_allclose(trace["z"], m_to_mm(np.asarray(views.result.x1[window]))[::step], rtol=CONVERSION_RTOL)
+    assert fig["layout"]["uirevision"]
+
+
+def test_presets_set_the_controls_and_show_the_caption() -> None:
+    presets = load_figure_presets()
+    assert len(presets) >= 4
+    page = CardanPage()
+    for key, preset in presets.items():
+        page.preset.value = key
+        assert {n: getattr(page.form, n) for n in preset.values} == preset.values
+        assert {n: getattr(page.settled, n) for n in preset.values} == preset.values
+        assert preset.title in page.caption.object
+        assert page.views.settings == page.form.settings and page.squeezed.if_index is not None
+    air = presets["paper002_fig6_air"].values
+    assert air["fluid"] is False and air["crack"] is True
+
+
+def test_url_state_is_prefixed_and_validated() -> None:
+    page = CardanPage()
+    names = [URL_PREFIX + n for n in page.widgets]
+    problems = apply_query(page.url_state, names, {"cd_speed": "1200", "cd_viscosity": "7", "speed": "999"})
+    assert page.form.speed == 1200.0 and page.views.settings.speed == pytest.approx(1200 * math.pi / 30)
+    assert len(problems) == 1 and "cd_viscosity" in problems[0]  # 7 Pa s is not on the slider
+    assert page.form.viscosity == 0.5
+    page.form.depth_ratio = 0.45
+    assert page.url_state.cd_depth_ratio == 0.45
+
+
+def test_downloads_hold_the_plotted_data_and_the_settings() -> None:
+    page = CardanPage()
+    page.form.crack = True
+    tables = page.tables()
+    np.testing.assert_allclose(tables["waveforms"]["x1 [mm]"], m_to_mm(np.asarray(page.views.result.x1)))
+    content, name = csv_payload("cardan", tables)
+    assert name == "cardan_csv.zip" and content[:2] == b"PK"
+    text = to_toml(page.parameters())
+    assert "[form]" in text and "crack = true" in text and "[settings_si]" in text
+
+
+def test_non_finite_results_are_not_plotted() -> None:
+    page = CardanPage()
+    good = page.views
+    bad = compute.LiveViews(**{**{f: getattr(good, f) for f in good.__dataclass_fields__}, "finite": False})
+    page._deliver("live", bad)
+    assert page.views is good and "Not plotted" in page.problem
+    assert status_readout(good)[1] == "success"
