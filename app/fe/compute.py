@@ -8,7 +8,7 @@ is computed from a rotor loaded with :func:`rotorlab.io.load_rotor` from :func:`
 from __future__ import annotations
 
 import math
-from dataclasses import astuple, dataclass, replace
+from dataclasses import astuple, dataclass, fields, replace
 
 import numpy as np
 import numpy.typing as npt
@@ -16,8 +16,9 @@ import panel as pn
 
 from app.fe.forms import FESettings, rotor_data
 from rotorlab.analyses.campbell import CampbellResult, run_campbell
-from rotorlab.analyses.drives import SpeedRamp
+from rotorlab.analyses.drives import Drive, LinearMotor, SpeedRamp, TorqueDrive
 from rotorlab.analyses.harmonic import UnbalanceResponseResult, run_unbalance_response
+from rotorlab.analyses.static import STANDARD_GRAVITY
 from rotorlab.analyses.transient import TransientOptions, TransientResult, run_transient
 from rotorlab.io import load_rotor
 from rotorlab.models.fe_rotor import FERotor
@@ -43,6 +44,9 @@ MAX_TIME_STEP = 5.0e-4
 HOLD_REVOLUTIONS = 10
 #: Lowest speed of the Campbell sweep [rad/s] (practically at rest: its first row is the non-rotating modes).
 MIN_SWEEP_SPEED = 1.0e-3
+#: No-load speed of the drive motor as a multiple of the end speed [-]: the free motor line then crosses the end
+#: speed at 1/6 of its stall torque, so a rotor that gets through the critical speed settles near the end speed.
+NO_LOAD_FACTOR = 1.2
 #: Lowest speed of the unbalance sweep as a share of the end speed [-]: the response ~ speed^2 vanishes at rest,
 #: which would stretch the log amplitude axis over many empty decades.
 BODE_START = 0.02
@@ -57,19 +61,32 @@ class RunUp:
     result : TransientResult
         Displacements of every node [m] over time [s].
     node : int
-        Index (into ``result.nodes``) of the mid-span node.
+        Index (into ``result.nodes``) of the node the views read (the output position).
     """
 
     result: TransientResult
     node: int
 
 
+_FIELDS = tuple(f.name for f in fields(FESettings))
+_DEFAULT = FESettings()
+
+
 def _settings(key: SettingsKey) -> FESettings:
-    (preset, k, c, depth, model, position, end, acc, unbalance) = key
-    return FESettings(
-        preset=str(preset), support_stiffness=float(k), support_damping=float(c), crack_depth=float(depth),  # type: ignore[arg-type]
-        crack_model=str(model), crack_position=float(position), end_speed=float(end), acceleration=float(acc),  # type: ignore[arg-type]
-        unbalance=bool(unbalance),
+    return FESettings(**dict(zip(_FIELDS, key, strict=True)))  # type: ignore[arg-type]
+
+
+def _run_key(settings: FESettings) -> SettingsKey:
+    """The settings a run-up depends on (the output position is a view choice: every node is kept)."""
+    return astuple(replace(settings, output_position=_DEFAULT.output_position))
+
+
+def _rotor_key(settings: FESettings) -> FESettings:
+    """The settings a sweep up to the top speed depends on: the rotor, not how it is driven or read."""
+    return replace(
+        settings, start_speed=0.0, end_speed=settings.top_speed, acceleration=_DEFAULT.acceleration,
+        drive=_DEFAULT.drive, motor_torque=_DEFAULT.motor_torque, motor_duration=_DEFAULT.motor_duration,
+        gravity=_DEFAULT.gravity, output_position=_DEFAULT.output_position,
     )  # fmt: skip
 
 
@@ -79,17 +96,14 @@ def build_rotor(settings: FESettings, *, healthy: bool = False) -> FERotor:
 
 
 def sweep_speeds(settings: FESettings, n: int) -> FloatArray:
-    """``n`` evenly spaced speeds from rest to the end speed [rad/s]."""
-    return np.linspace(MIN_SWEEP_SPEED, settings.end_speed, n)
+    """``n`` evenly spaced speeds from rest to the top speed [rad/s]."""
+    return np.linspace(MIN_SWEEP_SPEED, settings.top_speed, n)
 
 
-def output_node(rotor: FERotor) -> int:
-    """The node the Bode plot reads: the first unbalance, else the first disc, else the mid-span node."""
-    if rotor.unbalances:
-        return rotor.unbalances[0].node
-    if rotor.disks:
-        return rotor.disks[0][0]
-    return mid_span_node(rotor)
+def output_node(rotor: FERotor, settings: FESettings) -> int:
+    """The node nearest the output position ``settings.output_position`` z/L."""
+    positions = rotor.node_positions
+    return int(np.argmin(np.abs(positions - settings.output_position * positions[-1])))
 
 
 def mid_span_node(rotor: FERotor) -> int:
@@ -98,15 +112,30 @@ def mid_span_node(rotor: FERotor) -> int:
     return int(np.argmin(np.abs(positions - 0.5 * positions[-1])))
 
 
+def _drive_top_speed(settings: FESettings) -> float:
+    return NO_LOAD_FACTOR * settings.end_speed if settings.drive == "torque" else settings.top_speed
+
+
 def time_step(settings: FESettings) -> float:
-    """Run-up step [s]: STEPS_PER_PERIOD per period of 3X at the end speed, at most MAX_TIME_STEP."""
-    top_frequency = 3.0 * settings.end_speed / (2.0 * math.pi)
+    """Run-up step [s]: STEPS_PER_PERIOD per period of 3X at the top speed, at most MAX_TIME_STEP."""
+    top_frequency = 3.0 * _drive_top_speed(settings) / (2.0 * math.pi)
     return min(MAX_TIME_STEP, 1.0 / (STEPS_PER_PERIOD * top_frequency))
 
 
 def runup_duration(settings: FESettings) -> float:
-    """Ramp from rest to the end speed plus HOLD_REVOLUTIONS at the end speed [s]."""
-    return settings.end_speed / settings.acceleration + HOLD_REVOLUTIONS * 2.0 * math.pi / settings.end_speed
+    """Simulated time [s]: the ramp plus HOLD_REVOLUTIONS at the end speed, or the motor run time."""
+    if settings.drive == "torque":
+        return settings.motor_duration
+    ramp = abs(settings.end_speed - settings.start_speed) / settings.acceleration
+    return ramp + HOLD_REVOLUTIONS * 2.0 * math.pi / settings.end_speed
+
+
+def drive(settings: FESettings) -> Drive:
+    """The prescribed ramp (start -> end speed at the acceleration) or the motor drive of ``settings``."""
+    if settings.drive == "torque":
+        motor = LinearMotor(stall_torque=settings.motor_torque, no_load_speed=NO_LOAD_FACTOR * settings.end_speed)
+        return TorqueDrive(motor=motor, initial_speed=settings.start_speed)
+    return SpeedRamp(start_speed=settings.start_speed, end_speed=settings.end_speed, acceleration=settings.acceleration)
 
 
 @pn.cache(max_items=CACHE_ITEMS)
@@ -118,24 +147,24 @@ def _campbell(key: SettingsKey, healthy: bool) -> CampbellResult:
 @pn.cache(max_items=CACHE_ITEMS)
 def _unbalance(key: SettingsKey) -> UnbalanceResponseResult:
     settings = _settings(key)
-    speeds = np.linspace(BODE_START * settings.end_speed, settings.end_speed, N_BODE_SPEEDS)
+    speeds = np.linspace(BODE_START * settings.top_speed, settings.top_speed, N_BODE_SPEEDS)
     return run_unbalance_response(build_rotor(settings, healthy=True), speeds)
 
 
 @pn.cache(max_items=CACHE_ITEMS)
-def _runup(key: SettingsKey, healthy: bool) -> RunUp:
+def _runup(key: SettingsKey, healthy: bool) -> TransientResult:
     settings = _settings(key)
     rotor = build_rotor(settings, healthy=healthy)
-    drive = SpeedRamp(start_speed=0.0, end_speed=settings.end_speed, acceleration=settings.acceleration)
-    options = TransientOptions(n_modes=RUNUP_MODES, time_step=time_step(settings))
-    result = run_transient(rotor, drive, runup_duration(settings), options=options)
+    gravity = STANDARD_GRAVITY if settings.gravity else 0.0
+    options = TransientOptions(n_modes=RUNUP_MODES, time_step=time_step(settings), gravity=gravity)
+    result = run_transient(rotor, drive(settings), runup_duration(settings), options=options)
     if result.status == 1:
         # The reduced run checks divergence on modal coordinates against max_displacement / ||T||_inf, which
         # may stop it early (TransientOptions); on the near-massless paper 000 shaft it stops at the first
         # step. Say it with the physical displacements of the full model instead (45-78 DOF here: ~0.2 s).
         options = replace(options, n_modes=None)
-        result = run_transient(rotor, drive, runup_duration(settings), options=options)
-    return RunUp(result=result, node=int(np.flatnonzero(result.nodes == mid_span_node(rotor))[0]))
+        result = run_transient(rotor, drive(settings), runup_duration(settings), options=options)
+    return result
 
 
 def _healthy(settings: FESettings) -> FESettings:
@@ -144,19 +173,22 @@ def _healthy(settings: FESettings) -> FESettings:
 
 
 def campbell(settings: FESettings, *, healthy: bool = False) -> CampbellResult:
-    """Campbell diagram from rest to the end speed (cached); the crack frozen at angle 0 (``run_campbell``)."""
-    return _campbell(astuple(_healthy(settings) if healthy else settings), healthy or not settings.cracked)
+    """Campbell diagram from rest to the top speed (cached); the crack frozen at angle 0 (``run_campbell``)."""
+    chosen = _rotor_key(_healthy(settings) if healthy else settings)
+    return _campbell(astuple(replace(chosen, unbalance=True)), healthy or not settings.cracked)
 
 
 def unbalance_response(settings: FESettings) -> UnbalanceResponseResult:
-    """Steady unbalance response of the uncracked rotor over 0 to the end speed (cached).
+    """Steady unbalance response of the uncracked rotor over 2 % of the top speed to the top speed (cached).
 
     ``run_unbalance_response`` is linear time-invariant: it has no breathing crack, so it is computed on the
     healthy rotor whatever the crack; the run-up shows the crack's effect.
     """
-    return _unbalance(astuple(_healthy(settings)))
+    return _unbalance(astuple(_rotor_key(_healthy(settings))))
 
 
 def runup(settings: FESettings, *, healthy: bool = False) -> RunUp:
-    """Run-up from rest to the end speed with the crack breathing (cached); see ``run_transient``."""
-    return _runup(astuple(_healthy(settings) if healthy else settings), healthy or not settings.cracked)
+    """Run-up (or run-down, or motor-driven run) with the crack breathing (cached), read at the output node."""
+    result = _runup(_run_key(_healthy(settings) if healthy else settings), healthy or not settings.cracked)
+    node = output_node(build_rotor(settings, healthy=True), settings)
+    return RunUp(result=result, node=int(np.flatnonzero(result.nodes == node)[0]))

@@ -36,6 +36,8 @@ DEFAULT_UNBALANCE = 0.003 * 0.025
 LOG_K_BOUNDS = (4.0, 10.0)
 #: Orbit views offered (label -> order kept; 0 = the raw orbit).
 ORBIT_FILTERS: dict[str, float] = {"raw": 0.0, "1X": 1.0, "2X": 2.0}
+#: Drives offered (label -> value of FESettings.drive).
+DRIVES: dict[str, str] = {"prescribed speed ramp": "ramp", "motor torque (speed is an output)": "torque"}
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -62,6 +64,22 @@ class FESettings:
         Angular acceleration of the run-up [rad/s^2], > 0.
     unbalance : bool
         Keep the preset's unbalance (or add ``DEFAULT_UNBALANCE`` if it has none); False removes it.
+    unbalance_factor : float
+        Multiplier of every unbalance mass of the preset [-], > 0.
+    support_anisotropy : float
+        Ratio kyy / kxx of every support [-], > 0 (kxx = ``support_stiffness``).
+    start_speed : float
+        Speed at the start of the run [rad/s], >= 0; above ``end_speed`` the ramp is a run-down.
+    drive : str
+        ``"ramp"`` (prescribed speed, constant acceleration) or ``"torque"`` (a motor drives the spin).
+    motor_torque : float
+        Stall torque T0 of the linear motor line T = T0 (1 - speed / no-load speed) [N m], > 0.
+    motor_duration : float
+        Simulated time of a motor-driven run [s], > 0.
+    gravity : bool
+        Weight of the rotor (gravity along +X) on or off in the run-up.
+    output_position : float
+        Where the views read the response, as a fraction of the shaft length z/L [-] (the nearest node).
     """
 
     preset: str = DEFAULT_PRESET
@@ -73,6 +91,14 @@ class FESettings:
     end_speed: float = rpm_to_rad_s(2500.0)
     acceleration: float = 100.0
     unbalance: bool = True
+    unbalance_factor: float = 1.0
+    support_anisotropy: float = 1.0
+    start_speed: float = 0.0
+    drive: str = "ramp"
+    motor_torque: float = 0.2
+    motor_duration: float = 5.0
+    gravity: bool = True
+    output_position: float = 0.5
 
     def __post_init__(self) -> None:
         if self.preset not in PRESETS:
@@ -91,11 +117,38 @@ class FESettings:
             raise ValueError(f"end_speed [rad/s] must be > 0, got {self.end_speed!r}")
         if not (math.isfinite(self.acceleration) and self.acceleration > 0.0):
             raise ValueError(f"acceleration [rad/s^2] must be > 0, got {self.acceleration!r}")
+        self._check_run()
+
+    def _check_run(self) -> None:
+        if not (math.isfinite(self.unbalance_factor) and self.unbalance_factor > 0.0):
+            raise ValueError(f"unbalance_factor [-] must be > 0, got {self.unbalance_factor!r}")
+        if not (math.isfinite(self.support_anisotropy) and self.support_anisotropy > 0.0):
+            raise ValueError(f"support_anisotropy kyy/kxx [-] must be > 0, got {self.support_anisotropy!r}")
+        if not (math.isfinite(self.start_speed) and self.start_speed >= 0.0):
+            raise ValueError(f"start_speed [rad/s] must be >= 0, got {self.start_speed!r}")
+        if self.drive not in DRIVES.values():
+            raise ValueError(f"drive must be one of {tuple(DRIVES.values())}, got {self.drive!r}")
+        if not (math.isfinite(self.motor_torque) and self.motor_torque > 0.0):
+            raise ValueError(f"motor_torque [N m] must be > 0, got {self.motor_torque!r}")
+        if not (math.isfinite(self.motor_duration) and self.motor_duration > 0.0):
+            raise ValueError(f"motor_duration [s] must be > 0, got {self.motor_duration!r}")
+        if not 0.0 <= self.output_position <= 1.0:
+            raise ValueError(f"output_position z/L [-] must be in [0, 1], got {self.output_position!r}")
 
     @property
     def cracked(self) -> bool:
         """True when the shaft has a crack (a/D > 0)."""
         return self.crack_depth > 0.0
+
+    @property
+    def top_speed(self) -> float:
+        """The highest speed of the run, also the top of the Campbell and unbalance sweeps [rad/s]."""
+        return max(self.start_speed, self.end_speed)
+
+    @property
+    def run_down(self) -> bool:
+        """True for a prescribed ramp from a higher start speed down to the end speed."""
+        return self.drive == "ramp" and self.start_speed > self.end_speed
 
 
 @lru_cache(maxsize=len(PRESETS))
@@ -123,18 +176,21 @@ def shaft_length(data: dict[str, Any]) -> float:
 def rotor_data(settings: FESettings, *, healthy: bool = False) -> dict[str, Any]:
     """The rotor-file dictionary for ``settings`` (``healthy``: the same rotor without its crack).
 
-    Every support gets kxx = kyy = ``support_stiffness`` and cxx = cyy = ``support_damping`` (other
+    Every support gets kxx = ``support_stiffness``, kyy = kxx ``support_anisotropy`` and cxx = cyy =
+    ``support_damping`` (other
     coefficients as in the preset); the crack is a ``[crack]`` table at ``crack_position * L``.
     """
     data = preset_data(settings.preset)
     for bearing in data["bearing"]:
-        bearing.update(kxx=settings.support_stiffness, kyy=settings.support_stiffness)
+        bearing.update(kxx=settings.support_stiffness, kyy=settings.support_stiffness * settings.support_anisotropy)
         bearing.update(cxx=settings.support_damping, cyy=settings.support_damping)
     length = shaft_length(data)
     if not settings.unbalance:
         data.pop("unbalance", None)
     elif not data.get("unbalance"):
         data["unbalance"] = [{"position": _output_position(data), "mass": DEFAULT_UNBALANCE, "radius": 1.0}]
+    for item in data.get("unbalance", []):
+        item["mass"] = float(item["mass"]) * settings.unbalance_factor
     data.pop("crack", None)
     if settings.cracked and not healthy:
         data["crack"] = {
@@ -154,6 +210,14 @@ def _output_position(data: dict[str, Any]) -> float:
     return 0.5 * shaft_length(data)
 
 
+#: The form fields FESettings is made of (the others, compare and orbit_filter, only choose what is drawn).
+_SETTINGS_INPUTS = (
+    "preset", "log_support_stiffness", "support_damping", "crack_depth", "crack_model", "crack_position",
+    "end_speed", "acceleration", "unbalance", "unbalance_factor", "support_anisotropy", "start_speed", "drive",
+    "motor_torque", "motor_duration", "gravity", "output_position",
+)  # fmt: skip
+
+
 class FERotorForm(param.Parameterized):
     """What the FE page's sidebar can change, in display units; ``settings`` is the SI value of it."""
 
@@ -171,6 +235,15 @@ class FERotorForm(param.Parameterized):
         label="support stiffness log₁₀(k / 1 N/m) [-]",
         doc="Lateral stiffness kxx = kyy of both supports on a log scale: 5 = 1e5 N/m (paper 001, Table 1), "
         "10 = practically rigid. Stiffer supports raise the critical speeds.",
+    )
+    support_anisotropy = param.Number(
+        1.0,
+        bounds=(0.25, 4.0),
+        step=0.05,
+        label="support anisotropy kyy/kxx [-]",
+        doc="Horizontal over vertical support stiffness (kxx = k of the slider above, kyy = ratio x k); 1 = "
+        "isotropic. Anisotropic supports split each X/Y pair of natural frequencies, give elliptical orbits and "
+        "a backward 1X line in the full spectrum.",
     )
     support_damping = param.Number(
         20.0,
@@ -204,21 +277,60 @@ class FERotorForm(param.Parameterized):
         doc="Axial position of the crack as a fraction of the shaft length (0.5 = mid-span); the crack lies "
         "in the finite element containing it.",
     )
+    drive: param.Selector[str] = param.Selector(
+        default="ramp",
+        objects=DRIVES,
+        label="drive",
+        doc="Prescribed speed ramp: the speed goes from the start to the end speed at the angular acceleration "
+        "below (a run-down if start > end). Motor torque: a motor of stall torque T0 (line T = T0 (1 - Ω / "
+        "1.2 Ω_end)) spins the rotor's polar inertia from the start speed; the speed is then an output and a "
+        "weak motor can be captured at the critical speed (Sommerfeld effect).",
+    )
+    start_speed = param.Number(
+        0.0,
+        bounds=(0.0, 6000.0),
+        step=50.0,
+        label="start speed Ω₀ [rpm]",
+        doc="Speed at the start of the run. Above the end speed the prescribed ramp is a run-down (the "
+        "rotor decelerates through its critical speed); the Campbell diagram sweeps 0 to the larger of the two.",
+    )
     end_speed = param.Number(
         2500.0,
         bounds=(300.0, 6000.0),
         step=50.0,
-        label="run-up end speed Ω [rpm]",
-        doc="The run-up goes from rest to this speed and holds it briefly; the Campbell diagram and the "
-        "unbalance response sweep 0 to this speed too.",
+        label="end speed Ω_end [rpm]",
+        doc="The run goes from the start speed to this speed and holds it briefly (motor drive: 1/1.2 of the "
+        "motor's no-load speed); the Campbell diagram and the unbalance response sweep 0 to the top speed.",
     )
     acceleration = param.Number(
         100.0,
         bounds=(20.0, 1000.0),
         step=10.0,
-        label="angular acceleration α [rad/s²]",
-        doc="Constant acceleration of the run-up. Slower run-ups pass the critical speed with a higher, "
-        "sharper peak (and take longer to compute).",
+        label="angular acceleration |α| [rad/s²]",
+        doc="Constant acceleration (or deceleration) of the prescribed ramp. Slower runs pass the critical "
+        "speed with a higher, sharper peak (and take longer to compute).",
+    )
+    motor_torque = param.Number(
+        0.2,
+        bounds=(0.005, 2.0),
+        step=0.005,
+        label="motor stall torque T₀ [N m]",
+        doc="Torque of the motor at rest (motor drive only). The paper 001 rotor (polar inertia 2e-3 kg m²) "
+        "needs ~0.03 N m to get through its first critical speed; below that it stays captured there.",
+    )
+    motor_duration = param.Number(
+        5.0,
+        bounds=(1.0, 8.0),
+        step=0.5,
+        label="motor run time t_end [s]",
+        doc="How long the motor-driven run is simulated (motor drive only); the run-up cost grows with it "
+        "(about 0.3 s of computing per simulated second).",
+    )
+    gravity = param.Boolean(
+        True,
+        label="gravity on",
+        doc="The rotor's weight (g = 9.81 m/s² along +X, vertical) in the run: it sags the shaft and makes a "
+        "crack breathe (weight-dominated 2X). Off: only the unbalance (and a bow) excite the rotor.",
     )
     unbalance = param.Boolean(
         True,
@@ -226,11 +338,27 @@ class FERotorForm(param.Parameterized):
         doc="The preset's unbalance (paper 001: 3 g at 25 mm at mid-span; presets without one get "
         "7.5e-5 kg m at the disc or mid-span). Off: only gravity (and the crack) excite the rotor.",
     )
+    unbalance_factor = param.Number(
+        1.0,
+        bounds=(0.5, 30.0),
+        step=0.5,
+        label="unbalance × preset's [-]",
+        doc="Multiplies the unbalance mass (paper 001: 3 g at 25 mm). A large unbalance under a weak motor "
+        "shows the Sommerfeld effect: the whirl at the critical speed absorbs the drive torque.",
+    )
     compare = param.Boolean(
         True,
         label="compare with the healthy rotor",
         doc="Overlay the uncracked rotor's Campbell diagram and run-up and show the critical-speed shift "
         "and the peak change (only when a/D > 0).",
+    )
+    output_position = param.Number(
+        0.5,
+        bounds=(0.0, 1.0),
+        step=0.01,
+        label="output position z/L [-]",
+        doc="Where the run-up views and the unbalance response read the rotor (the nearest node; 0 and 1 are "
+        "the supports). Mid-span (0.5) is node 6 of the paper 001 rotor, its δ₆.",
     )
     orbit_filter: param.Selector[str] = param.Selector(
         default="raw",
@@ -262,6 +390,14 @@ class FERotorForm(param.Parameterized):
             end_speed=rpm_to_rad_s(float(self.end_speed)),
             acceleration=float(self.acceleration),
             unbalance=bool(self.unbalance),
+            unbalance_factor=float(self.unbalance_factor),
+            support_anisotropy=float(self.support_anisotropy),
+            start_speed=rpm_to_rad_s(float(self.start_speed)),
+            drive=str(self.drive),
+            motor_torque=float(self.motor_torque),
+            motor_duration=float(self.motor_duration),
+            gravity=bool(self.gravity),
+            output_position=float(self.output_position),
         )
 
     def current(self) -> FESettings:
@@ -280,9 +416,6 @@ class FERotorForm(param.Parameterized):
             support_damping=min(max(c, 0.0), damping_high),
         )
 
-    @param.depends(
-        "preset", "log_support_stiffness", "support_damping", "crack_depth", "crack_model", "crack_position",
-        "end_speed", "acceleration", "unbalance", watch=True,
-    )  # fmt: skip
+    @param.depends(*_SETTINGS_INPUTS, watch=True)
     def _refresh(self) -> None:
         self.settings = self.to_params()

@@ -46,6 +46,8 @@ class RunUpViews:
     healthy: RunUp | None
     analysis: RunUpAnalysis
     healthy_analysis: RunUpAnalysis | None
+    settings: FESettings
+    critical: float | None
 
 
 def _values(form: FERotorForm) -> dict[str, Any]:
@@ -66,9 +68,11 @@ def runups(settings: FESettings, compare: bool) -> RunUpViews:
     """
     healthy = _finite(compute.runup(settings, healthy=True)) if compare and settings.cracked else None
     run = _finite(compute.runup(settings))
+    criticals = plots.forward_criticals(compute.campbell(settings))
     return RunUpViews(
-        run=run, healthy=healthy, analysis=analyse(run), healthy_analysis=analyse(healthy) if healthy else None
-    )
+        run=run, healthy=healthy, analysis=analyse(run), healthy_analysis=analyse(healthy) if healthy else None,
+        settings=settings, critical=criticals[0].speed if criticals else None,
+    )  # fmt: skip
 
 
 def _criticals_line(cr: CampbellResult) -> str:
@@ -102,10 +106,13 @@ def campbell_readout(cr: CampbellResult, healthy: CampbellResult | None) -> str:
 
 
 def runup_readout(run: RunUp, healthy: RunUp | None) -> str:
-    """Markdown: the envelope peak at mid-span [mm] and its speed [rpm], vs the healthy rotor's."""
+    """Markdown: the envelope peak at the output node [mm] and its speed [rpm], vs the healthy rotor's."""
     speed, radius = plots.envelope(run)
     k = int(radius.argmax())
-    line = f"**Run-up peak at mid-span:** {m_to_mm(radius[k]):.4g} mm at {rad_s_to_rpm(speed[k]):,.0f} rpm"
+    where = f"node {run.result.nodes[run.node]}, z = {run.result.node_positions[run.node]:.3g} m"
+    line = (
+        f"**Run peak at the output node ({where}):** {m_to_mm(radius[k]):.4g} mm at {rad_s_to_rpm(speed[k]):,.0f} rpm"
+    )
     if healthy is not None:
         h_speed, h_radius = plots.envelope(healthy)
         j = int(h_radius.argmax())
@@ -117,6 +124,36 @@ def runup_readout(run: RunUp, healthy: RunUp | None) -> str:
     if not run.result.success:
         line += f" · **stopped early:** {run.result.message}"
     return line
+
+
+#: Share of the first 1X critical speed within which a motor-driven rotor counts as "at" the critical [-].
+CAPTURE_BAND = 0.05
+#: Share of the run time spent in that band above which a rotor that never got through is "captured" [-].
+CAPTURE_SHARE = 0.25
+
+
+def drive_readout(views: RunUpViews) -> str:
+    """Markdown: the drive and, for the motor, whether the rotor got through the first 1X critical speed."""
+    s, tr = views.settings, views.run.result
+    if s.drive == "ramp":
+        kind = "run-down" if s.run_down else "run-up"
+        return (f"**Drive:** prescribed {kind} {rad_s_to_rpm(s.start_speed):,.0f} → {rad_s_to_rpm(s.end_speed):,.0f} "
+                f"rpm at {s.acceleration:g} rad/s², {tr.t[-1]:.2f} s simulated.")  # fmt: skip
+    speed = np.asarray(tr.speed, dtype=float)
+    line = (f"**Motor drive:** T₀ = {s.motor_torque:g} N m; speed at {tr.t[-1]:.2f} s: "
+            f"{rad_s_to_rpm(speed[-1]):,.0f} rpm (top {rad_s_to_rpm(speed.max()):,.0f} rpm)")  # fmt: skip
+    if views.critical is None:
+        return line + "; no 1X critical speed in range."
+    crit = views.critical
+    near = float(np.mean(np.abs(speed - crit) < CAPTURE_BAND * crit)) * float(tr.t[-1])
+    line += (
+        f"; {near:.2f} s within ±{100 * CAPTURE_BAND:.0f} % of the first 1X critical ({rad_s_to_rpm(crit):,.0f} rpm)"
+    )
+    if speed.max() > (1.0 + CAPTURE_BAND) * crit:
+        return line + " · **passed the critical speed**."
+    if near > CAPTURE_SHARE * float(tr.t[-1]):
+        return line + " · **captured at the critical speed (Sommerfeld effect)**: more torque or less unbalance."
+    return line + " · has not reached the critical speed in the run time."
 
 
 class FERotorPage(pn.viewable.Viewer):
@@ -140,13 +177,27 @@ class FERotorPage(pn.viewable.Viewer):
         self.settled.param.watch(self._request_runup, ["settings", "compare"])
         self.sidebar = pn.Column(
             pmui.Typography("FE rotor (paper 001)", variant="subtitle2"),
-            *[self.widgets[n] for n in ("preset", "log_support_stiffness", "support_damping")],
+            *[self.widgets[n] for n in ("preset", "log_support_stiffness", "support_anisotropy", "support_damping")],
             pmui.Typography("Crack", variant="subtitle2"),
             *[self.widgets[n] for n in ("crack_depth", "crack_model", "crack_position")],
-            pmui.Typography("Run-up", variant="subtitle2"),
-            *[self.widgets[n] for n in ("end_speed", "acceleration", "unbalance", "compare")],
+            pmui.Typography("Run", variant="subtitle2"),
+            *[
+                self.widgets[n]
+                for n in (
+                    "drive",
+                    "start_speed",
+                    "end_speed",
+                    "acceleration",
+                    "motor_torque",
+                    "motor_duration",
+                    "unbalance",
+                    "unbalance_factor",
+                    "gravity",
+                    "compare",
+                )
+            ],
             pmui.Typography("Views", variant="subtitle2"),
-            self.widgets["orbit_filter"],
+            *[self.widgets[n] for n in ("output_position", "orbit_filter")],
             pn.pane.Markdown(self.form.param.settings.rx.pipe(_support_text), sizing_mode="stretch_width"),
             sizing_mode="stretch_width",
         )
@@ -209,7 +260,7 @@ class FERotorPage(pn.viewable.Viewer):
     def bode(settings: FESettings, which: int) -> hv.Overlay:
         """Bode amplitude (``which`` = 0) or phase (1) of the unbalance response."""
         rotor = compute.build_rotor(settings, healthy=True)
-        return plots.bode_plots(compute.unbalance_response(settings), compute.output_node(rotor))[which]
+        return plots.bode_plots(compute.unbalance_response(settings), compute.output_node(rotor, settings))[which]
 
     @staticmethod
     def orbit(views: RunUpViews, which: str) -> hv.Overlay:
@@ -225,6 +276,9 @@ class FERotorPage(pn.viewable.Viewer):
             self.runup_alert,
             pn.pane.Markdown(run.rx.pipe(lambda v: runup_readout(v.run, v.healthy)), sizing_mode="stretch_width"),
             self._dmap(lambda v: plots.envelope_plot(v.run, v.healthy), run),
+            pn.pane.Markdown(run.rx.pipe(drive_readout), sizing_mode="stretch_width"),
+            self._dmap(lambda v: plots.speed_plot(v.run, v.healthy, v.critical), run),
+            pn.pane.Markdown(notes.DRIVE, sizing_mode="stretch_width"),
             self._dmap(lambda v: plots.waveform_plot(v.run), run),
             pn.pane.Markdown(notes.RUNUP, sizing_mode="stretch_width"),
             pn.pane.Plotly(run.rx.pipe(lambda v: plots.shaft_figure(v.run, v.healthy)), sizing_mode="stretch_width",
@@ -291,7 +345,9 @@ def _attempt(settings: FESettings, compare: bool) -> RunUpViews | Exception:
 
 
 def _support_text(settings: FESettings) -> str:
-    return f"Supports: k = {settings.support_stiffness:.3g} N/m, c = {settings.support_damping:.3g} N s/m."
+    kyy = settings.support_stiffness * settings.support_anisotropy
+    return (f"Supports: kxx = {settings.support_stiffness:.3g} N/m, kyy = {kyy:.3g} N/m, "
+            f"c = {settings.support_damping:.3g} N s/m.")  # fmt: skip
 
 
 def _card(title: str, body: Any) -> pmui.Card:

@@ -31,22 +31,17 @@ BODE_SPEED = hv.Dimension("fe_bode_speed", label="spin speed Ω [rpm]")
 BODE_AMPLITUDE = hv.Dimension("fe_bode_amplitude", label="amplitude |X| [mm]")
 BODE_PHASE = hv.Dimension("fe_bode_phase", label="phase of X [deg]")
 RUNUP_SPEED = hv.Dimension("fe_runup_speed", label="spin speed Ω [rpm]")
-RUNUP_AMPLITUDE = hv.Dimension("fe_runup_amplitude", label="orbit radius at mid-span [mm]")
+RUNUP_AMPLITUDE = hv.Dimension("fe_runup_amplitude", label="orbit radius at the output node [mm]")
 TIME = hv.Dimension("fe_time", label="time t [s]")
-DISPLACEMENT = hv.Dimension("fe_displacement", label="displacement at mid-span [mm]")
-ORBIT_Y = hv.Dimension("fe_orbit_y", label="Y, horizontal [mm]")
-ORBIT_X = hv.Dimension("fe_orbit_x", label="X, vertical (gravity down) [mm]")
-#: Revolutions at the end of the run-up drawn as its orbit [-] (the held end speed, see compute.HOLD_REVOLUTIONS).
-ORBIT_REVOLUTIONS = 5
+DISPLACEMENT = hv.Dimension("fe_displacement", label="displacement at the output node [mm]")
+DRIVE_TIME = hv.Dimension("fe_drive_time", label="time t [s]")
+DRIVE_SPEED = hv.Dimension("fe_drive_speed", label="spin speed Ω [rpm]")
 #: Most points drawn for one time trace [-]: keeps the page update small (16 bytes a point per column).
 MAX_TRACE_POINTS = 4000
 #: Share of the Campbell y-range above the highest 1X line or tracked frequency in range [-].
 HEADROOM = 1.1
 PLOT_HEIGHT = 360
 SHAFT_HEIGHT = 480
-#: Side of the orbit's plot area [px] (axes and title add 80 x 60): equal spans on both axes then draw to
-#: nearly one scale.
-ORBIT_SIZE = 300
 HARMONIC_COLOURS = {1: "#2ca02c", 2: "#9467bd", 3: "#8c564b"}
 WHIRL_STYLES = (
     (1, "forward whirl", {"color": "#1f77b4", "line_width": 2.5}),
@@ -164,7 +159,7 @@ def bode_plots(ur: UnbalanceResponseResult, node: int) -> tuple[hv.Overlay, hv.O
 
 
 def envelope(run: RunUp) -> tuple[FloatArray, FloatArray]:
-    """Run-up envelope at mid-span: per shaft revolution, the mean speed [rad/s] and the largest distance [m]
+    """Run envelope at the output node: per shaft revolution, the mean speed [rad/s] and the largest distance [m]
     of the node from its mean position over that revolution (the orbit radius, the static sag removed)."""
     tr, j = run.result, run.node
     revolution = np.floor(np.asarray(tr.angle) / (2.0 * math.pi)).astype(int)
@@ -181,7 +176,7 @@ def envelope(run: RunUp) -> tuple[FloatArray, FloatArray]:
 
 
 def envelope_plot(run: RunUp, healthy: RunUp | None = None) -> hv.Overlay:
-    """Run-up envelope (orbit radius per revolution [mm]) at mid-span vs spin speed [rpm]; healthy overlaid."""
+    """Run envelope (orbit radius per revolution [mm]) at the output node vs spin speed [rpm]; healthy overlaid."""
     curves = []
     for label, item, style in (
         ("healthy rotor", healthy, {"color": "black", "alpha": 0.45, "line_width": 1.5, "line_dash": "dashed"}),
@@ -195,7 +190,7 @@ def envelope_plot(run: RunUp, healthy: RunUp | None = None) -> hv.Overlay:
     return hv.Overlay(curves).opts(
         hv.opts.Curve(framewise=True),
         hv.opts.Overlay(xformatter=THOUSANDS, responsive=True, height=PLOT_HEIGHT - 40, framewise=True,
-                        show_grid=True, legend_position="top_left", title="Run-up envelope at mid-span"),
+                        show_grid=True, legend_position="top_left", title="Run envelope at the output node"),
     )  # fmt: skip
 
 
@@ -205,7 +200,7 @@ def _decimated(*series: FloatArray) -> list[FloatArray]:
 
 
 def waveform_plot(run: RunUp) -> hv.Overlay:
-    """Time waveform of the X and Y displacements [mm] of the mid-span node over the run-up."""
+    """Time waveform of the X and Y displacements [mm] of the output node over the run."""
     tr, j = run.result, run.node
     t, x, y = _decimated(tr.t, m_to_mm(tr.x[:, j]), m_to_mm(tr.y[:, j]))
     return hv.Overlay([
@@ -214,28 +209,33 @@ def waveform_plot(run: RunUp) -> hv.Overlay:
     ]).opts(
         hv.opts.Curve(line_width=1, framewise=True),
         hv.opts.Overlay(responsive=True, height=PLOT_HEIGHT - 60, framewise=True, show_grid=True,
-                        legend_position="top_left", title="Time waveform at mid-span"),
+                        legend_position="top_left", title="Time waveform at the output node"),
     )  # fmt: skip
 
 
-def orbit_plot(run: RunUp) -> hv.Overlay:
-    """Orbit (Y horizontal, X vertical drawn downwards) [mm] of the mid-span node over the last revolutions."""
-    tr, j = run.result, run.node
-    last = np.asarray(tr.angle) >= tr.angle[-1] - ORBIT_REVOLUTIONS * 2.0 * math.pi
-    x, y = m_to_mm(tr.x[last, j]), m_to_mm(tr.y[last, j])
-    half = 0.55 * max(float(np.ptp(x)) if x.size else 0.0, float(np.ptp(y)) if y.size else 0.0, 1e-9)
-    xmid, ymid = (0.5 * (x.min() + x.max()), 0.5 * (y.min() + y.max())) if x.size else (0.0, 0.0)
-    ranges = {ORBIT_Y.name: (ymid - half, ymid + half), ORBIT_X.name: (xmid - half, xmid + half)}
-    curve = hv.Curve((y, x), ORBIT_Y, ORBIT_X, label=f"last {ORBIT_REVOLUTIONS} revolutions")
-    return hv.Overlay([curve.opts(color="#08519c", line_width=2)]).redim.range(**ranges).opts(
+def speed_plot(run: RunUp, healthy: RunUp | None = None, critical: float | None = None) -> hv.Overlay:
+    """Spin speed [rpm] vs time [s] of the run (the drive's output with a motor), the first forward 1X
+    critical speed ``critical`` [rad/s] as a horizontal line."""
+    items: list[hv.Element] = []
+    for label, item, style in (
+        ("healthy rotor", healthy, {"color": "black", "alpha": 0.45, "line_width": 1.5, "line_dash": "dashed"}),
+        ("this rotor", run, {"color": "#1f77b4", "line_width": 2.5}),
+    ):
+        if item is not None:
+            t, speed = _decimated(item.result.t, rad_s_to_rpm(np.asarray(item.result.speed, dtype=float)))
+            items.append(hv.Curve((t, speed), DRIVE_TIME, DRIVE_SPEED, label=label).opts(**style))
+    if critical is not None:
+        items.append(hv.HLine(rad_s_to_rpm(critical), label="first 1X critical").opts(color="#d62728",
+                                                                                      line_dash="dotted"))  # fmt: skip
+    return hv.Overlay(items).opts(
         hv.opts.Curve(framewise=True),
-        hv.opts.Overlay(invert_yaxis=True, width=ORBIT_SIZE + 80, height=ORBIT_SIZE + 60, framewise=True,
-                        show_grid=True, legend_position="top_right", title="Orbit at mid-span, end speed"),
+        hv.opts.Overlay(responsive=True, height=PLOT_HEIGHT - 100, framewise=True, show_grid=True, yformatter=THOUSANDS,
+                        legend_position="bottom_right", title="Spin speed of the run (drive)"),
     )  # fmt: skip
 
 
 def peak_index(run: RunUp) -> int:
-    """Time index of the largest mid-span displacement from the rest position (the first sample)."""
+    """Time index of the largest output-node displacement from the rest position (the first sample)."""
     tr, j = run.result, run.node
     return int(np.argmax(np.hypot(tr.x[:, j] - tr.x[0, j], tr.y[:, j] - tr.y[0, j])))
 

@@ -89,7 +89,7 @@ def test_support_stiffness_slider_updates_the_campbell_diagram(page: Page, serve
         slider = page.get_by_role("slider", name=SLIDER)
         expect(slider).to_have_attribute("aria-valuetext", re.compile(r"^5(\.00?)?$"), timeout=RENDER_TIMEOUT_MS)
         before = page.evaluate(CAMPBELL)
-        readout = page.locator("p", has_text="Run-up peak at mid-span")
+        readout = page.locator("p", has_text="Run peak at the output node")
         runup_before = readout.inner_text(timeout=RENDER_TIMEOUT_MS)
         slider.focus()
         slider.press("ArrowRight")  # one step: log10 k from 5.0 to 5.1
