@@ -33,8 +33,9 @@ PAPER_ROTOR: dict[str, float] = {
 }
 #: Unbalance eccentricities (eps1 along xi, eps2 along eta) of paper 000, Figure 5 [m].
 PAPER_ECCENTRICITIES = (0.001, 0.004)
-#: Number of speeds in a sweep [-]: resolves the resonance peaks of the default 0-3000 rpm range.
-N_SPEEDS = 400
+#: Number of speeds in a sweep [-]: 12 rpm steps over the default 0-3000 rpm range, below the half-power width
+#: of the resonance peaks at the default damping (2 ζ ω = 29 rpm); fewer than 400 to keep a slider step cheap.
+N_SPEEDS = 250
 #: Highest speed the sweep slider offers [rpm]; above the longitudinal eigenvalue (4562 rad/s = 43 560 rpm).
 MAX_SWEEP_RPM = 50_000.0
 
@@ -53,6 +54,8 @@ class RunSettings:
         Constant spin speed of the time response [rad/s], > 0.
     duration : float
         Simulated time of the time response [s], > 0.
+    compare : bool
+        Whether the views overlay the uncracked rotor's results and show the differences.
     """
 
     speed_min: float
@@ -60,6 +63,7 @@ class RunSettings:
     n_speeds: int = N_SPEEDS
     operating_speed: float
     duration: float
+    compare: bool = True
 
     def __post_init__(self) -> None:
         if not 0.0 <= self.speed_min < self.speed_max:
@@ -162,7 +166,13 @@ class RunForm(param.Parameterized):
         bounds=(0.1, 5.0),
         step=0.1,
         label="simulated time [s]",
-        doc="Length of the simulated time response, starting from rest.",
+        doc="Length of the simulated time response, starting from rest. The spectrum uses its second half.",
+    )
+    compare = param.Boolean(
+        True,
+        label="compare with the healthy rotor",
+        doc="Overlay the uncracked rotor (a/D = 0, dashed grey) in every view and show the differences: "
+        "critical-speed shift, 2X growth, axial amplitude.",
     )
     settings = param.ClassSelector(
         class_=RunSettings,
@@ -188,6 +198,7 @@ class RunForm(param.Parameterized):
             speed_max=rpm_to_rad_s(float(high)),
             operating_speed=rpm_to_rad_s(float(self.operating_speed)),
             duration=float(self.duration),
+            compare=bool(self.compare),
         )
 
     def current_settings(self) -> RunSettings:
@@ -196,7 +207,7 @@ class RunForm(param.Parameterized):
         assert isinstance(settings, RunSettings)  # set in __init__, only ever replaced by a valid one
         return settings
 
-    @param.depends("speed_range", "operating_speed", "duration", watch=True)
+    @param.depends("speed_range", "operating_speed", "duration", "compare", watch=True)
     def _refresh(self) -> None:
         # A range slider can close to one speed, which is no sweep: keep the last valid settings and say so.
         low, high = self.speed_range
@@ -204,6 +215,15 @@ class RunForm(param.Parameterized):
             self.error = f"The speed range {low:,.0f}–{high:,.0f} rpm is empty: the plots keep the last valid range."
             return
         self.param.update(settings=self.to_params(), error="")
+
+
+def bounds_text(parameter: param.Parameter) -> str:
+    """The range of a numeric parameter as text, e.g. "range 0–0.5" (empty for other parameters)."""
+    bounds = getattr(parameter, "bounds", None)
+    if not isinstance(parameter, param.Number | param.Range) or bounds is None:
+        return ""
+    low, high = bounds
+    return f"Range {low:g}–{high:g}."
 
 
 def field_names(form: param.Parameterized) -> list[str]:

@@ -9,6 +9,8 @@ slider by its label, as a screen reader would).
 from __future__ import annotations
 
 import sys
+import warnings
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -20,20 +22,36 @@ import panel as pn  # noqa: E402
 import panel_material_ui as pmui  # noqa: E402
 from panel_material_ui.template.base import Page  # noqa: E402
 
-from app.views.campbell import CampbellView  # noqa: E402
-from app.views.forced import ForcedResponseView  # noqa: E402
+from app.common import download_buttons, link_url  # noqa: E402
+from app.forms import field_names  # noqa: E402
+from app.units import m_to_mm, rad_s_to_rpm  # noqa: E402
+from app.views.campbell import CampbellView, StabilityView, eigen_pair  # noqa: E402
+from app.views.forced import ForcedResponseView, forced_pair  # noqa: E402
+from app.views.presets import PRESETS  # noqa: E402
 from app.views.sidebar import ControlPanel  # noqa: E402
-from app.views.time_response import TimeResponseView  # noqa: E402
+from app.views.status import StatusArea  # noqa: E402
+from app.views.time_response import TimeResponseView, time_results  # noqa: E402
 
 ASSETS = _ROOT / "assets"
 TITLE = "rotorlab · cracked-rotor laboratory"
 INTRO = (
     "A de Laval rotor (disc of 3 kg at mid-span of a 1 m shaft of 20 mm diameter) with an open transverse "
     "crack at mid-span, after Papadopoulos & Dimarogonas, *J. Sound Vib.* 117 (1987) 81-93. Move the "
-    "sliders: the eigenvalue and forced-response diagrams follow at once, the time response when a slider "
-    "is released."
+    "sliders: the eigenvalue, stability and forced-response diagrams follow at once, the time response when "
+    "a slider is released."
 )
+ABOUT = """
+**rotorlab** is a laboratory for the dynamics of cracked rotors. **How to use it:** pick a model in the sidebar
+(the link in the address bar keeps the model and every control, so it can be shared); move a slider or press
+its thumb and use the arrow keys; hover the ⓘ of a control for what it does and its range. Cheap views
+(eigenvalues, forced response) follow a slider while it moves; the time response is recomputed when it is
+released, with a busy indicator. *Presets* reproduce the paper's figures, each with a caption. In a plot: drag to
+pan, scroll to zoom, click a legend entry to hide its curve, the toolbar's save button (or the camera of the 3D
+view) exports a PNG; the *Export* buttons download the data (CSV, JSON) and the inputs (TOML). Problems (a value
+of a link that was not valid, a result that could not be computed) are shown in red or orange above the views.
+"""
 #: The models a user can pick, in the order shown; the key is also the ``model`` value of the URL query.
+#: A page is added with one entry here and one builder in PAGE_BUILDERS.
 MODELS = {
     "delaval": "Open-crack de Laval rotor (paper 000)",
     "fe": "FE rotor on flexible supports (paper 001)",
@@ -43,42 +61,136 @@ MODELS = {
 pn.extension("plotly")
 
 
-def _card(title: str, body: Any) -> pmui.Card:
-    return pmui.Card(body, title=title, collapsible=False, sizing_mode="stretch_width", margin=(5, 5))
+def _card(title: str, *body: Any) -> pmui.Card:
+    return pmui.Card(*body, title=title, collapsible=False, sizing_mode="stretch_width", margin=(5, 5))
 
 
 class DeLavalPage:
-    """The de Laval page (paper 000): ``sidebar`` with its controls and ``main`` with its three views."""
+    """The de Laval page (paper 000): ``sidebar`` with its controls and ``main`` with its views."""
 
     def __init__(self) -> None:
-        controls = ControlPanel()
-        campbell = CampbellView(rotor=controls.rotor, run=controls.run)
-        forced = ForcedResponseView(rotor=controls.rotor, run=controls.run)
-        time = TimeResponseView(rotor=controls.settled_rotor, run=controls.settled_run)
+        self.status = StatusArea("Not computed or not shown")
+        self.controls = controls = ControlPanel()
+        live = {"rotor": controls.rotor, "run": controls.run, "status": self.status}
+        settled = {"rotor": controls.settled_rotor, "run": controls.settled_run, "status": self.status}
+        self.url_alert = self._link_url()
+        self.campbell = CampbellView(**live)
+        self.stability = StabilityView(rotor=controls.rotor, run=controls.run)
+        self.forced = ForcedResponseView(**live)
+        self.time = TimeResponseView(**settled)
+        self.caption = pn.pane.Markdown("", sizing_mode="stretch_width", name="preset caption")
+        presets = pmui.Row(*[self._preset_button(key) for key in PRESETS], sizing_mode="stretch_width")
+        with warnings.catch_warnings():  # pmui 0.16's FileDownload warns that its own default button_style is
+            warnings.simplefilter("ignore", PendingDeprecationWarning)  # deprecated, whatever variant is given
+            exports = download_buttons("rotorlab_delaval", self.tables, self.parameters)
         self.sidebar = pn.Column(controls, sizing_mode="stretch_width")
         self.main = pmui.Column(
+            self.url_alert,
+            self.status,
             pn.pane.Markdown(INTRO, sizing_mode="stretch_width"),
-            _card("Eigenvalues and stability (Campbell diagram)", campbell),
-            _card("Forced response: unbalance and disc weight", forced),
-            _card("Time response at the operating speed: orbit and 3D trajectory", time),
+            _card("Presets: the figures of paper 000", presets, self.caption),
+            _card("Eigenvalues and stability (Campbell diagram)", self.campbell),
+            _card("Stability map over speed × crack depth", self.stability),
+            _card("Forced response: unbalance and disc weight", self.forced),
+            _card("Time response at the operating speed: orbit, 3D trajectory, spectrum", self.time),
+            _card("Export", pn.pane.Markdown("The plotted data (CSV, one file per table in a zip; JSON with the "
+                                             "parameters) and the inputs (TOML)."), exports),
             sizing_mode="stretch_width",
-        )
+        )  # fmt: skip
+
+    def _link_url(self) -> pmui.Alert:
+        """Every field of both live forms in the URL query; the settled forms follow the validated values."""
+        alerts = [link_url(form, field_names(form)) for form in (self.controls.rotor, self.controls.run)]
+        self.controls.settle()
+        alert = alerts[0]
+        problems = [a.object for a in alerts if a.visible]
+        if problems:
+            alert.object, alert.visible = "\n".join(problems), True
+        return alert
+
+    def _preset_button(self, key: str) -> pmui.Button:
+        preset = PRESETS[key]
+        button = pmui.Button(label=preset.label, variant="outlined", description=preset.caption.split("**")[-1][:160])
+        button.on_click(lambda _event: self.apply_preset(key))
+        return button
+
+    def apply_preset(self, key: str) -> None:
+        """Set the forms to a preset's values and show its caption."""
+        preset = PRESETS[key]
+        self.controls.rotor.param.update(**preset.rotor)
+        self.controls.run.param.update(**preset.run)
+        self.controls.settle()
+        self.caption.object = preset.caption
+
+    def parameters(self) -> dict[str, Any]:
+        """The inputs: the form fields in display units and the SI rotor (for the TOML and JSON exports)."""
+        rotor, run = self.controls.rotor, self.controls.run
+        si = self.controls.rotor.to_params()
+        return {
+            "model": "delaval",
+            "controls": {**{n: getattr(rotor, n) for n in field_names(rotor)},
+                         **{n: list(v) if isinstance(v := getattr(run, n), tuple) else v for n in field_names(run)}},
+            "rotor_si": {"mass": si.mass, "length": si.length, "radius": si.radius,
+                         "youngs_modulus": si.youngs_modulus, "poisson_ratio": si.poisson_ratio,
+                         "crack_depth": si.crack_depth, "damping_ratio": si.damping_ratio,
+                         "eccentricities": list(si.eccentricities), "gravity": si.gravity},
+        }  # fmt: skip
+
+    def tables(self) -> dict[str, dict[str, Any]]:
+        """The plotted results as tables (columns with units): eigenvalues, forced response, time response."""
+        rotor, run = self.controls.rotor.to_params(), self.controls.run.current_settings()
+        eig, _ = eigen_pair(rotor, run)
+        fr, _ = forced_pair(rotor, run)
+        tr = time_results(self.controls.settled_rotor.to_params(), self.controls.settled_run.current_settings())
+        eigen = {"speed [rpm]": rad_s_to_rpm(eig.speeds)}
+        for j in range(eig.stationary_frequencies.shape[1]):
+            eigen[f"lambda_{j + 1} stationary [cpm]"] = rad_s_to_rpm(eig.stationary_frequencies[:, j])
+            eigen[f"growth_{j + 1} [1/s]"] = eig.growth_rates[:, j]
+        forced = {"speed [rpm]": rad_s_to_rpm(fr.speeds)}
+        for j, name in enumerate(("xi", "eta", "u")):
+            forced[f"unbalance {name} [mm]"] = m_to_mm(fr.unbalance[:, j])
+            forced[f"weight {name} [mm]"] = m_to_mm(fr.gravity[:, j])
+        r = tr.response
+        time = {"t [s]": r.t, "x [mm]": m_to_mm(r.x), "y [mm]": m_to_mm(r.y), "z [mm]": m_to_mm(r.z)}
+        return {"eigenvalues": eigen, "forced_response": forced, "time_response": time}
+
+
+def _build_delaval() -> tuple[Any, Any]:
+    page = DeLavalPage()
+    return page.sidebar, page.main
+
+
+def _build_fe() -> tuple[Any, Any]:
+    from app.fe.page import FERotorPage
+
+    page = FERotorPage()
+    return page.sidebar, page
+
+
+def _build_cardan() -> tuple[Any, Any]:
+    from app.cardan.page import CardanPage
+
+    page = CardanPage()
+    return page.sidebar, page
+
+
+#: One builder per key of MODELS: () -> (sidebar, main). A page module is imported by its builder, on first
+#: use (each costs start-up time). A 4th page: ``MODELS["study"] = "..."`` and ``PAGE_BUILDERS["study"] = ...``.
+PAGE_BUILDERS: dict[str, Callable[[], tuple[Any, Any]]] = {
+    "delaval": _build_delaval,
+    "fe": _build_fe,
+    "cardan": _build_cardan,
+}
 
 
 def _build(model: str) -> tuple[Any, Any]:
-    """Sidebar and main area of one model's page (imported on first use: each page costs start-up time)."""
-    if model == "fe":
-        from app.fe.page import FERotorPage
-
-        page: Any = FERotorPage()
-        return page.sidebar, page
-    if model == "cardan":
-        from app.cardan.page import CardanPage
-
-        page = CardanPage()
-        return page.sidebar, page
-    delaval = DeLavalPage()
-    return delaval.sidebar, delaval.main
+    """Sidebar and main area of one model's page; a page that fails to build shows why instead."""
+    try:
+        return PAGE_BUILDERS[model]()
+    except Exception as exc:  # the shell stays usable: the other models can still be picked
+        message = pmui.Alert(object=f"This page could not be built: {type(exc).__name__}: {exc}", alert_type="error",
+                             title="Error", sizing_mode="stretch_width")  # fmt: skip
+        return pn.Column(), message
 
 
 class ModelSwitcher:
@@ -100,21 +212,37 @@ class ModelSwitcher:
         self._show()
 
     def _show(self, *_: Any) -> None:
+        # Built pages stay in the document and are hidden, not removed: removing a page while one of its plots
+        # is being updated (a plotly figure after a run-up) breaks that update in the browser ("_guiEditing"),
+        # and a page shown again needs no re-render.
         key = self.selector.value
         if key not in self._pages:
-            self._pages[key] = _build(key)
-        side, main = self._pages[key]
-        self.sidebar.objects = [side]
-        self.main.objects = [main]
+            side, main = _build(key)
+            self._pages[key] = (pn.Column(side, sizing_mode="stretch_width"),
+                                pn.Column(main, sizing_mode="stretch_width"))  # fmt: skip
+            self.sidebar.append(self._pages[key][0])
+            self.main.append(self._pages[key][1])
+        for name, (side, main) in self._pages.items():
+            side.visible = main.visible = name == key
+
+
+def _initial_model() -> str:
+    """The ``model`` of the session's URL query (so only that page is built), else the de Laval rotor."""
+    args = pn.state.session_args if pn.state.curdoc is not None and pn.state.curdoc.session_context else {}
+    raw = args.get("model", [b""])[0]
+    key = raw.decode(errors="replace") if isinstance(raw, bytes) else str(raw)
+    return key if key in MODELS else "delaval"
 
 
 def create_app() -> Page:
     """Build one session's page: the model selector, the selected model's controls and views."""
-    switcher = ModelSwitcher()
+    switcher = ModelSwitcher(_initial_model())
     if pn.state.location is not None:  # shareable links: ?model=fe
         pn.state.location.sync(switcher.selector, {"value": "model"})
     css = (ASSETS / "css" / "app.css").read_text(encoding="utf-8")
-    main = pmui.Column(switcher.main, sizing_mode="stretch_width", stylesheets=[css])
+    about = pmui.Card(pn.pane.Markdown(ABOUT, sizing_mode="stretch_width"), title="About / how to use",
+                      collapsed=False, sizing_mode="stretch_width", margin=(5, 5))  # fmt: skip
+    main = pmui.Column(about, switcher.main, sizing_mode="stretch_width", stylesheets=[css])
     return Page(
         title=TITLE,
         sidebar=[switcher.selector, switcher.sidebar],

@@ -1,76 +1,167 @@
-"""The Campbell-type eigenvalue diagram (paper 000, Figure 4), updated live as the crack deepens."""
+"""The Campbell-type eigenvalue diagram (paper 000, Figure 4) and the stability map over speed x crack depth.
+
+Both follow the *live* forms. The diagram is recomputed on the event loop (one eigen-analysis, ~20 ms) and
+patched into its Bokeh sources; the map (one eigen-analysis per depth, ~1 s, depending only on the damping
+and the speed range) is computed off the event loop, the newest request winning, while the current-depth
+line on it moves at once.
+"""
 
 from __future__ import annotations
 
+import asyncio
 from typing import Any
 
-import holoviews as hv
+import numpy as np
 import panel as pn
 import panel_material_ui as pmui
 
 from app import compute, plots
 from app.forms import DeLavalForm, RunForm, RunSettings
 from app.units import rad_s_to_rpm
+from app.views.status import StatusArea
 from rotorlab.analyses.delaval import DeLavalEigenResult
 from rotorlab.models.delaval import DeLavalRotor
 
-EXPLANATION = """
-**What it shows.** The natural frequencies λ of the rotor seen from the stationary frame (λ = Im λ₀ + Ω,
-with λ₀ the eigenvalues of equations 3.2 in the rotating frame) against the spin speed Ω, in the form of
-Tondl and Dimentberg used in Figure 4 of Papadopoulos & Dimarogonas (1987). Where a branch crosses λ = Ω the
-rotor runs at a critical speed of forward whirl; λ = −Ω marks backward whirl. Shaded: speeds at which an
-eigenvalue has a positive real part, i.e. the free vibration grows. **What the crack changes.** An open crack
-makes the shaft weaker normal to the crack edge (ξ) than along it (η), like a shaft with unequal moments of
-inertia: the single critical speed of the healthy shaft splits into two, and between them the rotor is
-unstable (instability of the second kind). The crack also couples bending with extension, so the
-longitudinal eigenvalue (near 43 600 rpm) gets a narrow unstable band of its own (first kind). Damping
-narrows or removes the bands.
+EXPLANATION = r"""
+**What to look for.** The natural frequencies λ = λ₀ + Ω seen from the stationary frame, λ₀ the roots of
+det(λ₀²M + λ₀(C + ΩG) + K − Ω²M) = 0 (paper 000, eqs. 3.2-3.7, rotating frame), against the spin speed Ω, in
+the Tondl-Dimentberg form of Figure 4. Where a branch crosses λ = Ω (diamonds) the rotor runs at a forward
+critical speed; λ = −Ω marks backward whirl. Shaded: an eigenvalue has Re λ > 0, the free vibration grows.
+**What the crack changes.** The open crack makes the shaft weaker normal to its edge (ξ) than along it (η):
+the healthy shaft's single critical speed (dashed grey, ω = √(48EI/mL³)) splits in two and between them the
+rotor is unstable (second kind); the crack's coupling of bending with extension gives the longitudinal
+eigenvalue (near 43 600 rpm) a narrow band of its own. Damping narrows or removes the bands. Legend entries
+hide their curve when clicked; the toolbar's save button exports the plot as PNG.
+"""
+MAP_EXPLANATION = r"""
+**What to look for.** The largest real part of the eigenvalues, max Re λ [1/s], for every spin speed and crack
+depth (one eigen-analysis per depth): red where the free vibration grows, blue where it decays (about −ζω).
+The unstable region opens between the two bending critical speeds and widens with the depth, as the gap
+between the stiffnesses k_ξ and k_η grows; damping closes it for shallow cracks. The dotted line is the
+current crack depth (the Campbell diagram above is that row).
 """
 
 
-def campbell_readout(eig: DeLavalEigenResult) -> str:
-    """One Markdown line listing the critical speeds and unstable bands of an eigenvalue result, in rpm."""
+def campbell_readout(eig: DeLavalEigenResult, healthy: DeLavalEigenResult | None = None) -> str:
+    """One Markdown line: critical speeds, unstable bands, longitudinal eigenvalue and the shift vs healthy [rpm]."""
     critical = ", ".join(f"{rad_s_to_rpm(float(c)):,.0f} rpm" for c in eig.critical_speeds)
     bands = ", ".join(f"{rad_s_to_rpm(float(lo)):,.0f}–{rad_s_to_rpm(float(hi)):,.0f} rpm" for lo, hi in eig.bands)
-    return (
+    line = (
         f"**Forward critical speeds:** {critical or 'none in range'} · "
         f"**unstable:** {bands or 'nowhere in range'} · "
         f"**longitudinal eigenvalue at rest:** {rad_s_to_rpm(eig.longitudinal_frequency):,.0f} rpm"
     )
+    if healthy is not None and eig.critical_speeds and healthy.critical_speeds:
+        mine, ref = rad_s_to_rpm(float(eig.critical_speeds[0])), rad_s_to_rpm(float(healthy.critical_speeds[0]))
+        line += (
+            f" · **vs healthy:** first critical {mine:,.0f} vs {ref:,.0f} rpm "
+            f"(shift {mine - ref:+,.0f} rpm, {100.0 * (mine - ref) / ref:+.1f} %)"
+        )
+    return line
+
+
+def eigen_pair(rotor: DeLavalRotor, run: RunSettings) -> tuple[DeLavalEigenResult, DeLavalEigenResult | None]:
+    """The eigenvalues of ``rotor`` and, when ``run.compare`` and cracked, of the healthy rotor (cached)."""
+    healthy = compute.eigen(compute.healthy(rotor), run) if run.compare and rotor.crack_depth > 0.0 else None
+    return compute.eigen(rotor, run), healthy
 
 
 class CampbellView(pn.viewable.Viewer):
     """Eigenvalues vs speed for the rotor and sweep of two forms; cheap, so it follows every slider step."""
 
-    def __init__(self, *, rotor: DeLavalForm, run: RunForm, **params: Any) -> None:
+    def __init__(self, *, rotor: DeLavalForm, run: RunForm, status: StatusArea | None = None, **params: Any) -> None:
         super().__init__(**params)
-        #: Rotor form (live).
-        self.rotor = rotor
-        #: Run form (live).
-        self.run = run
+        self.rotor, self.run = rotor, run
+        self.status = status or StatusArea()
+        eig, healthy = self.results()
+        self.sources = plots.sources(plots.campbell_data(eig, healthy))
+        self.figure = plots.campbell_figure(self.sources)
+        plots.set_campbell_ranges(self.figure, eig)
+        self.text = pn.pane.Markdown(campbell_readout(eig, healthy), sizing_mode="stretch_width")
+        rotor.param.watch(self.update, "rotor")
+        run.param.watch(self.update, "settings")
 
-    @staticmethod
-    def _plot(rotor: DeLavalRotor, run: RunSettings) -> hv.Overlay:
-        return plots.campbell_plot(compute.eigen(rotor, run))
+    def results(self) -> tuple[DeLavalEigenResult, DeLavalEigenResult | None]:
+        """The eigenvalue results for the forms' current values (cracked, healthy or None)."""
+        return eigen_pair(self.rotor.to_params(), self.run.current_settings())
 
-    @staticmethod
-    def _readout(rotor: DeLavalRotor, run: RunSettings) -> str:
-        return campbell_readout(compute.eigen(rotor, run))
-
-    def plot(self) -> hv.Overlay:
-        """The diagram for the forms' current values."""
-        return self._plot(self.rotor.to_params(), self.run.current_settings())
-
-    def readout(self) -> str:
-        """The critical-speed and band summary for the forms' current values."""
-        return self._readout(self.rotor.to_params(), self.run.current_settings())
+    def update(self, *_: Any) -> None:
+        """Recompute and patch the plot data (a message instead if a result is not finite)."""
+        try:
+            eig, healthy = self.results()
+        except Exception as exc:  # a model the numerics refuse: say so, keep the last plot
+            self.status.report("Campbell diagram", f"not computed: {exc}")
+            return
+        if not plots.finite(eig.rotating, eig.growth_rates):
+            self.status.report("Campbell diagram", "the eigenvalues are not finite; the last valid plot is kept")
+            return
+        self.status.clear("Campbell diagram")
+        plots.update(self.sources, plots.campbell_data(eig, healthy))
+        plots.set_campbell_ranges(self.figure, eig)
+        self.text.object = campbell_readout(eig, healthy)
 
     def __panel__(self) -> pn.viewable.Viewable:
-        refs = (self.rotor.param.rotor, self.run.param.settings)
-        dmap = hv.DynamicMap(pn.bind(self._plot, *refs))
         return pmui.Column(
-            pn.pane.HoloViews(dmap, sizing_mode="stretch_width", name="campbell"),
-            pn.pane.Markdown(pn.bind(self._readout, *refs), sizing_mode="stretch_width"),
+            pn.pane.Bokeh(self.figure, sizing_mode="stretch_width", name="campbell"),
+            self.text,
             pn.pane.Markdown(EXPLANATION, sizing_mode="stretch_width"),
             sizing_mode="stretch_width",
         )
+
+
+class StabilityView(pn.viewable.Viewer):
+    """The stability map over speed x crack depth: computed off the event loop, newest request wins."""
+
+    def __init__(self, *, rotor: DeLavalForm, run: RunForm, **params: Any) -> None:
+        super().__init__(**params)
+        self.rotor, self.run = rotor, run
+        self._generation = 0
+        self._key: tuple[float, float, float] | None = None
+        sweep = self.run.current_settings()
+        speeds = np.linspace(sweep.speed_min, sweep.speed_max, compute.MAP_SPEEDS)
+        growth = np.zeros((compute.MAP_DEPTHS.size, speeds.size))
+        blank = plots.StabilityMap(speeds=speeds, depths=compute.MAP_DEPTHS, growth=growth)
+        self.sources = plots.sources(plots.stability_data(blank, rotor.crack_depth))
+        self.figure = plots.stability_figure(self.sources)
+        self.box = pmui.Column(pn.pane.Bokeh(self.figure, sizing_mode="stretch_width", name="stability"),
+                               sizing_mode="stretch_width")  # fmt: skip
+        rotor.param.watch(self.update, "rotor")
+        run.param.watch(self.update, "settings")
+        self.update()
+
+    def _map_key(self) -> tuple[float, float, float]:
+        run = self.run.current_settings()
+        return (self.rotor.damping_ratio, run.speed_min, run.speed_max)
+
+    def update(self, *_: Any) -> None:
+        """Move the current-depth line; request a new map if the damping or the speed range changed."""
+        depth = {"stability_speed": self.sources["depth"].data["stability_speed"],
+                 "stability_depth": np.array([self.rotor.crack_depth] * 2)}  # fmt: skip
+        self.sources["depth"].data = depth
+        if self._map_key() == self._key:
+            return
+        self._key = self._map_key()
+        self._generation += 1
+        generation, rotor, run = self._generation, self.rotor.to_params(), self.run.current_settings()
+        doc = pn.state.curdoc
+        if doc is None or doc.session_context is None:  # no server session (tests): compute here
+            self._show(compute.stability_map(rotor, run))
+            return
+        self.box.loading = True
+
+        async def job() -> None:
+            smap = await asyncio.to_thread(compute.stability_map, rotor, run)
+            if generation == self._generation:
+                doc.add_next_tick_callback(lambda: self._show(smap))
+
+        pn.state.execute(job)
+
+    def _show(self, smap: plots.StabilityMap) -> None:
+        plots.update(self.sources, plots.stability_data(smap, self.rotor.crack_depth))
+        speed = rad_s_to_rpm(np.asarray(smap.speeds))
+        self.figure.x_range.update(start=float(speed[0]), end=float(speed[-1]))
+        self.box.loading = False
+
+    def __panel__(self) -> pn.viewable.Viewable:
+        return pmui.Column(self.box, pn.pane.Markdown(MAP_EXPLANATION, sizing_mode="stretch_width"),
+                           sizing_mode="stretch_width")  # fmt: skip

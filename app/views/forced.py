@@ -1,53 +1,72 @@
-"""Forced response to unbalance and to the disc weight (paper 000, Figures 5 and 6)."""
+"""Forced response to unbalance and to the disc weight (paper 000, Figures 5 and 6), live."""
 
 from __future__ import annotations
 
 from typing import Any
 
-import holoviews as hv
 import panel as pn
 import panel_material_ui as pmui
 
 from app import compute, plots
 from app.forms import DeLavalForm, RunForm, RunSettings
+from app.views.status import StatusArea
+from rotorlab.analyses.delaval import DeLavalForcedResult
 from rotorlab.models.delaval import DeLavalRotor
 
-EXPLANATION = """
-**What it shows.** Steady-state amplitudes of the disc in the rotating frame (ξ normal to the crack edge,
-η along it, u axial) against the spin speed, for the unbalance (equations 3.7-3.8, Figure 5) and for the
-disc weight (equations 3.9-3.12, Figure 6). The unbalance is a constant load in the rotating frame and peaks
-at the two bending critical speeds; the weight rotates at −Ω in that frame and peaks at the sub-critical
-speed near half the first critical speed (equation 3.13; a 2X vibration in the stationary frame) and again at
-the longitudinal eigenvalue. **What the crack changes.** Without a crack the axial amplitude u is exactly
-zero and the weight gives no resonance: the sub-critical peak, the split of the critical speeds and any axial
-motion are signatures of the crack, growing with its depth.
+EXPLANATION = r"""
+**What to look for.** Steady amplitudes of the disc in the rotating frame (ξ normal to the crack edge, η along
+it, u axial) against the spin speed, solving (−Ω²M + iΩ(C + ΩG) + K) q = F for the unbalance
+F = mεΩ² (eqs. 3.7-3.8, Figure 5) and for the disc weight, which rotates at −Ω in that frame (eqs. 3.9-3.12,
+Figure 6). The unbalance peaks at the two bending critical speeds; the weight peaks at the sub-critical speed
+Ω_s = ω_ξω_η/[2(ω_ξ² + ω_η²)]^½ ≈ half the first critical (eq. 3.13, a 2X vibration) and again at the
+longitudinal eigenvalue. **What the crack changes.** Without a crack u is exactly zero and the weight gives no
+resonance (dashed grey: the healthy rotor): the sub-critical peak, the split of the critical speeds and any
+axial motion are signatures of the crack. Log scale; undamped resonances are unbounded and drawn as gaps.
 """
+
+
+def forced_pair(rotor: DeLavalRotor, run: RunSettings) -> tuple[DeLavalForcedResult, DeLavalForcedResult | None]:
+    """The forced response of ``rotor`` and, when ``run.compare`` and cracked, of the healthy rotor (cached)."""
+    healthy = compute.forced(compute.healthy(rotor), run) if run.compare and rotor.crack_depth > 0.0 else None
+    return compute.forced(rotor, run), healthy
 
 
 class ForcedResponseView(pn.viewable.Viewer):
     """Forced-response curves (xi, eta, u) over the sweep; cheap, so it follows every slider step."""
 
-    def __init__(self, *, rotor: DeLavalForm, run: RunForm, **params: Any) -> None:
+    def __init__(self, *, rotor: DeLavalForm, run: RunForm, status: StatusArea | None = None, **params: Any) -> None:
         super().__init__(**params)
-        #: Rotor form (live).
-        self.rotor = rotor
-        #: Run form (live).
-        self.run = run
+        self.rotor, self.run = rotor, run
+        self.status = status or StatusArea()
+        fr, healthy = self.results()
+        self.sources = [plots.sources(plots.forced_data(fr, i, healthy)) for i in range(3)]
+        self.figures = [plots.forced_figure(src, i, legend=i == 0) for i, src in enumerate(self.sources)]
+        for fig in self.figures[1:]:
+            fig.x_range = self.figures[0].x_range  # one speed axis: zoom one, all follow
+        rotor.param.watch(self.update, "rotor")
+        run.param.watch(self.update, "settings")
 
-    @staticmethod
-    def _plot(rotor: DeLavalRotor, run: RunSettings, component: int) -> hv.Overlay:
-        return plots.forced_response_plot(compute.forced(rotor, run), component, legend=component == 0)
+    def results(self) -> tuple[DeLavalForcedResult, DeLavalForcedResult | None]:
+        """The forced-response results for the forms' current values (cracked, healthy or None)."""
+        return forced_pair(self.rotor.to_params(), self.run.current_settings())
 
-    def plot(self, component: int) -> hv.Overlay:
-        """Amplitude curves of one coordinate (0 = xi, 1 = eta, 2 = u) for the forms' current values."""
-        return self._plot(self.rotor.to_params(), self.run.current_settings(), component)
+    def data(self, component: int) -> plots.Data:
+        """The plotted columns of one coordinate (0 = xi, 1 = eta, 2 = u) for the current values."""
+        fr, healthy = self.results()
+        return plots.forced_data(fr, component, healthy)
+
+    def update(self, *_: Any) -> None:
+        """Recompute and patch the three plots."""
+        try:
+            fr, healthy = self.results()
+        except Exception as exc:
+            self.status.report("Forced response", f"not computed: {exc}")
+            return
+        self.status.clear("Forced response")
+        for i, src in enumerate(self.sources):
+            plots.update(src, plots.forced_data(fr, i, healthy))
 
     def __panel__(self) -> pn.viewable.Viewable:
-        refs = (self.rotor.param.rotor, self.run.param.settings)
-        maps = [hv.DynamicMap(pn.bind(self._plot, *refs, i)) for i in range(len(plots.FORCED_COMPONENTS))]
-        layout = hv.Layout(maps).cols(len(maps)).opts(shared_axes=True)
-        return pmui.Column(
-            pn.pane.HoloViews(layout, sizing_mode="stretch_width", name="forced"),
-            pn.pane.Markdown(EXPLANATION, sizing_mode="stretch_width"),
-            sizing_mode="stretch_width",
-        )
+        row = pmui.Row(*[pn.pane.Bokeh(f, sizing_mode="stretch_width") for f in self.figures],
+                       sizing_mode="stretch_width", name="forced")  # fmt: skip
+        return pmui.Column(row, pn.pane.Markdown(EXPLANATION, sizing_mode="stretch_width"), sizing_mode="stretch_width")

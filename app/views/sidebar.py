@@ -8,7 +8,7 @@ import panel as pn
 import panel_material_ui as pmui
 import param
 
-from app.forms import DeLavalForm, RunForm, field_names
+from app.forms import DeLavalForm, RunForm, bounds_text, field_names
 
 _WIDGETS: dict[type[param.Parameter[Any]], type[Any]] = {
     param.Number: pmui.FloatSlider,
@@ -48,6 +48,7 @@ class ControlPanel(pn.viewable.Viewer):
     def _widget(live: param.Parameterized, settled: param.Parameterized, name: str) -> Any:
         parameter = live.param[name]
         widget = _WIDGETS[type(parameter)].from_param(parameter, sizing_mode="stretch_width")
+        widget.description = f"{parameter.doc} {bounds_text(parameter)}".strip()  # tooltip: what it does, range
         event = "value_throttled" if "value_throttled" in widget.param else "value"
 
         def settle(change: param.parameterized.Event) -> None:

@@ -1,10 +1,17 @@
-"""Damped time response at the operating speed: x-y orbit and rotatable x-y-z trajectory (paper 000, Fig. 7)."""
+"""Damped time response at the operating speed (paper 000, Fig. 7) and its signal analysis.
+
+Orbit with keyphasor marks, raw and filtered to 1X/2X; rotatable x-y-z trajectory; spectrum and spectrogram.
+Bound to the *settled* forms (a slider's release); computed off the event loop (the integration, its analysis
+and the healthy rotor's, ~50 ms), the newest request winning, with a busy indicator; the results are patched
+into the existing figures.
+"""
 
 from __future__ import annotations
 
+import asyncio
+from dataclasses import dataclass
 from typing import Any
 
-import holoviews as hv
 import numpy as np
 import panel as pn
 import panel_material_ui as pmui
@@ -12,83 +19,166 @@ import panel_material_ui as pmui
 from app import compute, plots
 from app.forms import DeLavalForm, RunForm, RunSettings
 from app.units import m_to_mm, rad_s_to_rpm
+from app.views.status import StatusArea
 from rotorlab.analyses.delaval import DeLavalTimeResult
 from rotorlab.models.delaval import DeLavalRotor
 
-ORBIT_EXPLANATION = """
-**What it shows.** The path of the disc centre in the stationary X-Y plane at the operating speed, starting
-at rest. Equations 4.1-4.4 are linear with constant coefficients in the rotating frame, so they are
-propagated exactly with the matrix exponential (the paper used Runge-Kutta). X is vertical, with the weight
-pointing down. The faint path is the start-up transient, which the damping removes; the bold loop is the
-last two revolutions, the steady orbit. **What the crack changes.** Under its weight alone an uncracked shaft
-just sags to a point (the unbalance adds a circle at 1X); the crack's rotating stiffness turns the sag into
-an orbit at twice the spin frequency (an inner loop), largest near the sub-critical speed (about 720 rpm for
-a/D = 0.5). It recomputes when a slider is released.
+ORBIT_EXPLANATION = r"""
+**What to look for.** The disc centre in the stationary X-Y plane at constant speed Ω from rest, solving
+Mq̈ + (C + ΩG)q̇ + Kq = F(t) exactly (matrix exponential; paper 000 eqs. 4.1-4.4 used Runge-Kutta). X is
+vertical, the weight points down. Faint: the start-up transient, which the damping removes; bold: the last two
+revolutions. Green and purple: the orbit filtered to 1X and 2X (angle-domain demodulation, x = Re(X_k e^{ikΩt}));
+dots: the keyphasor, once per revolution when the crack normal ξ points down (Φ = Ωt = 2πn). **What the crack
+changes.** Under its weight alone a healthy shaft just sags to a point (dashed grey); the crack's rotating
+stiffness turns the sag into a 2X loop, largest near the sub-critical speed (about 720 rpm at a/D = 0.5).
+"""
+TRAJECTORY_EXPLANATION = r"""
+**What to look for.** The same motion in X-Y-Z, Z along the shaft axis (Figure 7b); drag to rotate (the view
+is kept when the data change), colour = time; the camera button saves a PNG. **What the crack changes.** A
+healthy shaft does not move axially; the open crack couples bending with extension (the stiffness term k₁₅),
+so the lateral orbit drags an axial oscillation with it: the crack's most specific signature.
+"""
+SPECTRUM_EXPLANATION = r"""
+**What to look for.** |X(f)|, |Y(f)|, |Z(f)| of the second half of the record (Hann window, amplitude-correct:
+a tone A cos 2πft reads A), with the 1X, 2X, 3X frequencies kΩ/2π dotted. The unbalance gives 1X; the crack
+turns the rotating weight into a 2X line, and the axial Z line exists only with a crack (not drawn for a
+healthy shaft). The spectrogram shows the whole record: the start-up transient at the bending natural
+frequency (~24 Hz) decays as e^{−ζωt}, the order lines (white) stay.
 """
 
-TRAJECTORY_EXPLANATION = """
-**What it shows.** The same motion in X-Y-Z space, Z along the shaft axis (Figure 7b); drag to rotate, the
-view is kept while the parameters change, and the colour gives the time. **What the crack changes.** An
-uncracked shaft does not move axially; the open crack couples bending with extension (the stiffness term
-k₁₅), so the lateral orbit drags an axial oscillation with it, which is the crack's most specific signature.
-"""
+
+@dataclass(frozen=True, slots=True)
+class TimeResults:
+    """A time response, its analysis, and the healthy rotor's (None when not compared or uncracked)."""
+
+    response: DeLavalTimeResult
+    analysis: compute.TimeAnalysis
+    healthy: DeLavalTimeResult | None
+    healthy_analysis: compute.TimeAnalysis | None
 
 
-def time_readout(tr: DeLavalTimeResult) -> str:
-    """One Markdown line: the speed, the peak axial and lateral motion, and a warning if the rotor is unstable."""
-    lateral = m_to_mm(float(np.max(np.hypot(tr.x, tr.y))))
-    axial = m_to_mm(float(np.max(np.abs(tr.z))))
-    line = (
-        f"**At {rad_s_to_rpm(tr.speed):,.0f} rpm:** largest lateral displacement {lateral:.3g} mm, "
-        f"largest axial displacement {axial:.3g} mm."
+def time_results(rotor: DeLavalRotor, run: RunSettings) -> TimeResults:
+    """The response and analysis of ``rotor`` and, if ``run.compare`` and cracked, of the healthy rotor (cached)."""
+    compare = run.compare and rotor.crack_depth > 0.0
+    healthy = compute.healthy(rotor)
+    return TimeResults(
+        compute.time_response(rotor, run),
+        compute.time_analysis(rotor, run),
+        compute.time_response(healthy, run) if compare else None,
+        compute.time_analysis(healthy, run) if compare else None,
     )
+
+
+def _order_amplitude(analysis: compute.TimeAnalysis, order: float, axis: int = 0) -> float:
+    spec = analysis.spectra[axis]
+    k = int(np.argmin(np.abs(spec.frequency - order * analysis.rotation)))
+    return float(spec.amplitude[max(k - 1, 0) : k + 2].max())
+
+
+def time_readout(res: TimeResults) -> str:
+    """Markdown: the speed, peak lateral and axial motion, 1X and 2X of X, and the differences vs healthy."""
+    tr, an = res.response, res.analysis
+    lateral = m_to_mm(float(np.max(np.hypot(tr.x, tr.y))))
+    axial = m_to_mm(float(np.max(np.abs(np.asarray(tr.z)[plots.steady_mask(tr)]))))
+    one, two = m_to_mm(_order_amplitude(an, 1.0)), m_to_mm(_order_amplitude(an, 2.0))
+    line = (
+        f"**At {rad_s_to_rpm(tr.speed):,.0f} rpm:** largest lateral displacement {lateral:.3g} mm · "
+        f"steady axial amplitude {axial:.3g} mm · X spectrum 1X {one:.3g} mm, 2X {two:.3g} mm."
+    )
+    if res.healthy is not None and res.healthy_analysis is not None:
+        h_two = m_to_mm(_order_amplitude(res.healthy_analysis, 2.0))
+        h_axial = m_to_mm(float(np.max(np.abs(np.asarray(res.healthy.z)))))
+        growth = f"{two / h_two:.3g}×" if h_two > 1e-12 else "from nothing"
+        line += f" **vs healthy:** 2X {two:.3g} vs {h_two:.2g} mm ({growth}); axial {axial:.3g} vs {h_axial:.2g} mm."
     if tr.unstable:
         line += " **Unstable at this speed:** the free vibration grows without bound."
     return line
 
 
 class TimeResponseView(pn.viewable.Viewer):
-    """Orbit and 3D trajectory; a time integration, so bind it to the *settled* forms (slider release)."""
+    """Orbit, 3D trajectory, spectrum and spectrogram; bound to the *settled* forms, computed off the loop."""
 
-    def __init__(self, *, rotor: DeLavalForm, run: RunForm, **params: Any) -> None:
+    def __init__(self, *, rotor: DeLavalForm, run: RunForm, status: StatusArea | None = None, **params: Any) -> None:
         super().__init__(**params)
-        #: Rotor form (settled, updated on release).
-        self.rotor = rotor
-        #: Run form (settled, updated on release).
-        self.run = run
+        self.rotor, self.run = rotor, run
+        self.status = status or StatusArea()
+        self._generation = 0
+        res = self.results()
+        self.orbit_sources = plots.sources(plots.orbit_data(res.response, res.analysis, res.healthy))
+        self.orbit = plots.orbit_figure(self.orbit_sources)
+        plots.set_orbit_ranges(self.orbit, plots.orbit_data(res.response, res.analysis, res.healthy))
+        cracked = res.response is not None and self.rotor.crack_depth > 0.0
+        self.spectrum_sources = plots.sources(plots.spectrum_data(res.analysis, res.healthy_analysis, cracked=cracked))
+        self.spectrum = plots.spectrum_figure(self.spectrum_sources)
+        self.spectrogram_sources = plots.sources(plots.spectrogram_data(res.analysis))
+        self.spectrogram = plots.spectrogram_figure(self.spectrogram_sources)
+        self.trajectory = pn.pane.Plotly(plots.trajectory_figure(res.response), sizing_mode="stretch_width",
+                                         name="trajectory", config={"displaylogo": False})  # fmt: skip
+        self.text = pn.pane.Markdown(time_readout(res), sizing_mode="stretch_width")
+        self.box = pmui.Column(sizing_mode="stretch_width")
+        rotor.param.watch(self.request, "rotor")
+        run.param.watch(self.request, "settings")
 
-    @staticmethod
-    def _orbit(rotor: DeLavalRotor, run: RunSettings) -> hv.Overlay:
-        return plots.orbit_plot(compute.time_response(rotor, run))
+    def results(self) -> TimeResults:
+        """The time results for the forms' current values."""
+        return time_results(self.rotor.to_params(), self.run.current_settings())
 
-    @staticmethod
-    def _trajectory(rotor: DeLavalRotor, run: RunSettings) -> dict[str, Any]:
-        return plots.trajectory_figure(compute.time_response(rotor, run))
+    def request(self, *_: Any) -> None:
+        """Recompute off the event loop (in-line without a server session); the newest request wins."""
+        self._generation += 1
+        generation, rotor, run = self._generation, self.rotor.to_params(), self.run.current_settings()
+        doc = pn.state.curdoc
+        if doc is None or doc.session_context is None:
+            self._compute_and_show(rotor, run)
+            return
+        self.box.loading = True
 
-    @staticmethod
-    def _readout(rotor: DeLavalRotor, run: RunSettings) -> str:
-        return time_readout(compute.time_response(rotor, run))
+        async def job() -> None:
+            try:
+                res: TimeResults | Exception = await asyncio.to_thread(time_results, rotor, run)
+            except Exception as exc:  # shown, not raised into the event loop
+                res = exc
+            if generation == self._generation:
+                doc.add_next_tick_callback(lambda: self._show(res, rotor.crack_depth > 0.0))
 
-    def readout(self) -> str:
-        """The summary line for the forms' current values."""
-        return self._readout(self.rotor.to_params(), self.run.current_settings())
+        pn.state.execute(job)
 
-    def orbit(self) -> hv.Overlay:
-        """The orbit for the forms' current values."""
-        return self._orbit(self.rotor.to_params(), self.run.current_settings())
+    def _compute_and_show(self, rotor: DeLavalRotor, run: RunSettings) -> None:
+        try:
+            res: TimeResults | Exception = time_results(rotor, run)
+        except Exception as exc:
+            res = exc
+        self._show(res, rotor.crack_depth > 0.0)
 
-    def trajectory(self) -> dict[str, Any]:
-        """The Plotly trajectory figure for the forms' current values."""
-        return self._trajectory(self.rotor.to_params(), self.run.current_settings())
+    def _show(self, res: TimeResults | Exception, cracked: bool) -> None:
+        self.box.loading = False
+        if isinstance(res, Exception):
+            self.status.report("Time response", f"not computed: {res}")
+            return
+        tr = res.response
+        if not plots.finite(tr.x, tr.y, tr.z):
+            self.status.report("Time response", "the response is not finite (unstable and overflowing): not plotted")
+            return
+        self.status.clear("Time response")
+        orbit = plots.orbit_data(tr, res.analysis, res.healthy)
+        plots.update(self.orbit_sources, orbit)
+        plots.set_orbit_ranges(self.orbit, orbit)
+        plots.update(self.spectrum_sources, plots.spectrum_data(res.analysis, res.healthy_analysis, cracked=cracked))
+        plots.update(self.spectrogram_sources, plots.spectrogram_data(res.analysis))
+        self.trajectory.object = plots.trajectory_figure(tr)
+        self.text.object = time_readout(res)
 
     def __panel__(self) -> pn.viewable.Viewable:
-        refs = (self.rotor.param.rotor, self.run.param.settings)
-        orbit = pn.pane.HoloViews(hv.DynamicMap(pn.bind(self._orbit, *refs)), sizing_mode="stretch_width")
-        trajectory = pn.pane.Plotly(pn.bind(self._trajectory, *refs), sizing_mode="stretch_width", name="trajectory")
-        row = pmui.Row(
-            pmui.Column(orbit, pn.pane.Markdown(ORBIT_EXPLANATION), sizing_mode="stretch_width"),
-            pmui.Column(trajectory, pn.pane.Markdown(TRAJECTORY_EXPLANATION), sizing_mode="stretch_width"),
-            sizing_mode="stretch_width",
-        )
-        readout = pn.pane.Markdown(pn.bind(self._readout, *refs), sizing_mode="stretch_width")
-        return pmui.Column(readout, row, sizing_mode="stretch_width")
+        md = {"sizing_mode": "stretch_width"}
+        self.box[:] = [
+            self.text,
+            pmui.Row(
+                pmui.Column(pn.pane.Bokeh(self.orbit, name="orbit"), pn.pane.Markdown(ORBIT_EXPLANATION, **md),
+                            width=plots.ORBIT_SIZE + 60),
+                pmui.Column(self.trajectory, pn.pane.Markdown(TRAJECTORY_EXPLANATION, **md), **md),
+                **md,
+            ),
+            pmui.Row(pn.pane.Bokeh(self.spectrum, **md), pn.pane.Bokeh(self.spectrogram, **md), **md),
+            pn.pane.Markdown(SPECTRUM_EXPLANATION, **md),
+        ]  # fmt: skip
+        return self.box

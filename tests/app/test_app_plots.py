@@ -1,13 +1,13 @@
-"""Result -> plot functions: the plotted data is the computed data, in display units, with nothing lost."""
+"""Result -> plot data and figures: the plotted data is the computed data, in display units, with nothing lost."""
 
 import math
 from dataclasses import replace
 
-import holoviews as hv
 import numpy as np
 import pytest
+from bokeh.models import SaveTool
 
-from app import plots
+from app import compute, plots
 from rotorlab.analyses.delaval import (
     DeLavalEigenResult,
     run_delaval_eigen,
@@ -26,12 +26,6 @@ ROTOR = DeLavalRotor(crack_depth=0.5, eccentricities=(0.001, 0.004), gravity=Tru
 SPEEDS = np.linspace(0.0, 320.0, 161)  # 0-3056 rpm: both bending critical speeds (about 149 and 153 rad/s)
 
 
-def _element(overlay: hv.Overlay, label: str) -> hv.Element:
-    found = [el for el in overlay if el.label == label]
-    assert len(found) == 1, [el.label for el in overlay]
-    return found[0]
-
-
 def _finite(values: np.ndarray) -> np.ndarray:
     values = np.asarray(values, dtype=float)
     return values[np.isfinite(values)]
@@ -43,115 +37,171 @@ def eig() -> DeLavalEigenResult:
 
 
 def test_campbell_curves_hold_every_eigenvalue_in_rpm(eig: DeLavalEigenResult) -> None:
-    overlay = plots.campbell_plot(eig)
+    data = plots.campbell_data(eig)
     expected = eig.stationary_frequencies * RPM_PER_RAD_S
     axial, physical = eig.axial_mode, eig.physical_branch
-    for label, mask in [
-        ("bending whirl", ~axial & physical),
-        ("bending, mirror branch", ~axial & ~physical),
-        ("longitudinal", axial),
-    ]:
-        curve = _element(overlay, label)
+    for name, mask in [("whirl", ~axial & physical), ("mirror", ~axial & ~physical), ("axial", axial)]:
+        y, x = data[name]["campbell_frequency"], data[name]["campbell_speed"]
         # Branches are joined column by column (transpose), so compare in that order.
-        np.testing.assert_allclose(_finite(curve.dimension_values(1)), expected.T[mask.T], rtol=DATA_RTOL)
+        np.testing.assert_allclose(_finite(y), expected.T[mask.T], rtol=DATA_RTOL)
         np.testing.assert_allclose(
-            _finite(np.where(np.isfinite(curve.dimension_values(1)), curve.dimension_values(0), np.nan)),
+            _finite(np.where(np.isfinite(y), x, np.nan)),
             np.broadcast_to(eig.speeds * RPM_PER_RAD_S, mask.T.shape)[mask.T],
             rtol=DATA_RTOL,
         )
-    total = sum(
-        _finite(_element(overlay, lab).dimension_values(1)).size
-        for lab in ("bending whirl", "bending, mirror branch", "longitudinal")
-    )
+    total = sum(_finite(data[n]["campbell_frequency"]).size for n in ("whirl", "mirror", "axial"))
     assert total == eig.stationary_frequencies.size  # all six curves, every speed
+    assert data["healthy"]["campbell_frequency"].size == 0  # no comparison asked
 
 
 def test_campbell_marks_bands_and_critical_speeds(eig: DeLavalEigenResult) -> None:
-    overlay = plots.campbell_plot(eig)
+    data = plots.campbell_data(eig)
     assert eig.bands, "undamped a/D = 0.5 must be unstable between its two critical speeds (paper 000 s.3)"
-    spans = _element(overlay, "unstable")
-    np.testing.assert_allclose(spans.array(), np.array(eig.bands) * RPM_PER_RAD_S, rtol=DATA_RTOL)
+    bands = np.c_[data["bands"]["campbell_band_start"], data["bands"]["campbell_band_end"]]
+    np.testing.assert_allclose(bands, np.array(eig.bands) * RPM_PER_RAD_S, rtol=DATA_RTOL)
     lo, hi = min(eig.critical_speeds), max(eig.critical_speeds)
     for start, end in eig.bands:  # the instability of the second kind lies between the bending criticals
         assert lo * (1 - 1e-9) <= start < end <= hi * (1 + 1e-9)
-    marks = _element(overlay, "critical speeds")
     forward = np.array(eig.critical_speeds) * RPM_PER_RAD_S
     backward = np.array(eig.backward_critical_speeds) * RPM_PER_RAD_S
-    np.testing.assert_allclose(marks.dimension_values(0), np.r_[forward, backward], rtol=DATA_RTOL)
-    np.testing.assert_allclose(marks.dimension_values(1), np.r_[forward, -backward], rtol=DATA_RTOL)
-    diagonal = _element(overlay, "λ = ±Ω")
-    assert _finite(diagonal.dimension_values(1)).max() == pytest.approx(SPEEDS[-1] * RPM_PER_RAD_S)
-    hv.render(overlay)  # builds the Bokeh figure without error
+    np.testing.assert_allclose(data["critical"]["campbell_speed"], np.r_[forward, backward], rtol=DATA_RTOL)
+    np.testing.assert_allclose(data["critical"]["campbell_frequency"], np.r_[forward, -backward], rtol=DATA_RTOL)
+    assert _finite(data["diagonals"]["campbell_frequency"]).max() == pytest.approx(SPEEDS[-1] * RPM_PER_RAD_S)
 
 
 def test_campbell_of_an_uncracked_rotor_shades_nothing() -> None:
-    overlay = plots.campbell_plot(run_delaval_eigen(replace(ROTOR, crack_depth=0.0), SPEEDS))
-    assert len(_element(overlay, "unstable").array()) == 0
+    data = plots.campbell_data(run_delaval_eigen(replace(ROTOR, crack_depth=0.0), SPEEDS))
+    assert data["bands"]["campbell_band_start"].size == 0
+
+
+def test_campbell_overlays_the_healthy_whirls(eig: DeLavalEigenResult) -> None:
+    healthy = run_delaval_eigen(replace(ROTOR, crack_depth=0.0), SPEEDS)
+    data = plots.campbell_data(eig, healthy)
+    np.testing.assert_array_equal(
+        data["healthy"]["campbell_frequency"], plots.campbell_data(healthy)["whirl"]["campbell_frequency"]
+    )
 
 
 def test_campbell_y_range_reaches_the_longitudinal_pair_only_when_the_sweep_does(eig: DeLavalEigenResult) -> None:
-    near = plots.campbell_plot(eig).get_dimension("campbell_frequency").range[1]
-    assert near < eig.longitudinal_frequency * RPM_PER_RAD_S  # bending region only
+    assert plots.campbell_ylim(eig) < eig.longitudinal_frequency * RPM_PER_RAD_S  # bending region only
     wide = run_delaval_eigen(ROTOR, np.linspace(0.0, 5000.0, 101))
-    far = plots.campbell_plot(wide).get_dimension("campbell_frequency").range[1]
-    assert far > wide.longitudinal_frequency * RPM_PER_RAD_S
+    assert plots.campbell_ylim(wide) > wide.longitudinal_frequency * RPM_PER_RAD_S
 
 
 @pytest.mark.parametrize("component", [0, 1, 2], ids=["xi", "eta", "u"])
 def test_forced_curves_are_the_amplitudes_in_mm(component: int) -> None:
     fr = run_delaval_forced(replace(ROTOR, damping_ratio=0.01), SPEEDS)
-    overlay = plots.forced_response_plot(fr, component)
-    for label, amplitude in [("unbalance", fr.unbalance), ("disc weight", fr.gravity)]:
-        curve = _element(overlay, label)
-        np.testing.assert_allclose(curve.dimension_values(0), SPEEDS * RPM_PER_RAD_S, rtol=DATA_RTOL)
-        drawn = curve.dimension_values(1)
+    data = plots.forced_data(fr, component)
+    for name, amplitude in [("unbalance", fr.unbalance), ("weight", fr.gravity)]:
+        np.testing.assert_allclose(data[name]["forced_speed"], SPEEDS * RPM_PER_RAD_S, rtol=DATA_RTOL)
+        drawn = data[name]["forced_amplitude"]
         expected = amplitude[:, component] * MM_PER_M
         positive = expected > 0
         np.testing.assert_allclose(drawn[positive], expected[positive], rtol=DATA_RTOL)
         assert np.isnan(drawn[~positive]).all()  # a log axis cannot draw zero: left out, not faked
-    lines = _element(overlay, "resonance speeds")
-    np.testing.assert_allclose(lines.dimension_values(0), [fr.subcritical_speed * RPM_PER_RAD_S], rtol=DATA_RTOL)
-    hv.render(overlay)
+    np.testing.assert_allclose(
+        data["marks"]["forced_resonance"], [fr.subcritical_speed * RPM_PER_RAD_S], rtol=DATA_RTOL
+    )
 
 
 def test_forced_axial_curve_is_empty_without_a_crack() -> None:
     # Paper 000 s.3.2: with no crack the coupling terms vanish and u = 0 exactly, so nothing is drawn.
     healthy = run_delaval_forced(replace(ROTOR, crack_depth=0.0, damping_ratio=0.01), SPEEDS)
-    axial = _element(plots.forced_response_plot(healthy, 2), "unbalance").dimension_values(1)
-    assert np.isnan(axial).all()
+    assert np.isnan(plots.forced_data(healthy, 2)["unbalance"]["forced_amplitude"]).all()
     cracked = run_delaval_forced(replace(ROTOR, damping_ratio=0.01), SPEEDS)
-    drawn = _element(plots.forced_response_plot(cracked, 2), "unbalance").dimension_values(1)
+    drawn = plots.forced_data(cracked, 2)["unbalance"]["forced_amplitude"]
     assert np.isfinite(drawn[SPEEDS > 0]).all()  # at rest the unbalance force m eps omega^2 is zero
 
 
 def test_orbit_and_trajectory_hold_the_time_response_in_mm() -> None:
     speed = 75.0
     tr = run_delaval_time(replace(ROTOR, damping_ratio=0.02), speed, 1.0, n_samples=2001)
-    orbit = plots.orbit_plot(tr)
-    path = _element(orbit, "from rest")
-    np.testing.assert_allclose(path.dimension_values(0), tr.y * MM_PER_M, rtol=DATA_RTOL)  # Y horizontal
-    np.testing.assert_allclose(path.dimension_values(1), tr.x * MM_PER_M, rtol=DATA_RTOL)  # X vertical
-    last = _element(orbit, "last revolutions")
+    data = plots.orbit_data(tr, compute.analyse(tr))
+    np.testing.assert_allclose(data["path"]["orbit_x"], tr.y * MM_PER_M, rtol=DATA_RTOL)  # Y horizontal
+    np.testing.assert_allclose(data["path"]["orbit_y"], tr.x * MM_PER_M, rtol=DATA_RTOL)  # X vertical
     t_last = tr.t[plots.steady_mask(tr)]
     revolution = 2 * math.pi / speed
     # The bold loop spans STEADY_REVOLUTIONS revolutions, to within one sample.
     assert t_last[-1] - t_last[0] == pytest.approx(plots.STEADY_REVOLUTIONS * revolution, abs=tr.t[1])
-    np.testing.assert_allclose(last.dimension_values(1), tr.x[plots.steady_mask(tr)] * MM_PER_M, rtol=DATA_RTOL)
-    hv.render(orbit)
+    np.testing.assert_allclose(data["steady"]["orbit_y"], tr.x[plots.steady_mask(tr)] * MM_PER_M, rtol=DATA_RTOL)
+    assert data["marks"]["orbit_x"].size == plots.STEADY_REVOLUTIONS  # one keyphasor mark per revolution
 
     figure = plots.trajectory_figure(tr)
     trace = figure["data"][0]
     assert trace["type"] == "scatter3d"
+    step = math.ceil(tr.t.size / plots.MAX_3D_POINTS)  # the 3D view draws every step-th sample
     for axis, values in (("x", tr.x), ("y", tr.y), ("z", tr.z)):
-        np.testing.assert_allclose(trace[axis], values * MM_PER_M, rtol=DATA_RTOL)
+        np.testing.assert_allclose(trace[axis], values[::step] * MM_PER_M, rtol=DATA_RTOL)
     assert figure["layout"]["uirevision"]  # constant: a rotated camera survives data updates
     for axis in ("xaxis", "yaxis", "zaxis"):
         assert figure["layout"]["scene"][axis]["title"]["text"].endswith("[mm]")
 
 
 def test_long_time_traces_are_decimated_not_truncated() -> None:
-    tr = run_delaval_time(ROTOR, 75.0, 2.0, n_samples=3 * plots.MAX_TRACE_POINTS + 1)
+    tr = run_delaval_time(ROTOR, 75.0, 2.0, n_samples=3 * plots.MAX_3D_POINTS + 1)
     trace = plots.trajectory_figure(tr)["data"][0]
-    assert len(trace["x"]) <= plots.MAX_TRACE_POINTS
+    assert len(trace["x"]) <= plots.MAX_3D_POINTS
     assert trace["x"][0] == tr.x[0] * MM_PER_M  # starts at the start...
     assert tr.t[-1] - tr.t[::3][-1] == 0.0  # ...and the stride reaches the end
+
+
+def test_spectrum_reads_the_2x_amplitude_of_a_least_squares_fit() -> None:
+    """The window-corrected 2X line equals an independent fit of A cos 2Ωt + B sin 2Ωt (steady second half)."""
+    speed = 75.0  # near the sub-critical resonance: a strong 2X from the weight
+    tr = run_delaval_time(replace(ROTOR, eccentricities=(0.0, 0.0), damping_ratio=0.05), speed, 4.0, n_samples=8001)
+    analysis = compute.analyse(tr)
+    data = plots.spectrum_data(analysis)
+    f, amp = data["x"]["spectrum_frequency"], data["x"]["spectrum_amplitude"]
+    k = int(np.argmin(np.abs(f - 2 * speed / (2 * math.pi))))
+    half = tr.t >= 2.0
+    t, x = tr.t[half], tr.x[half] * MM_PER_M
+    basis = np.c_[np.ones_like(t), np.cos(2 * speed * t), np.sin(2 * speed * t), np.cos(speed * t), np.sin(speed * t)]
+    coef = np.linalg.lstsq(basis, x, rcond=None)[0]
+    # Hann window, record not an integer number of 2X periods: scalloping up to 15 % (the bin nearest 2X, with
+    # its neighbours taking the rest); the peak of three bins is within that of the fitted amplitude.
+    assert np.nanmax(amp[k - 1 : k + 2]) == pytest.approx(float(np.hypot(coef[1], coef[2])), rel=0.16)
+    np.testing.assert_allclose(data["orders"]["spectrum_order"], [1, 2, 3] * np.array(speed / (2 * math.pi)))
+
+
+def test_axial_spectrum_only_when_cracked() -> None:
+    tr = run_delaval_time(ROTOR, 75.0, 2.0, n_samples=4001)
+    assert np.isfinite(plots.spectrum_data(compute.analyse(tr), cracked=True)["z"]["spectrum_amplitude"]).any()
+    assert plots.spectrum_data(compute.analyse(tr), cracked=False)["z"]["spectrum_amplitude"].size == 0
+    healthy = run_delaval_time(replace(ROTOR, crack_depth=0.0), 75.0, 2.0, n_samples=4001)
+    assert not np.any(healthy.z)  # no crack, no coupling: the axial line would be empty anyway
+
+
+def test_spectrogram_image_and_order_lines() -> None:
+    tr = run_delaval_time(ROTOR, 75.0, 2.0, n_samples=4001)
+    analysis = compute.analyse(tr)
+    data = plots.spectrogram_data(analysis)
+    (image,) = data["image"]["spectrogram_db"]
+    band = analysis.spectrogram.frequency <= plots._f_max(analysis)
+    assert image.shape == (band.sum(), analysis.spectrogram.time.size)  # rows = frequencies (bottom up)
+    np.testing.assert_allclose(_finite(data["orders"]["spectrogram_frequency"]),
+                               np.repeat([1.0, 2.0, 3.0], image.shape[1]) * 75.0 / (2 * math.pi))  # fmt: skip
+
+
+def test_every_figure_has_a_save_tool_axis_units_and_a_legend(eig: DeLavalEigenResult) -> None:
+    tr = run_delaval_time(ROTOR, 75.0, 1.0, n_samples=2001)
+    analysis = compute.analyse(tr)
+    smap = plots.StabilityMap(speeds=SPEEDS, depths=np.linspace(0, 0.5, 3), growth=np.zeros((3, SPEEDS.size)))
+    figures = [
+        plots.campbell_figure(plots.sources(plots.campbell_data(eig))),
+        plots.forced_figure(plots.sources(plots.forced_data(run_delaval_forced(ROTOR, SPEEDS), 0)), 0),
+        plots.orbit_figure(plots.sources(plots.orbit_data(tr, analysis))),
+        plots.spectrum_figure(plots.sources(plots.spectrum_data(analysis))),
+        plots.spectrogram_figure(plots.sources(plots.spectrogram_data(analysis))),
+        plots.stability_figure(plots.sources(plots.stability_data(smap, 0.3))),
+    ]
+    for fig in figures:
+        assert any(isinstance(t, SaveTool) for t in fig.toolbar.tools), fig.title.text  # PNG export
+        for axis in (fig.xaxis[0], fig.yaxis[0]):
+            assert axis.axis_label.endswith("]"), axis.axis_label  # a quantity with its unit
+        assert fig.legend and fig.legend[0].items, fig.title.text
+
+
+def test_finite_refuses_nan_and_inf() -> None:
+    assert plots.finite(np.ones(3), np.array([1 + 2j]))
+    assert not plots.finite(np.array([1.0, np.nan]))
+    assert not plots.finite(np.array([np.inf]))

@@ -1,23 +1,18 @@
-"""Viewers and the page, driven without a browser: widgets -> forms -> views, and the page builds."""
+"""Viewers and the page, driven without a browser: widgets -> forms -> views -> the data in the figures."""
 
-import holoviews as hv
 import numpy as np
 import panel as pn
 import panel_material_ui as pmui
 import pytest
 from app.forms import DeLavalForm, RunForm, field_names
-from app.views.campbell import CampbellView, campbell_readout
+from app.views.campbell import CampbellView, StabilityView, campbell_readout
 from app.views.forced import ForcedResponseView
 from app.views.sidebar import ControlPanel
+from app.views.status import StatusArea
 from app.views.time_response import TimeResponseView
 
-from app import compute, main, plots
+from app import compute, main
 from rotorlab.cracks.compliance import MAX_DEPTH_RATIO
-
-
-def _curve_values(overlay: object, label: str) -> np.ndarray:
-    (curve,) = [el for el in overlay if el.label == label]  # type: ignore[attr-defined]
-    return np.asarray(curve.dimension_values(1), dtype=float)
 
 
 def test_control_panel_has_one_labelled_widget_per_field() -> None:
@@ -28,7 +23,8 @@ def test_control_panel_has_one_labelled_widget_per_field() -> None:
     assert isinstance(slider, pmui.FloatSlider)
     assert slider.label == "crack depth a/D [-]"
     assert (slider.start, slider.end) == (0.0, MAX_DEPTH_RATIO)  # the numerics' own limit
-    assert slider.description == controls.rotor.param.crack_depth.doc  # the tooltip
+    assert slider.description.startswith(controls.rotor.param.crack_depth.doc)  # the tooltip...
+    assert f"Range 0–{MAX_DEPTH_RATIO:g}." in slider.description  # ...states the range
 
 
 def test_slider_moves_the_live_form_and_release_moves_the_settled_one() -> None:
@@ -46,6 +42,8 @@ def test_switches_move_both_forms_at_once() -> None:
     controls = ControlPanel()
     controls.widgets["gravity"].value = False
     assert controls.rotor.gravity is False and controls.settled_rotor.gravity is False
+    controls.widgets["compare"].value = False
+    assert controls.settled_run.settings.compare is False
 
 
 def test_two_control_panels_do_not_share_forms() -> None:
@@ -55,43 +53,63 @@ def test_two_control_panels_do_not_share_forms() -> None:
     assert second.rotor.crack_depth == 0.5
 
 
-def test_campbell_view_follows_the_crack_depth() -> None:
+def test_campbell_view_patches_its_sources_when_the_crack_deepens() -> None:
     rotor, run = DeLavalForm(damping_ratio=0.0), RunForm()
     view = CampbellView(rotor=rotor, run=run)
-    before = _curve_values(view.plot(), "bending whirl")
-    assert "unstable:** 1," in view.readout()  # undamped a/D = 0.5: a band near 1 430 rpm
-    rotor.crack_depth = 0.0
-    after = _curve_values(view.plot(), "bending whirl")
-    assert not np.array_equal(before, after, equal_nan=True)
-    assert "nowhere in range" in view.readout()  # an uncracked Jeffcott rotor is stable
+    source = view.sources["whirl"]
+    before = np.array(source.data["campbell_frequency"])
+    figure = view.figure
+    rotor.crack_depth = 0.3
+    assert view.figure is figure and view.sources["whirl"] is source  # the same figure, new data
+    assert len(source.data["campbell_frequency"]) == len(before)  # the same curves
+    assert not np.allclose(np.nan_to_num(source.data["campbell_frequency"]), np.nan_to_num(before))
 
 
-def test_campbell_readout_lists_the_critical_speeds_in_rpm() -> None:
-    view = CampbellView(rotor=DeLavalForm(), run=RunForm())
-    eig = compute.eigen(view.rotor.rotor, view.run.settings)
-    text = campbell_readout(eig)
-    assert text == view.readout()
-    for speed in eig.critical_speeds:  # each forward critical speed, rounded to 1 rpm
-        assert f"{speed * 60 / (2 * np.pi):,.0f} rpm" in text
+def test_campbell_readout_lists_the_critical_speeds_and_the_shift_in_rpm() -> None:
+    rotor, run = DeLavalForm(damping_ratio=0.0), RunForm()
+    eig = compute.eigen(rotor.to_params(), run.current_settings())
+    healthy = compute.eigen(compute.healthy(rotor.to_params()), run.current_settings())
+    text = campbell_readout(eig, healthy)
+    assert text.count(" rpm") >= 4 and "unstable:" in text and "nowhere" not in text
+    assert "vs healthy" in text and "shift -" in text  # the crack lowers the first critical speed
 
 
-def test_forced_view_follows_the_gravity_toggle() -> None:
-    rotor = DeLavalForm()
-    view = ForcedResponseView(rotor=rotor, run=RunForm())
-    assert np.isfinite(_curve_values(view.plot(0), "disc weight")).any()
-    rotor.gravity = False
-    assert np.isnan(_curve_values(view.plot(0), "disc weight")).all()  # zero response: nothing drawn
+def test_compare_overlays_the_healthy_rotor_everywhere_and_only_when_asked() -> None:
+    rotor, run = DeLavalForm(), RunForm(duration=1.0)
+    views = CampbellView(rotor=rotor, run=run), ForcedResponseView(rotor=rotor, run=run)
+    time = TimeResponseView(rotor=rotor, run=run)
+    time.request()
+    sizes = lambda: (  # noqa: E731
+        len(views[0].sources["healthy"].data["campbell_frequency"]),
+        len(views[1].sources[0]["healthy_unbalance"].data["forced_amplitude"]),
+        len(time.orbit_sources["healthy"].data["orbit_x"]),
+        len(time.spectrum_sources["healthy"].data["spectrum_amplitude"]),
+    )
+    assert all(n > 0 for n in sizes())
+    run.compare = False
+    time.request()  # no server session: computed in line
+    assert sizes() == (0, 0, 0, 0)
 
 
 def test_time_view_follows_the_operating_speed() -> None:
-    rotor, run = DeLavalForm(), RunForm(duration=0.5)
+    rotor, run = DeLavalForm(), RunForm(duration=1.0)
     view = TimeResponseView(rotor=rotor, run=run)
-    x_before = view.trajectory()["data"][0]["x"]
+    before = np.array(view.orbit_sources["steady"].data["orbit_x"])
     run.operating_speed = 900.0
-    figure = view.trajectory()
-    assert not np.array_equal(x_before, figure["data"][0]["x"])
-    assert "900 rpm" in view.readout()
-    assert len(_curve_values(view.orbit(), "from rest")) <= plots.MAX_TRACE_POINTS
+    view.request()
+    after = np.array(view.orbit_sources["steady"].data["orbit_x"])
+    assert after.shape != before.shape or not np.allclose(after, before)
+    assert "At 900 rpm" in view.text.object
+
+
+def test_stability_view_moves_its_depth_line_and_computes_the_map_in_line_without_a_session() -> None:
+    rotor, run = DeLavalForm(damping_ratio=0.0), RunForm()
+    view = StabilityView(rotor=rotor, run=run)
+    (growth,) = view.sources["map"].data["stability_growth"]
+    assert growth.shape == (compute.MAP_DEPTHS.size, compute.MAP_SPEEDS)
+    assert (growth > 0).any()  # undamped: the open crack's bands
+    rotor.crack_depth = 0.2
+    np.testing.assert_array_equal(view.sources["depth"].data["stability_depth"], [0.2, 0.2])
 
 
 def test_create_app_builds_the_page_with_every_view() -> None:
@@ -103,10 +121,21 @@ def test_create_app_builds_the_page_with_every_view() -> None:
     models = list(root.references())
     sources = [m for m in models if type(m).__name__ == "ColumnDataSource"]
     columns = {name for source in sources for name in source.data}
-    # Every plot's own dimension names reach the page, which the browser test relies on.
-    assert {"campbell_frequency", "forced_xi", "forced_u", "orbit_x"} <= columns
+    # Every view's own column names reach the page, which the browser tests and the benchmark rely on.
+    expected = {"campbell_frequency", "forced_amplitude", "orbit_x", "spectrum_amplitude", "spectrogram_db",
+                "stability_growth"}  # fmt: skip
+    assert expected <= columns
     assert any(type(m).__name__ == "PlotlyPlot" for m in models)  # the 3D trajectory
     pn.state.reset()
+
+
+def test_a_page_that_fails_to_build_shows_why(monkeypatch: pytest.MonkeyPatch) -> None:
+    def broken() -> None:
+        raise RuntimeError("deliberate")
+
+    monkeypatch.setitem(main.PAGE_BUILDERS, "fe", broken)
+    _side, shown = main._build("fe")
+    assert isinstance(shown, pmui.Alert) and "deliberate" in shown.object
 
 
 def test_an_empty_speed_range_is_reported_and_not_used() -> None:
@@ -120,24 +149,14 @@ def test_an_empty_speed_range_is_reported_and_not_used() -> None:
     assert not alert.visible and controls.run.settings.speed_max > valid.speed_min
 
 
-def _ranges(root: object) -> list[tuple[float, float]]:
-    return sorted(
-        (m.start, m.end)
-        for m in root.references()  # type: ignore[attr-defined]
-        if type(m).__name__ == "Range1d"
-    )
-
-
 def test_campbell_axes_follow_the_speed_range() -> None:
-    # A DynamicMap keeps plot options of its first frame: the axes must come from per-frame dimension ranges.
     rotor, run = DeLavalForm(), RunForm()
-    root = pn.panel(CampbellView(rotor=rotor, run=run)).get_root()
+    view = CampbellView(rotor=rotor, run=run)
     # rpm -> rad/s -> rpm round-trips to within round-off.
-    assert any(end == pytest.approx(3000.0, rel=1e-12) for _, end in _ranges(root))  # the speed axis
+    assert view.figure.x_range.end == pytest.approx(3000.0, rel=1e-12)
     run.speed_range = (0.0, 50_000.0)
-    # The Bokeh figure on the server (which the browser mirrors) now spans the new sweep.
-    assert any(end == pytest.approx(50_000.0, rel=1e-12) for _, end in _ranges(root))
-    pn.state.reset()
+    assert view.figure.x_range.end == pytest.approx(50_000.0, rel=1e-12)  # the browser mirrors this model
+    assert view.figure.y_range.end > 43_000.0  # the longitudinal pair is in range now
 
 
 def test_views_render_with_no_excitation_at_all() -> None:
@@ -146,9 +165,30 @@ def test_views_render_with_no_excitation_at_all() -> None:
     forced = ForcedResponseView(rotor=rotor, run=run)
     time = TimeResponseView(rotor=rotor, run=run)
     for component in range(3):
-        overlay = forced.plot(component)
-        assert np.isnan(_curve_values(overlay, "unbalance")).all()
-        hv.render(overlay)
-    hv.render(time.orbit())
-    assert not np.any(time.trajectory()["data"][0]["x"])  # the disc stays at rest
-    assert "largest lateral displacement 0 mm" in time.readout()
+        assert np.isnan(forced.data(component)["unbalance"]["forced_amplitude"]).all()
+    pn.panel(time).get_root()
+    assert not np.any(time.orbit_sources["path"].data["orbit_x"])  # the disc stays at rest
+    assert "largest lateral displacement 0 mm" in time.text.object
+
+
+def test_a_result_that_is_not_finite_is_not_plotted_but_reported(monkeypatch: pytest.MonkeyPatch) -> None:
+    from app.views import time_response
+
+    rotor, run, status = DeLavalForm(), RunForm(duration=0.5), StatusArea()
+    view = TimeResponseView(rotor=rotor, run=run, status=status)
+    before = dict(view.orbit_sources["steady"].data)
+    real = time_response.time_results
+
+    def overflowing(*args: object) -> time_response.TimeResults:
+        res = real(*args)  # type: ignore[arg-type]
+        bad = np.array(res.response.x, dtype=float)
+        bad[-1] = np.inf
+        fields = {f: getattr(res.response, f) for f in res.response.__dataclass_fields__}
+        response = type(res.response)(**{**fields, "x": bad})
+        return time_response.TimeResults(response, res.analysis, res.healthy, res.healthy_analysis)
+
+    monkeypatch.setattr(time_response, "time_results", overflowing)
+    run.operating_speed = 700.0
+    view.request()
+    assert status.alert.visible and "not finite" in status.messages["Time response"]
+    np.testing.assert_array_equal(view.orbit_sources["steady"].data["orbit_x"], before["orbit_x"])  # kept
