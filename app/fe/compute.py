@@ -18,6 +18,8 @@ from app.fe.forms import FESettings, rotor_data
 from rotorlab.analyses.campbell import CampbellResult, run_campbell
 from rotorlab.analyses.drives import Drive, LinearMotor, SpeedRamp, TorqueDrive
 from rotorlab.analyses.harmonic import UnbalanceResponseResult, run_unbalance_response
+from rotorlab.analyses.modal import ModalResult, run_modal
+from rotorlab.analyses.stability import StabilityMapResult, run_stability_map
 from rotorlab.analyses.static import STANDARD_GRAVITY
 from rotorlab.analyses.transient import TransientOptions, TransientResult, run_transient
 from rotorlab.io import load_rotor
@@ -192,3 +194,45 @@ def runup(settings: FESettings, *, healthy: bool = False) -> RunUp:
     result = _runup(_run_key(_healthy(settings) if healthy else settings), healthy or not settings.cracked)
     node = output_node(build_rotor(settings, healthy=True), settings)
     return RunUp(result=result, node=int(np.flatnonzero(result.nodes == node)[0]))
+
+
+#: Modes offered by the mode-shape view [-] (the lowest lateral pairs of the paper 001 rotor up to ~300 Hz).
+N_MODES_SHOWN = 8
+#: Floquet stability map grid [-]: 24 speeds x 6 depths. Cost measured on the paper 001 rotor (2 shared cores):
+#: 2-20 s depending on the breathing model and the load of the machine, hence computed off the event loop,
+#: only when its inputs change (not the crack depth or the drive), and cached.
+STABILITY_SPEEDS = 24
+STABILITY_DEPTHS = (0.05, 0.13, 0.21, 0.29, 0.37, 0.45)
+#: Ritz modes and steps per revolution of the monodromy product [-] (run_stability_map's defaults).
+STABILITY_MODES = 4
+STABILITY_STEPS = 48
+
+
+@pn.cache(max_items=CACHE_ITEMS)
+def _modal(key: SettingsKey, speed: float, healthy: bool) -> ModalResult:
+    settings = _settings(key)
+    return run_modal(build_rotor(settings, healthy=healthy), speed, n_modes=N_MODES_SHOWN)
+
+
+def modal(settings: FESettings, speed: float) -> ModalResult:
+    """The lowest ``N_MODES_SHOWN`` modes at ``speed`` [rad/s] (crack frozen open at angle 0; cached)."""
+    return _modal(astuple(_rotor_key(settings)), float(speed), not settings.cracked)
+
+
+def _stability_key(settings: FESettings) -> FESettings:
+    """The stability map depends on the rotor, the crack's position and model and the top speed, not its depth."""
+    return replace(_rotor_key(settings), crack_depth=STABILITY_DEPTHS[0], unbalance=True)
+
+
+@pn.cache(max_items=CACHE_ITEMS)
+def _stability(key: SettingsKey) -> StabilityMapResult:
+    settings = _settings(key)
+    speeds = np.linspace(settings.top_speed / STABILITY_SPEEDS, settings.top_speed, STABILITY_SPEEDS)
+    return run_stability_map(
+        build_rotor(settings), speeds, np.asarray(STABILITY_DEPTHS), n_modes=STABILITY_MODES, steps=STABILITY_STEPS
+    )
+
+
+def stability_map(settings: FESettings) -> StabilityMapResult:
+    """Floquet stability over STABILITY_SPEEDS speeds up to the top speed x STABILITY_DEPTHS (cached)."""
+    return _stability(astuple(_stability_key(settings)))

@@ -34,6 +34,8 @@ DEFAULT_PRESET = "paper001_fe_rotor"
 DEFAULT_UNBALANCE = 0.003 * 0.025
 #: Support stiffness range offered, as log10 of k in N/m [-]: soft pedestals (1e4) to rigid (1e10).
 LOG_K_BOUNDS = (4.0, 10.0)
+#: Breathing models that rotorlab builds on the area-moment cracked element only (paper 001 section moments).
+AREA_MOMENT_MODELS = ("weight_dominated",)
 #: Orbit views offered (label -> order kept; 0 = the raw orbit).
 ORBIT_FILTERS: dict[str, float] = {"raw": 0.0, "1X": 1.0, "2X": 2.0}
 #: Drives offered (label -> value of FESettings.drive).
@@ -198,6 +200,8 @@ def rotor_data(settings: FESettings, *, healthy: bool = False) -> dict[str, Any]
             "depth_ratio": settings.crack_depth,
             "model": settings.crack_model,
         }
+        if settings.crack_model in AREA_MOMENT_MODELS:
+            data["crack"]["kind"] = "area_moment"
     return data
 
 
@@ -359,6 +363,21 @@ class FERotorForm(param.Parameterized):
         label="output position z/L [-]",
         doc="Where the run-up views and the unbalance response read the rotor (the nearest node; 0 and 1 are "
         "the supports). Mid-span (0.5) is node 6 of the paper 001 rotor, its δ₆.",
+    )
+    mode_number = param.Integer(
+        1,
+        bounds=(1, 8),
+        label="mode number [-]",
+        doc="Which mode the 3D mode-shape view draws, counted from the lowest damped natural frequency "
+        "(X/Y pairs of an isotropic rotor come as backward then forward whirl).",
+    )
+    mode_speed = param.Number(
+        1000.0,
+        bounds=(0.0, 6000.0),
+        step=50.0,
+        label="mode-shape speed Ω [rpm]",
+        doc="Spin speed at which the mode shape is computed: the gyroscopic coupling ΩG splits each pair "
+        "into a backward and a forward whirling mode, and the crack is frozen open at shaft angle 0.",
     )
     orbit_filter: param.Selector[str] = param.Selector(
         default="raw",

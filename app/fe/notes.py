@@ -81,3 +81,13 @@ the keyphasor marks (Φ = 0): on the 1X orbit they sit at one phase (the 1X phas
 orbit is traced from the dot in the whirl direction; the 2X orbit is traced twice per revolution, two loops
 between marks, and grows with the crack. With the healthy rotor overlaid (dashed) for comparison.
 """
+STABILITY = r"""
+**What to look for.** With a breathing crack the stiffness K(Φ) of the cracked element repeats every
+revolution, so M q'' + (C + ΩG) q' + K(Ωt) q = 0 has periodic coefficients. Floquet theory: the motion over one
+period T = 2π/Ω is q(T) = Φ(T) q(0) (the monodromy matrix), and the rotor is stable when every multiplier μ of
+Φ(T) has |μ| < 1. Colour: the growth rate ln|μ|max / T (blue decays, red grows); crosses mark unstable cells,
+the dashed line is the current depth. Support damping usually keeps the whole map stable; set c = 0 and deep
+cracks to see the parametric-instability tongues near 2Ω = ω. **Cost:** 24 speeds x 6 depths on 4 Ritz modes
+and 48 steps per revolution take a few seconds (up to ~20 s on a busy 2-core server), so the map is computed
+off the event loop when its inputs (supports, crack position and model, top speed) change, not the depth.
+"""

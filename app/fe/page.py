@@ -9,7 +9,6 @@ drives the run-up, which is computed off the event loop with a busy indicator, t
 
 from __future__ import annotations
 
-import asyncio
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -26,8 +25,10 @@ from app.fe.analysis import RunUpAnalysis, analyse
 from app.fe.compute import RunUp
 from app.fe.forms import PRESETS, FERotorForm, FESettings
 from app.forms import field_names
-from app.units import m_to_mm, rad_s_to_rpm
+from app.limits import BudgetExceeded, run_within_budget
+from app.units import m_to_mm, rad_s_to_rpm, rpm_to_rad_s
 from rotorlab.analyses.campbell import CampbellResult
+from rotorlab.analyses.stability import StabilityMapResult
 
 ASSETS = Path(__file__).resolve().parents[2] / "assets"
 TITLE = "rotorlab · cracked FE rotor"
@@ -35,6 +36,7 @@ _WIDGETS: dict[type[param.Parameter[Any]], type[Any]] = {
     param.Number: pmui.FloatSlider,
     param.Selector: pmui.Select,
     param.Boolean: pmui.Switch,
+    param.Integer: pmui.IntSlider,
 }
 
 
@@ -160,6 +162,7 @@ class FERotorPage(pn.viewable.Viewer):
     """The FE rotor page: ``sidebar`` (controls) and ``__panel__`` (the views)."""
 
     runup = param.Parameter(default=None, doc="RunUpViews of the settled form (run-up, healthy, analyses).")
+    stability = param.Parameter(default=None, doc="(StabilityMapResult, settings) of the settled form, or None.")
 
     def __init__(self, **params: Any) -> None:
         super().__init__(**params)
@@ -168,13 +171,18 @@ class FERotorPage(pn.viewable.Viewer):
         #: Settled form: follows a slider when it is released (the run-up and its analysis).
         self.settled = FERotorForm(**_values(self.form))
         self.widgets: dict[str, Any] = {name: self._widget(name) for name in field_names(self.form)}
-        self._generation = 0
+        self._generations: dict[str, int] = {}
         self.runup_alert = pmui.Alert("", alert_type="error", visible=False, sizing_mode="stretch_width",
                                       title="The run-up could not be shown")  # fmt: skip
+        self.stability_alert = pmui.Alert("", alert_type="warning", visible=False, sizing_mode="stretch_width",
+                                          title="The stability map could not be computed")  # fmt: skip
         self._runup_box = pmui.Column(sizing_mode="stretch_width")
         self._analysis_box = pmui.Column(sizing_mode="stretch_width")
+        self._stability_box = pmui.Column(sizing_mode="stretch_width")
         self.runup = runups(self.settled.current(), self.settled.compare)
+        self._stability_inputs: object = None
         self.settled.param.watch(self._request_runup, ["settings", "compare"])
+        self.settled.param.watch(self._request_stability, ["settings"])
         self.sidebar = pn.Column(
             pmui.Typography("FE rotor (paper 001)", variant="subtitle2"),
             *[self.widgets[n] for n in ("preset", "log_support_stiffness", "support_anisotropy", "support_damping")],
@@ -197,7 +205,7 @@ class FERotorPage(pn.viewable.Viewer):
                 )
             ],
             pmui.Typography("Views", variant="subtitle2"),
-            *[self.widgets[n] for n in ("output_position", "orbit_filter")],
+            *[self.widgets[n] for n in ("output_position", "orbit_filter", "mode_number", "mode_speed")],
             pn.pane.Markdown(self.form.param.settings.rx.pipe(_support_text), sizing_mode="stretch_width"),
             sizing_mode="stretch_width",
         )
@@ -225,24 +233,56 @@ class FERotorPage(pn.viewable.Viewer):
         self.runup_alert.visible = False
         self.runup = result
 
-    def _request_runup(self, *_: Any) -> None:
-        self._generation += 1
-        generation, settings, compare = self._generation, self.settled.current(), self.settled.compare
-        doc = pn.state.curdoc
-        if doc is None or doc.session_context is None:  # no server session (tests, notebooks): compute here
-            self._show(_attempt(settings, compare))
+    def _show_stability(self, result: tuple[StabilityMapResult, FESettings] | Exception) -> None:
+        if isinstance(result, Exception):
+            self.stability_alert.object = f"{result}"
+            self.stability_alert.visible = True
             return
-        self._runup_box.loading = self._analysis_box.loading = True
+        self.stability_alert.visible = False
+        self.stability = result
+
+    def _job(self, name: str, boxes: tuple[Any, ...], fn: Any, args: tuple[Any, ...], done: Any) -> None:
+        """``done(fn(*args))`` off the event loop in a server session (busy ``boxes``, newest request wins),
+        at once otherwise (tests, notebooks); an error or the server's time budget reaches ``done`` as an
+        exception."""
+        self._generations[name] = generation = self._generations.get(name, 0) + 1
+        doc = pn.state.curdoc
+        if doc is None or doc.session_context is None:
+            done(_attempt(fn, *args))
+            return
+        for box in boxes:
+            box.loading = True
 
         async def job() -> None:
-            result = await asyncio.to_thread(_attempt, settings, compare)
-            if generation == self._generation:  # a newer request owns the view
-                self._show(result)
-                self._runup_box.loading = self._analysis_box.loading = False
+            try:
+                result = await run_within_budget(_attempt, fn, *args)
+            except BudgetExceeded as exc:
+                result = exc
+            if generation == self._generations[name]:  # a newer request owns the view
+                done(result)
+                for box in boxes:
+                    box.loading = False
 
         pn.state.execute(job)
 
-    # -- plots for the current values (the bound callables below, also used by tests) -----------------------
+    def _request_runup(self, *_: Any) -> None:
+        settings, compare = self.settled.current(), self.settled.compare
+        self._job("runup", (self._runup_box, self._analysis_box), runups, (settings, compare), self._show)
+
+    def _request_stability(self, *_: Any) -> None:
+        """Recompute the stability map when its inputs changed (not the crack depth or the drive) and the
+        rotor is cracked; the map is shown once per page, the first time on the first cracked settings."""
+        settings = self.settled.current()
+        inputs = compute._stability_key(settings)
+        if not settings.cracked or inputs == self._stability_inputs:
+            if self.stability is not None:
+                self.stability = (self.stability[0], settings)  # move the current-depth line
+            return
+        self._stability_inputs = inputs
+        self._job("stability", (self._stability_box,), _stability, (settings,), self._show_stability)
+
+        # -- plots for the current values (the bound callables below, also used by tests) -----------------------
+
     @staticmethod
     def _campbell(settings: FESettings, compare: bool) -> tuple[CampbellResult, CampbellResult | None]:
         healthy = compute.campbell(settings, healthy=True) if compare and settings.cracked else None
@@ -263,6 +303,22 @@ class FERotorPage(pn.viewable.Viewer):
         return plots.bode_plots(compute.unbalance_response(settings), compute.output_node(rotor, settings))[which]
 
     @staticmethod
+    def mode_shape(settings: FESettings, number: int, speed_rpm: float) -> dict[str, Any]:
+        """Plotly figure of mode ``number`` (1-based) at ``speed_rpm`` [rpm] of the live settings."""
+        modal = compute.modal(settings, rpm_to_rad_s(float(speed_rpm)))
+        return plots.mode_figure(modal, min(int(number), modal.natural_frequencies.size) - 1)
+
+    @staticmethod
+    def stability_view(state: tuple[StabilityMapResult, FESettings] | None) -> hv.Overlay:
+        """The stability map with the current depth, or an empty map until a crack is set."""
+        if state is None:
+            return hv.Overlay([hv.Text(0.5, 0.5, "Set a crack depth a/D > 0 to compute the stability map.")]).opts(
+                hv.opts.Overlay(responsive=True, height=plots.PLOT_HEIGHT - 40, title="Floquet stability map"),
+                hv.opts.Text(text_font_size="14pt"),
+            )  # fmt: skip
+        return plots.stability_plot(state[0], state[1].crack_depth)
+
+    @staticmethod
     def orbit(views: RunUpViews, which: str) -> hv.Overlay:
         """The run-up orbit at the output node, raw or filtered to ``which``, healthy overlaid."""
         return analysis_plots.keyphasor_orbit_plot(views.analysis, which, views.healthy_analysis)
@@ -281,8 +337,13 @@ class FERotorPage(pn.viewable.Viewer):
             pn.pane.Markdown(notes.DRIVE, sizing_mode="stretch_width"),
             self._dmap(lambda v: plots.waveform_plot(v.run), run),
             pn.pane.Markdown(notes.RUNUP, sizing_mode="stretch_width"),
-            pn.pane.Plotly(run.rx.pipe(lambda v: plots.shaft_figure(v.run, v.healthy)), sizing_mode="stretch_width",
-                           name="fe_shaft"),
+            pmui.Row(
+                pn.pane.Plotly(run.rx.pipe(lambda v: plots.shaft_figure(v.run, v.healthy)),
+                               sizing_mode="stretch_width", name="fe_shaft"),
+                pn.pane.Plotly(pn.bind(self.mode_shape, self.form.param.settings, self.form.param.mode_number,
+                                       self.form.param.mode_speed), sizing_mode="stretch_width", name="fe_mode"),
+                sizing_mode="stretch_width",
+            ),
             pn.pane.Markdown(notes.SHAFT, sizing_mode="stretch_width"),
         ]  # fmt: skip
 
@@ -325,6 +386,13 @@ class FERotorPage(pn.viewable.Viewer):
         )
         self._runup_box[:] = self._runup_views()
         self._analysis_box[:] = self._analysis_views()
+        self._stability_box[:] = [
+            self.stability_alert,
+            # replaced, not patched: its first content is a text and the map changes rarely
+            pn.pane.HoloViews(pn.bind(self.stability_view, self.param.stability), sizing_mode="stretch_width"),
+            pn.pane.Markdown(self.param.stability.rx.pipe(stability_readout), sizing_mode="stretch_width"),
+            pn.pane.Markdown(notes.STABILITY, sizing_mode="stretch_width"),
+        ]  # fmt: skip
         return pmui.Column(
             pn.pane.Markdown(notes.INTRO, sizing_mode="stretch_width"),
             pn.pane.Markdown(self.form.param.preset.rx.pipe(lambda p: f"**Preset:** {PRESETS[p]}")),
@@ -332,16 +400,36 @@ class FERotorPage(pn.viewable.Viewer):
             _card("Unbalance response (Bode)", bode),
             _card("Run-up through the critical speed", self._runup_box),
             _card("Run-up analysis: spectrogram, order tracking, waterfall, full spectrum, orbit", self._analysis_box),
+            _card("Floquet stability over speed and crack depth", self._stability_box),
             sizing_mode="stretch_width",
         )
 
 
-def _attempt(settings: FESettings, compare: bool) -> RunUpViews | Exception:
-    """``runups`` or the error it raised (shown by the page instead of a traceback)."""
+def _attempt(fn: Any, *args: Any) -> Any:
+    """``fn(*args)`` or the error it raised (shown by the page instead of a traceback)."""
     try:
-        return runups(settings, compare)
-    except (ValueError, ArithmeticError) as exc:
+        return fn(*args)
+    except (ValueError, ArithmeticError, np.linalg.LinAlgError) as exc:
         return exc
+
+
+def _stability(settings: FESettings) -> tuple[StabilityMapResult, FESettings]:
+    return compute.stability_map(settings), settings
+
+
+def stability_readout(state: tuple[StabilityMapResult, FESettings] | None) -> str:
+    """Markdown: where the map is unstable, and the least stable cell, with the cost of the map."""
+    if state is None:
+        return "The map is computed when the rotor has a crack (its inputs: supports, crack position and model)."
+    sm, settings = state
+    k = np.unravel_index(int(np.argmax(sm.growth_rate)), sm.growth_rate.shape)
+    worst = (f"least stable: growth {sm.growth_rate[k]:.3g} 1/s (|μ| = {sm.spectral_radius[k]:.4f}) at "
+             f"{rad_s_to_rpm(sm.speeds[k[1]]):,.0f} rpm, a/D = {sm.depth_ratios[k[0]]:.2f}")  # fmt: skip
+    cells = int(sm.unstable.sum())
+    row = int(np.argmin(np.abs(sm.depth_ratios - settings.crack_depth)))
+    here = "unstable" if sm.unstable[row].any() else "stable"
+    return (f"**Unstable cells:** {cells} of {sm.unstable.size} · {worst} · at a/D ≈ {sm.depth_ratios[row]:.2f} "
+            f"(nearest the current {settings.crack_depth:.2f}) the rotor is **{here}** over the sweep.")  # fmt: skip
 
 
 def _support_text(settings: FESettings) -> str:

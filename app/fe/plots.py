@@ -19,6 +19,8 @@ from app.plots import THOUSANDS
 from app.units import m_to_mm, rad_s_to_rpm
 from rotorlab.analyses.campbell import CampbellResult, CriticalSpeed
 from rotorlab.analyses.harmonic import UnbalanceResponseResult
+from rotorlab.analyses.modal import ModalResult
+from rotorlab.analyses.stability import StabilityMapResult
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -281,3 +283,81 @@ def shaft_figure(run: RunUp, healthy: RunUp | None = None) -> dict[str, Any]:
             },
         },
     }  # fmt: skip
+
+
+#: Phases of one period drawn in the mode-shape view [-], and points per node orbit [-].
+MODE_PHASES = 8
+MODE_ORBIT_POINTS = 49
+STAB_SPEED = hv.Dimension("fe_stab_speed", label="spin speed Ω [rpm]")
+STAB_DEPTH = hv.Dimension("fe_stab_depth", label="crack depth a/D [-]")
+STAB_GROWTH = hv.Dimension("fe_stab_growth", label="growth rate ln|μ|max / T [1/s] (> 0 unstable)")
+
+
+def mode_label(modal: ModalResult, index: int) -> str:
+    """``mode 2: 26.4 Hz, forward, ζ = 0.011`` for mode ``index`` (0-based) of ``modal``."""
+    return (f"mode {index + 1}: {float(hz(modal.natural_frequencies[index])):.2f} Hz, {modal.whirl_names[index]}, "
+            f"ζ = {modal.damping_ratios[index]:.3g}")  # fmt: skip
+
+
+def mode_figure(modal: ModalResult, index: int) -> dict[str, Any]:
+    """Plotly figure (dict) of mode ``index`` (0-based): Re(φ e^{iθ}) along the shaft at MODE_PHASES phases θ
+    and every node's whirl orbit, lateral displacements normalised to a largest amplitude of 1 [-]."""
+    shape = np.asarray(modal.mode_shapes[index])
+    ux, uy = shape[0::6], shape[1::6]
+    scale = max(float(np.max(np.abs(ux))), float(np.max(np.abs(uy))), 1e-300)
+    ux, uy = ux / scale, uy / scale
+    z = m_to_mm(np.asarray(modal.node_positions, dtype=float))
+    traces: list[dict[str, Any]] = []
+    for k in range(MODE_PHASES):
+        turn = np.exp(2j * math.pi * k / MODE_PHASES)
+        traces.append({
+            "type": "scatter3d", "mode": "lines+markers", "name": f"ωt = {360 * k // MODE_PHASES}°",
+            "showlegend": k == 0, "legendgroup": "phases", "x": z.tolist(), "y": np.real(uy * turn).tolist(),
+            "z": np.real(ux * turn).tolist(),
+            "line": {"color": "#1f77b4" if k else "#d62728", "width": 2 if k else 5},
+            "marker": {"size": 2}, "hoverinfo": "skip",
+        })  # fmt: skip
+    theta = np.exp(2j * math.pi * np.linspace(0.0, 1.0, MODE_ORBIT_POINTS))
+    xs, ys, zs = [], [], []
+    for j in range(z.size):
+        xs += [*([z[j]] * theta.size), None]
+        ys += [*np.real(uy[j] * theta).tolist(), None]
+        zs += [*np.real(ux[j] * theta).tolist(), None]
+    traces.append({"type": "scatter3d", "mode": "lines", "name": "node orbits", "x": xs, "y": ys, "z": zs,
+                   "line": {"color": "#7f7f7f", "width": 2}, "hoverinfo": "skip"})  # fmt: skip
+    return {
+        "data": traces,
+        "layout": {
+            "uirevision": "fe-mode", "height": SHAFT_HEIGHT, "margin": {"l": 0, "r": 0, "t": 40, "b": 0},
+            "title": {"text": f"{mode_label(modal, index)} at {rad_s_to_rpm(modal.speed):,.0f} rpm"},
+            "legend": {"x": 0.0, "y": 1.0},
+            "scene": {
+                "aspectmode": "manual", "aspectratio": {"x": 2.0, "y": 0.8, "z": 0.8},
+                "camera": {"eye": {"x": 0.9, "y": -2.0, "z": 0.9}},
+                "xaxis": {"title": {"text": "z, along the shaft [mm]"}},
+                "yaxis": {"title": {"text": "Y, horizontal [-]"}, "range": [-1.1, 1.1]},
+                "zaxis": {"title": {"text": "X, vertical [-]"}, "range": [1.1, -1.1]},
+            },
+        },
+    }  # fmt: skip
+
+
+def stability_plot(sm: StabilityMapResult, depth: float) -> hv.Overlay:
+    """Floquet growth rate [1/s] over spin speed [rpm] x crack depth [-]; unstable cells marked, the current
+    depth a horizontal line."""
+    speed = rad_s_to_rpm(np.asarray(sm.speeds, dtype=float))
+    depths = np.asarray(sm.depth_ratios, dtype=float)
+    growth = np.asarray(sm.growth_rate, dtype=float)
+    image = hv.Image((speed, depths, growth), [STAB_SPEED, STAB_DEPTH], STAB_GROWTH, label="growth rate")
+    grid_speed, grid_depth = np.meshgrid(speed, depths)
+    bad = np.asarray(sm.unstable)
+    marks = hv.Scatter((grid_speed[bad], grid_depth[bad]), STAB_SPEED, STAB_DEPTH, label="unstable (|μ| > 1)")
+    line = hv.HLine(depth, label="current depth").opts(color="white", line_dash="dashed", line_width=2)
+    limit = float(np.max(np.abs(growth))) if growth.size else 1.0
+    return hv.Overlay([image, marks, line]).opts(
+        hv.opts.Image(cmap="RdBu_r", colorbar=True, clim=(-limit, limit), framewise=True, tools=["hover"]),
+        hv.opts.Scatter(color="black", marker="x", size=10, framewise=True),
+        hv.opts.Overlay(responsive=True, height=PLOT_HEIGHT - 40, framewise=True, xformatter=THOUSANDS,
+                        legend_position="top_left",
+                        title=f"Floquet stability map ({sm.model} crack): growth rate of the least stable motion"),
+    )  # fmt: skip
