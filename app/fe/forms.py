@@ -9,6 +9,8 @@ caches of :mod:`app.fe.compute`), and :func:`rotor_data` turns settings into the
 from __future__ import annotations
 
 import copy
+import hashlib
+import json
 import math
 import tomllib
 from dataclasses import dataclass
@@ -103,8 +105,8 @@ class FESettings:
     output_position: float = 0.5
 
     def __post_init__(self) -> None:
-        if self.preset not in PRESETS:
-            raise ValueError(f"preset must be one of {tuple(PRESETS)}, got {self.preset!r}")
+        if not known_preset(self.preset):
+            raise ValueError(f"preset must be one of {tuple(PRESETS)} or an uploaded file, got {self.preset!r}")
         if not (math.isfinite(self.support_stiffness) and self.support_stiffness > 0.0):
             raise ValueError(f"support_stiffness [N/m] must be > 0, got {self.support_stiffness!r}")
         if not (math.isfinite(self.support_damping) and self.support_damping >= 0.0):
@@ -153,6 +155,35 @@ class FESettings:
         return self.drive == "ramp" and self.start_speed > self.end_speed
 
 
+#: Uploaded rotor files of this process: key ("upload_" + content hash) -> (file name, parsed rotor file).
+#: Content-addressed, so equal uploads share one entry and the caches of app.fe.compute (keyed by name) stay
+#: valid; bounded by MAX_UPLOADS (the oldest are forgotten first).
+_UPLOADS: dict[str, tuple[str, dict[str, Any]]] = {}
+MAX_UPLOADS = 64
+UPLOAD_PREFIX = "upload_"
+
+
+def register_upload(filename: str, data: dict[str, Any]) -> str:
+    """Keep an uploaded (already validated) rotor file and return its preset key."""
+    digest = hashlib.sha256(json.dumps(data, sort_keys=True, default=str).encode()).hexdigest()[:12]
+    key = UPLOAD_PREFIX + digest
+    _UPLOADS.pop(key, None)
+    _UPLOADS[key] = (filename, copy.deepcopy(data))
+    while len(_UPLOADS) > MAX_UPLOADS:
+        _UPLOADS.pop(next(iter(_UPLOADS)))
+    return key
+
+
+def known_preset(preset: str) -> bool:
+    """True for a bundled preset or an upload of this process."""
+    return preset in PRESETS or preset in _UPLOADS
+
+
+def preset_label(preset: str) -> str:
+    """The label of a bundled preset, or the file name of an upload."""
+    return PRESETS[preset] if preset in PRESETS else f"uploaded file {_UPLOADS[preset][0]}"
+
+
 @lru_cache(maxsize=len(PRESETS))
 def _preset_file(preset: str) -> dict[str, Any]:
     with (PRESET_DIR / f"{preset}.toml").open("rb") as fh:
@@ -160,7 +191,9 @@ def _preset_file(preset: str) -> dict[str, Any]:
 
 
 def preset_data(preset: str) -> dict[str, Any]:
-    """A fresh (deep) copy of a preset's rotor-file dictionary, SI units."""
+    """A fresh (deep) copy of a preset's (or upload's) rotor-file dictionary, SI units."""
+    if preset in _UPLOADS:
+        return copy.deepcopy(_UPLOADS[preset][1])
     return copy.deepcopy(_preset_file(preset))
 
 
@@ -168,6 +201,18 @@ def preset_supports(preset: str) -> tuple[float, float]:
     """The preset's first support: (kxx [N/m], cxx [N s/m])."""
     bearing = preset_data(preset)["bearing"][0]
     return float(bearing.get("kxx", 0.0)), float(bearing.get("cxx", 0.0))
+
+
+def preset_crack(preset: str) -> dict[str, Any] | None:
+    """The file's ``[crack]`` as form values (depth, model, position z/L), or None."""
+    data = preset_data(preset)
+    crack = data.get("crack")
+    if not crack:
+        return None
+    return {
+        "crack_depth": float(crack["depth_ratio"]), "crack_model": str(crack.get("model", "open")),
+        "crack_position": float(crack["position"]) / shaft_length(data),
+    }  # fmt: skip
 
 
 def shaft_length(data: dict[str, Any]) -> float:
@@ -430,10 +475,21 @@ class FERotorForm(param.Parameterized):
         k, c = preset_supports(str(self.preset))
         low, high = LOG_K_BOUNDS
         damping_high = self.param.support_damping.bounds[1]
-        self.param.update(
-            log_support_stiffness=round(min(max(math.log10(k), low), high), 1) if k > 0 else low,
-            support_damping=min(max(c, 0.0), damping_high),
-        )
+        values: dict[str, Any] = {
+            "log_support_stiffness": round(min(max(math.log10(k), low), high), 1) if k > 0 else low,
+            "support_damping": min(max(c, 0.0), damping_high),
+        }
+        crack = preset_crack(str(self.preset))
+        if crack is not None and 0.0 < crack["crack_depth"] <= MAX_DEPTH_RATIO and crack["crack_model"] in CRACK_MODELS:
+            lo, hi = self.param.crack_position.bounds
+            values.update(crack, crack_position=min(max(crack["crack_position"], lo), hi))
+        self.param.update(**values)
+
+    def add_preset(self, key: str) -> None:
+        """Offer ``key`` (an upload) in this form's preset menu."""
+        objects = list(self.param.preset.objects)
+        if key not in objects:
+            self.param.preset.objects = [*objects, key]
 
     @param.depends(*_SETTINGS_INPUTS, watch=True)
     def _refresh(self) -> None:

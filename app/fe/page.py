@@ -9,6 +9,8 @@ drives the run-up, which is computed off the event loop with a busy indicator, t
 
 from __future__ import annotations
 
+import contextlib
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -20,15 +22,18 @@ import panel_material_ui as pmui
 import param
 from panel_material_ui.template.base import Page
 
+from app.common import download_buttons, link_url
 from app.fe import analysis_plots, compute, notes, plots
 from app.fe.analysis import RunUpAnalysis, analyse
 from app.fe.compute import RunUp
-from app.fe.forms import PRESETS, FERotorForm, FESettings
+from app.fe.forms import FERotorForm, FESettings, preset_label, register_upload, rotor_data
+from app.fe.presets import figure_presets
 from app.forms import field_names
-from app.limits import BudgetExceeded, run_within_budget
+from app.limits import MAX_ELEMENTS, MAX_UPLOAD_BYTES, BudgetExceeded, run_within_budget
 from app.units import m_to_mm, rad_s_to_rpm, rpm_to_rad_s
 from rotorlab.analyses.campbell import CampbellResult
 from rotorlab.analyses.stability import StabilityMapResult
+from rotorlab.io import RotorFileError, load_rotor, parse_rotor_file
 
 ASSETS = Path(__file__).resolve().parents[2] / "assets"
 TITLE = "rotorlab · cracked FE rotor"
@@ -158,6 +163,46 @@ def drive_readout(views: RunUpViews) -> str:
     return line + " · has not reached the critical speed in the run time."
 
 
+#: URL query prefix of this page's fields: several pages share one document (``crack_depth`` elsewhere).
+URL_PREFIX = "fe_"
+NO_FIGURE = ""
+
+
+def _clone(parameter: param.Parameter[Any]) -> param.Parameter[Any]:
+    """A new parameter with the type, default, bounds and options of ``parameter`` (param cannot share one)."""
+    kw: dict[str, Any] = {"default": parameter.default, "label": parameter.label, "doc": parameter.doc}
+    if isinstance(parameter, param.Number):
+        kw.update(bounds=parameter.bounds, step=parameter.step)
+    if isinstance(parameter, param.Selector):
+        kw.update(objects=dict(parameter.names) if parameter.names else list(parameter.objects))
+    return type(parameter)(**kw)
+
+
+#: The URL fields: every form field under a prefixed name, validated by the same bounds (app.common.link_url).
+FIELDS = tuple(field_names(FERotorForm))
+FEURLState = type("FEURLState", (param.Parameterized,), {URL_PREFIX + n: _clone(FERotorForm.param[n]) for n in FIELDS})
+
+
+def _mirror(form: FERotorForm) -> param.Parameterized:
+    """An FEURLState kept equal to ``form`` both ways (an uploaded preset is not a URL value: it stays out)."""
+    state = FEURLState()
+
+    def to_form(*events: param.parameterized.Event) -> None:
+        form.param.update(**{e.name[len(URL_PREFIX) :]: e.new for e in events})
+
+    def to_state(*events: param.parameterized.Event) -> None:
+        for e in events:
+            with contextlib.suppress(ValueError):  # an upload's key: not shareable by link
+                setattr(state, URL_PREFIX + e.name, e.new)
+
+    for name in FIELDS:
+        with contextlib.suppress(ValueError):
+            setattr(state, URL_PREFIX + name, getattr(form, name))
+    state.param.watch(to_form, [URL_PREFIX + n for n in FIELDS])
+    form.param.watch(to_state, list(FIELDS))
+    return state
+
+
 class FERotorPage(pn.viewable.Viewer):
     """The FE rotor page: ``sidebar`` (controls) and ``__panel__`` (the views)."""
 
@@ -183,8 +228,29 @@ class FERotorPage(pn.viewable.Viewer):
         self._stability_inputs: object = None
         self.settled.param.watch(self._request_runup, ["settings", "compare"])
         self.settled.param.watch(self._request_stability, ["settings"])
+        self.figures = figure_presets()
+        self.figure = pmui.Select(
+            label="paper 001 figure",
+            options={"(none: set by the controls)": NO_FIGURE, **{f.title: k for k, f in self.figures.items()}},
+            value=NO_FIGURE, sizing_mode="stretch_width",
+            description="Set the controls to reproduce a figure of paper 001; its caption appears above the views.",
+        )  # fmt: skip
+        self.figure.param.watch(self._apply_figure, "value")
+        self.caption = pn.pane.Markdown("", sizing_mode="stretch_width")
+        self.upload = pmui.FileInput(
+            accept=".toml", max_file_size=MAX_UPLOAD_BYTES, label="Upload a rotor file (.toml)",
+            description=f"A rotor file in rotorlab's TOML format (SI units; see assets/presets), at most "
+            f"{MAX_UPLOAD_BYTES // 1024} kB and {MAX_ELEMENTS} elements; it becomes the rotor preset.",
+            sizing_mode="stretch_width",
+        )  # fmt: skip
+        self.upload.param.watch(self._uploaded, "value")
+        self.upload_alert = pmui.Alert("", alert_type="error", visible=False, sizing_mode="stretch_width",
+                                       title="The rotor file was not accepted")  # fmt: skip
+        self.url_alert = link_url(_mirror(self.form), [URL_PREFIX + n for n in FIELDS])
+        self.settle()
         self.sidebar = pn.Column(
             pmui.Typography("FE rotor (paper 001)", variant="subtitle2"),
+            self.figure,
             *[self.widgets[n] for n in ("preset", "log_support_stiffness", "support_anisotropy", "support_damping")],
             pmui.Typography("Crack", variant="subtitle2"),
             *[self.widgets[n] for n in ("crack_depth", "crack_model", "crack_position")],
@@ -206,6 +272,9 @@ class FERotorPage(pn.viewable.Viewer):
             ],
             pmui.Typography("Views", variant="subtitle2"),
             *[self.widgets[n] for n in ("output_position", "orbit_filter", "mode_number", "mode_speed")],
+            pmui.Typography("Rotor file", variant="subtitle2"),
+            self.upload,
+            self.upload_alert,
             pn.pane.Markdown(self.form.param.settings.rx.pipe(_support_text), sizing_mode="stretch_width"),
             sizing_mode="stretch_width",
         )
@@ -224,6 +293,52 @@ class FERotorPage(pn.viewable.Viewer):
     def settle(self) -> None:
         """Copy the live values into the settled form (e.g. after a programmatic change)."""
         self.settled.param.update(**_values(self.form))
+
+    def apply(self, values: dict[str, Any]) -> None:
+        """Set the live and the settled form from ``values`` (form field -> value in display units, as the
+        sidebar shows them; e.g. ``{"crack_depth": 0.3, "log_support_stiffness": 5.5}``).
+
+        The preset is applied first (it resets the supports and the file's crack), then the other fields, so a
+        dict can choose a preset and override its values. Raises ValueError naming an unknown field or a value
+        its parameter rejects; nothing is changed then.
+        """
+        unknown = sorted(set(values) - set(FIELDS))
+        if unknown:
+            raise ValueError(f"unknown FE field(s) {unknown}; known: {list(FIELDS)}")
+        probe = FERotorForm()
+        for key in self.form.param.preset.objects:  # this page's uploads
+            probe.add_preset(key)
+        if "preset" in values:
+            probe.preset = values["preset"]
+        probe.param.update(**{k: v for k, v in values.items() if k != "preset"})  # raises on a bad value
+        if "preset" in values:
+            self.form.preset = values["preset"]
+        self.form.param.update(**{k: v for k, v in values.items() if k != "preset"})
+        self.settle()
+
+    def _apply_figure(self, *_: Any) -> None:
+        key = self.figure.value
+        if key == NO_FIGURE:
+            self.caption.object = ""
+            return
+        figure = self.figures[key]
+        self.apply(figure.form)
+        self.caption.object = f"**{figure.title}.** {figure.caption}"
+
+    def _uploaded(self, *_: Any) -> None:
+        raw, name = self.upload.value, str(self.upload.filename or "rotor.toml")
+        if not raw:
+            return
+        try:
+            key = accept_upload(name, raw)
+        except (RotorFileError, ValueError) as exc:
+            self.upload_alert.object = f"`{name}`: {exc}"
+            self.upload_alert.visible = True
+            return
+        self.upload_alert.visible = False
+        for form in (self.form, self.settled):
+            form.add_preset(key)
+        self.apply({"preset": key})
 
     def _show(self, result: RunUpViews | Exception) -> None:
         if isinstance(result, Exception):
@@ -281,7 +396,66 @@ class FERotorPage(pn.viewable.Viewer):
         self._stability_inputs = inputs
         self._job("stability", (self._stability_box,), _stability, (settings,), self._show_stability)
 
-        # -- plots for the current values (the bound callables below, also used by tests) -----------------------
+        # -- exports: the plotted data as tables, the inputs as a rotor file with the form values ---------------------
+
+    def parameters(self) -> dict[str, Any]:
+        """The live settings as a rotor file (SI) whose ``[meta.form]`` holds the page's form values."""
+        return {**rotor_data(self.form.current()), "meta": {"form": _values(self.form)}}
+
+    def campbell_tables(self) -> dict[str, dict[str, Any]]:
+        """Campbell diagram: tracked frequencies [Hz] per mode vs speed [rpm], and the critical speeds."""
+        cr = compute.campbell(self.form.current())
+        table = {"speed [rpm]": rad_s_to_rpm(np.asarray(cr.speeds, dtype=float))}
+        for j in range(cr.frequencies.shape[1]):
+            table[f"mode {j + 1} [Hz]"] = plots.hz(cr.frequencies[:, j])
+        crit = cr.critical_speeds
+        return {
+            "frequencies": table,
+            "critical_speeds": {
+                "harmonic [-]": [c.harmonic for c in crit], "whirl [-]": [c.whirl for c in crit],
+                "speed [rpm]": [rad_s_to_rpm(c.speed) for c in crit],
+                "frequency [Hz]": [float(plots.hz(c.frequency)) for c in crit],
+            },
+        }  # fmt: skip
+
+    def unbalance_tables(self) -> dict[str, dict[str, Any]]:
+        """Unbalance response at the output node: amplitude [mm] and phase [deg] of X and Y vs speed [rpm]."""
+        settings = self.form.current()
+        ur = compute.unbalance_response(settings)
+        node = compute.output_node(compute.build_rotor(settings, healthy=True), settings)
+        x, y = np.asarray(ur.x[:, node]), np.asarray(ur.y[:, node])
+        return {"unbalance_response": {
+            "speed [rpm]": rad_s_to_rpm(np.asarray(ur.speeds, dtype=float)),
+            "|X| [mm]": m_to_mm(np.abs(x)), "phase X [deg]": np.degrees(np.angle(x)),
+            "|Y| [mm]": m_to_mm(np.abs(y)), "phase Y [deg]": np.degrees(np.angle(y)),
+        }}  # fmt: skip
+
+    def runup_tables(self) -> dict[str, dict[str, Any]]:
+        """The settled run at the output node: time series, envelope and order tracks."""
+        views = self.runup
+        tr, j = views.run.result, views.run.node
+        speed, radius = plots.envelope(views.run)
+        track = views.analysis.orders
+        orders = {"speed [rpm]": rad_s_to_rpm(np.asarray(track.speed))}
+        for k, order in enumerate(track.orders):
+            if order > 0:
+                orders[f"{order:g}X amplitude [mm]"] = m_to_mm(track.amplitude[:, k])
+                orders[f"{order:g}X phase [deg]"] = np.degrees(track.phase[:, k])
+        return {
+            "time_series": {
+                "time [s]": tr.t, "speed [rpm]": rad_s_to_rpm(np.asarray(tr.speed, dtype=float)),
+                "X [mm]": m_to_mm(tr.x[:, j]), "Y [mm]": m_to_mm(tr.y[:, j]),
+            },
+            "envelope": {"speed [rpm]": rad_s_to_rpm(speed), "orbit radius [mm]": m_to_mm(radius)},
+            "orders": orders,
+        }  # fmt: skip
+
+    def _downloads(self, stem: str, tables: Any) -> Any:
+        with warnings.catch_warnings():  # app.common passes variant= to pmui.FileDownload (reported to the lead)
+            warnings.filterwarnings("ignore", "Both 'variant' and 'button_style'", PendingDeprecationWarning)
+            return download_buttons(stem, tables, self.parameters)
+
+    # -- plots for the current values (the bound callables below, also used by tests) -----------------------
 
     @staticmethod
     def _campbell(settings: FESettings, compare: bool) -> tuple[CampbellResult, CampbellResult | None]:
@@ -377,14 +551,16 @@ class FERotorPage(pn.viewable.Viewer):
             self._dmap(self.campbell_plot, *live),
             pn.pane.Markdown(pn.bind(self.campbell_text, *live), sizing_mode="stretch_width"),
             pn.pane.Markdown(notes.CAMPBELL, sizing_mode="stretch_width"),
+            self._downloads("fe_campbell", self.campbell_tables),
             sizing_mode="stretch_width",
         )
         bode = pmui.Column(
             *[self._dmap(self.bode, self.form.param.settings, i) for i in (0, 1)],
             pn.pane.Markdown(notes.BODE, sizing_mode="stretch_width"),
+            self._downloads("fe_unbalance_response", self.unbalance_tables),
             sizing_mode="stretch_width",
         )
-        self._runup_box[:] = self._runup_views()
+        self._runup_box[:] = [*self._runup_views(), self._downloads("fe_runup", self.runup_tables)]
         self._analysis_box[:] = self._analysis_views()
         self._stability_box[:] = [
             self.stability_alert,
@@ -394,8 +570,10 @@ class FERotorPage(pn.viewable.Viewer):
             pn.pane.Markdown(notes.STABILITY, sizing_mode="stretch_width"),
         ]  # fmt: skip
         return pmui.Column(
+            self.url_alert,
             pn.pane.Markdown(notes.INTRO, sizing_mode="stretch_width"),
-            pn.pane.Markdown(self.form.param.preset.rx.pipe(lambda p: f"**Preset:** {PRESETS[p]}")),
+            self.caption,
+            pn.pane.Markdown(self.form.param.preset.rx.pipe(lambda p: f"**Rotor:** {preset_label(p)}")),
             _card("Campbell diagram: natural frequencies, critical speeds, stability", campbell),
             _card("Unbalance response (Bode)", bode),
             _card("Run-up through the critical speed", self._runup_box),
@@ -403,6 +581,20 @@ class FERotorPage(pn.viewable.Viewer):
             _card("Floquet stability over speed and crack depth", self._stability_box),
             sizing_mode="stretch_width",
         )
+
+
+def accept_upload(filename: str, raw: bytes) -> str:
+    """Validate an uploaded rotor file (size, UTF-8 TOML, every key by ``load_rotor``, supports present) and
+    register it; returns its preset key. Raises RotorFileError or ValueError with a message naming the key."""
+    if len(raw) > MAX_UPLOAD_BYTES:
+        raise ValueError(f"the file has {len(raw):,} bytes; at most {MAX_UPLOAD_BYTES:,} are accepted")
+    data = parse_rotor_file(raw, max_bytes=MAX_UPLOAD_BYTES)
+    load_rotor(data, max_elements=MAX_ELEMENTS)
+    if not data.get("bearing"):
+        raise ValueError("[[bearing]] is missing: the FE page needs at least one support (its sliders set them)")
+    key = register_upload(filename, data)
+    load_rotor(rotor_data(FESettings(preset=key)), max_elements=MAX_ELEMENTS)  # with the page's supports
+    return key
 
 
 def _attempt(fn: Any, *args: Any) -> Any:
