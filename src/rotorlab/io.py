@@ -77,6 +77,7 @@ import numbers
 import os
 import stat
 import tomllib
+import warnings
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -128,7 +129,7 @@ BOUNDS: dict[str, tuple[float, float]] = {
     "angle": (-1.0e4, 1.0e4),  # [rad]: phases; beyond a few thousand radians cos/sin lose digits
     "rayleigh_alpha": (0.0, 1.0e5),  # [1/s]
     "rayleigh_beta": (0.0, 1.0),  # [s]
-    "viscosity": (0.0, 1.0e4),  # [Pa s]: pitch is ~1e8 but no rotor runs in it; glycerol is 1.4
+    "viscosity": (1.0e-6, 1.0e4),  # [Pa s]: hydrogen gas is 8.8e-6, glycerol 1.4; no rotor runs in pitch
     "frequency": (0.0, 1.0e7),  # [rad/s]
 }
 """Physical range ``(low, high)`` of each kind of number in a rotor file (the key's own lower bound applies too)."""
@@ -455,11 +456,18 @@ def _fluid(data: Mapping[str, Any], rotor: FERotor) -> tuple[FluidSpan, ...]:
         if outer is not None and outer <= radius:
             raise RotorFileError(f"fluid.outer_radius must be > shaft radius {radius} [m], got {outer}")
         try:
-            c = fluid_coefficients(
-                radius=radius, frequency=frequency, density=density, viscosity=viscosity, outer_radius=outer
-            )
+            with warnings.catch_warnings(), np.errstate(all="ignore"):
+                warnings.simplefilter("ignore", RuntimeWarning)  # checked below: a non-finite coefficient
+                c = fluid_coefficients(
+                    radius=radius, frequency=frequency, density=density, viscosity=viscosity, outer_radius=outer
+                )
         except ValueError as exc:
             raise RotorFileError(f"fluid: {exc}") from exc
+        if not (math.isfinite(c.added_mass_per_length) and math.isfinite(c.damping_per_length)):
+            raise RotorFileError(
+                f"fluid: the fluid model cannot be evaluated at this Stokes number (radius {radius} m, frequency "
+                f"{frequency:.6g} rad/s, density {density} kg/m^3, viscosity {viscosity} Pa s)"
+            )
         spans.append(
             FluidSpan(
                 elements=(i,),
