@@ -11,6 +11,7 @@ kept). One parameter gives a line, two a heat map. Clicking a case shows it and 
 from __future__ import annotations
 
 import asyncio
+import functools
 import io
 import tempfile
 import threading
@@ -26,6 +27,7 @@ import param
 from panel_material_ui.template.base import Page
 
 from app.common import link_url
+from app.limits import compute_pool
 from app.study import compute, plots
 from app.study.compute import StudyOutcome
 from app.study.forms import MAX_CASES, METRICS, NONE, PARAMETERS, StudyForm
@@ -202,9 +204,10 @@ class StudyPage(pn.viewable.Viewer):
         self._plot_box.loading = True
 
         async def job() -> None:
-            task = asyncio.ensure_future(
-                asyncio.to_thread(compute.run_study, study, progress=self._progress, cancel=stop.is_set)
-            )
+            # in the app's shared, bounded compute pool (app.limits); not under its per-request time budget:
+            # a study shows its progress and the user may cancel it
+            work = functools.partial(compute.run_study, study, progress=self._progress, cancel=stop.is_set)
+            task = asyncio.get_running_loop().run_in_executor(compute_pool(), work)
             while not task.done():
                 await asyncio.wait({task}, timeout=POLL_INTERVAL)
                 self._show_progress()
@@ -267,13 +270,14 @@ class StudyPage(pn.viewable.Viewer):
 
     def downloads(self) -> pmui.Row:
         """CSV (one row a case) and NetCDF (the dataset with units and inputs) of the last study."""
-        common = {"embed": False, "variant": "outlined", "sizing_mode": "stretch_width"}
-        buttons = [
-            pmui.FileDownload(callback=lambda: self._download(".csv"), filename="rotorlab_study.csv",
-                              label="CSV", description="Download the study, one row a case.", **common),
-            pmui.FileDownload(callback=lambda: self._download(".nc"), filename="rotorlab_study.nc",
-                              label="NetCDF", description="Download the study dataset (units, inputs).", **common),
-        ]  # fmt: skip
+        buttons = []
+        for suffix, label, what in ((".csv", "CSV", "the study, one row a case"),
+                                    (".nc", "NetCDF", "the study dataset (units and inputs)")):  # fmt: skip
+            button = pmui.FileDownload(callback=functools.partial(self._download, suffix), embed=False,
+                                       filename=f"rotorlab_study{suffix}", label=label,
+                                       description=f"Download {what}.", sizing_mode="stretch_width")  # fmt: skip
+            button.variant = "outlined"  # after construction: with both, Panel 1.9 warns about button_style
+            buttons.append(button)
         return pmui.Row(*buttons, sizing_mode="stretch_width")
 
     def __panel__(self) -> pn.viewable.Viewable:

@@ -69,12 +69,12 @@ def line_plot(outcome: StudyOutcome, metric: str) -> hv.Overlay:
     points = hv.Scatter((x[ok], y[ok]), xd, yd, label="case (click: open it)").opts(size=8, color="#1f77b4")
     failed = hv.Points(
         (x[~ok], np.full((~ok).sum(), floor), [STATUS_NAMES[s] for s in status[~ok]], messages[~ok]),
-        [xd, yd], ["study_status", "study_message"], label=FAILED_LABEL,
+        [xd, yd], ["study_status", "study_message"], label=FAILED_LABEL if (~ok).any() else "",
     ).opts(**FAILED_STYLE)  # fmt: skip
     return (curve * points * failed).opts(
-        hv.opts.Curve(logx=axis.log, tools=TOOLS, width=WIDTH, height=HEIGHT, show_grid=True),
+        hv.opts.Curve(tools=TOOLS, show_grid=True),
         hv.opts.Scatter(tools=TOOLS),
-        hv.opts.Overlay(legend_position="top_left", title=_title(outcome)),
+        hv.opts.Overlay(logx=axis.log, width=WIDTH, height=HEIGHT, legend_position="top", title=_title(outcome)),
     )
 
 
@@ -86,16 +86,18 @@ def heat_map(outcome: StudyOutcome, metric: str) -> hv.Overlay:
     xd, yd, vd = _dim(ax, "x"), _dim(ay, "y"), _value_dim(metric)
     mesh = hv.QuadMesh((_edges(x, ax.log), _edges(y, ay.log), z.T), [xd, yd], vd, label=METRICS[metric].label)
     mesh = mesh.opts(
-        colorbar=True, cmap="viridis", clabel=METRICS[metric].label, logx=ax.log, logy=ay.log, tools=TOOLS,
-        width=WIDTH, height=HEIGHT, clipping_colors={"NaN": "#d9d9d9"}, line_width=0,
+        colorbar=True, cmap="viridis", clabel=METRICS[metric].label, tools=TOOLS,
+        clipping_colors={"NaN": "#d9d9d9"}, line_width=0,
     )  # fmt: skip
     bad = np.argwhere(status != 0)
     messages = outcome.dataset["message"].transpose(ax.key, ay.key).values.astype(str)
     failed = hv.Points(
         (x[bad[:, 0]], y[bad[:, 1]], [STATUS_NAMES[status[i, j]] for i, j in bad], [messages[i, j] for i, j in bad]),
-        [xd, yd], ["study_status", "study_message"], label=FAILED_LABEL,
+        [xd, yd], ["study_status", "study_message"], label=FAILED_LABEL if bad.size else "",
     ).opts(**FAILED_STYLE, tools=["hover"])  # fmt: skip
-    return (mesh * failed).opts(hv.opts.Overlay(legend_position="top_left", title=_title(outcome)))
+    overlay = mesh * failed
+    return overlay.opts(hv.opts.Overlay(logx=ax.log, logy=ay.log, width=WIDTH, height=HEIGHT, legend_position="top",
+                                        title=_title(outcome)))  # fmt: skip
 
 
 def _title(outcome: StudyOutcome) -> str:
