@@ -1,11 +1,13 @@
 """The Cardan-in-fluid and signal-analysis page (paper 002): :class:`CardanPage` and a standalone app.
 
-The live views (waveforms, spectrum, spectrogram, orbit, full spectrum, 3D trajectory, readouts) follow the
+The live views (waveforms, spectrum, spectrogram, orbit, full spectrum, readouts) follow the
 sliders: every change of the live form starts a computation in a worker thread (``asyncio.to_thread``; three
 cached simulations of milliseconds and their analyses), and only the newest request may replace the views (a
-generation counter). The synchrosqueezing follows the *settled* form, which copies a slider's value only on
-release (``value_throttled``), also in a worker thread, under a busy indicator. The views are DynamicMaps bound
-to the page's result parameters, so an update patches the figures' data.
+generation counter). The synchrosqueezing and the 3D trajectory (plotly's 3D redraw is the slowest thing
+in the browser) follow the *settled* form, which copies a slider's value only on
+release (``value_throttled``), also in a worker thread, under a busy indicator. The plot data are computed in
+the same threads; on the event loop an update only replaces the data of the Bokeh figures' sources, so the
+browser patches the existing figures.
 """
 
 from __future__ import annotations
@@ -14,9 +16,9 @@ import asyncio
 import dataclasses
 import warnings
 from collections.abc import Callable
+from functools import partial
 from typing import Any
 
-import holoviews as hv
 import numpy as np
 import panel as pn
 import panel_material_ui as pmui
@@ -83,7 +85,7 @@ elliptical orbit (anisotropic stiffness of an open crack) has a backward −1X p
 TRAJECTORY_NOTE = """
 **What to look for.** The drive-disc centre (X, Y) drawn along time t over the analysed half: a helix at 1X
 whose radius breathes with the torque oscillation; 2X from the crack or the joint adds a second twist per
-turn. Drag to rotate; the camera button saves a PNG.
+turn. Drag to rotate; the camera button saves a PNG. Redrawn when a slider is released.
 """
 ORBIT_NOTE = """
 **What to look for.** The path of the drive-disc centre (X vertical, gravity down, equal scales). Healthy
@@ -242,8 +244,14 @@ class CardanPage(pn.viewable.Viewer):
         self.caption = pn.pane.Markdown("", sizing_mode="stretch_width")
         self._generation = {"live": 0, "squeeze": 0}
         self.busy = pmui.LinearProgress(variant="indeterminate", visible=False, sizing_mode="stretch_width")
-        self._deliver("live", compute.live(self.form.settings))
-        self.squeezed = compute.squeeze(self.settled.settings)
+        first = _live_job(self.form.settings)
+        squeezed = _squeeze_job(self.settled.settings)
+        self.trajectory = pn.pane.Plotly(squeezed[3], sizing_mode="stretch_width", config={"displaylogo": False})
+        #: The figures' data sources, by name (plots.live_data / plots.squeeze_data); updates replace their data.
+        self.sources = plots.empty_sources({**first[1], **squeezed[1]})
+        self.figures = self._figures()
+        self._deliver("live", first)
+        self._deliver("squeeze", squeezed)
         self.form.param.watch(self._request_live, "settings")
         self.settled.param.watch(self._request_squeeze, "settings")
         self._squeeze_box = pmui.Column(sizing_mode="stretch_width", min_height=SQUEEZE_MIN_HEIGHT)
@@ -298,14 +306,36 @@ class CardanPage(pn.viewable.Viewer):
         self.caption.object = f"**{preset.title}.** {preset.caption}"
 
     # -- computations off the event loop, newest request wins -----------------------------------------------
-    def _deliver(self, which: str, result: Any) -> None:
-        if which == "squeeze":
-            self.squeezed = result
-        elif result.finite:
-            self.problem = ""
-            self.views = result
-        else:  # never plot non-finite values: keep the last valid views and say why
+    def _figures(self) -> dict[str, Any]:
+        src = self.sources
+        lateral, torsion = plots.waveform_figures(src)
+        return {
+            "spectrum": plots.spectrum_figure(src),
+            "lateral": lateral,
+            "torsion": torsion,
+            "spectrogram": plots.spectrogram_figure(src),
+            "squeeze": plots.squeeze_figure(src),
+            "orbit": plots.orbit_figure(src),
+            "full": plots.full_figure(src),
+        }
+
+    def _deliver(self, which: str, payload: tuple[Any, ...]) -> None:
+        result, data, labels = payload[:3]
+        if which == "live" and not result.finite:  # never plot non-finite values: keep the last views, say why
             self.problem = status_readout(result)[0]
+            return
+        for name, columns in data.items():
+            self.sources[name].data = columns
+        if which == "squeeze":
+            self.trajectory.object = payload[3]
+            self.squeezed = result
+            return
+        spectrum = self.figures["spectrum"]
+        spectrum.yaxis.axis_label, spectrum.title.text = labels["spectrum_axis"], labels["spectrum_title"]
+        spectrum.legend.items[1].label = {"value": labels["other"]}
+        plots.set_orbit_frame(self.figures["orbit"], data["orbit_frame"])
+        self.problem = ""
+        self.views = result
 
     def _run(self, which: str, fn: Callable[[CardanSettings], Any], settings: CardanSettings) -> None:
         self._generation[which] += 1
@@ -319,23 +349,27 @@ class CardanPage(pn.viewable.Viewer):
         else:
             self._squeeze_box.loading = True
 
-        async def job() -> None:
-            result = await asyncio.to_thread(fn, settings)
+        def apply(payload: Any) -> None:  # on the event loop with the document lock (Bokeh model edits)
             if generation != self._generation[which]:  # a newer request owns the view
                 return
-            self._deliver(which, result)
+            self._deliver(which, payload)
             if which == "live":
                 self.busy.visible = False
             else:
                 self._squeeze_box.loading = False
 
+        async def job() -> None:
+            payload = await asyncio.to_thread(fn, settings)
+            if generation == self._generation[which]:
+                doc.add_next_tick_callback(partial(apply, payload))
+
         pn.state.execute(job)
 
     def _request_live(self, *_: Any) -> None:
-        self._run("live", compute.live, self.form.settings)
+        self._run("live", _live_job, self.form.settings)
 
     def _request_squeeze(self, *_: Any) -> None:
-        self._run("squeeze", compute.squeeze, self.settled.settings)
+        self._run("squeeze", _squeeze_job, self.settled.settings)
 
     # -- exports ---------------------------------------------------------------------------------------------
     def tables(self) -> dict[str, dict[str, Any]]:
@@ -372,52 +406,16 @@ class CardanPage(pn.viewable.Viewer):
         return {"title": "Cardan page settings", "caption": "exported from the rotorlab dashboard",
                 "form": form_values(self.form), "settings_si": si}  # fmt: skip
 
-    # -- views of a LiveViews / SqueezeAnalysis value (tests call them directly) ------------------------------
-    @staticmethod
-    def spectrum(views: compute.LiveViews) -> hv.Overlay:
-        """Spectrum of the selected signal with the healthy rotor and the other fluid state overlaid."""
-        other = "in air" if views.settings.fluid else "in fluid"
-        return plots.spectrum_plot(views.analysis, views.healthy, (views.other_fluid, other))
-
-    @staticmethod
-    def lateral(views: compute.LiveViews) -> hv.Overlay:
-        """Lateral waveforms."""
-        return plots.waveform_plots(views.result)[0]
-
-    @staticmethod
-    def torsion(views: compute.LiveViews) -> hv.Overlay:
-        """Torsional waveforms."""
-        return plots.waveform_plots(views.result)[1]
-
-    @staticmethod
-    def spectrogram(views: compute.LiveViews) -> hv.Overlay:
-        """Spectrogram with order lines."""
-        return plots.spectrogram_plot(views.analysis)
-
-    @staticmethod
-    def orbit(views: compute.LiveViews) -> hv.Overlay:
-        """Drive-disc orbit with keyphasor marks."""
-        return plots.orbit_plot(views.result, views.orbit)
-
-    @staticmethod
-    def full(views: compute.LiveViews) -> hv.Overlay:
-        """Full spectrum of the drive-disc orbit."""
-        return plots.full_spectrum_plot(views.orbit)
-
-    @staticmethod
-    def trajectory(views: compute.LiveViews) -> dict[str, Any]:
-        """3D x-y-t trajectory (plotly figure dict)."""
-        return plots.trajectory_figure(views.result)
-
+    # -- views of a LiveViews value (tests call them directly) ------------------------------------------------
     @staticmethod
     def compare(views: compute.LiveViews) -> str:
         """The 1X/2X/3X readout, the growth against the healthy rotor, the IF index and the fluid's effect."""
         text = compare_readout(views.analysis, views.healthy, views.settings.crack)
         return text + " " + index_readout(views)
 
-    def _plot(self, fn: Any, *, stretch: bool = True) -> pn.pane.HoloViews:
+    def _plot(self, name: str, *, stretch: bool = True) -> pn.pane.Bokeh:
         sizing = {"sizing_mode": "stretch_width"} if stretch else {}
-        return pn.pane.HoloViews(hv.DynamicMap(pn.bind(fn, self.param.views)), **sizing)
+        return pn.pane.Bokeh(self.figures[name], **sizing)
 
     def _alerts(self) -> list[Any]:
         views = self.param.views
@@ -438,37 +436,50 @@ class CardanPage(pn.viewable.Viewer):
         sq = self.param.squeezed
         self._squeeze_box[:] = [
             pn.pane.Markdown(sq.rx.pipe(squeeze_readout), sizing_mode="stretch_width"),
-            pn.pane.HoloViews(hv.DynamicMap(pn.bind(plots.squeeze_plot, sq)), sizing_mode="stretch_width",
-                              linked_axes=False),
+            self._plot("squeeze"),
         ]  # fmt: skip
         compare = pn.pane.Markdown(self.param.views.rx.pipe(self.compare), sizing_mode="stretch_width")
-        trajectory = pn.pane.Plotly(self.param.views.rx.pipe(self.trajectory), sizing_mode="stretch_width",
-                                    config={"displaylogo": False})  # fmt: skip
         return pmui.Column(
             pn.pane.Markdown(INTRO, sizing_mode="stretch_width"),
             self.caption,
             *self._alerts(),
             _card("Spectrum: compare with the healthy rotor and the other fluid state", compare,
-                  self._plot(self.spectrum), pn.pane.Markdown(SPECTRUM_NOTE)),
+                  self._plot("spectrum"), pn.pane.Markdown(SPECTRUM_NOTE)),
             _card("Time waveforms",
-                  pmui.Row(self._plot(self.lateral), self._plot(self.torsion), sizing_mode="stretch_width"),
+                  pmui.Row(self._plot("lateral"), self._plot("torsion"), sizing_mode="stretch_width"),
                   pn.pane.Markdown(WAVEFORM_NOTE)),
             _card("Time-frequency: spectrogram and synchrosqueezing",
                   pmui.Row(
-                      pmui.Column(self._plot(self.spectrogram), pn.pane.Markdown(SPECTROGRAM_NOTE),
+                      pmui.Column(self._plot("spectrogram"), pn.pane.Markdown(SPECTROGRAM_NOTE),
                                   sizing_mode="stretch_width"),
                       pmui.Column(self._squeeze_box, pn.pane.Markdown(SQUEEZE_NOTE), sizing_mode="stretch_width"),
                       sizing_mode="stretch_width")),
             _card("Orbit of the drive disc, with keyphasor marks",
-                  pmui.Row(self._plot(self.orbit, stretch=False), pn.pane.Markdown(ORBIT_NOTE),
+                  pmui.Row(self._plot("orbit", stretch=False), pn.pane.Markdown(ORBIT_NOTE),
                            sizing_mode="stretch_width")),
             _card("Full spectrum and 3D trajectory",
                   pmui.Row(
-                      pmui.Column(self._plot(self.full), pn.pane.Markdown(FULL_NOTE), sizing_mode="stretch_width"),
-                      pmui.Column(trajectory, pn.pane.Markdown(TRAJECTORY_NOTE), sizing_mode="stretch_width"),
+                      pmui.Column(self._plot("full"), pn.pane.Markdown(FULL_NOTE), sizing_mode="stretch_width"),
+                      pmui.Column(self.trajectory, pn.pane.Markdown(TRAJECTORY_NOTE), sizing_mode="stretch_width"),
                       sizing_mode="stretch_width")),
             sizing_mode="stretch_width",
         )  # fmt: skip
+
+
+def _live_job(settings: CardanSettings) -> tuple[compute.LiveViews, plots.Data, dict[str, str]]:
+    """Off the event loop: the live views' results, their plot data and their labels."""
+    views = compute.live(settings)
+    if not views.finite:
+        return views, {}, {}
+    return views, plots.live_data(views), plots.live_labels(views)
+
+
+def _squeeze_job(
+    settings: CardanSettings,
+) -> tuple[compute.SqueezeAnalysis, plots.Data, dict[str, str], dict[str, Any]]:
+    """Off the event loop: the synchrosqueezing and its plot data, and the 3D trajectory's figure."""
+    sq = compute.squeeze(settings)
+    return sq, plots.squeeze_data(sq), {}, plots.trajectory_figure(compute.simulate(settings))
 
 
 def create_cardan_app() -> Page:

@@ -5,7 +5,6 @@ the annular-gap Reynolds number) and against the healthy rotor (the crack's 2X).
 
 import math
 
-import holoviews as hv
 import numpy as np
 import param
 import pytest
@@ -45,11 +44,8 @@ def _aligned(**fields: object) -> CardanForm:
     return CardanForm(misalignment=0.0, torque_amplitude=0.0, **fields)
 
 
-def _data(element: hv.Overlay, label: str, dim: str) -> np.ndarray:
-    for el in element:
-        if el.label == label:
-            return np.asarray(el.dimension_values(dim))
-    raise AssertionError(f"no element {label!r} in {[e.label for e in element]}")
+def _col(data: dict, source: str, column: str = "y") -> np.ndarray:
+    return np.asarray(data[source][column])
 
 
 def test_form_converts_display_units_to_si() -> None:
@@ -86,30 +82,30 @@ def test_settings_validation_names_the_field() -> None:
 def test_spectrum_plot_holds_the_spectrum_in_mm() -> None:
     s = CardanForm().settings
     analysis = compute.analyse(s)
-    element = plots.spectrum_plot(analysis, compute.analyse(s.healthy()))
-    freq = _data(element, "this rotor", "cardan_frequency")
-    amp = _data(element, "this rotor", "cardan_amplitude")
+    data = plots.spectrum_data(analysis, compute.analyse(s.healthy()))
+    freq = _col(data, "spec_this", "x")
+    amp = _col(data, "spec_this")
     band = (analysis.spectrum.frequency > 0) & (analysis.spectrum.frequency <= 4 * analysis.shaft_frequency)
     expected = m_to_mm(np.asarray(analysis.spectrum.amplitude[band]))
     np.testing.assert_array_equal(freq, analysis.spectrum.frequency[band])
     shown = expected > plots.LOG_FLOOR * expected.max()  # below the floor the log axis shows the floor
     np.testing.assert_allclose(amp[shown], expected[shown], rtol=CONVERSION_RTOL)
-    marks = _data(element, "1X, 2X, 3X", "cardan_amplitude")
+    marks = _col(data, "spec_orders")
     np.testing.assert_allclose(marks, m_to_mm(analysis.order_amplitudes), rtol=CONVERSION_RTOL)
 
 
 def test_torsion_signal_is_shown_in_rad_and_waveforms_in_mm() -> None:
     s = CardanForm(signal="torsion_drive").settings
     analysis = compute.analyse(s)
-    marks = _data(plots.spectrum_plot(analysis), "1X, 2X, 3X", "cardan_amplitude")
+    marks = _col(plots.spectrum_data(analysis), "spec_orders")
     np.testing.assert_allclose(marks, analysis.order_amplitudes, rtol=CONVERSION_RTOL)
     result = compute.simulate(s)
-    lateral, torsion = plots.waveform_plots(result)
-    x = _data(lateral, "drive disc X", "cardan_lateral")
+    waves = plots.waveform_data(result)
+    x = _col(waves, "wave_x")
     step = math.ceil(result.t.size / 4000)
     np.testing.assert_allclose(x, m_to_mm(np.asarray(result.x1))[::step], rtol=CONVERSION_RTOL)
-    np.testing.assert_allclose(_data(torsion, "drive shaft φ₁", "cardan_torsion"), result.torsion_drive[::step])
-    orbit_x = _data(plots.orbit_plot(result), "from start", "cardan_orbit_x")
+    np.testing.assert_allclose(_col(waves, "tors_1"), result.torsion_drive[::step])
+    orbit_x = _col(plots.orbit_data(result), "orbit_all")  # X is drawn up the page
     np.testing.assert_allclose(orbit_x, m_to_mm(np.asarray(result.x1))[::step], rtol=CONVERSION_RTOL)
 
 
@@ -127,16 +123,15 @@ def test_one_x_matches_the_closed_form_unbalance_response(viscosity: float) -> N
 def test_raising_viscosity_lowers_the_drive_disc_one_x() -> None:
     amps = []
     for viscosity in (0.01, 0.5, 5.0):
-        element = plots.spectrum_plot(compute.analyse(CardanForm(viscosity=viscosity).settings))
-        amps.append(_data(element, "1X, 2X, 3X", "cardan_amplitude")[0])
+        data = plots.spectrum_data(compute.analyse(CardanForm(viscosity=viscosity).settings))
+        amps.append(_col(data, "spec_orders")[0])
     assert amps[0] > amps[1] > amps[2]
 
 
 def test_the_crack_raises_two_x_against_the_healthy_rotor() -> None:
     s = _aligned(crack=True, depth_ratio=0.3).settings
     cracked, healthy = compute.analyse(s), compute.analyse(s.healthy())
-    element = plots.spectrum_plot(cracked, healthy)
-    two_x = _data(element, "1X, 2X, 3X", "cardan_amplitude")[1]
+    two_x = _col(plots.spectrum_data(cracked, healthy), "spec_orders")[1]
     assert healthy.order_amplitudes[1] < HEALTHY_2X_SHARE * healthy.order_amplitudes[0]
     assert two_x > CRACK_2X_GROWTH * m_to_mm(healthy.order_amplitudes[1])
     growth = cracked.order_amplitudes[1] / healthy.order_amplitudes[1]
@@ -166,14 +161,14 @@ def test_squeezed_view_shows_the_index() -> None:
 
 def test_squeeze_plot_holds_the_ridge_and_the_index() -> None:
     sq = compute.squeeze(CardanForm(duration=1.0).settings)
-    element = plots.squeeze_plot(sq)
-    ridge = _data(element, "IF ridge", "cardan_tf_frequency")
+    data = plots.squeeze_data(sq)
+    ridge = _col(data, "ssq_ridge")
     step = math.ceil(sq.ridge.frequency.size / 4000)
     np.testing.assert_array_equal(ridge, sq.ridge.frequency[::step])
     cycles = sq.oscillation.cycle_range
     assert sq.oscillation.mean_range == pytest.approx(float(np.mean(cycles)), rel=CONVERSION_RTOL)
     assert sq.if_index is not None
-    inst = _data(element, "IF, 0.5X-3.5X band", "cardan_tf_frequency")
+    inst = _col(data, "ssq_if")
     np.testing.assert_array_equal(inst, sq.if_index.frequency[:: math.ceil(sq.if_index.frequency.size / 4000)])
 
 
@@ -182,9 +177,16 @@ def test_page_renders_and_the_squeeze_follows_only_the_settled_form() -> None:
     page.__panel__().get_root()
     assert page.sidebar.objects
     page.form.viscosity = 5.0
+    expected = plots.live_data(compute.live(page.form.settings))
+    for name in ("spec_this", "wave_x", "orbit_marks", "full_fwd", "stft_2X"):  # the figures' sources follow
+        np.testing.assert_array_equal(page.sources[name].data["y"], expected[name]["y"])
     assert page.form.settings.viscosity == 5.0 and page.settled.settings.viscosity == 0.5
     page.settle()
     assert page.settled.settings.viscosity == 5.0
+    traj = page.trajectory.object["data"][0]
+    assert np.asarray(traj["z"]) == pytest.approx(
+        np.asarray(plots.trajectory_figure(page.views.result)["data"][0]["z"])
+    )
     slider = page.widgets["viscosity"]  # a DiscreteSlider: its value_throttled is the option index
     slider.value = 1.0
     with param.edit_constant(slider):  # as the browser's release event sets it
@@ -196,11 +198,12 @@ def test_page_renders_and_the_squeeze_follows_only_the_settled_form() -> None:
 def test_spectrogram_is_drawn_in_simulation_time_with_its_order_lines() -> None:
     """Same time axis as the synchrosqueezed view (they are linked): the analysed half, not 0 to its length."""
     analysis = compute.analyse(CardanForm().settings)
-    element = plots.spectrogram_plot(analysis)
-    mesh = next(el for el in element if isinstance(el, hv.Image))
-    times = np.asarray(mesh.dimension_values("cardan_tf_time", expanded=False))
-    assert analysis.t[0] <= times.min() and times.max() <= analysis.t[-1]
-    one_x = _data(element, "1X", "cardan_tf_frequency")
+    data = plots.spectrogram_data(analysis)
+    image = data["stft_image"]
+    start, end = image["x"][0], image["x"][0] + image["dw"][0]
+    half_cell = 0.5 * image["dw"][0] / image["image"][0].shape[1]
+    assert analysis.t[0] <= start + half_cell and end - half_cell <= analysis.t[-1]
+    one_x = _col(data, "stft_1X")
     np.testing.assert_allclose(one_x, analysis.stft.order_lines[0], rtol=CONVERSION_RTOL)
     assert np.mean(one_x) == pytest.approx(analysis.shaft_frequency, rel=SPEED_RIPPLE)
 
@@ -241,8 +244,8 @@ def test_misalignment_raises_two_x() -> None:
     aligned = compute.analyse(CardanForm(misalignment=0.0).settings)
     misaligned = compute.analyse(CardanForm(misalignment=10.0).settings)
     assert misaligned.order_amplitudes[1] > MISALIGNMENT_2X_GROWTH * aligned.order_amplitudes[1]
-    element = CardanPage.spectrum(compute.live(CardanForm(misalignment=10.0).settings))
-    assert _data(element, "1X, 2X, 3X", "cardan_amplitude")[1] == pytest.approx(
+    views = compute.live(CardanForm(misalignment=10.0).settings)
+    assert _col(plots.live_data(views), "spec_orders")[1] == pytest.approx(
         m_to_mm(misaligned.order_amplitudes[1]), rel=CONVERSION_RTOL
     )
 
@@ -252,15 +255,15 @@ def test_viscosity_damps_the_lateral_waveform() -> None:
     spans = []
     for viscosity in (0.01, 5.0):
         views = compute.live(CardanForm(viscosity=viscosity).settings)
-        x = _data(CardanPage.lateral(views), "drive disc X", "cardan_lateral")
+        x = _col(plots.live_data(views), "wave_x")
         spans.append(float(np.ptp(x[x.size // 2 :])))
     assert spans[1] < spans[0]
 
 
 def test_other_fluid_and_healthy_curves_are_overlaid() -> None:
     views = compute.live(CardanForm(crack=True).settings)
-    element = CardanPage.spectrum(views)
-    other = _data(element, "in air", "cardan_amplitude")
+    other = _col(plots.live_data(views), "spec_other")
+    assert plots.live_labels(views)["other"] == "same rotor in air"
     band = (views.other_fluid.spectrum.frequency > 0) & (
         views.other_fluid.spectrum.frequency <= plots.MAX_ORDER_SHOWN * views.other_fluid.shaft_frequency
     )
@@ -275,17 +278,15 @@ def test_orbit_keyphasor_marks_sit_on_the_orbit_once_per_revolution() -> None:
     marks = views.orbit.marks
     assert marks is not None
     assert np.median(np.diff(marks.time)) == pytest.approx(1.0 / views.orbit.shaft_frequency, rel=SPEED_RIPPLE)
-    shown = _data(CardanPage.orbit(views), "keyphasor (θ₁ = 0)", "cardan_orbit_x")
+    shown = _col(plots.live_data(views), "orbit_marks")  # X up the page
     np.testing.assert_allclose(shown, m_to_mm(np.asarray(marks.x)), rtol=CONVERSION_RTOL)
 
 
 def test_full_spectrum_has_forward_one_x() -> None:
     """Unbalance whirls forward: the +1X radius is the largest line and is the 1X amplitude of the disc."""
     views = compute.live(CardanForm(misalignment=0.0, torque_amplitude=0.0).settings)
-    element = CardanPage.full(views)
-    f = _data(element, "forward whirl", "cardan_whirl")
-    r = _data(element, "forward whirl", "cardan_radius")
-    back = _data(element, "backward whirl", "cardan_radius")
+    data = plots.live_data(views)
+    f, r, back = _col(data, "full_fwd", "x"), _col(data, "full_fwd"), _col(data, "full_bwd")
     peak = f[np.argmax(r)]
     assert peak == pytest.approx(views.orbit.shaft_frequency, abs=2.0 / (views.result.t[-1] / 2))  # 2 bins
     assert r.max() > 10 * back.max()
@@ -293,7 +294,7 @@ def test_full_spectrum_has_forward_one_x() -> None:
 
 def test_trajectory_figure_holds_the_steady_half_in_mm() -> None:
     views = compute.live(CardanForm().settings)
-    fig = CardanPage.trajectory(views)
+    fig = plots.trajectory_figure(views.result)
     trace = fig["data"][0]
     window = compute.steady_window(views.result)
     step = math.ceil(views.result.t[window].size / plots.MAX_3D_POINTS)
@@ -341,6 +342,6 @@ def test_non_finite_results_are_not_plotted() -> None:
     page = CardanPage()
     good = page.views
     bad = compute.LiveViews(**{**{f: getattr(good, f) for f in good.__dataclass_fields__}, "finite": False})
-    page._deliver("live", bad)
+    page._deliver("live", (bad, {}, {}))
     assert page.views is good and "Not plotted" in page.problem
     assert status_readout(good)[1] == "success"

@@ -20,10 +20,11 @@ RENDER_TIMEOUT_MS = 60_000
 
 _MODELS = "[...Bokeh.documents[0].all_models]"
 _FLAT = "(col => Array.from(col.length === 1 && col[0] && col[0].length !== undefined ? col[0] : col))"
-#: Checksum of every spectrum source in the page: the sum of its finite amplitudes, one number per source.
+#: Checksum of every spectrum source in the page (app.cardan.plots names them cardan_spec_*): the sum of its
+#: finite y values, one number per source.
 SPECTRUM = f"""() => {_MODELS}
-    .filter(m => m.type === 'ColumnDataSource' && 'cardan_amplitude' in m.data)
-    .map(s => {_FLAT}(s.data.cardan_amplitude).filter(Number.isFinite).reduce((a, b) => a + b, 0))"""
+    .filter(m => m.type === 'ColumnDataSource' && (m.name || '').startsWith('cardan_spec_') && 'y' in m.data)
+    .map(s => {_FLAT}(s.data.y).filter(Number.isFinite).reduce((a, b) => a + b, 0))"""
 READY = f"() => window.Bokeh && Bokeh.documents.length > 0 && ({SPECTRUM})().length >= 3"
 
 
