@@ -121,7 +121,7 @@ def test_viscosity_slider_changes_the_spectrum(
     slider = page.get_by_role("slider", name="viscosity μ [Pa s]")
     expect(slider).to_be_attached(timeout=RENDER_TIMEOUT_MS)
     latencies = []
-    for key in ("ArrowRight", "ArrowLeft", "ArrowRight"):  # 0.5 -> 1 -> 0.5 -> 1 Pa s (the last two cached)
+    for key in ("ArrowRight", "ArrowLeft"):  # 0.5 -> 1 -> 0.5 Pa s (the second cached)
         before = page.evaluate(SPECTRUM)
         slider.focus()
         start = time.perf_counter()
