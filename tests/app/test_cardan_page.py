@@ -345,3 +345,12 @@ def test_non_finite_results_are_not_plotted() -> None:
     page._deliver("live", (bad, {}, {}))
     assert page.views is good and "Not plotted" in page.problem
     assert status_readout(good)[1] == "success"
+
+
+def test_a_simulation_over_its_step_budget_is_reported(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(compute, "SIM_MAX_STEPS", 1500)  # under the 2 s record's 2000 steps
+    page = CardanPage()
+    page.form.speed = 1234.0  # a settings value no other test simulated (the cache is per settings)
+    text, severity = status_readout(page.views)
+    assert severity == "warning" and "stopped early" in text and "step budget of 1500 steps" in text
+    assert page.views.result.t[-1] == pytest.approx(1.5)

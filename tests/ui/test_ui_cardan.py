@@ -112,14 +112,19 @@ def _changed(page: Page, before: list[float]) -> None:
     )
 
 
-def test_viscosity_slider_changes_the_spectrum(
-    page: Page, cardan_url: str, server_errors: list[logging.LogRecord]
-) -> None:
+def test_link_slider_preset_and_download(page: Page, cardan_url: str, server_errors: list[logging.LogRecord]) -> None:
+    """One page load (the machine is shared): link values applied and a bad one reported, a slider and a figure
+    preset change the spectrum data, the CSV export downloads."""
     console, page_errors = _watch(page)
-    page.goto(cardan_url)
+    page.goto(cardan_url + "?cd_speed=1200&cd_viscosity=7&cd_crack=true")
     page.wait_for_function(READY, timeout=RENDER_TIMEOUT_MS)
+    speed = page.get_by_role("slider", name="motor speed Ω [rpm]")
+    expect(speed).to_have_attribute("aria-valuenow", "1200", timeout=RENDER_TIMEOUT_MS)
+    expect(page.get_by_text("cd_viscosity=7").first).to_be_visible(timeout=RENDER_TIMEOUT_MS)
+    expect(page.get_by_text("Against the healthy rotor").first).to_be_visible()  # the crack is on
+    expect(page.get_by_text("IF-oscillation index R =").first).to_be_visible()
+
     slider = page.get_by_role("slider", name="viscosity μ [Pa s]")
-    expect(slider).to_be_attached(timeout=RENDER_TIMEOUT_MS)
     latencies = []
     for key in ("ArrowRight", "ArrowLeft"):  # 0.5 -> 1 -> 0.5 Pa s (the second cached)
         before = page.evaluate(SPECTRUM)
@@ -131,19 +136,6 @@ def test_viscosity_slider_changes_the_spectrum(
         after = page.evaluate(SPECTRUM)
         assert len(after) == len(before) and after != before
     print(f"key -> spectrum data changed: {', '.join(f'{1e3 * t:.0f} ms' for t in latencies)}")
-    expect(page.get_by_text("IF-oscillation index R =").first).to_be_visible()
-    _no_errors(page, console, page_errors, server_errors)
-
-
-def test_link_preset_and_download(page: Page, cardan_url: str, server_errors: list[logging.LogRecord]) -> None:
-    """One page load (the machine is shared): link values applied and a bad one reported, a figure preset, a CSV."""
-    console, page_errors = _watch(page)
-    page.goto(cardan_url + "?cd_speed=1200&cd_viscosity=7&cd_crack=true")
-    page.wait_for_function(READY, timeout=RENDER_TIMEOUT_MS)
-    speed = page.get_by_role("slider", name="motor speed Ω [rpm]")
-    expect(speed).to_have_attribute("aria-valuenow", "1200", timeout=RENDER_TIMEOUT_MS)
-    expect(page.get_by_text("cd_viscosity=7").first).to_be_visible(timeout=RENDER_TIMEOUT_MS)
-    expect(page.get_by_text("Against the healthy rotor").first).to_be_visible()  # the crack is on
 
     before = page.evaluate(SPECTRUM)
     page.get_by_role("combobox", name="paper 002 figure").click()
