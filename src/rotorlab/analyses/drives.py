@@ -239,8 +239,25 @@ class SpeedRamp:
         return self.as_schedule().acceleration_at(t)
 
     def kinematics(self, t: ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray]:
-        """Angle [rad], speed [rad/s] and angular acceleration [rad/s^2] at time(s) ``t`` [s]."""
-        return self.as_schedule().kinematics(t)
+        """Angle [rad], speed [rad/s] and angular acceleration [rad/s^2] at time(s) ``t`` [s].
+
+        Closed form of the three phases (hold, ramp, hold), the same profile as :meth:`as_schedule`.
+        """
+        tt = np.asarray(t, dtype=np.float64)
+        w0, t0, dur = self.start_speed, self.start_time, self.ramp_duration
+        slope = math.copysign(self.acceleration, self.end_speed - self.start_speed) if dur > 0.0 else 0.0
+        tau = np.clip(tt - t0, 0.0, dur)  # time spent on the ramp
+        after = tt - t0 - tau  # time held at the end speed (negative before the ramp)
+        speed = w0 + slope * tau
+        angle = (
+            self.initial_angle
+            + w0 * np.minimum(tt, t0)
+            + w0 * tau
+            + 0.5 * slope * tau**2
+            + speed * np.maximum(after, 0.0)
+        )
+        acc = np.where((tt >= t0) & (tt < t0 + dur), slope, 0.0)
+        return angle, speed, acc
 
     def max_speed(self, duration: float) -> float:
         """Largest absolute speed reached on ``[0, duration]`` [rad/s]."""

@@ -36,8 +36,9 @@ from rotorlab.analyses._transient_loads import make_load, unbalance_reaction
 from rotorlab.analyses.drives import Drive, TorqueDrive
 from rotorlab.analyses.static import STANDARD_GRAVITY
 from rotorlab.cracks.models import CrackModel, ResponseDependentCrack
+from rotorlab.integrate._options import DEFAULT_MAX_STEPS, check_budget
 from rotorlab.integrate.newmark import NewmarkOptions, NewmarkResult, integrate_newmark, suggest_time_step
-from rotorlab.integrate.system import DirectionTable, FreeSpin, SecondOrderSystem
+from rotorlab.integrate.system import DirectionTable, FreeSpin, LoadFunction, SecondOrderSystem
 from rotorlab.models.fe_rotor import FERotor, _element_matrices, assemble, crack_model
 
 FloatArray = npt.NDArray[np.float64]
@@ -106,11 +107,17 @@ class TransientOptions:
     n_modes : int, optional
         Modal reduction: keep this many undamped modes plus a static correction for each load shape.
     max_displacement : float
-        Stop with a "diverged" status beyond this displacement [m]. With modal reduction it is checked on the
-        modal coordinates against ``max_displacement / ||T||_inf`` (``T`` the basis), a bound that always
-        catches a physical displacement above the limit but may stop up to that factor early.
+        Stop with a "diverged" status beyond this displacement [m, rad] of any retained physical coordinate
+        (with modal reduction: of ``T q``, ``T`` the basis; checked exactly, through a cheap bound first).
     newmark : NewmarkOptions
-        Scheme (HHT alpha) and iteration tolerances.
+        Scheme (HHT alpha) and iteration tolerances (its own ``max_displacement``, ``save_every``,
+        ``max_wall_time`` and ``max_steps`` are replaced by the fields here and in the outputs).
+    max_wall_time : float, optional
+        Wall-clock budget of the time stepping [s]; when exceeded the run stops cleanly with ``status = 4``,
+        ``success = False``, a message saying so and the history so far. None: no budget.
+    max_steps : int
+        Largest number of time steps (``duration / time_step``); a longer run raises ``ValueError`` naming
+        this bound before any work is done.
     """
 
     time_step: float | None = None
@@ -121,6 +128,8 @@ class TransientOptions:
     n_modes: int | None = None
     max_displacement: float = 1.0
     newmark: NewmarkOptions = field(default_factory=NewmarkOptions)
+    max_wall_time: float | None = None
+    max_steps: int = DEFAULT_MAX_STEPS
 
     def __post_init__(self) -> None:
         if self.time_step is not None and not (math.isfinite(self.time_step) and self.time_step > 0.0):
@@ -133,6 +142,7 @@ class TransientOptions:
             raise ValueError(f"n_modes must be >= 1, got {self.n_modes!r}")
         if not self.max_displacement > 0.0:
             raise ValueError(f"max_displacement must be > 0 [m], got {self.max_displacement!r}")
+        check_budget(self.max_wall_time, self.max_steps)
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -158,7 +168,8 @@ class TransientResult:
     max_step_iterations : int
         Largest fixed-point iteration count of one step (1 when the step is not iterated).
     status : int
-        0 success, 1 diverged (unbounded growth), 2 iteration not converged, 3 non-finite.
+        0 success, 1 diverged (unbounded growth), 2 iteration not converged, 3 non-finite, 4 wall-time budget
+        exceeded.
     message : str
         Reason of termination.
     """
@@ -306,9 +317,16 @@ _TRIG_RTOL = 1e-12
 
 
 def _trig_columns(angles: FloatArray) -> FloatArray:
-    k = np.arange(1, _MAX_HARMONIC + 1)
-    arg = np.asarray(angles, dtype=np.float64)[:, None] * k
-    return np.hstack([np.ones((arg.shape[0], 1)), np.cos(arg), np.sin(arg)])
+    """``[1, cos k a, sin k a]`` for ``k = 1..3`` (multiple angles by the addition theorems: one cos, one sin)."""
+    a = np.asarray(angles, dtype=np.float64)
+    out = np.empty((a.size, 2 * _MAX_HARMONIC + 1))
+    out[:, 0] = 1.0
+    c, s = np.cos(a), np.sin(a)
+    out[:, 1], out[:, 1 + _MAX_HARMONIC] = c, s
+    for k in range(2, _MAX_HARMONIC + 1):
+        ck, sk = out[:, k - 1], out[:, k - 1 + _MAX_HARMONIC]
+        out[:, k], out[:, k + _MAX_HARMONIC] = ck * c - sk * s, sk * c + ck * s
+    return out
 
 
 def _trigonometric_batch(batch: Callable[[FloatArray], FloatArray]) -> Callable[[FloatArray], FloatArray] | None:
@@ -335,6 +353,43 @@ def _trigonometric_batch(batch: Callable[[FloatArray], FloatArray]) -> Callable[
         return out
 
     return fitted
+
+
+#: Probe points (t [s], angle [rad], speed [rad/s], acceleration [rad/s^2]) of the separable-load fit and check.
+_LOAD_PROBES = np.array([[0.0, 0.0, 0.0, 0.0], [0.1, 0.5 * math.pi, 0.0, 0.0], [0.2, math.pi, 3.0, 0.0],
+                         [0.3, 0.7, 2.0, 5.0], [0.4, 2.1, -4.0, 1.0], [0.5, 4.0, 1.5, -3.0], [0.6, 5.5, 7.0, 2.0],
+                         [0.7, 1.3, 0.5, 6.0], [0.8, 3.3, 9.0, -1.0], [0.9, -2.0, 4.0, 4.0],
+                         [1.7, 0.31, 11.0, -7.0], [2.3, 2.9, -6.0, 3.5], [3.1, 4.7, 2.5, 9.0]])  # fmt: skip
+#: The separable form must reproduce the load to this relative error (rounding) to be used.
+_LOAD_RTOL = 1e-12
+
+
+def _load_features(angle: FloatArray, speed: FloatArray, acc: FloatArray) -> FloatArray:
+    """``[1, cos, sin, w^2 cos, w^2 sin, acc cos, acc sin]`` of the angle (the unbalance, gravity, bow loads)."""
+    c, s, w2 = np.cos(angle), np.sin(angle), speed * speed
+    return np.stack([np.ones_like(c), c, s, w2 * c, w2 * s, acc * c, acc * s], axis=1)
+
+
+def _separable_load(load: LoadFunction, basis: FloatArray | None) -> LoadFunction | None:
+    """The load as ``features(angle, speed, acc) @ shapes`` (projected on ``basis``) when it is of that form.
+
+    Gravity, the residual bow and the unbalances with their angular-acceleration term are (see
+    ``_transient_loads``); the shapes are fitted on 10 probe points and checked on 3 others, so a load of
+    another form (an explicit time dependence, say) is detected and kept as it is (None).
+    """
+    p = _LOAD_PROBES
+    full = load(p[:, 0], p[:, 1], p[:, 2], p[:, 3])
+    feats = _load_features(p[:, 1], p[:, 2], p[:, 3])
+    shapes = np.linalg.lstsq(feats[:10], full[:10], rcond=None)[0]
+    scale = float(np.abs(full).max())
+    if scale > 0.0 and np.abs(feats @ shapes - full).max() > _LOAD_RTOL * scale:
+        return None
+    reduced = shapes if basis is None else shapes @ basis
+
+    def separable(t: FloatArray, angle: FloatArray, speed: FloatArray, acc: FloatArray) -> FloatArray:
+        return np.asarray(_load_features(angle, speed, acc) @ reduced, dtype=np.float64)
+
+    return separable
 
 
 def _full_model(rotor: FERotor, crack: ElementCrack | None) -> _Model:
@@ -396,6 +451,7 @@ def _reduce(model: _Model, n_modes: int, load_shapes: FloatArray) -> _Model:
         response_dependent=s.response_dependent,
         local_stiffness_batch=s.local_stiffness_batch,
         local_stiffness_table=s.local_stiffness_table,
+        basis=t,
     )
     return _Model(system=reduced, dofs=model.dofs, basis=t, polar_inertia=model.polar_inertia)
 
@@ -517,7 +573,10 @@ def run_transient(
     full = _full_model(rotor, crack)
     load = make_load(rotor, full.dofs, opt.gravity, (opt.bow_amplitude, opt.bow_phase))
     model = full if opt.n_modes is None else _reduce(full, opt.n_modes, _load_shapes(rotor, full, load))
-    if model.basis is not None:
+    separable = _separable_load(load, model.basis)
+    if separable is not None:
+        load = separable
+    elif model.basis is not None:
         basis, full_load = model.basis, load
 
         def load(t: FloatArray, a: FloatArray, w: FloatArray, acc: FloatArray) -> FloatArray:
@@ -531,23 +590,15 @@ def run_transient(
         q0 = _static_start(model.system, f0, angle0)
     h = opt.time_step or _time_step(model, full, drive, duration, opt.n_modes)
     save = None if model.basis is not None else _output_positions(rotor, model, out.nodes).ravel()
-    nm = NewmarkOptions(
-        alpha=opt.newmark.alpha, rtol=opt.newmark.rtol, atol=opt.newmark.atol,
-        max_iterations=opt.newmark.max_iterations, max_displacement=_modal_limit(model, opt.max_displacement),
-        save_every=out.save_every,
+    nm = dataclasses.replace(
+        opt.newmark, max_displacement=opt.max_displacement, save_every=out.save_every,
+        max_wall_time=opt.max_wall_time, max_steps=opt.max_steps,
     )  # fmt: skip
     res = integrate_newmark(
         model.system, load, spin, duration, initial_state=(q0, np.zeros_like(q0)), time_step=h,  # type: ignore[arg-type]
         save_dofs=save, options=nm,
     )  # fmt: skip
     return _to_result(rotor, model, out.nodes, res)
-
-
-def _modal_limit(model: _Model, limit: float) -> float:
-    """Displacement limit for the integrated coordinates (physical, or modal through the basis norm)."""
-    if model.basis is None:
-        return limit
-    return limit / float(np.max(np.sum(np.abs(model.basis), axis=1)))
 
 
 def _output_positions(rotor: FERotor, model: _Model, nodes: tuple[int, ...] | None) -> IntArray:

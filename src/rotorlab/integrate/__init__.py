@@ -11,6 +11,7 @@ _EXPORTS = {
             "STATUS_NON_FINITE",
             "STATUS_NOT_CONVERGED",
             "STATUS_SUCCESS",
+            "STATUS_TIME_BUDGET",
             "NewmarkOptions",
             "NewmarkResult",
             "integrate_newmark",

@@ -1,22 +1,31 @@
-"""numba kernel of the HHT-alpha stepping loop for a prescribed spin and an angle-only local stiffness.
+"""numba kernel of the HHT-alpha stepping loop for a prescribed spin (angle-only or tabulated local stiffness).
 
-It replaces, for a chunk of steps whose loads ``F``, speeds and local blocks ``dK`` are precomputed (vectorised)
-by the caller, the readable Python loop ``_Stepper.step_prescribed`` of :mod:`rotorlab.integrate.newmark`
-(same equations); ``tests/unit/test_newmark.py::test_compiled_and_python_loops_agree`` checks that both give
-the same history to rounding.
+It replaces, for a chunk of steps whose loads ``F``, speeds and (angle-only) local blocks ``dK`` are
+precomputed (vectorised) by the caller, the readable Python loop of :mod:`rotorlab.integrate._stepper` (same
+equations); ``tests/unit/test_newmark.py::test_compiled_and_python_loops_agree`` and
+``tests/unit/test_crack_newmark.py::test_compiled_table_loop_matches_python_loop`` check that both give the
+same history to rounding.
 
 Linear algebra without a factorisation per step. The effective matrix is
-``K*(W, dK) = B + W G_s + ap L^T dK L``. The kernel keeps the inverse of ``B_ref = B + W_ref G_s + ap L^T
-dK_ref L`` (refreshed rarely) and solves exactly:
+``K*(W, dK) = B + W G_s + ap L^T dK L``. The kernel keeps the inverse ``inv`` of
+``B_ref = B + W_ref G_s + ap L^T dK_ref L`` (refreshed rarely) with ``Z = inv L^T``, ``S = L Z``,
+``P = inv G_s`` and ``LP = L P``, and solves exactly:
 
-* the local change ``ap L^T (dK - dK_ref) L`` (rank ``p``) by the Sherman-Morrison-Woodbury identity
-  (a ``p x p`` solve);
-* the speed change ``(W - W_ref) G_s`` by defect correction ``x <- W^-1 (r - (W - W_ref) G_s x)``, iterated to
-  rounding (``_DEFECT_RTOL``). Its contraction is ``|W - W_ref| gamma h ||M^-1 G||``; the inverse is refreshed
-  when the iteration needs more than ``_MAX_DEFECT`` sweeps.
+* the local change ``ap L^T (dK - dK_ref) L`` (rank ``p``) by the Sherman-Morrison-Woodbury identity:
+  ``W = (B_ref + ap L^T dD L)^-1 = inv - Z C L inv`` with the ``p x p`` capacitance
+  ``C = (I + ap dD S)^-1 ap dD``;
+* the speed change ``d = W_ref - W`` by defect correction ``x <- W (r - d G_s x)``, where
+  ``W G_s x = P x - Z C (LP x)`` costs one ``n x n`` product per sweep. The contraction is at most
+  ``|d| ||P||_inf``; the reference is refreshed at the current step's matrix when that bound exceeds
+  ``rho_refresh`` (so a few sweeps reach rounding), and at once when a sweep sequence does not converge.
 
-Matrix-vector products are explicit loops: the matrices are small (n < ~200) and a threaded BLAS call per
-product costs more than the product on a shared 2-core machine.
+With a response-dependent block the step's fixed-point iteration on ``dK(phi, L d)`` and the defect
+correction of the speed are one iteration, ``d <- W(dK(phi, L d)) (r - d G_s d)``, to the step tolerance.
+
+The step loop allocates nothing: every vector lives in a work buffer and the matrix-vector products are
+explicit loops (the matrices are small, n < ~200, and a BLAS call per product costs more than the product).
+The caller's divergence check on physical displacements ``T q`` (modal reduction) is a cheap bound
+``sum_j max_i |T_ij| |q_j|`` first and the exact ``max |T q|`` only when the bound exceeds the limit.
 """
 
 from __future__ import annotations
@@ -30,39 +39,44 @@ FloatArray = npt.NDArray[np.float64]
 #: Defect-correction convergence: relative max-norm change [-] (a few ulps of the solution).
 _DEFECT_RTOL = 1e-14
 #: Sweeps of defect correction before the step gives up and solves with a refreshed inverse.
-_MAX_DEFECT = 8
+_MAX_DEFECT = 12
+#: Refresh the reference inverse when the defect contraction bound ``|W - W_ref| ||P||_inf`` exceeds this [-].
+#: Measured on the paper 001 run-up (benchmarks/bench_transient.py, 1e-7..1e-2 tried): 1e-3 is the best or
+#: within 5 % of it for 20 DOF (2 refreshes in the 2 s run-up) and 65 DOF (38); 1e-5 costs 1.3x / 3.5x.
+RHO_REFRESH = 1e-3
 
-
-def refresh_sweeps(n: int) -> int:
-    """Sweep count of a step that triggers a refresh of the reference inverse for the next steps.
-
-    Cost balance: a refresh (an n x n inverse) costs about n/8 sweeps' worth of matrix-vector products for
-    small n, and much more once LAPACK goes multi-threaded on a loaded machine; measured on the paper 001 rotor
-    (benchmarks/bench_transient.py), 3 is best for reduced models (n ~ 20) and 5 for the full one (n = 65).
-    """
-    return 3 if n <= 48 else 5
+#: Indices into the coefficient vector ``coef`` of :func:`advance`.
+C0, C1, AP, ALPHA, H, BETA, GAMMA, MAX_DISP, RHO, RTOL, ATOL, MAX_ITS = range(12)
+#: Indices into the integer flag vector ``flags``: gyroscopic term, local block, iterated (table) block,
+#: physical check through a basis, save every, global index of the chunk's first step, last step of the run.
+USE_GYRO, USE_LOCAL, USE_TABLE, USE_BASIS, EVERY, K0, N_TOTAL = range(7)
+#: Indices into the reference scalars ``refs``: reference speed, ``||P||_inf``.
+W_REF, P_NORM = range(2)
 
 
 @njit(cache=True, fastmath={"reassoc", "contract"})
-def _mv(a, x):  # type: ignore[no-untyped-def]
-    """``a @ x``; reassociation lets the row sums vectorise (SIMD), changing only rounding."""
+def _mv(a, x, out):  # type: ignore[no-untyped-def]
+    """``out = a @ x``; reassociation lets the row sums vectorise (SIMD), changing only rounding."""
     n, m = a.shape
-    out = np.empty(n)
     for i in range(n):
         s = 0.0
         for j in range(m):
             s += a[i, j] * x[j]
         out[i] = s
-    return out
 
 
 @njit(cache=True)
-def _refresh(base, gyro_s, lmap, dk, ap, speed):  # type: ignore[no-untyped-def]
-    """Inverse of the effective matrix at (speed, dk), Z = inv L^T and S = L Z."""
+def refresh(base, gyro_s, lmap, dk, ap, speed, inv, z, s, pm, lp, dk_ref, refs):  # type: ignore[no-untyped-def]  # noqa: PLR0913
+    """Reference inverse at (speed, dk) and its derived products, in place."""
     mat = base + speed * gyro_s + ap * (lmap.T @ (dk @ lmap))
-    inv = np.linalg.inv(mat)
-    z = np.ascontiguousarray(inv @ lmap.T)
-    return np.ascontiguousarray(inv), z, np.ascontiguousarray(lmap @ z)
+    inv[:, :] = np.linalg.inv(mat)
+    z[:, :] = inv @ lmap.T
+    s[:, :] = lmap @ z
+    pm[:, :] = inv @ gyro_s
+    lp[:, :] = lmap @ pm
+    dk_ref[:, :] = dk
+    refs[W_REF] = speed
+    refs[P_NORM] = np.max(np.sum(np.abs(pm), axis=1))
 
 
 @njit(cache=True)
@@ -100,119 +114,25 @@ def _solve_small(a, b):  # type: ignore[no-untyped-def]
             for k in range(col + 1, p):
                 acc -= a[col, k] * b[k, j]
             b[col, j] = acc / a[col, col]
-    return b
 
 
 @njit(cache=True)
-def _capacitance(ddk, s, ap):  # type: ignore[no-untyped-def]
-    """``(I + ap ddk S)^-1 ap ddk`` (p x p), the Woodbury correction of one step."""
-    p = ddk.shape[0]
-    cap = np.eye(p)
-    rhs = np.empty((p, p))
+def _capacitance(dk, dk_ref, s, ap, cap, corr):  # type: ignore[no-untyped-def]
+    """``corr = (I + ap dD S)^-1 ap dD`` with ``dD = dk - dk_ref`` (p x p, ``cap`` is scratch)."""
+    p = dk.shape[0]
     for i in range(p):
         for j in range(p):
             acc = 0.0
             for k in range(p):
-                acc += ddk[i, k] * s[k, j]
-            cap[i, j] += ap * acc
-            rhs[i, j] = ap * ddk[i, j]
-    return _solve_small(cap, rhs)
+                acc += (dk[i, k] - dk_ref[i, k]) * s[k, j]
+            cap[i, j] = ap * acc + (1.0 if i == j else 0.0)
+            corr[i, j] = ap * (dk[i, j] - dk_ref[i, j])
+    _solve_small(cap, corr)
 
 
 @njit(cache=True)
-def _woodbury(inv, z, lmap, corr, rhs, use_local):  # type: ignore[no-untyped-def]
-    """Solve (B_ref + ap L^T ddk L) x = rhs with B_ref^-1 = inv and corr = _capacitance(ddk)."""
-    y = _mv(inv, rhs)
-    if not use_local:
-        return y
-    return y - _mv(z, _mv(corr, _mv(lmap, y)))
-
-
-@njit(cache=True)
-def step_chunk(  # type: ignore[no-untyped-def]  # noqa: PLR0913, PLR0915
-    mats,  # (6, n, n): M, C, G, K, base = c0 M + ap (c1 C + K), gyro_s = ap c1 G
-    lmap,  # (p, n)
-    dks,  # (m, p, p)
-    forces,  # (m, n)
-    speeds,  # (m,)
-    state,  # (5, n): d, v, a, f_ext, f_int  (updated in place)
-    coef,  # (c0, c1, ap, alpha, h, beta, gamma, max_displacement, refresh_sweeps)
-    flags,  # (use_gyro, use_local)
-    out_d,  # (m, n) histories (written)
-    out_v,
-    out_a,
-    ref,  # (inv, z, s, dk_ref, w_ref): the reference inverse, carried from chunk to chunk
-):
-    """Advance ``m`` steps; returns (steps done, status 0/1/3, refreshes, defect sweeps, updated ref)."""
-    m_mat, c_mat, g_mat, k_mat, base, gyro_s = mats[0], mats[1], mats[2], mats[3], mats[4], mats[5]
-    c0, c1, ap, alpha, h, beta, gamma = coef[0], coef[1], coef[2], coef[3], coef[4], coef[5], coef[6]
-    max_disp, refresh_at = coef[7], int(coef[8])
-    use_gyro, use_local = flags[0], flags[1]
-    lmap_t = np.ascontiguousarray(lmap.T)
-    d, v, a, f_ext, f_int = state[0].copy(), state[1].copy(), state[2].copy(), state[3].copy(), state[4].copy()
-    inv, z, s, dk_ref, w_ref = ref
-    n_refresh, n_sweeps = 0, 0
-    for j in range(forces.shape[0]):
-        w, dk = speeds[j], dks[j]
-        d_p = d + h * v + h * h * (0.5 - beta) * a
-        v_p = v + h * (1.0 - gamma) * a
-        x = v_p - c1 * d_p
-        cx = _mv(c_mat, x)
-        if use_gyro:
-            cx += w * _mv(g_mat, x)
-        rhs = ap * forces[j] - alpha * f_ext + alpha * f_int + c0 * _mv(m_mat, d_p) - ap * cx
-        corr = _capacitance(dk - dk_ref, s, ap) if use_local else dk
-        d1 = _woodbury(inv, z, lmap, corr, rhs, use_local)
-        if use_gyro and w != w_ref:
-            converged = False
-            sweeps = 0
-            for _ in range(_MAX_DEFECT):
-                sweeps += 1
-                d_new = _woodbury(inv, z, lmap, corr, rhs - (w - w_ref) * _mv(gyro_s, d1), use_local)
-                change = np.max(np.abs(d_new - d1))
-                d1 = d_new
-                if change <= _DEFECT_RTOL * np.max(np.abs(d1)):
-                    converged = True
-                    break
-            n_sweeps += sweeps
-            if not converged or sweeps >= refresh_at:  # refresh at this step's matrix
-                w_ref, dk_ref = w, dk.copy()
-                inv, z, s = _refresh(base, gyro_s, lmap, dk_ref, ap, w_ref)
-                n_refresh += 1
-                if not converged:
-                    d1 = _mv(inv, rhs)
-        a = c0 * (d1 - d_p)
-        v = v_p + gamma * h * a
-        d = d1
-        f_ext = forces[j].copy()
-        out_d[j], out_v[j], out_a[j] = d, v, a
-        peak = np.max(np.abs(d))
-        status = 3 if not np.isfinite(peak) else (1 if peak > max_disp else 0)
-        if alpha != 0.0 or status != 0 or j == forces.shape[0] - 1:  # f_int only enters the HHT (alpha) term
-            f_int = _mv(c_mat, v) + _mv(k_mat, d)
-            if use_gyro:
-                f_int += w * _mv(g_mat, v)
-            if use_local:
-                f_int += _mv(lmap_t, _mv(dk, _mv(lmap, d)))
-        if status != 0:
-            state[0], state[1], state[2], state[3], state[4] = d, v, a, f_ext, f_int
-            return j + 1, status, n_refresh, n_sweeps, (inv, z, s, dk_ref, w_ref)
-    state[0], state[1], state[2], state[3], state[4] = d, v, a, f_ext, f_int
-    return forces.shape[0], 0, n_refresh, n_sweeps, (inv, z, s, dk_ref, w_ref)
-
-
-def initial_reference(
-    mats: FloatArray, lmap: FloatArray, dk: FloatArray, ap: float, speed: float
-) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, float]:
-    """Reference inverse at the first step (``ref`` argument of :func:`step_chunk`)."""
-    inv, z, s = _refresh(mats[4], mats[5], lmap, dk, ap, speed)
-    return inv, z, s, np.ascontiguousarray(dk), float(speed)
-
-
-# ------------------------------------------------------------------ response-dependent block from a table
-@njit(cache=True)
-def table_block(table, wmap, keep, pairs, phi, q_local):  # type: ignore[no-untyped-def]
-    """Local block ``Q(phi)^T D(psi) Q(phi)`` restricted to ``keep`` (see ``system.DirectionTable``).
+def table_block(table, wmap, keep, pairs, phi, q_local, out):  # type: ignore[no-untyped-def]  # noqa: PLR0913
+    """Local block ``Q(phi)^T D(psi) Q(phi)`` restricted to ``keep`` (see ``system.DirectionTable``), in ``out``.
 
     ``(M_X, M_Y) = wmap q_local``, ``P4 = c M_X + s M_Y``, ``P5 = s M_X - c M_Y``, ``psi = atan2(P4, P5)``;
     ``D`` linear in ``psi`` on the uniform grid ``-pi + 2 pi k / N`` of ``table`` (N + 1, 12, 12); zero
@@ -220,7 +140,6 @@ def table_block(table, wmap, keep, pairs, phi, q_local):  # type: ignore[no-unty
     ``sign * s`` at row ``partner`` (``sign = 0`` for an axial/torsional coordinate).
     """
     p = keep.size
-    out = np.zeros((p, p))
     mx, my = 0.0, 0.0
     for i in range(q_local.size):
         mx += wmap[0, i] * q_local[i]
@@ -228,7 +147,8 @@ def table_block(table, wmap, keep, pairs, phi, q_local):  # type: ignore[no-unty
     c, s = np.cos(phi), np.sin(phi)
     p4, p5 = c * mx + s * my, s * mx - c * my
     if p4 == 0.0 and p5 == 0.0:
-        return out
+        out[:, :] = 0.0
+        return
     n = table.shape[0] - 1
     u = (np.arctan2(p4, p5) + np.pi) * (n / (2.0 * np.pi))
     k = min(int(u), n - 1)
@@ -247,87 +167,210 @@ def table_block(table, wmap, keep, pairs, phi, q_local):  # type: ignore[no-unty
             d_ba = (1.0 - w) * t0[ra, b] + w * t1[ra, b]
             d_bb = (1.0 - w) * t0[ra, rb] + w * t1[ra, rb]
             out[ia, ib] = ca * (cb * d_aa + sb * d_ab) + sa * (cb * d_ba + sb * d_bb)
-    return out
 
 
-@njit(cache=True)
-def _solve_local(inv, z, s, lmap, gyro_s, dk, dk_ref, w, w_ref, rhs, ap, use_gyro, guess):  # type: ignore[no-untyped-def]  # noqa: PLR0913
-    """Solve ``(B_ref + (w - w_ref) G_s + ap L^T (dk - dk_ref) L) x = rhs``; returns (x, converged, sweeps)."""
-    corr = _capacitance(dk - dk_ref, s, ap)
-    if not use_gyro or w == w_ref:
-        return _woodbury(inv, z, lmap, corr, rhs, True), True, 0
-    d1 = guess.copy()
-    for sweeps in range(1, _MAX_DEFECT + 1):
-        d_new = _woodbury(inv, z, lmap, corr, rhs - (w - w_ref) * _mv(gyro_s, d1), True)
-        change = np.max(np.abs(d_new - d1))
-        d1 = d_new
-        if change <= _DEFECT_RTOL * np.max(np.abs(d1)):
-            return d1, True, sweeps
-    return d1, False, _MAX_DEFECT
-
-
-@njit(cache=True)
-def step_chunk_table(  # type: ignore[no-untyped-def]  # noqa: PLR0913, PLR0915
-    mats, lmap, tab, angles, forces, speeds, state, coef, tol, use_gyro, out_d, out_v, out_a, ref
-):
-    """As :func:`step_chunk` with a response-dependent block ``dK(phi, L d)`` from a direction table.
-
-    ``tab = (table, wmap, keep, pairs)`` (arguments of :func:`table_block`); ``tol = (rtol, atol,
-    max_iterations)``. Each step is a fixed-point iteration from the Newmark predictor, as the Python loop
-    ``_Stepper.solve_lateral``: ``d <- K*(phi, dK(phi, L d))^-1 r`` until the max-norm update is
-    ``<= atol + rtol max|d|``. Returns (steps done, status 0/1/2/3, refreshes, iterations, largest
-    iteration count of a step, updated ref).
-    """
-    table, wmap, keep, pairs = tab
-    m_mat, c_mat, g_mat, k_mat, base, gyro_s = mats[0], mats[1], mats[2], mats[3], mats[4], mats[5]
-    c0, c1, ap, alpha, h, beta, gamma = coef[0], coef[1], coef[2], coef[3], coef[4], coef[5], coef[6]
-    max_disp, refresh_at = coef[7], int(coef[8])
-    rtol, atol, max_its = tol[0], tol[1], int(tol[2])
-    lmap_t = np.ascontiguousarray(lmap.T)
-    d, v, a, f_ext, f_int = state[0].copy(), state[1].copy(), state[2].copy(), state[3].copy(), state[4].copy()
-    inv, z, s, dk_ref, w_ref = ref
-    n_refresh, n_its, max_step = 0, 0, 0
-    for j in range(forces.shape[0]):
-        w, phi = speeds[j], angles[j]
-        d_p = d + h * v + h * h * (0.5 - beta) * a
-        v_p = v + h * (1.0 - gamma) * a
-        x = v_p - c1 * d_p
-        cx = _mv(c_mat, x)
+@njit(cache=True, fastmath={"reassoc", "contract"})
+def _rhs(mc, ca, ga, f1, f0, fi, dp, x, w, ap, alpha, use_gyro, out):  # type: ignore[no-untyped-def]  # noqa: PLR0913
+    """``ap F1 - alpha F0 + alpha f_int + c0 M d_p - ap (C + w G) x`` in one pass over the matrices."""
+    n = out.size
+    for i in range(n):
+        s = ap * f1[i] - alpha * f0[i] + alpha * fi[i]
         if use_gyro:
-            cx += w * _mv(g_mat, x)
-        rhs = ap * forces[j] - alpha * f_ext + alpha * f_int + c0 * _mv(m_mat, d_p) - ap * cx
-        d1 = d_p.copy()
-        dk = dk_ref
-        its, ok = 0, False
-        while its < max_its:
-            its += 1
-            dk = table_block(table, wmap, keep, pairs, phi, _mv(lmap, d1))
-            d_new, conv, sweeps = _solve_local(inv, z, s, lmap, gyro_s, dk, dk_ref, w, w_ref, rhs, ap, use_gyro, d1)
-            if not conv or sweeps >= refresh_at:
-                w_ref, dk_ref = w, dk.copy()
-                inv, z, s = _refresh(base, gyro_s, lmap, dk_ref, ap, w_ref)
+            for j in range(n):
+                s += mc[i, j] * dp[j] - (ca[i, j] + w * ga[i, j]) * x[j]
+        else:
+            for j in range(n):
+                s += mc[i, j] * dp[j] - ca[i, j] * x[j]
+        out[i] = s
+
+
+@njit(cache=True)
+def _correct(y, z, corr, ly, lu, delta, u, out, wp, wz):  # type: ignore[no-untyped-def]  # noqa: PLR0913
+    """``out = y - delta u - Z corr (ly - delta lu)`` (``wp``, ``wz`` scratch of length p)."""
+    p = ly.size
+    for i in range(p):
+        wp[i] = ly[i] - delta * lu[i]
+    _mv(corr, wp, wz)
+    for i in range(y.size):
+        acc = 0.0
+        for k in range(p):
+            acc += z[i, k] * wz[k]
+        out[i] = y[i] - delta * u[i] - acc
+
+
+@njit(cache=True)
+def _change(a, b):  # type: ignore[no-untyped-def]
+    """``(max |a - b|, max |a|)``."""
+    ch, top = 0.0, 0.0
+    for i in range(a.size):
+        ch = max(ch, abs(a[i] - b[i]))
+        top = max(top, abs(a[i]))
+    return ch, top
+
+
+@njit(cache=True)
+def _status(d, cw, tmat, use_basis, limit, scratch):  # type: ignore[no-untyped-def]
+    """0 (fine), 1 (a physical coordinate beyond ``limit``) or 3 (non-finite)."""
+    bound = 0.0
+    for j in range(d.size):
+        bound += cw[j] * abs(d[j])
+    if not np.isfinite(bound):
+        return 3
+    if bound <= limit:
+        return 0
+    if use_basis:
+        _mv(tmat, d, scratch)
+        peak = np.max(np.abs(scratch))
+    else:
+        peak = np.max(np.abs(d))
+    return 1 if peak > limit else 0
+
+
+@njit(cache=True, fastmath={"reassoc", "contract"})
+def _defect(y, z, corr, ly, pm, lp, delta, rb, use_local, d1, d_new, u, lu, wp, wz):  # type: ignore[no-untyped-def]  # noqa: PLR0913
+    """Defect correction of the speed change from the guess ``d1`` (overwritten by the solution); True if
+    the remaining error is below rounding within ``_MAX_DEFECT`` sweeps."""
+    for _ in range(_MAX_DEFECT):
+        _mv(pm, d1, u)
+        if use_local:
+            _mv(lp, d1, lu)
+        _correct(y, z, corr, ly, lu, delta, u, d_new, wp, wz)
+        ch, top = _change(d_new, d1)
+        d1[:] = d_new
+        if ch * rb <= _DEFECT_RTOL * top:  # the next change, hence the remaining error, is below rounding
+            return True
+    return False
+
+
+@njit(cache=True, fastmath={"reassoc", "contract"})
+def advance(  # type: ignore[no-untyped-def]  # noqa: PLR0913, PLR0915, C901
+    mats,  # (7, n, n): M (unused here), C, G, K, c0 M, ap C, ap G
+    base,  # (n, n): c0 M + ap (c1 C + K)
+    gyro_s,  # (n, n): ap c1 G
+    lmap,  # (p, n)
+    dks,  # (m, p, p) angle-only blocks (unused with a table)
+    tab,  # (table, wmap, keep, pairs) of the response-dependent block (unused without)
+    angles,  # (m,)
+    forces,  # (m, n)
+    speeds,  # (m,)
+    state,  # (5, n): d, v, a, f_ext, f_int at the start (updated in place)
+    coef,  # see C0 .. MAX_ITS
+    flags,  # see USE_GYRO .. N_TOTAL
+    check,  # (cw (n,), tmat (n_phys, n)): divergence check weights and basis
+    ref,  # (inv, z, s, pm, lp, dk_ref): the reference inverse and products (updated in place)
+    refs,  # (2,): W_REF, P_NORM (updated in place)
+    out,  # (out_d, out_v, out_a (rows, k), save_dofs (k,)) and the row counter ``count`` (1,)
+    count,
+):
+    """Advance ``m`` steps; returns (steps done, status 0/1/2/3, refreshes, iterations, largest iteration count).
+
+    Status 2 (not converged) only with a table; ``count[0]`` is the next free row of the saved histories.
+    """
+    c_mat, g_mat, k_mat, mc, ca, ga = mats[1], mats[2], mats[3], mats[4], mats[5], mats[6]
+    c0, c1, ap, alpha, h = coef[C0], coef[C1], coef[AP], coef[ALPHA], coef[H]
+    beta, gamma, max_disp, rho = coef[BETA], coef[GAMMA], coef[MAX_DISP], coef[RHO]
+    rtol, atol, max_its = coef[RTOL], coef[ATOL], int(coef[MAX_ITS])
+    use_gyro, use_local = flags[USE_GYRO] != 0, flags[USE_LOCAL] != 0
+    use_table, use_basis = flags[USE_TABLE] != 0, flags[USE_BASIS] != 0
+    every, k0, n_total = flags[EVERY], flags[K0], flags[N_TOTAL]
+    table, wmap, keep, pairs = tab
+    cw, tmat = check
+    inv, z, s, pm, lp, dk_ref = ref
+    out_d, out_v, out_a, save_dofs = out
+    n, p = base.shape[0], lmap.shape[0]
+    d, v, a, f_ext, f_int = state[0].copy(), state[1].copy(), state[2].copy(), state[3].copy(), state[4].copy()
+    dp, vp, x, rhs, y = np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+    d1, d_new, u, tmp, scratch = np.empty(n), np.empty(n), np.zeros(n), np.empty(n), np.empty(tmat.shape[0])
+    ly, lu, ld, wp, wz = np.empty(p), np.zeros(p), np.empty(p), np.empty(p), np.empty(p)
+    cap, corr, dk = np.empty((p, p)), np.zeros((p, p)), np.empty((p, p))
+    n_refresh, n_its, max_step = 0, 0, 0
+    h2b, h1g = h * h * (0.5 - beta), h * (1.0 - gamma)
+    for j in range(forces.shape[0]):
+        w = speeds[j]
+        for i in range(n):
+            dp[i] = d[i] + h * v[i] + h2b * a[i]
+            vp[i] = v[i] + h1g * a[i]
+            x[i] = vp[i] - c1 * dp[i]
+        _rhs(mc, ca, ga, forces[j], f_ext, f_int, dp, x, w, ap, alpha, use_gyro, rhs)
+        _mv(inv, rhs, y)
+        delta = w - refs[W_REF] if use_gyro else 0.0
+        its, ok = 1, True
+        rb = min(abs(delta) * refs[P_NORM], 1.0)  # defect contraction bound
+        if use_local:
+            _mv(lmap, y, ly)
+        if not use_table:
+            if use_local:
+                dk[:, :] = dks[j]
+                _capacitance(dk, dk_ref, s, ap, cap, corr)
+            _correct(y, z, corr, ly, lu, 0.0, u, d1, wp, wz)  # the solution at the reference speed
+            if delta != 0.0:
+                ok = _defect(y, z, corr, ly, pm, lp, delta, rb, use_local, d1, d_new, u, lu, wp, wz)
+        else:
+            for _attempt in range(2):  # a second attempt at the step's own speed if the defect fails
+                d1[:] = dp  # the Newmark predictor: the best explicit guess of the end-of-step displacement
+                ok, lost, its = False, False, 0
+                while its < max_its:
+                    its += 1
+                    _mv(lmap, d1, ld)
+                    table_block(table, wmap, keep, pairs, angles[j], ld, dk)
+                    _capacitance(dk, dk_ref, s, ap, cap, corr)
+                    tmp[:] = d1
+                    if delta == 0.0:
+                        _correct(y, z, corr, ly, lu, 0.0, u, d1, wp, wz)
+                    elif not _defect(y, z, corr, ly, pm, lp, delta, rb, True, d1, d_new, u, lu, wp, wz):
+                        lost = True
+                        break
+                    ch, top = _change(d1, tmp)
+                    if ch <= atol + rtol * top:
+                        ok = True
+                        break
+                if not lost:
+                    break
+                refresh(base, gyro_s, lmap, dk, ap, w, inv, z, s, pm, lp, dk_ref, refs)
                 n_refresh += 1
-                d_new = _mv(inv, rhs)
-            change = np.max(np.abs(d_new - d1))
-            d1 = d_new
-            if change <= atol + rtol * np.max(np.abs(d1)):
+                _mv(inv, rhs, y)
+                _mv(lmap, y, ly)
+                delta, rb = 0.0, 0.0
+        if use_gyro and (not ok or abs(delta) * refs[P_NORM] > rho):  # refresh at this step's matrix
+            refresh(base, gyro_s, lmap, dk if use_local else dk_ref, ap, w, inv, z, s, pm, lp, dk_ref, refs)
+            n_refresh += 1
+            if not ok and not use_table:  # exact with the fresh inverse (dk_ref = dk)
+                _mv(inv, rhs, d1)
                 ok = True
-                break
         n_its += its if ok else its + 1
         max_step = max(max_step, its if ok else its + 1)
-        a = c0 * (d1 - d_p)
-        v = v_p + gamma * h * a
-        d = d1
-        f_ext = forces[j].copy()
-        out_d[j], out_v[j], out_a[j] = d, v, a
-        peak = np.max(np.abs(d))
-        status = 3 if not np.isfinite(peak) else (1 if peak > max_disp else (0 if ok else 2))
+        for i in range(n):
+            a[i] = c0 * (d1[i] - dp[i])
+            v[i] = vp[i] + gamma * h * a[i]
+            d[i] = d1[i]
+            f_ext[i] = forces[j, i]
+        status = _status(d, cw, tmat, use_basis, max_disp, scratch)
+        if status == 0 and not ok:
+            status = 2
+        k = k0 + j
+        if k % every == 0 or k == n_total or status != 0:  # the step that stops the run is kept
+            r = count[0]
+            for c in range(save_dofs.size):
+                q = save_dofs[c]
+                out_d[r, c], out_v[r, c], out_a[r, c] = d[q], v[q], a[q]
+            count[0] = r + 1
         if alpha != 0.0 or status != 0 or j == forces.shape[0] - 1:  # f_int only enters the HHT (alpha) term
-            f_int = _mv(c_mat, v) + _mv(k_mat, d) + _mv(lmap_t, _mv(dk, _mv(lmap, d)))
+            _mv(c_mat, v, f_int)
+            _mv(k_mat, d, tmp)
+            f_int += tmp
             if use_gyro:
-                f_int += w * _mv(g_mat, v)
+                _mv(g_mat, v, tmp)
+                f_int += w * tmp
+            if use_local:
+                _mv(lmap, d, ld)
+                _mv(dk, ld, wp)
+                for i in range(n):
+                    acc = 0.0
+                    for q in range(p):
+                        acc += lmap[q, i] * wp[q]
+                    f_int[i] += acc
         if status != 0:
             state[0], state[1], state[2], state[3], state[4] = d, v, a, f_ext, f_int
-            return j + 1, status, n_refresh, n_its, max_step, (inv, z, s, dk_ref, w_ref)
+            return j + 1, status, n_refresh, n_its, max_step
     state[0], state[1], state[2], state[3], state[4] = d, v, a, f_ext, f_int
-    return forces.shape[0], 0, n_refresh, n_its, max_step, (inv, z, s, dk_ref, w_ref)
+    return forces.shape[0], 0, n_refresh, n_its, max_step

@@ -112,6 +112,9 @@ class SecondOrderSystem:
         precompute a chunk of steps and run its compiled loop. Must agree with ``local_stiffness``.
     local_stiffness_table : DirectionTable, optional
         The same response-dependent ``dK`` as data, for the compiled loop. Must agree with ``local_stiffness``.
+    basis : ndarray, shape (k, n), optional
+        Physical coordinates ``u = T q`` [-] of the integrated ones (the basis of a reduced model): the
+        divergence limit ``max_displacement`` applies to ``u``. The integrated coordinates if omitted.
     """
 
     mass: FloatArray
@@ -123,6 +126,7 @@ class SecondOrderSystem:
     response_dependent: bool = False
     local_stiffness_batch: Callable[[FloatArray], FloatArray] | None = None
     local_stiffness_table: DirectionTable | None = None
+    basis: FloatArray | None = None
     n: int = field(init=False)
 
     def __post_init__(self) -> None:
@@ -154,6 +158,12 @@ class SecondOrderSystem:
             raise ValueError("local_stiffness_table needs a response-dependent local_stiffness")
         if tab is not None and self.local_map is not None and tab.keep.size != self.local_map.shape[0]:
             raise ValueError(f"local_stiffness_table.keep must have {self.local_map.shape[0]} entries")
+        if self.basis is not None:
+            t = np.array(self.basis, dtype=np.float64)
+            if t.ndim != 2 or t.shape[1] != n or t.shape[0] == 0 or not np.all(np.isfinite(t)):
+                raise ValueError(f"basis must be a finite (k, {n}) matrix [-], got shape {t.shape}")
+            t.setflags(write=False)
+            object.__setattr__(self, "basis", t)
 
     @property
     def damping_matrix(self) -> FloatArray:
@@ -189,6 +199,10 @@ class FreeSpin:
         Shaft angle at the start [rad].
     initial_speed : float
         Spin speed at the start [rad/s].
+    coupling_torques : bool
+        Include the torques of the system's own terms on the spin: the stiffness variation of the local
+        block, ``-1/2 q^T L^T (d dK / d angle) L q``, and the gyroscopic reaction ``-1/2 q''^T G q``
+        (Lagrange's equation for the spin angle, :mod:`rotorlab.integrate._stepper`).
     """
 
     inertia: float
@@ -196,6 +210,7 @@ class FreeSpin:
     reaction: SpinReaction | None = None
     initial_angle: float = 0.0
     initial_speed: float = 0.0
+    coupling_torques: bool = True
 
     def __post_init__(self) -> None:
         if not (np.isfinite(self.inertia) and self.inertia > 0.0):

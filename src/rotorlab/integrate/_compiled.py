@@ -1,0 +1,130 @@
+"""Driver of the compiled stepping loop (:mod:`rotorlab.integrate._newmark_kernel`) for a prescribed spin.
+
+Per chunk of steps it evaluates the drive's kinematics, the loads and (angle-only block) the local blocks
+vectorised, then hands the chunk to one numba call that also writes the saved rows. The reference inverse and
+its products live in arrays carried from chunk to chunk. Between chunks it checks the wall-time budget.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import numpy.typing as npt
+
+from rotorlab.integrate import _newmark_kernel as kern
+from rotorlab.integrate._options import STATUS_SUCCESS, STATUS_TIME_BUDGET, NewmarkOptions, PrescribedSpin
+from rotorlab.integrate._stepper import CHUNK, Saver, State, Stepper
+from rotorlab.integrate.system import FreeSpin, LoadFunction, SecondOrderSystem
+
+FloatArray = npt.NDArray[np.float64]
+
+
+def compiled_applies(system: SecondOrderSystem, spin: PrescribedSpin | FreeSpin, opt: NewmarkOptions) -> bool:
+    """True when the compiled loop can run this case (prescribed spin, block as a batch or a table)."""
+    if not opt.compiled or isinstance(spin, FreeSpin):
+        return False
+    if system.response_dependent:
+        return system.local_stiffness_table is not None
+    return system.local_stiffness is None or system.local_stiffness_batch is not None
+
+
+def _contiguous(a: FloatArray) -> FloatArray:
+    """A writable C-contiguous float64 array: every kernel argument has one numba type (one compilation)."""
+    out = np.ascontiguousarray(a, dtype=np.float64)
+    return out if out.flags.writeable else out.copy()
+
+
+class _Inputs:
+    """The arrays of :func:`rotorlab.integrate._newmark_kernel.advance` that do not change between chunks."""
+
+    def __init__(self, stepper: Stepper, saver: Saver, displacement_map: FloatArray | None, dk0: FloatArray) -> None:
+        sys, opt = stepper.sys, stepper.opt
+        n = sys.n
+        g = np.zeros((n, n)) if sys.gyroscopic is None else sys.gyroscopic
+        c0, c1, ap = stepper.c0, stepper.c1, stepper.ap
+        self.mats = _contiguous(np.stack([sys.mass, sys.damping_matrix, g, sys.stiffness, c0 * sys.mass,
+                                          ap * sys.damping_matrix, ap * g]))  # fmt: skip
+        self.base = _contiguous(stepper.solver.base)
+        self.gyro_s = _contiguous(ap * c1 * g)
+        self.lmap = np.zeros((1, n)) if sys.local_map is None else _contiguous(sys.local_map)
+        p = self.lmap.shape[0]
+        tab = sys.local_stiffness_table
+        self.tab = (
+            (np.zeros((3, 6, 6)), np.zeros((2, p)), np.arange(p, dtype=np.intp), np.zeros((6, 2)))
+            if tab is None
+            else (_contiguous(tab.table), _contiguous(tab.moment_map), tab.keep.astype(np.intp), _contiguous(tab.pairs))
+        )
+        self.coef = np.array([c0, c1, ap, opt.alpha, stepper.h, opt.beta, opt.gamma, opt.max_displacement,
+                              kern.RHO_REFRESH, opt.rtol, opt.atol, float(opt.max_iterations)])  # fmt: skip
+        uses = [sys.gyroscopic is not None, sys.local_map is not None, tab is not None, displacement_map is not None]
+        self.flags = np.array([*uses, saver.every, 0, saver.n_steps], dtype=np.int64)
+        if displacement_map is None:
+            self.check = (np.ones(n), np.zeros((1, n)))
+        else:
+            tmat = _contiguous(displacement_map)
+            self.check = (_contiguous(np.max(np.abs(tmat), axis=0)), tmat)
+        self.ref = (np.empty((n, n)), np.empty((n, p)), np.empty((p, p)), np.empty((n, n)), np.empty((p, n)),
+                    np.empty((p, p)))  # fmt: skip
+        self.refs = np.zeros(2)
+        self.dk0 = _contiguous(dk0)
+        self.out = (saver.d, saver.v, saver.a, np.ascontiguousarray(saver.dofs, dtype=np.intp))
+
+    def refresh(self, speed: float) -> None:
+        """Reference inverse at the first step's speed and block."""
+        kern.refresh(self.base, self.gyro_s, self.lmap, self.dk0, self.coef[kern.AP], speed, *self.ref, self.refs)
+
+
+def run_compiled(
+    stepper: Stepper,
+    load: LoadFunction,
+    spin: PrescribedSpin,
+    state: State,
+    saver: Saver,
+    displacement_map: FloatArray | None,
+    deadline: float,
+) -> tuple[int, int]:
+    """The stepping loop through the numba kernel, chunk by chunk; returns (status, steps taken)."""
+    sys, h, n_steps = stepper.sys, stepper.h, saver.n_steps
+    p = 1 if sys.local_map is None else sys.local_map.shape[0]
+    dk0 = stepper.local_dk(state.angle, state.d)
+    inputs = _Inputs(stepper, saver, displacement_map, np.zeros((p, p)) if dk0 is None else dk0)
+    st = _contiguous(np.stack([state.d, state.v, state.a, state.f_ext, state.f_int]))
+    count = np.array([saver.count], dtype=np.int64)
+    no_blocks = np.zeros((1, p, p))
+    for k0 in range(1, n_steps + 1, CHUNK):
+        k1 = min(k0 + CHUNK, n_steps + 1)
+        t = h * np.arange(k0, k1, dtype=np.float64)
+        angle, speed, acc = spin.kinematics(t)
+        forces = _contiguous(load(t, angle, speed, acc))
+        batch = sys.local_stiffness_batch
+        dks = no_blocks if batch is None else _contiguous(batch(angle))
+        if k0 == 1:
+            inputs.refresh(float(speed[0]))
+            stepper.solver.n_factorizations += 1
+        inputs.flags[kern.K0] = k0
+        done, status, refreshes, its, top = kern.advance(
+            inputs.mats, inputs.base, inputs.gyro_s, inputs.lmap, dks, inputs.tab, _contiguous(angle), forces,
+            _contiguous(speed), st, inputs.coef, inputs.flags, inputs.check, inputs.ref, inputs.refs, inputs.out,
+            count,
+        )  # fmt: skip
+        stepper.solver.n_factorizations += int(refreshes)
+        stepper.n_iterations += int(its)
+        stepper.max_step_iterations = max(stepper.max_step_iterations, int(top))
+        last = k0 + int(done) - 1
+        if status == STATUS_SUCCESS and last < n_steps and time.perf_counter() > deadline:
+            status = STATUS_TIME_BUDGET
+            _keep_last_row(inputs, st, count, saver, last)
+        saver.save_times(k0, t[:done], angle[:done], speed[:done], stopped=status != STATUS_SUCCESS)
+        if status != STATUS_SUCCESS:
+            return int(status), last
+    return STATUS_SUCCESS, n_steps
+
+
+def _keep_last_row(inputs: _Inputs, st: FloatArray, count: npt.NDArray[np.int64], saver: Saver, last: int) -> None:
+    """The budget stopped the run after step ``last``: keep that step's state if the kernel did not save it."""
+    if last % saver.every == 0:
+        return
+    r, dofs = int(count[0]), inputs.out[3]
+    saver.d[r], saver.v[r], saver.a[r] = st[0][dofs], st[1][dofs], st[2][dofs]
+    count[0] = r + 1
