@@ -178,6 +178,9 @@ def squeeze_readout(sq: compute.SqueezeAnalysis) -> str:
     )
 
 
+#: Wait before the settled views (synchrosqueezing, 3D) start [s]: a burst of key presses sets the settled form
+#: at every press; only its last value is computed, and the live views meanwhile have the machine to themselves.
+SETTLED_DELAY = 0.3
 #: URL query prefix of this page's fields: several pages share one document (``crack``, ``speed`` elsewhere).
 URL_PREFIX = "cd_"
 NO_PRESET = ""
@@ -331,8 +334,10 @@ class CardanPage(pn.viewable.Viewer):
             self.squeezed = result
             return
         spectrum = self.figures["spectrum"]
-        spectrum.yaxis.axis_label, spectrum.title.text = labels["spectrum_axis"], labels["spectrum_title"]
-        spectrum.legend.items[1].label = {"value": labels["other"]}
+        if spectrum.title.text != labels["spectrum_title"]:  # send only what changed
+            spectrum.yaxis.axis_label, spectrum.title.text = labels["spectrum_axis"], labels["spectrum_title"]
+        if getattr(spectrum.legend.items[1].label, "value", None) != labels["other"]:
+            spectrum.legend.items[1].label = {"value": labels["other"]}
         plots.set_orbit_frame(self.figures["orbit"], data["orbit_frame"])
         self.problem = ""
         self.views = result
@@ -359,6 +364,10 @@ class CardanPage(pn.viewable.Viewer):
                 self._squeeze_box.loading = False
 
         async def job() -> None:
+            if which == "squeeze":  # debounce: key presses fire value_throttled at every step
+                await asyncio.sleep(SETTLED_DELAY)
+                if generation != self._generation[which]:
+                    return
             payload = await asyncio.to_thread(fn, settings)
             if generation == self._generation[which]:
                 doc.add_next_tick_callback(partial(apply, payload))
