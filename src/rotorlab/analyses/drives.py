@@ -323,10 +323,12 @@ Motor = ConstantTorque | LinearMotor
 class TorqueDrive:
     """Torque-driven spin: the shaft angle is a degree of freedom.
 
-    Spin equation (rigid-body rotation, Lagrange):
-    ``(J + J_extra) phi'' = T_motor(phi') - drag * phi' + Q_phi``
-    where ``J`` is the rotor's polar moment of inertia and ``Q_phi`` the generalised torque of the rotor loads
-    (the unbalance reaction ``-m e (Y'' cos(phi + theta) - X'' sin(phi + theta))`` and its weight).
+    Spin equation (Lagrange's equation for the spin angle, paper 001 eq. 1):
+    ``(J + J_extra) phi'' = T_motor(phi') - drag * phi' + Q_phi - q^T (dK/dphi) q / 2 - q''^T G q / 2``
+    where ``J`` is the rotor's polar moment of inertia, ``Q_phi`` the generalised torque of the rotor loads
+    (the unbalance reaction ``-m e (Y'' cos(phi + theta) - X'' sin(phi + theta))`` and its weight), and the
+    last two terms the torque of the breathing crack's stiffness variation and the gyroscopic reaction
+    (kinetic energy ``phi' q'^T G q / 2``); see :mod:`rotorlab.integrate._stepper`.
 
     Parameters
     ----------

@@ -13,9 +13,12 @@ static equilibrium under gravity (and bow, at the initial angle), so there is no
 
 A breathing crack enters as a local change of the stiffness of one element (``crack``, see
 :class:`ElementCrack`): the integrator treats it implicitly within the step. Only its stiffness changes
-(an area-moment element's modified inertia is not applied). With a torque drive the spin equation carries the
-motor, drag and the unbalance reaction (with its weight); the small torques of the gyroscopic coupling and of
-the angle-dependent crack stiffness (``-q^T dK/dphi q / 2``) on the spin are neglected.
+(an area-moment element's modified inertia is not applied). With a torque drive the spin equation is
+Lagrange's for the spin angle (paper 001 eq. 1; :mod:`rotorlab.integrate._stepper`):
+``(J + J_extra) phi'' = T_motor - drag phi' + Q_unbalance - q^T dK/dphi q / 2 - q''^T G q / 2``, i.e. the
+motor, drag, the unbalance reaction (with its weight), the torque of the breathing crack's stiffness
+variation and the gyroscopic reaction. The matching lateral term ``phi'' (G/2) q`` is not included (relative
+size ``phi'' / (2 phi' omega)``, ~1e-3 on the paper 001 run-up), as for the prescribed drives.
 
 Paper: Mehralian, Firouz-Abadi & Yousefi, "Effect of support parameters on the vibrations of a cracked rotor
 passing through critical speed" (paper 001), eq. (1) and section 4 (Newmark integration of the start-up).
