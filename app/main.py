@@ -103,6 +103,7 @@ class DeLavalPage:
         alerts = [link_url(form, field_names(form)) for form in (self.controls.rotor, self.controls.run)]
         self.controls.settle()
         alert = alerts[0]
+        alert.severity = "warning"  # pmui's Alert shows `severity` (default "success", a green tick)
         problems = [a.object for a in alerts if a.visible]
         if problems:
             alert.object, alert.visible = "\n".join(problems), True
@@ -110,7 +111,8 @@ class DeLavalPage:
 
     def _preset_button(self, key: str) -> pmui.Button:
         preset = PRESETS[key]
-        button = pmui.Button(label=preset.label, variant="outlined", description=preset.caption.split("**")[-1][:160])
+        # No tooltip: MUI makes a tooltip the button's accessible name, which must stay its label.
+        button = pmui.Button(label=preset.label, variant="outlined")
         button.on_click(lambda _event: self.apply_preset(key))
         return button
 
@@ -188,7 +190,7 @@ def _build(model: str) -> tuple[Any, Any]:
     try:
         return PAGE_BUILDERS[model]()
     except Exception as exc:  # the shell stays usable: the other models can still be picked
-        message = pmui.Alert(object=f"This page could not be built: {type(exc).__name__}: {exc}", alert_type="error",
+        message = pmui.Alert(object=f"This page could not be built: {type(exc).__name__}: {exc}", severity="error",
                              title="Error", sizing_mode="stretch_width")  # fmt: skip
         return pn.Column(), message
 

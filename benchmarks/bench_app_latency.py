@@ -21,7 +21,9 @@ of every ColumnDataSource in ``Bokeh.documents[0]`` (HoloViews plots and the Plo
 their arrays there) and stamps the time of the frame after the one in which the checksum changed (the frame
 in which Bokeh draws it). An update is finished when no busy indicator shows and no checksum has changed for a
 quiet window (longer than the slowest step of the warm-up press, so a late transient view is not missed).
-A view group that no data source of changed for a slider is printed as "-".
+The rows "(data in page)" stop at the frame in which the last new data were found, before they are drawn:
+the difference to the row above is the browser's drawing. A view group none of whose sources changed for a
+slider has no row for it.
 
 Targets (issue #8): median <= 150 ms (modal / steady), <= 400 ms (transient), first page <= 5 s; the ratio
 column is measured / target (<= 1 meets it). The browser and the server share the machine's cores with any
@@ -57,7 +59,7 @@ CHROMIUM_ARGS = [
 #: The issue's laptop/projector size is 1280x720; the pages are measured at that viewport [CSS px].
 VIEWPORT = {"width": 1280, "height": 720}
 #: Targets of issue #8 [s].
-TARGETS = {"modal/steady": 0.150, "transient": 0.400, "first page": 5.0}
+TARGETS = {"modal/steady": 0.150, "stability map": 0.150, "transient": 0.400, "first page": 5.0}
 #: Sliders moved per model: (aria label, preferred direction); the direction flips if there is no room.
 SLIDERS: dict[str, list[str]] = {
     "delaval": ["crack depth a/D [-]", "damping ratio ζ [-]", "operating speed Ω [rpm]"],
@@ -65,7 +67,9 @@ SLIDERS: dict[str, list[str]] = {
     "cardan": ["viscosity μ [Pa s]", "motor speed Ω [rpm]", "misalignment angle β [deg]"],
 }
 #: Column-name prefixes of the data sources of the modal / steady-state views (all other plots are transient).
-STEADY_PREFIXES = ("campbell_", "forced_", "stability_", "fe_campbell_", "fe_bode_")
+STEADY_PREFIXES = ("campbell_", "forced_", "fe_campbell_", "fe_bode_")
+#: Column-name prefixes of the stability maps (speed x depth: one eigen-analysis per depth, reported apart).
+MAP_PREFIXES = ("stability_",)
 #: Longest wait for a page or an update [s], and the quiet windows [s]: an update is over when nothing has
 #: changed for QUIET (at least; see --quiet), the first page when nothing has changed for FIRST_QUIET.
 PAGE_TIMEOUT, UPDATE_TIMEOUT = 120.0, 60.0
@@ -74,7 +78,7 @@ SERVER_START_TIMEOUT = 60.0
 
 PROBE = r"""
 (() => {
-  const P = window.__probe = {key: null, changes: {}, groups: {}, last: 0, idleAt: null, busy: false};
+  const P = window.__probe = {key: null, changes: {}, seen: {}, groups: {}, last: 0, idleAt: null, busy: false};
   const seen = new Map();
   const now = () => performance.timeOrigin + performance.now();
   const sumOf = (a, acc) => {
@@ -99,7 +103,8 @@ PROBE = r"""
   };
   const groupOf = (m, plotly) => {
     if (plotly.has(m.id)) return 'transient';
-    const keys = Object.keys(m.data);
+    const keys = Object.keys(m.data).concat(m.name ? [m.name] : []);  // column names, or the source's name
+    if (keys.some(k => MAPS.some(p => k.startsWith(p)))) return 'stability map';
     if (keys.some(k => STEADY.some(p => k.startsWith(p)))) return 'modal/steady';
     if (keys.some(k => k.startsWith('fe_') || k.startsWith('cardan_') || k.startsWith('orbit_')
         || k.startsWith('spectrum_') || k.startsWith('spectrogram_') || k.startsWith('time_')
@@ -127,6 +132,7 @@ PROBE = r"""
           if (seen.get(m.id) !== s) {
             seen.set(m.id, s);
             changed = true;
+            P.seen[m.id] = t;  // the frame in which the new data were found (arrived, not yet drawn)
             requestAnimationFrame(() => {
               const p = now();  // the frame after the change: Bokeh has drawn it
               P.changes[m.id] = p;
@@ -142,7 +148,7 @@ PROBE = r"""
     } catch (e) { P.error = String(e); }
     requestAnimationFrame(tick);
   };
-  document.addEventListener('keydown', () => { P.key = now(); P.changes = {}; P.groups = {}; }, true);
+  document.addEventListener('keydown', () => { P.key = now(); P.changes = {}; P.seen = {}; P.groups = {}; }, true);
   requestAnimationFrame(tick);
 })();
 """
@@ -190,8 +196,8 @@ def _serve() -> tuple[Any, str]:
 def _state(page: Any) -> dict[str, Any]:
     state: dict[str, Any] = page.evaluate(
         """() => { const P = window.__probe || {}; return {now: performance.timeOrigin + performance.now(),
-        key: P.key, changes: P.changes || {}, groups: P.groups || {}, last: P.last || 0, idleAt: P.idleAt,
-        busy: !!P.busy, error: P.error || null, n: Object.keys(P.changes || {}).length} }"""
+        key: P.key, changes: P.changes || {}, seen: P.seen || {}, groups: P.groups || {}, last: P.last || 0,
+        idleAt: P.idleAt, busy: !!P.busy, error: P.error || null, n: Object.keys(P.changes || {}).length} }"""
     )
     return state
 
@@ -237,6 +243,8 @@ def press(page: Any, slider: Any, key: str, quiet: float) -> dict[str, float]:
             for model_id, stamp in s["changes"].items():
                 group = s["groups"][model_id]
                 out[group] = max(out.get(group, 0.0), (stamp - s["key"]) / 1e3)
+                arrived = f"{group} (data in page)"
+                out[arrived] = max(out.get(arrived, 0.0), (s["seen"].get(model_id, stamp) - s["key"]) / 1e3)
             return out
     raise TimeoutError(f"no quiet window within {UPDATE_TIMEOUT} s after {key}")
 
@@ -244,7 +252,7 @@ def press(page: Any, slider: Any, key: str, quiet: float) -> dict[str, float]:
 def _open(browser: Any, url: str, model: str, errors: list[str]) -> tuple[Any, Any, float]:
     """A new browser context on ``?model=``: (context, page, seconds to the first page fully rendered)."""
     context = browser.new_context(viewport=VIEWPORT)
-    context.add_init_script(PROBE.replace("STEADY", repr(list(STEADY_PREFIXES))))
+    context.add_init_script(PROBE.replace("MAPS", repr(list(MAP_PREFIXES))).replace("STEADY", repr(list(STEADY_PREFIXES))))
     page = context.new_page()
     page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
     page.on("pageerror", lambda e: errors.append(str(e)))
@@ -264,7 +272,8 @@ def measure_model(browser: Any, url: str, model: str, reps: int, quiet: float, s
         window = max(quiet, 1.5 * max(warm.values(), default=0.0))
         for _ in range(reps):
             for group, seconds in press(page, slider, key, window).items():
-                samples.add(model, f"{group}: {label}", seconds)
+                if "data in page" not in group:
+                    samples.add(model, f"{group}: {label}", seconds)
                 samples.add(model, group, seconds)
     context.close()
     context, page, seconds = _open(browser, url, model, errors)  # caches filled, modules imported

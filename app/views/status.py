@@ -13,7 +13,7 @@ class StatusArea:
     def __init__(self, title: str = "Not shown") -> None:
         self._messages: dict[str, str] = {}
         self.alert = pmui.Alert(
-            "", title=title, alert_type="error", visible=False, sizing_mode="stretch_width", name="status"
+            "", title=title, severity="error", visible=False, sizing_mode="stretch_width", name="status"
         )
 
     def report(self, source: str, message: str) -> None:

@@ -39,8 +39,10 @@ CAMPBELL = f"""() => {_MODELS}
 TRAJECTORY_Z = f"""() => {{
     const plot = {_MODELS}.find(m => m.type === 'panel.models.plotly.PlotlyPlot');
     return plot && plot.data_sources.length ? {_FLAT}(plot.data_sources[0].data.z) : [] }}"""
+#: Ready: the data are in the page and every view has finished drawing (Bokeh's document is idle): a mouse drag
+#: sent while the browser is still busy drawing the first page can be lost.
 READY = f"""() => window.Bokeh && Bokeh.documents.length > 0
-    && ({CAMPBELL})().length >= 3 && ({TRAJECTORY_Z})().length > 100"""
+    && ({CAMPBELL})().length >= 3 && ({TRAJECTORY_Z})().length > 100 && Bokeh.documents[0].is_idle"""
 
 
 class _Errors(logging.Handler):

@@ -12,10 +12,12 @@ _MODELS = "[...Bokeh.documents[0].all_models]"
 
 
 def _has_source(column: str) -> str:
-    """JS predicate: the page holds a Bokeh data source with ``column`` (a view of that model was drawn)."""
+    """JS predicate: the page holds a Bokeh data source with ``column``, or named ``column*`` (a view of that
+    model was drawn)."""
     return (
         "() => window.Bokeh && Bokeh.documents.length > 0 && "
-        f"{_MODELS}.some(m => m.type === 'ColumnDataSource' && '{column}' in m.data)"
+        f"{_MODELS}.some(m => m.type === 'ColumnDataSource' && ('{column}' in m.data || "
+        f"(m.name || '').startsWith('{column}')))"
     )
 
 
@@ -42,7 +44,7 @@ def test_selector_switches_to_the_fe_and_cardan_pages(page: Page, served_app: st
     page.get_by_role("button", name="FE rotor on flexible supports (paper 001)").click()
     page.wait_for_function(_has_source("fe_campbell_frequency"), timeout=RENDER_TIMEOUT_MS)
     page.get_by_role("button", name="Cardan twin-rotor in fluid (paper 002)").click()
-    page.wait_for_function(_has_source("cardan_amplitude"), timeout=RENDER_TIMEOUT_MS)
+    page.wait_for_function(_has_source("cardan_"), timeout=RENDER_TIMEOUT_MS)
     page.wait_for_url("**model=cardan", timeout=RENDER_TIMEOUT_MS)  # the choice is in the URL: a shareable link
     _assert_clean(page, console, errors)
 
