@@ -78,7 +78,7 @@ class StudyPage(pn.viewable.Viewer):
         #: elsewhere (app/main.py: the FE page). None: the case is only shown here.
         self.on_open: Callable[[dict[str, float]], None] | None = None
         self._stop = threading.Event()
-        self._done, self._total = 0, 0
+        self._done, self._total, self._workers = 0, 0, 0
         self._generation = 0
         self.widgets = {name: self._widget(name) for name in self.form.param if name.startswith("study_")}
         self.progress = pmui.LinearProgress(value=0, variant="determinate", sizing_mode="stretch_width",
@@ -174,8 +174,11 @@ class StudyPage(pn.viewable.Viewer):
     def _show_progress(self) -> None:
         done, total = self._done, max(self._total, 1)
         self.progress.value = round(100.0 * done / total)
-        state = "running" if self.running else "finished"
-        self.progress_text.object = f"{done} of {self._total} cases {state} ({self.progress.value} %)"
+        state = "finished" + ("; running…" if self.running else "")
+        text = f"{done} of {self._total} cases {state} ({self.progress.value} %)"
+        if self.running and done == 0 and self._workers:
+            text += f" · starting {self._workers} worker processes (each loads rotorlab and compiles its kernels)"
+        self.progress_text.object = text
 
     def cancel(self, *_: Any) -> None:
         """Stop the running study after the cases in progress (their results are kept)."""
@@ -194,7 +197,7 @@ class StudyPage(pn.viewable.Viewer):
         self._stop = stop = threading.Event()
         self._generation += 1
         generation = self._generation
-        self._done, self._total = 0, study.n_cases
+        self._done, self._total, self._workers = 0, study.n_cases, study.workers
         self.running = True
         self._show_progress()
         doc = pn.state.curdoc

@@ -99,7 +99,7 @@ def test_a_tiny_study_runs_plots_and_opens_a_clicked_case(
         page.goto(url + QUERY)
         expect(page.get_by_text("6 cases", exact=False).first).to_be_visible(timeout=RENDER_TIMEOUT_MS)
         page.get_by_role("button", name="Run study").click(timeout=RENDER_TIMEOUT_MS)
-        expect(page.get_by_text("6 of 6 cases finished (100 %)")).to_be_visible(timeout=RENDER_TIMEOUT_MS)
+        expect(page.get_by_text("6 of 6 cases finished (100 %)", exact=True)).to_be_visible(timeout=RENDER_TIMEOUT_MS)
         bar = page.get_by_role("progressbar").last  # the template's busy bar comes first, in the header
         expect(bar).to_have_attribute("aria-valuenow", "100")
         page.wait_for_function(f"() => ({CELLS})().some(v => v.length === 6)", timeout=RENDER_TIMEOUT_MS)
