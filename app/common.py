@@ -182,7 +182,7 @@ def download_buttons(
     def _toml() -> io.BytesIO:
         return io.BytesIO(to_toml(parameters()).encode())
 
-    common = {"embed": False, "variant": "outlined", "sizing_mode": "stretch_width"}
+    common = {"embed": False, "sizing_mode": "stretch_width"}
     csv_button = pmui.FileDownload(callback=_csv, filename=f"{stem}.csv", label="CSV", **common)
     buttons = [
         csv_button,
@@ -192,6 +192,8 @@ def download_buttons(
     for button, what in zip(buttons, ("the plotted data as CSV", "parameters and data as JSON", "the inputs"),
                             strict=True):  # fmt: skip
         button.description = f"Download {what}."
+        # set after construction: Panel 1.9 warns (PendingDeprecationWarning) on any style argument
+        button.variant = "outlined"
     return pmui.Row(*buttons, sizing_mode="stretch_width")
 
 

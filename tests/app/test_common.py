@@ -95,3 +95,16 @@ def test_toml_reads_back_with_tomllib() -> None:
     expected = {**data, "n": 3, "speeds": [1.0, 2.0]}
     expected["crack"] = {k: v for k, v in data["crack"].items() if v is not None}  # type: ignore[union-attr]
     assert back == expected
+
+
+def test_download_buttons_serve_the_current_payloads() -> None:
+    """Built without warnings (the suite turns them into errors); each callback returns the current content."""
+    from app.common import download_buttons
+
+    state = {"depth": 0.1}
+    row = download_buttons("run", lambda: {"a": {"x [m]": [state["depth"]]}}, lambda: dict(state))
+    csv_button, json_button, toml_button = row.objects
+    state["depth"] = 0.4  # pressed later: the newest values are written
+    assert csv_button.callback().getvalue().decode().splitlines() == ["x [m]", "0.4"]
+    assert json.loads(json_button.callback().getvalue())["parameters"] == {"depth": 0.4}
+    assert tomllib.loads(toml_button.callback().getvalue().decode()) == {"depth": 0.4}
