@@ -248,12 +248,18 @@ def one_x(t: np.ndarray, angle: np.ndarray, x: np.ndarray, window: float) -> flo
     return float(math.hypot(coef[1], coef[2]))
 
 
+#: Process CPU time of the last timed() best run [s]: on a loaded machine it is less noisy than wall time.
+_CPU: dict[str, float] = {}
+
+
 def timed(fn: Callable[[], Any], repeat: int) -> tuple[float, Any]:
     best, out = math.inf, None
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         out = fn()
-        best = min(best, time.perf_counter() - t0)
+        el = time.perf_counter() - t0
+        if el < best:
+            best, _CPU["last"] = el, time.process_time() - c0
     return best, out
 
 
@@ -309,12 +315,13 @@ def run_ross(duration: float) -> tuple[float, Any, np.ndarray]:
 
     def call(t_end: float) -> tuple[float, Any, np.ndarray]:
         t = np.arange(0.0, t_end + 0.5 * DT, DT)
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             res = rotor.run_crack(n=MID - 1, depth_ratio=DEPTH, node=[MID], unbalance_magnitude=[UNB],
                                   unbalance_phase=[0.0], speed=TOP / 2.0 * t, t=t, crack_model="Mayes",
                                   model_reduction={"num_modes": 12})  # fmt: skip
+        _CPU["ross"] = time.process_time() - c0
         return time.perf_counter() - t0, res, t
 
     call(0.005)  # warm-up: ROSS jit-compiles its Newmark step (numba, not cached) on the first call
@@ -347,10 +354,11 @@ def transient_rows(duration: float, repeat: int) -> list[tuple[str, float, float
         mem = traced_peak(lambda c=crack, m=modes: run_rotorlab(duration, c, m))  # type: ignore[misc]
         a = one_x(res.t, res.angle, res.x[:, 0], window) if res.success else math.nan
         note = f"1X {a * 1e6:.3f} um vs ROSS {a_ross * 1e6:.3f} um ({100 * (a / a_ross - 1):+.2f} %)"
+        note += f"; CPU ratio {_CPU['ross'] / _CPU['last']:.1f}"
         rows.append((label, el, t_ross / el, note if res.success else f"{note}: {res.message}"))
         print(f"  {label:34s} {n_steps / el:10.0f} {duration / el:13.3f} {res.n_iterations / max(res.n_steps, 1):9.2f}"
               f" {res.max_step_iterations:8d} {mem:8.1f}")  # fmt: skip
-    rows.append(("ROSS run_crack Mayes (12 modes)", t_ross, 1.0, f"1X {a_ross * 1e6:.3f} um"))
+    rows.append(("ROSS run_crack Mayes (12 modes)", t_ross, 1.0, f"1X {a_ross * 1e6:.3f} um; CPU {_CPU['ross']:.2f} s"))
     return rows
 
 
@@ -391,6 +399,14 @@ def main() -> None:
     print(f"\n{'case':34s} {'time [s]':>10s} {'ROSS / rotorlab':>16s}  notes")
     for label, el, ratio, note in rows:
         print(f"{label:34s} {el:10.3f} {ratio:16.1f}  {note}")
+    print(
+        "\nWhat is compared: ROSS run_crack(crack_model='Mayes') runs pseudo-modal on 12 modes (its full-model"
+        " Newmark\ndoes not converge here); rotorlab '12 modes' is 12 undamped modes plus 8 static-correction"
+        " vectors (loads,\ncrack block), 20 DOF, and 'full 65 DOF' the unreduced model. Both include building the"
+        " crack model and the\nreduction in the timed call; rotorlab's numba kernel is compiled and cached before"
+        " timing, ROSS's jit is warmed\nup on a 5 ms run. The 1X difference to ROSS is the crack convention"
+        " (ROSS-conv. rows)."
+    )
     print(f"\nPeak traced memory, all 13 nodes saved: Mayes full model {mem:.1f} MB, response-dependent 12 modes"
           f" {mem_rd:.1f} MB")  # fmt: skip
 
