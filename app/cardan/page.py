@@ -1,8 +1,9 @@
 """The Cardan-in-fluid and signal-analysis page (paper 002): :class:`CardanPage` and a standalone app.
 
 The live views (waveforms, spectrum, spectrogram, orbit, full spectrum, readouts) follow the
-sliders: every change of the live form starts a computation in a worker thread (``asyncio.to_thread``; three
-cached simulations of milliseconds and their analyses), and only the newest request may replace the views (a
+sliders: every change of the live form starts a computation in a worker thread (three
+cached simulations of milliseconds and their analyses; the server's shared pool and wall-time budget of
+:mod:`app.limits`), and only the newest request may replace the views (a
 generation counter). The synchrosqueezing and the 3D trajectory (plotly's 3D redraw is the slowest thing
 in the browser) follow the *settled* form, which copies a slider's value only on
 release (``value_throttled``), also in a worker thread, under a busy indicator. The plot data are computed in
@@ -36,6 +37,7 @@ from app.cardan.forms import (
     load_figure_presets,
 )
 from app.common import download_buttons, link_url
+from app.limits import BudgetExceeded, run_within_budget
 from app.units import m_to_mm, rad_s_to_rpm
 from rotorlab.analyses.cardan import CardanResult
 from rotorlab.elements.fluid import LAMINAR_REYNOLDS_LIMIT
@@ -342,6 +344,12 @@ class CardanPage(pn.viewable.Viewer):
         self.problem = ""
         self.views = result
 
+    def _busy(self, which: str, on: bool) -> None:
+        if which == "live":
+            self.busy.visible = on
+        else:
+            self._squeeze_box.loading = on
+
     def _run(self, which: str, fn: Callable[[CardanSettings], Any], settings: CardanSettings) -> None:
         self._generation[which] += 1
         generation = self._generation[which]
@@ -349,28 +357,29 @@ class CardanPage(pn.viewable.Viewer):
         if doc is None or doc.session_context is None:  # no server session (tests, notebooks): compute here
             self._deliver(which, fn(settings))
             return
-        if which == "live":
-            self.busy.visible = True
-        else:
-            self._squeeze_box.loading = True
+        self._busy(which, True)
 
-        def apply(payload: Any) -> None:  # on the event loop with the document lock (Bokeh model edits)
+        def finish(payload: Any, message: str) -> None:  # on the event loop with the document lock
             if generation != self._generation[which]:  # a newer request owns the view
                 return
-            self._deliver(which, payload)
-            if which == "live":
-                self.busy.visible = False
+            if message:
+                self.problem = message
             else:
-                self._squeeze_box.loading = False
+                self._deliver(which, payload)
+            self._busy(which, False)
 
         async def job() -> None:
             if which == "squeeze":  # debounce: key presses fire value_throttled at every step
                 await asyncio.sleep(SETTLED_DELAY)
                 if generation != self._generation[which]:
                     return
-            payload = await asyncio.to_thread(fn, settings)
+            payload, message = None, ""
+            try:  # in the server's shared compute pool, within its wall-time budget
+                payload = await run_within_budget(fn, settings)
+            except BudgetExceeded as exc:
+                message = str(exc)
             if generation == self._generation[which]:
-                doc.add_next_tick_callback(partial(apply, payload))
+                doc.add_next_tick_callback(partial(finish, payload, message))
 
         pn.state.execute(job)
 
