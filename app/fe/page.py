@@ -163,6 +163,46 @@ def drive_readout(views: RunUpViews) -> str:
     return line + " · has not reached the critical speed in the run time."
 
 
+class Notice:
+    """A message shown in a Markdown pane (``box``), empty while hidden: an Alert whose ``visible`` or whose
+    container changed after the first render did not appear in the browser (panel-material-ui 0.16)."""
+
+    STYLES = {
+        "error": {"color": "#5f2120", "background": "#fdeded", "border-left": "4px solid #d32f2f"},
+        "warning": {"color": "#663c00", "background": "#fff4e5", "border-left": "4px solid #ed6c02"},
+    }
+
+    def __init__(self, title: str, kind: str) -> None:
+        self.title, self._text, self._shown = title, "", False
+        style = {**self.STYLES[kind], "padding": "0 8px", "border-radius": "4px"}
+        self.box = pn.pane.Markdown("", sizing_mode="stretch_width", styles=style, visible=True)
+        self._style = style
+
+    def _render(self) -> None:
+        self.box.object = f"**{self.title}.** {self._text}" if self._shown else ""
+        self.box.styles = self._style if self._shown else {}
+
+    @property
+    def object(self) -> str:
+        """The message (Markdown)."""
+        return self._text
+
+    @object.setter
+    def object(self, text: str) -> None:
+        self._text = text
+        self._render()
+
+    @property
+    def visible(self) -> bool:
+        """Whether the message is shown."""
+        return self._shown
+
+    @visible.setter
+    def visible(self, show: bool) -> None:
+        self._shown = bool(show)
+        self._render()
+
+
 #: URL query prefix of this page's fields: several pages share one document (``crack_depth`` elsewhere).
 URL_PREFIX = "fe_"
 NO_FIGURE = ""
@@ -217,10 +257,8 @@ class FERotorPage(pn.viewable.Viewer):
         self.settled = FERotorForm(**_values(self.form))
         self.widgets: dict[str, Any] = {name: self._widget(name) for name in field_names(self.form)}
         self._generations: dict[str, int] = {}
-        self.runup_alert = pmui.Alert("", alert_type="error", visible=False, sizing_mode="stretch_width",
-                                      title="The run-up could not be shown")  # fmt: skip
-        self.stability_alert = pmui.Alert("", alert_type="warning", visible=False, sizing_mode="stretch_width",
-                                          title="The stability map could not be computed")  # fmt: skip
+        self.runup_alert = Notice("The run-up could not be shown", "error")
+        self.stability_alert = Notice("The stability map could not be computed", "warning")
         self._runup_box = pmui.Column(sizing_mode="stretch_width")
         self._analysis_box = pmui.Column(sizing_mode="stretch_width")
         self._stability_box = pmui.Column(sizing_mode="stretch_width")
@@ -244,8 +282,7 @@ class FERotorPage(pn.viewable.Viewer):
             sizing_mode="stretch_width",
         )  # fmt: skip
         self.upload.param.watch(self._uploaded, "value")
-        self.upload_alert = pmui.Alert("", alert_type="error", visible=False, sizing_mode="stretch_width",
-                                       title="The rotor file was not accepted")  # fmt: skip
+        self.upload_alert = Notice("The rotor file was not accepted", "error")
         self.url_alert = link_url(_mirror(self.form), [URL_PREFIX + n for n in FIELDS])
         self.settle()
         self.sidebar = pn.Column(
@@ -274,7 +311,7 @@ class FERotorPage(pn.viewable.Viewer):
             *[self.widgets[n] for n in ("output_position", "orbit_filter", "mode_number", "mode_speed")],
             pmui.Typography("Rotor file", variant="subtitle2"),
             self.upload,
-            self.upload_alert,
+            self.upload_alert.box,
             pn.pane.Markdown(self.form.param.settings.rx.pipe(_support_text), sizing_mode="stretch_width"),
             sizing_mode="stretch_width",
         )
@@ -329,6 +366,13 @@ class FERotorPage(pn.viewable.Viewer):
         raw, name = self.upload.value, str(self.upload.filename or "rotor.toml")
         if not raw:
             return
+        doc = pn.state.curdoc
+        if doc is None or doc.session_context is None:
+            self._accept(name, bytes(raw))
+        else:  # the upload arrives in the widget's message handler: change the page from a callback of its own
+            pn.state.execute(lambda: self._accept(name, bytes(raw)), schedule=True)
+
+    def _accept(self, name: str, raw: bytes) -> None:
         try:
             key = accept_upload(name, raw)
         except (RotorFileError, ValueError) as exc:
@@ -503,7 +547,7 @@ class FERotorPage(pn.viewable.Viewer):
     def _runup_views(self) -> list[Any]:
         run = self.param.runup
         return [
-            self.runup_alert,
+            self.runup_alert.box,
             pn.pane.Markdown(run.rx.pipe(lambda v: runup_readout(v.run, v.healthy)), sizing_mode="stretch_width"),
             self._dmap(lambda v: plots.envelope_plot(v.run, v.healthy), run),
             pn.pane.Markdown(run.rx.pipe(drive_readout), sizing_mode="stretch_width"),
@@ -563,7 +607,7 @@ class FERotorPage(pn.viewable.Viewer):
         self._runup_box[:] = [*self._runup_views(), self._downloads("fe_runup", self.runup_tables)]
         self._analysis_box[:] = self._analysis_views()
         self._stability_box[:] = [
-            self.stability_alert,
+            self.stability_alert.box,
             # replaced, not patched: its first content is a text and the map changes rarely
             pn.pane.HoloViews(pn.bind(self.stability_view, self.param.stability), sizing_mode="stretch_width"),
             pn.pane.Markdown(self.param.stability.rx.pipe(stability_readout), sizing_mode="stretch_width"),

@@ -84,7 +84,7 @@ def test_support_stiffness_slider_updates_the_campbell_diagram(page: Page, serve
     page.on("console", lambda message: console.append(message))
     page.on("pageerror", lambda error: page_errors.append(error))
     try:
-        page.goto(served_fe)
+        page.goto(served_fe, timeout=RENDER_TIMEOUT_MS)
         page.wait_for_function(READY, timeout=RENDER_TIMEOUT_MS)
         slider = page.get_by_role("slider", name=SLIDER)
         expect(slider).to_have_attribute("aria-valuetext", re.compile(r"^5(\.00?)?$"), timeout=RENDER_TIMEOUT_MS)
@@ -114,3 +114,79 @@ def test_support_stiffness_slider_updates_the_campbell_diagram(page: Page, serve
     assert not errors, [f"{m.type}: {m.text}" for m in errors]
     assert not page_errors, [str(e) for e in page_errors]
     assert not handler.records, [r.getMessage() for r in handler.records]
+
+
+def _watch(page: Page) -> tuple[list[ConsoleMessage], list[Error]]:
+    console: list[ConsoleMessage] = []
+    page_errors: list[Error] = []
+    page.on("console", lambda message: console.append(message))
+    page.on("pageerror", lambda error: page_errors.append(error))
+    return console, page_errors
+
+
+def _no_errors(page: Page, console: list[ConsoleMessage], page_errors: list[Error]) -> None:
+    body = page.inner_text("body")
+    assert "Traceback" not in body
+    errors = [m for m in console if m.type == "error"]
+    assert not errors, [f"{m.type}: {m.text}" for m in errors]
+    assert not page_errors, [str(e) for e in page_errors]
+
+
+#: Checksum of the order-tracked amplitude sources (1X/2X/3X Bode): their finite amplitudes summed.
+ORDERS = f"""() => {_MODELS}
+    .filter(m => m.type === 'ColumnDataSource' && 'fe_order_amplitude' in m.data)
+    .map(s => {_FLAT}(s.data.fe_order_amplitude).filter(Number.isFinite).reduce((a, b) => a + b, 0))"""
+
+
+def test_url_state_is_applied_and_a_bad_value_shows_the_alert(page: Page, served_fe: str) -> None:
+    console, page_errors = _watch(page)
+    page.goto(served_fe + "?fe_crack_depth=0.2&fe_support_damping=9999&fe_orbit_filter=2X", timeout=RENDER_TIMEOUT_MS)
+    page.wait_for_function(READY, timeout=RENDER_TIMEOUT_MS)
+    depth = page.get_by_role("slider", name="crack depth a/D [-]")
+    expect(depth).to_have_attribute("aria-valuetext", re.compile(r"^0\.20?$"), timeout=RENDER_TIMEOUT_MS)
+    alert = page.get_by_text("Some values in the link were not valid")
+    expect(alert).to_be_visible(timeout=RENDER_TIMEOUT_MS)
+    expect(page.get_by_text("fe_support_damping=9999", exact=False)).to_be_visible()
+    damping = page.get_by_role("slider", name="support damping c [N s/m]")
+    expect(damping).to_have_attribute("aria-valuetext", re.compile(r"^20(\.00?)?$"))  # the default kept
+    # the crack from the link reaches the run-up analysis: 2X is tracked; a deeper crack changes it
+    page.wait_for_function(f"() => ({ORDERS})().length >= 3", timeout=RENDER_TIMEOUT_MS)
+    expect(page.locator(".pn-loading")).to_have_count(0, timeout=RENDER_TIMEOUT_MS)
+    before = page.evaluate(ORDERS)
+    depth.focus()
+    depth.press("ArrowRight")
+    page.wait_for_function(
+        f"before => JSON.stringify(({ORDERS})()) !== JSON.stringify(before)", arg=before, timeout=RENDER_TIMEOUT_MS
+    )
+    _no_errors(page, console, page_errors)
+
+
+def test_upload_good_and_bad_rotor_files_and_download_csv(page: Page, served_fe: str) -> None:
+    from app.fe.forms import PRESET_DIR
+
+    console, page_errors = _watch(page)
+    page.goto(served_fe, timeout=RENDER_TIMEOUT_MS)
+    page.wait_for_function(READY, timeout=RENDER_TIMEOUT_MS)
+    good = (PRESET_DIR / "two_disk_rotor.toml").read_bytes()
+    upload = page.locator("input[type=file]")
+    upload.set_input_files(files=[{"name": "bad.toml", "mimeType": "text/plain",
+                                   "buffer": good.replace(b"density", b"densty", 1)}])  # fmt: skip
+    expect(page.get_by_text("The rotor file was not accepted")).to_be_visible(timeout=RENDER_TIMEOUT_MS)
+    expect(page.get_by_text("densty", exact=False).first).to_be_visible()
+    before = page.evaluate(CAMPBELL)
+    upload.set_input_files(files=[{"name": "mine.toml", "mimeType": "text/plain", "buffer": good}])
+    expect(page.get_by_text("Rotor: uploaded file mine.toml")).to_be_visible(timeout=RENDER_TIMEOUT_MS)
+    expect(page.get_by_text("The rotor file was not accepted")).to_be_hidden()
+    page.wait_for_function(
+        f"before => JSON.stringify(({CAMPBELL})()) !== JSON.stringify(before)", arg=before, timeout=RENDER_TIMEOUT_MS
+    )
+    with page.expect_download(timeout=RENDER_TIMEOUT_MS) as info:
+        page.get_by_role("button", name="CSV").first.click()
+    path = info.value.path()
+    assert info.value.suggested_filename == "fe_campbell_csv.zip" and path is not None
+    import zipfile
+
+    with zipfile.ZipFile(path) as archive:
+        text = archive.read("fe_campbell_frequencies.csv").decode()
+    assert text.startswith("speed [rpm],mode 1 [Hz]") and len(text.splitlines()) > 10
+    _no_errors(page, console, page_errors)
