@@ -27,7 +27,8 @@ ROTORLAB_ALLOW_WEBSOCKET_ORIGIN
 ROTORLAB_NUM_PROCS
     Server processes, 1-32 (default 1). Each has its own caches and sessions; Tornado does not balance them.
 ROTORLAB_NUM_THREADS
-    Threads for Panel's callbacks and for the shared compute pool of :mod:`app.limits`, 0-64 (default 4).
+    Threads of the compute pool of :mod:`app.limits` shared by all sessions of a process, 0-64 (default 4;
+    0: the default). Panel's callbacks stay on the event loop (see ``DEFAULT_NUM_THREADS``).
 ROTORLAB_SESSION_BUDGET
     Wall-time budget of one computation [s], 0.5-600 (default 20), see :func:`app.limits.session_budget`.
 ROTORLAB_MAX_SESSIONS
@@ -57,7 +58,10 @@ SERVER_SCRIPT = Path(__file__).resolve()
 DEFAULT_ADDRESS = "localhost"
 DEFAULT_PORT = 5006
 DEFAULT_NUM_PROCS = 1
-#: Panel callbacks' thread pool [-] (``--num-threads``); the same number sizes the compute pool.
+#: Threads of the shared compute pool of app.limits [-]. Panel's own ``--num-threads`` (callbacks dispatched
+#: to a thread pool) is not used: the pages already compute off the event loop, and with it the load test
+#: (benchmarks/bench_load.py) saw Bokeh's "_pending_writes should be non-None when we have a document lock"
+#: RuntimeError on the first slider move of a session, that move's plots never updating.
 DEFAULT_NUM_THREADS = limits.DEFAULT_COMPUTE_THREADS
 MAX_NUM_PROCS = 32
 MAX_NUM_THREADS = 64
@@ -197,7 +201,7 @@ def panel_command(config: ServerConfig) -> list[str]:
     cmd += ["--address", config.address, "--port", str(config.port)]
     for origin in config.allow_websocket_origin:
         cmd += ["--allow-websocket-origin", origin]
-    cmd += ["--num-procs", str(config.num_procs), "--num-threads", str(config.num_threads)]
+    cmd += ["--num-procs", str(config.num_procs)]  # no --num-threads: see DEFAULT_NUM_THREADS
     cmd += ["--liveness", "--setup", str(SERVER_SCRIPT)]
     cmd += ["--check-unused-sessions", str(CHECK_UNUSED_SESSIONS_MS)]
     cmd += ["--unused-session-lifetime", str(UNUSED_SESSION_LIFETIME_MS)]

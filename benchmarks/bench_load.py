@@ -1,0 +1,442 @@
+"""Load test of the served dashboard: N concurrent sessions moving sliders, then 100 sessions opened and closed.
+
+    python benchmarks/bench_load.py                    # 20 sessions x 60 s, then 100 open/close (make loadtest)
+    python benchmarks/bench_load.py --sessions 5 --duration 10 --cycles 20   # a quick look
+
+What it does (loopback only, bounded in count and time, stops by itself):
+
+1. Serves the app through ``app/server.py`` (the one way to serve: same options as the container) in a
+   subprocess on a free port of 127.0.0.1, in its own process group, stopped at the end whatever happens.
+2. Opens ``--sessions`` sessions at once and, in each, moves a slider to a random value every 0.2-1 s (a
+   student's pace) for ``--duration`` seconds. Per update it records the latency from the client's change to
+   the last plot-data patch that the change caused (all visible plots updated) and to the first one.
+3. Opens and closes ``--cycles`` sessions (10 at a time), waits until the server has destroyed them, and
+   compares the server's resident memory with its value before those cycles: within 10 % means no leak.
+4. Prints p50/p95/max latency, updates, errors (client: a failed connection or an update that never came;
+   server: any ERROR or Traceback line in its log) and the server's RSS over time; exits 1 if a target of
+   issue 9 is missed (p95 <= 1 s, zero errors, memory within 10 %).
+
+Client: a minimal Bokeh protocol client (Tornado websocket + ``bokeh.protocol``, as ``bokeh.client`` does but
+with every session on one event loop) rather than Playwright pages. The latency measured is the server's
+real update latency: the change goes over the websocket exactly as a browser sends it, and the clock stops
+when the patched plot data arrives back, so the Python callbacks, the computation, serialisation and the
+websocket round trip are all inside. Rendering is not (each browser renders on its own machine in a class);
+20 headless Chromium pages with WebGL in software would need several cores of their own and measure the
+client machine, not the server, on this 2-core host. tests/ui and bench_app_latency.py measure the browser.
+"""
+
+from __future__ import annotations
+
+import argparse
+import asyncio
+import os
+import random
+import re
+import signal
+import socket
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+ROOT = Path(__file__).resolve().parents[1]
+#: Sliders moved per model: (aria label, low, high, step); the label is the widget's, as a screen reader says it.
+SLIDERS = {
+    "delaval": [("crack depth a/D [-]", 0.0, 0.5, 0.01), ("damping ratio ζ [-]", 0.0, 0.2, 0.005)],
+    "fe": [("crack depth a/D [-]", 0.0, 0.5, 0.01), ("support damping c [N s/m]", 0.0, 500.0, 1.0)],
+    "cardan": [("crack depth a/D [-]", 0.05, 0.5, 0.01)],
+}
+#: An update is complete when no further plot data arrives for this long [s] (Panel sends each plot's
+#: patch as soon as it is computed; the slowest de Laval view follows the fastest by ~0.1-0.3 s).
+QUIET = 0.4
+#: Longest wait for the data of one change [s]; beyond it the update counts as an error.
+UPDATE_TIMEOUT = 20.0
+#: Longest wait for the server's /liveness [s] (first import of the app on a busy 2-core machine: ~10 s).
+START_TIMEOUT = 120.0
+#: Hard stop of the whole benchmark [s], whatever the options: it never runs unattended for long.
+HARD_LIMIT = 900.0
+#: Sessions opened at once in the open/close phase [-].
+CYCLE_BATCH = 10
+#: Allowed growth of the server's memory over the open/close cycles [-] (issue 9: within 10 %).
+MEMORY_TOLERANCE = 0.10
+#: Latency target [s] (issue 9: p95 <= 1 s).
+P95_TARGET = 1.0
+
+
+# ---------------------------------------------------------------------------------------------- server
+def _free_port() -> int:
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        return int(sock.getsockname()[1])
+
+
+def rss_bytes(pid: int) -> int:
+    """Resident memory of ``pid`` and its children (``--num-procs`` workers) [bytes], from /proc."""
+    total = 0
+    pids = [pid]
+    try:
+        children = Path(f"/proc/{pid}/task/{pid}/children").read_text().split()
+        pids += [int(c) for c in children]
+    except OSError:
+        pass
+    for p in pids:
+        try:
+            for line in Path(f"/proc/{p}/status").read_text().splitlines():
+                if line.startswith("VmRSS:"):
+                    total += int(line.split()[1]) * 1024
+        except OSError:
+            continue
+    return total
+
+
+class Server:
+    """``python -m app.server`` on a free loopback port, in its own process group; a context manager."""
+
+    def __init__(self, env: dict[str, str] | None = None) -> None:
+        self.port = _free_port()
+        self.log_path = Path(tempfile.mkstemp(prefix="rotorlab-load-", suffix=".log")[1])
+        self.env = {
+            **os.environ,
+            "ROTORLAB_ADDRESS": "127.0.0.1",
+            "ROTORLAB_PORT": str(self.port),
+            "ROTORLAB_ALLOW_WEBSOCKET_ORIGIN": f"127.0.0.1:{self.port}",
+            **(env or {}),
+        }
+        self.process: subprocess.Popen[bytes] | None = None
+
+    @property
+    def base(self) -> str:
+        return f"http://127.0.0.1:{self.port}"
+
+    def __enter__(self) -> Server:
+        log = self.log_path.open("wb")
+        self.process = subprocess.Popen(
+            [sys.executable, "-m", "app.server"], cwd=ROOT, env=self.env, stdout=log, stderr=subprocess.STDOUT,
+            start_new_session=True,
+        )  # fmt: skip
+        log.close()
+        deadline = time.monotonic() + START_TIMEOUT
+        import urllib.request
+
+        while time.monotonic() < deadline:
+            if self.process.poll() is not None:
+                raise RuntimeError(f"server exited: {self.log_path.read_text(errors='replace')[-2000:]}")
+            try:
+                with urllib.request.urlopen(f"{self.base}/liveness", timeout=2) as reply:
+                    if reply.status == 200:
+                        return self
+            except OSError:
+                time.sleep(0.5)
+        self.__exit__()
+        raise RuntimeError("server did not answer /liveness in time")
+
+    def __exit__(self, *_: Any) -> None:
+        if self.process is None or self.process.poll() is not None:
+            return
+        os.killpg(self.process.pid, signal.SIGTERM)  # the server and any --num-procs workers
+        try:
+            self.process.wait(timeout=20)
+        except subprocess.TimeoutExpired:
+            os.killpg(self.process.pid, signal.SIGKILL)
+            self.process.wait()
+
+    def rss(self) -> int:
+        assert self.process is not None
+        return rss_bytes(self.process.pid)
+
+    def errors(self) -> list[str]:
+        lines = self.log_path.read_text(errors="replace").splitlines()
+        return [line for line in lines if re.search(r"\bERROR\b|Traceback|Exception", line)]
+
+
+# ---------------------------------------------------------------------------------------------- client
+DATA_EVENTS = ("ColumnDataChangedEvent", "ColumnsStreamedEvent", "ColumnsPatchedEvent")
+
+
+def _register_models() -> None:
+    """Import the Bokeh models of the page (Panel's, its ESM and plotly ones, panel-material-ui's), so that the
+    client's document can be built from the server's; the numerics are not imported."""
+    import panel.models  # noqa: F401
+    import panel.models.esm  # noqa: F401
+    import panel.models.plotly  # noqa: F401
+    import panel_material_ui  # noqa: F401
+
+
+@dataclass(eq=False)
+class Session:
+    """One Bokeh session driven over its websocket, with a mirror of the server's document."""
+
+    base: str
+    model: str
+    doc: Any = None
+    ws: Any = None
+    wrapper: Any = None
+    data_times: list[float] = field(default_factory=list)
+    reader: asyncio.Task[None] | None = None
+    closed: bool = False
+
+    async def open(self) -> None:
+        _register_models()
+        from bokeh.client.websocket import WebSocketClientConnectionWrapper
+        from bokeh.document import Document
+        from bokeh.protocol import Protocol
+        from bokeh.protocol.receiver import Receiver
+        from tornado.httpclient import AsyncHTTPClient, HTTPRequest
+        from tornado.websocket import websocket_connect
+
+        html = (await AsyncHTTPClient().fetch(f"{self.base}/main?model={self.model}", request_timeout=60)).body
+        match = re.search(rb'"token":\s*"([^"]+)"', html)
+        if match is None:
+            raise RuntimeError("no session token in the page")
+        url = self.base.replace("http", "ws", 1) + "/main/ws"
+        request = HTTPRequest(url, headers={"Origin": self.base}, request_timeout=60)
+        self.ws = await websocket_connect(
+            request, subprotocols=["bokeh", match.group(1).decode()], max_message_size=256 * 1024 * 1024
+        )
+        self.wrapper = WebSocketClientConnectionWrapper(self.ws)
+        self.protocol, self.receiver = Protocol(), Receiver(Protocol())
+        await self._expect("ACK")
+        await self.protocol.create("PULL-DOC-REQ").send(self.wrapper)
+        reply = await self._expect("PULL-DOC-REPLY")
+        self.doc = Document()
+        reply.push_to_document(self.doc)
+        self.doc.callbacks.on_change_dispatch_to(self)
+        self.doc.on_change(self._on_change)
+        self.reader = asyncio.create_task(self._read())
+        from bokeh.document.events import MessageSentEvent
+        from bokeh.events import DocumentReady
+
+        await self._send(MessageSentEvent(self.doc, "bokeh_event", DocumentReady()))  # as BokehJS after render
+
+    async def _message(self) -> Any:
+        while True:
+            fragment = await self.ws.read_message()
+            if fragment is None:
+                raise ConnectionError("websocket closed by the server")
+            message = await self.receiver.consume(fragment)
+            if message is not None:
+                return message
+
+    async def _expect(self, msgtype: str) -> Any:
+        while True:
+            message = await self._message()
+            if message.msgtype == msgtype:
+                return message
+            if message.msgtype == "ERROR":
+                raise RuntimeError(f"server error: {message.content}")
+
+    async def _read(self) -> None:
+        try:
+            while True:
+                message = await self._message()
+                if message.msgtype == "PATCH-DOC":
+                    message.apply_to_document(self.doc, self)
+                elif message.msgtype == "ERROR":
+                    print(f"  server ERROR message: {str(message.content)[:200]}", file=sys.stderr)
+        except (ConnectionError, asyncio.CancelledError):
+            self.closed = True
+
+    def _on_change(self, event: Any) -> None:
+        kind = type(event).__name__
+        is_data = kind in DATA_EVENTS or (kind == "ModelChangedEvent" and getattr(event, "attr", "") == "data")
+        if is_data and event.setter is self:  # a patch from the server
+            self.data_times.append(time.perf_counter())
+
+    def _document_patched(self, event: Any) -> None:  # dispatch target of the document's own changes
+        if event.setter is self:
+            return
+        asyncio.get_running_loop().create_task(self._send(event))
+
+    async def _send(self, event: Any) -> None:
+        await self.protocol.create("PATCH-DOC", [event]).send(self.wrapper)
+
+    def slider(self, label: str) -> Any:
+        for model in self.doc.models:
+            if getattr(model, "label", None) == label and hasattr(model, "value"):
+                return model
+        raise LookupError(f"no slider labelled {label!r} in the {self.model} page")
+
+    async def move(self, rng: random.Random) -> tuple[float, float] | None:
+        """Move a random slider to a new random value; (first, all) data latency [s], None if none came."""
+        label, low, high, step = rng.choice(SLIDERS[self.model])
+        widget = self.slider(label)
+        choices = [round(low + k * step, 6) for k in range(round((high - low) / step) + 1)]
+        value = rng.choice([c for c in choices if abs(c - float(widget.value)) > step / 2])
+        self.data_times.clear()
+        start = time.perf_counter()
+        widget.value = value  # as a keyboard press: value and value_throttled together
+        if hasattr(widget, "value_throttled"):
+            widget.value_throttled = value
+        deadline = start + UPDATE_TIMEOUT
+        while time.perf_counter() < deadline and not self.closed:
+            await asyncio.sleep(0.02)
+            if self.data_times and time.perf_counter() - self.data_times[-1] > QUIET:
+                return self.data_times[0] - start, self.data_times[-1] - start
+        return None
+
+    async def close(self) -> None:
+        if self.ws is not None:
+            self.ws.close()
+        if self.reader is not None:
+            self.reader.cancel()
+            await asyncio.gather(self.reader, return_exceptions=True)
+
+
+# ------------------------------------------------------------------------------------------------ phases
+@dataclass
+class LoadResult:
+    first: list[float] = field(default_factory=list)
+    complete: list[float] = field(default_factory=list)
+    errors: list[str] = field(default_factory=list)
+    rss: list[tuple[float, int]] = field(default_factory=list)
+
+
+async def _user(index: int, base: str, model: str, stop: float, result: LoadResult, rng: random.Random) -> None:
+    session = Session(base, model)
+    try:
+        await session.open()
+        await asyncio.sleep(2.0 + rng.random())  # the first page's own computations
+        while time.perf_counter() < stop and not session.closed:
+            latency = await session.move(rng)
+            if latency is None:
+                result.errors.append(f"session {index}: no plot update within {UPDATE_TIMEOUT} s")
+            else:
+                result.first.append(latency[0])
+                result.complete.append(latency[1])
+            await asyncio.sleep(rng.uniform(0.2, 1.0))
+        if session.closed:
+            result.errors.append(f"session {index}: websocket closed by the server")
+    except Exception as exc:  # a failed connection or protocol error is a measured error, not a crash
+        result.errors.append(f"session {index}: {type(exc).__name__}: {exc}")
+    finally:
+        await session.close()
+
+
+async def _sample_rss(server: Server, result: LoadResult, stop: asyncio.Event) -> None:
+    t0 = time.perf_counter()
+    while not stop.is_set():
+        result.rss.append((time.perf_counter() - t0, server.rss()))
+        await asyncio.sleep(1.0)
+
+
+async def load_phase(server: Server, sessions: int, duration: float, models: list[str], seed: int) -> LoadResult:
+    result = LoadResult()
+    stop_rss = asyncio.Event()
+    sampler = asyncio.create_task(_sample_rss(server, result, stop_rss))
+    stop = time.perf_counter() + duration
+    rngs = [random.Random(seed + i) for i in range(sessions)]
+    users = [_user(i, server.base, models[i % len(models)], stop, result, rngs[i]) for i in range(sessions)]
+    await asyncio.gather(*users)
+    stop_rss.set()
+    await sampler
+    return result
+
+
+async def open_close(server: Server, count: int, model: str) -> list[str]:
+    errors: list[str] = []
+
+    async def one(i: int) -> None:
+        session = Session(server.base, model)
+        try:
+            await session.open()
+            await asyncio.sleep(1.0)
+        except Exception as exc:
+            errors.append(f"cycle {i}: {type(exc).__name__}: {exc}")
+        finally:
+            await session.close()
+
+    for start in range(0, count, CYCLE_BATCH):
+        await asyncio.gather(*(one(i) for i in range(start, min(count, start + CYCLE_BATCH))))
+    return errors
+
+
+async def settled_rss(server: Server, wait: float) -> int:
+    """RSS once the closed sessions are destroyed (unused lifetime + check interval + collection) [bytes]."""
+    await asyncio.sleep(wait)
+    samples = []
+    for _ in range(5):
+        samples.append(server.rss())
+        await asyncio.sleep(1.0)
+    return int(statistics.median(samples))
+
+
+def _pct(values: list[float], q: float) -> float:
+    ordered = sorted(values)
+    return ordered[min(len(ordered) - 1, int(round(q * (len(ordered) - 1))))] if ordered else float("nan")
+
+
+async def main_async(ns: argparse.Namespace) -> int:
+    from app import server as app_server
+
+    # destroyed after UNUSED_SESSION_LIFETIME, found within CHECK_UNUSED_SESSIONS, collected within GC_INTERVAL
+    settle = (app_server.UNUSED_SESSION_LIFETIME_MS + app_server.CHECK_UNUSED_SESSIONS_MS) / 1000 + 2 * 5.0
+    env = {"ROTORLAB_NUM_PROCS": str(ns.num_procs), "ROTORLAB_NUM_THREADS": str(ns.num_threads)}
+    models = ns.models.split(",")
+    with Server(env) as server:
+        mib = 1024 * 1024
+        print(f"server {server.base} (log {server.log_path}); RSS at start {server.rss() / mib:.0f} MiB")
+        warm_errors = await open_close(server, CYCLE_BATCH, models[0])  # imports, JIT and first caches
+        print(f"warm-up: {CYCLE_BATCH} sessions opened and closed, RSS {server.rss() / mib:.0f} MiB")
+        t0 = time.perf_counter()
+        load = await load_phase(server, ns.sessions, ns.duration, models, ns.seed)
+        wall = time.perf_counter() - t0
+        n = len(load.complete)
+        peak = max((r for _, r in load.rss), default=0)
+        print(f"\nload: {ns.sessions} sessions ({','.join(models)}) x {ns.duration:.0f} s; {n} updates in {wall:.0f} s")
+        for name, values in (("all plots updated", load.complete), ("first plot data", load.first)):
+            print(
+                f"  {name:18s} p50 {_pct(values, 0.5) * 1e3:6.0f} ms  p95 {_pct(values, 0.95) * 1e3:6.0f} ms  "
+                f"max {max(values, default=float('nan')) * 1e3:6.0f} ms"
+            )
+        print(f"  client errors {len(load.errors)}; server RSS peak {peak / mib:.0f} MiB")
+        for line in load.errors[:10]:
+            print(f"    {line}")
+        before = await settled_rss(server, settle)
+        print(f"\nafter the load sessions closed: RSS {before / mib:.0f} MiB")
+        cycle_errors = await open_close(server, ns.cycles, models[0])
+        during = server.rss()
+        after = await settled_rss(server, settle)
+        growth = after / before - 1.0
+        print(
+            f"open/close: {ns.cycles} sessions ({CYCLE_BATCH} at a time); RSS {before / mib:.0f} -> "
+            f"{during / mib:.0f} (just closed) -> {after / mib:.0f} MiB (destroyed), {growth * 100:+.1f} %"
+        )
+        server_errors = server.errors()
+    errors = warm_errors + load.errors + cycle_errors
+    print(f"\nserver log errors: {len(server_errors)}; client errors: {len(errors)}")
+    for line in server_errors[:10]:
+        print(f"  {line[:200]}")
+    p95 = _pct(load.complete, 0.95)
+    ok = n > 0 and p95 <= P95_TARGET and not errors and not server_errors and growth <= MEMORY_TOLERANCE
+    print(
+        f"\ntargets (issue 9): p95 {p95:.2f} s <= {P95_TARGET} s: {p95 <= P95_TARGET}; zero errors: "
+        f"{not errors and not server_errors}; memory {growth * 100:+.1f} % <= {MEMORY_TOLERANCE * 100:.0f} %: "
+        f"{growth <= MEMORY_TOLERANCE} -> {'PASS' if ok else 'FAIL'}"
+    )
+    return 0 if ok else 1
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--sessions", type=int, default=20, help="concurrent sessions (1-50)")
+    parser.add_argument("--duration", type=float, default=60.0, help="seconds of slider moves (5-300)")
+    parser.add_argument("--cycles", type=int, default=100, help="sessions opened and closed (0-200)")
+    parser.add_argument("--models", default="delaval", help="comma list of delaval, fe, cardan (round robin)")
+    parser.add_argument("--num-procs", type=int, default=1, help="ROTORLAB_NUM_PROCS of the server")
+    parser.add_argument("--num-threads", type=int, default=4, help="ROTORLAB_NUM_THREADS of the server")
+    parser.add_argument("--seed", type=int, default=9)
+    ns = parser.parse_args(argv)
+    if not (1 <= ns.sessions <= 50 and 5 <= ns.duration <= 300 and 0 <= ns.cycles <= 200):
+        parser.error("bounded on purpose: --sessions 1-50, --duration 5-300 s, --cycles 0-200")
+    if any(m not in SLIDERS for m in ns.models.split(",")):
+        parser.error(f"--models: choose from {', '.join(SLIDERS)}")
+    sys.path.insert(0, str(ROOT))
+    return asyncio.run(asyncio.wait_for(main_async(ns), timeout=HARD_LIMIT))
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
