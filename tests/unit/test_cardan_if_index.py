@@ -13,9 +13,9 @@ from rotorlab.analyses.cardan import cardan_if_index
 
 FS = 1000.0  # [Hz], the page's RK4 output rate
 SHAFT = 25.0  # [Hz], 1500 rpm
-#: Index vs closed form [-]: the band-pass passes 1X and 2X with a ripple below 1e-3 of a 4th-order
-#: Butterworth's mid band, and the per-revolution maximum is sampled at 1 kHz (40 samples per revolution,
-#: the extremes are flat: a relative error of order (pi/40)^2 / 2 = 3e-3); measured 1e-3.
+#: Index vs closed form [-]: the ideal band-pass passes 1X and 2X unchanged (the record holds whole
+#: revolutions), and the per-revolution extremes are sampled at 1 kHz (40 samples per revolution: a relative
+#: error of order (pi/40)^2 / 2 = 3e-3, low side); measured -4e-3 to -8e-3.
 CLOSED_FORM_RTOL = 1e-2
 
 
