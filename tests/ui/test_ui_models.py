@@ -45,7 +45,8 @@ def test_selector_switches_to_the_fe_and_cardan_pages(page: Page, served_app: st
     page.wait_for_function(_has_source("fe_campbell_frequency"), timeout=RENDER_TIMEOUT_MS)
     page.get_by_role("button", name="Cardan twin-rotor in fluid (paper 002)").click()
     page.wait_for_function(_has_source("cardan_"), timeout=RENDER_TIMEOUT_MS)
-    page.wait_for_url("**model=cardan", timeout=RENDER_TIMEOUT_MS)  # the choice is in the URL: a shareable link
+    # the choice is in the URL (a shareable link), among the pages' own fields
+    page.wait_for_url(lambda url: "model=cardan" in url, timeout=RENDER_TIMEOUT_MS)
     _assert_clean(page, console, errors)
 
 
