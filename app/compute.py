@@ -180,10 +180,14 @@ def time_analysis(rotor: DeLavalRotor, run: RunSettings) -> TimeAnalysis:
 def _stability(key: RotorKey, sweep: tuple[float, float, int]) -> StabilityMap:
     rotor = _rotor(key)
     speeds = _sweep(sweep).speeds()
-    growth = np.stack(
-        [run_delaval_eigen(replace(rotor, crack_depth=float(d)), speeds).growth_rates.max(axis=1) for d in MAP_DEPTHS]
+    rows, bands = [], []
+    for depth in MAP_DEPTHS:
+        eig = run_delaval_eigen(replace(rotor, crack_depth=float(depth)), speeds)
+        rows.append(eig.growth_rates.max(axis=1))
+        bands += [(float(depth), lo, hi) for lo, hi in eig.bands]
+    return StabilityMap(
+        speeds=speeds, depths=MAP_DEPTHS.copy(), growth=np.stack(rows), bands=np.asarray(bands).reshape(-1, 3)
     )
-    return StabilityMap(speeds=speeds, depths=MAP_DEPTHS.copy(), growth=growth)
 
 
 def stability_map(rotor: DeLavalRotor, run: RunSettings) -> StabilityMap:

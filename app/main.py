@@ -41,14 +41,13 @@ INTRO = (
     "a slider is released."
 )
 ABOUT = """
-**rotorlab** is a laboratory for the dynamics of cracked rotors. **How to use it:** pick a model in the sidebar
-(the link in the address bar keeps the model and every control, so it can be shared); move a slider or press
-its thumb and use the arrow keys; hover the ⓘ of a control for what it does and its range. Cheap views
-(eigenvalues, forced response) follow a slider while it moves; the time response is recomputed when it is
-released, with a busy indicator. *Presets* reproduce the paper's figures, each with a caption. In a plot: drag to
-pan, scroll to zoom, click a legend entry to hide its curve, the toolbar's save button (or the camera of the 3D
-view) exports a PNG; the *Export* buttons download the data (CSV, JSON) and the inputs (TOML). Problems (a value
-of a link that was not valid, a result that could not be computed) are shown in red or orange above the views.
+**How to use.** Pick a model in the sidebar; move a slider with the mouse, or click its thumb and use the arrow
+keys; the info icon of a control says what it does and its range. Cheap views (eigenvalues, forced response)
+follow a slider while it moves, the time response follows when it is released (busy indicator). *Presets*
+reproduce the paper's figures, with a caption. In a plot: drag to pan, scroll to zoom, click a legend entry to
+hide its curve; the toolbar's save button (the camera of the 3D view) exports a PNG, *Export* downloads the data
+(CSV, JSON) and the inputs (TOML). The address bar holds the model and every control: copy it to share the view.
+A value of a link that is not valid, or a result that could not be computed, is reported above the views.
 """
 #: The models a user can pick, in the order shown; the key is also the ``model`` value of the URL query.
 #: A page is added with one entry here and one builder in PAGE_BUILDERS.

@@ -15,7 +15,7 @@ about 1 ms.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -192,11 +192,15 @@ class StabilityMap:
         Crack depths a/D [-].
     growth : ndarray, shape (m, n)
         Largest real part of the eigenvalues at each depth and speed [1/s]; > 0 unstable.
+    bands : ndarray, shape (k, 3)
+        Unstable speed intervals with their edges refined by bisection: rows (depth [-], start, end [rad/s]);
+        they stay visible where a band is narrower than the grid step.
     """
 
     speeds: FloatArray
     depths: FloatArray
     growth: FloatArray
+    bands: FloatArray = field(default_factory=lambda: np.zeros((0, 3)))
 
 
 def stability_data(smap: StabilityMap, depth: float) -> Data:
@@ -213,7 +217,14 @@ def stability_data(smap: StabilityMap, depth: float) -> Data:
         "stability_dh": [float(depths[-1] - depths[0]) + dy],
     }
     line = {"stability_speed": np.array([speed[0], speed[-1]]), "stability_depth": np.array([depth, depth])}
-    return {"map": image, "depth": line}
+    bands = np.asarray(smap.bands, dtype=float).reshape(-1, 3)
+    quads = {
+        "stability_band_start": rad_s_to_rpm(bands[:, 1]),
+        "stability_band_end": rad_s_to_rpm(bands[:, 2]),
+        "stability_band_bottom": bands[:, 0] - dy / 2,
+        "stability_band_top": bands[:, 0] + dy / 2,
+    }
+    return {"map": image, "depth": line, "bands": quads}
 
 
 #: Colour scale of the stability map: growth rates beyond this are saturated [1/s].
@@ -234,6 +245,9 @@ def stability_figure(src: dict[str, ColumnDataSource]) -> Any:
     mapper = LinearColorMapper(palette=palette, low=-GROWTH_SCALE, high=GROWTH_SCALE)
     fig.image(image="stability_growth", x="stability_x", y="stability_y", dw="stability_dw", dh="stability_dh",
               source=src["map"], color_mapper=mapper)  # fmt: skip
+    fig.quad(left="stability_band_start", right="stability_band_end", bottom="stability_band_bottom",
+             top="stability_band_top", source=src["bands"], fill_color=RED, fill_alpha=0.8, line_color="#67000d",
+             legend_label="unstable band (exact edges)")  # fmt: skip
     fig.line(x="stability_speed", y="stability_depth", source=src["depth"], color="black", line_width=2,
              line_dash="dotted", legend_label="current crack depth")  # fmt: skip
     fig.add_layout(ColorBar(color_mapper=mapper, title="Re λ [1/s]", width=12), "right")

@@ -37,7 +37,8 @@ MAP_EXPLANATION = r"""
 **What to look for.** The largest real part of the eigenvalues, max Re λ [1/s], for every spin speed and crack
 depth (one eigen-analysis per depth): red where the free vibration grows, blue where it decays (about −ζω).
 The unstable region opens between the two bending critical speeds and widens with the depth, as the gap
-between the stiffnesses k_ξ and k_η grows; damping closes it for shallow cracks. The dotted line is the
+between the stiffnesses k_ξ and k_η grows; damping closes it for shallow cracks. The bands are narrow (tens of
+rpm), so each depth's band is also drawn as a bar with its edges found by bisection. The dotted line is the
 current crack depth (the Campbell diagram above is that row).
 """
 
