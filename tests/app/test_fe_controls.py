@@ -79,7 +79,7 @@ def test_gravity_switch_removes_the_static_sag() -> None:
     sag = weight * LENGTH / (2 * 1.0e5) + 5 * weight * LENGTH**4 / (384 * YOUNG * inertia)  # springs + beam
     on, off = compute.runup(FESettings()), compute.runup(FESettings(gravity=False))
     assert on.result.x[0, on.node] == pytest.approx(sag, rel=SAG_RTOL)
-    assert off.result.x[0, off.node] == 0.0
+    assert abs(off.result.x[0, off.node]) < SAG_RTOL * sag  # no weight: no sag (round-off only)
 
 
 def test_output_position_picks_the_node_without_a_new_run() -> None:
