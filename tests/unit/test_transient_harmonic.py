@@ -49,3 +49,23 @@ def test_method_validation() -> None:
     system = SecondOrderSystem(mass=np.eye(1), stiffness=np.eye(1))
     with pytest.raises(ValueError, match="method"):
         harmonic_response(system, [1.0], np.ones(1), method="spectral")
+
+
+def test_unbalance_sweep_memory_is_bounded() -> None:
+    """500 speeds in well under 1 MB traced (measured 0.45-0.48 MB; 2.5 MB before the sweep kept only the
+    nodes' X, Y and no per-speed temporaries). The output alone is 2 x 500 x 13 complex = 0.2 MB, so the
+    1 MB bound fails on any ``(s, 2n)`` temporary (0.8 MB) or stacked ``(batch, n, n)`` matrices."""
+    import tracemalloc
+
+    rotor = paper001_rotor()
+    w = np.linspace(1.0, 314.0, 500)
+    for method in ("modal", "direct"):
+        run_unbalance_response(rotor, w[:3], method=method)  # imports and caches outside the trace
+        tracemalloc.start()
+        try:
+            res = run_unbalance_response(rotor, w, method=method)
+            peak = tracemalloc.get_traced_memory()[1]
+        finally:
+            tracemalloc.stop()
+        assert res.x.shape == (500, 13) and np.all(np.isfinite(res.x))
+        assert peak < 2**20, f"{method}: traced peak {peak / 2**20:.2f} MB"

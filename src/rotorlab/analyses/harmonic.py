@@ -8,7 +8,9 @@ For a force :math:`F(t) = \mathrm{Re}\{\hat F(\Omega)\, e^{i\Omega t}\}` the ste
 An unbalance ``m e`` at angle ``theta`` (shaft angle ``Omega t``) gives, on its node's X and Y DOFs,
 :math:`\hat F_X = m e \Omega^2 e^{i\theta}`, :math:`\hat F_Y = -i\, m e \Omega^2 e^{i\theta}` (forward whirl).
 Amplitude ``|q_hat|`` [m] and phase ``arg q_hat`` [rad] (the response leads the angle-0 reference by it; a
-lag is negative) at every DOF are returned for all speeds at once (one batched LAPACK solve).
+lag is negative) at every DOF are returned for all speeds at once. Memory: the sweep writes into one
+preallocated ``(s, k)`` output of the ``k`` requested DOFs and keeps no per-speed ``n x n`` (direct) or
+``(s, 2n)`` (modal) temporaries (``run_unbalance_response`` asks only for the nodes' X and Y).
 """
 
 from __future__ import annotations
@@ -25,9 +27,6 @@ from rotorlab.models.fe_rotor import FERotor, assemble, gravity_load
 
 FloatArray = npt.NDArray[np.float64]
 ComplexArray = npt.NDArray[np.complex128]
-
-#: Batch of speeds solved together: bounds the memory of the stacked ``(batch, n, n)`` matrices.
-_BATCH = 256
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -106,7 +105,7 @@ def harmonic_response(
     scale_with_speed_squared : bool
         Multiply ``force`` by ``speed^2`` (unbalance forcing).
     method : {"direct", "modal"}
-        ``"direct"``: one LU solve per speed (batched). ``"modal"``: one eigendecomposition of the
+        ``"direct"``: one LU solve per speed. ``"modal"``: one eigendecomposition of the
         linearised pencil, then a modal sum per speed (much faster for many speeds; agrees with
         ``"direct"`` to ~1e-10 relative on well-conditioned rotors, see tests/unit/test_transient_harmonic.py).
 
@@ -123,37 +122,106 @@ def harmonic_response(
         raise ValueError(f"force must have shape ({system.n},), got {f.shape}")
     if method not in ("direct", "modal"):
         raise ValueError(f"method must be 'direct' or 'modal', got {method!r}")
+    return HarmonicResult(speeds=w, response=_sweep(system, w, f, scale_with_speed_squared, None, method))
+
+
+def _sweep(
+    system: SecondOrderSystem,
+    w: FloatArray,
+    f: ComplexArray,
+    squared: bool,
+    rows: npt.NDArray[np.intp] | None,
+    method: str,
+) -> ComplexArray:
+    """Complex response ``(s, k)`` at the DOFs ``rows`` (all if None) of :func:`harmonic_response`."""
+    if method not in ("direct", "modal"):
+        raise ValueError(f"method must be 'direct' or 'modal', got {method!r}")
+    sel = np.arange(system.n, dtype=np.intp) if rows is None else rows
     if method == "modal":
-        return HarmonicResult(speeds=w, response=_modal_response(system, w, f, scale_with_speed_squared))
-    g = np.zeros((system.n, system.n)) if system.gyroscopic is None else system.gyroscopic
-    out = np.empty((w.size, system.n), dtype=np.complex128)
-    for b in range(0, w.size, _BATCH):
-        wb = w[b : b + _BATCH, None, None]
-        dyn = system.stiffness - wb**2 * system.mass + 1j * wb * (system.damping_matrix + wb * g)
-        rhs = np.broadcast_to(f, (wb.shape[0], system.n)).copy()
-        if scale_with_speed_squared:
-            rhs *= wb[:, :, 0] ** 2
-        out[b : b + _BATCH] = np.linalg.solve(dyn, rhs[..., None])[..., 0]
-    return HarmonicResult(speeds=w, response=out)
+        return _modal_sweep(system, w, f, squared, sel)
+    return _direct_sweep(system, w, f, squared, sel)
 
 
-def _modal_response(system: SecondOrderSystem, w: FloatArray, f: ComplexArray, squared: bool) -> ComplexArray:
+def _direct_sweep(
+    system: SecondOrderSystem, w: FloatArray, f: ComplexArray, squared: bool, rows: npt.NDArray[np.intp]
+) -> ComplexArray:
+    """One LU solve per speed (one ``n x n`` complex work matrix, refilled in place)."""
+    n = system.n
+    out = np.empty((w.size, rows.size), dtype=np.complex128)
+    m, k, c = system.mass, system.stiffness, system.damping_matrix
+    g = system.gyroscopic
+    dyn = np.empty((n, n), dtype=np.complex128)
+    re, im = dyn.real, dyn.imag
+    for i, speed in enumerate(w):
+        np.multiply(m, -(speed**2), out=re)  # K - W^2 M
+        re += k
+        if g is None:
+            np.multiply(c, speed, out=im)  # W (C + W G)
+        else:
+            np.multiply(g, speed, out=im)
+            im += c
+            im *= speed
+        q = np.linalg.solve(dyn, f)
+        out[i] = q[rows] * (speed**2 if squared else 1.0)
+    return out
+
+
+#: Speeds per block of the modal sum: bounds its ``(block, 2 n)`` complex work array.
+_MODAL_BLOCK = 64
+
+
+def _modal_sweep(
+    system: SecondOrderSystem, w: FloatArray, f: ComplexArray, squared: bool, rows: npt.NDArray[np.intp]
+) -> ComplexArray:
     """Same solve through one eigendecomposition of the speed-linearised pencil (no solve per speed).
 
     ``K + i W C - W^2 (M - i G)`` is quadratic in the speed ``W``; with ``p = W q`` it becomes ``A - W B`` with
-    ``A = [[K, 0], [0, I]]``, ``B = [[-i C, M - i G], [I, 0]]``. With ``B^-1 A = V diag(lam) V^-1``,
-    ``[q; p] = V diag(1 / (lam - W)) V^-1 B^-1 [F; 0]``: one ``2n`` eigenproblem, then ``O(n^2)`` per speed.
+    ``A = [[K, 0], [0, I]]``, ``B = [[-i C, M - i G], [I, 0]]``, and ``B^-1 = [[0, I], [P, i P C]]`` with
+    ``P = (M - i G)^-1``, so ``B^-1 A = [[0, I], [P K, i P C]]`` and ``B^-1 [F; 0] = [0; P F]`` come from one
+    ``n x n`` solve. With ``B^-1 A = V diag(lam) V^-1``, ``q_d = sum_j V_dj c_j / (lam_j - W)`` with
+    ``c = V^-1 [0; P F]``: one ``2n`` eigenproblem, then ``O(n k)`` per speed for the ``k`` requested DOFs,
+    summed in blocks of speeds (no ``(s, 2n)`` or ``(s, n)`` temporary).
     """
     n = system.n
-    g = np.zeros((n, n)) if system.gyroscopic is None else system.gyroscopic
-    eye, zero = np.eye(n), np.zeros((n, n))
-    a = np.block([[system.stiffness, zero], [zero, eye]]).astype(np.complex128)
-    b = np.block([[-1j * system.damping_matrix, system.mass - 1j * g], [eye, zero]])
-    lam, vec = np.linalg.eig(np.linalg.solve(b, a))
-    coef = np.linalg.solve(vec, np.linalg.solve(b, np.concatenate([f, np.zeros(n)])))
-    scale = w**2 if squared else np.ones_like(w)
-    modal = coef[None, :] / (lam[None, :] - w[:, None]) * scale[:, None]
-    return np.asarray(modal @ vec[:n].T, dtype=np.complex128)
+    mg = system.mass.astype(np.complex128)
+    if system.gyroscopic is not None:
+        mg.imag -= system.gyroscopic
+    rhs = np.empty((n, 2 * n + 1), dtype=np.complex128)
+    rhs[:, :n] = system.stiffness
+    rhs[:, n : 2 * n] = 1j * system.damping_matrix
+    rhs[:, 2 * n] = f
+    sol = np.linalg.solve(mg, rhs)  # [P K, i P C, P F]
+    del mg, rhs
+    pencil = np.zeros((2 * n, 2 * n), dtype=np.complex128)
+    pencil[n:] = sol[:, : 2 * n]
+    pf = sol[:, 2 * n].copy()
+    del sol
+    pencil[np.arange(n), np.arange(n, 2 * n)] = 1.0
+    lam, vec = np.linalg.eig(pencil)
+    del pencil
+    y = np.zeros(2 * n, dtype=np.complex128)
+    y[n:] = pf
+    coef = np.linalg.solve(vec, y)
+    weights = vec[rows].T * coef[:, None]  # (2n, k): V_dj c_j
+    del vec
+    out = np.empty((w.size, rows.size), dtype=np.complex128)  # allocated once the 2n x 2n matrices are freed
+    # lam_j - W_i for a block of speeds as the product [1, -W_i] @ [lam; 1] (exact: products with 1), then an
+    # elementwise reciprocal: a broadcast column or a real operand in a ufunc would make numpy allocate
+    # iteration buffers of ~0.1-0.2 MB per call (measured with tracemalloc)
+    m = min(_MODAL_BLOCK, w.size)
+    block, left, right = (np.empty(shape, dtype=np.complex128) for shape in ((m, 2 * n), (m, 2), (2, 2 * n)))
+    right[0], right[1] = lam, 1.0
+    left[:, 0] = 1.0
+    scale = (w**2 if squared else np.ones_like(w)).astype(np.complex128)
+    for b in range(0, w.size, _MODAL_BLOCK):
+        e = min(b + _MODAL_BLOCK, w.size)
+        t, o = block[: e - b], out[b:e]
+        left[: e - b, 1] = -w[b:e]
+        np.matmul(left[: e - b], right, out=t)
+        np.reciprocal(t, out=t)
+        np.matmul(t, weights, out=o)
+        np.multiply(o, scale[b:e, None], out=o)
+    return out
 
 
 def static_response(system: SecondOrderSystem, force: npt.ArrayLike) -> FloatArray:
@@ -215,18 +283,19 @@ def run_unbalance_response(rotor: FERotor, speeds: npt.ArrayLike, *, method: str
     system = SecondOrderSystem(
         mass=fe.mass[ix], stiffness=fe.stiffness[ix], damping=fe.damping[ix], gyroscopic=fe.gyroscopic[ix]
     )
+    node_positions = fe.node_positions
+    del fe, ix  # the full 6-DOF-per-node matrices are not needed during the sweep
     pos = {int(d): i for i, d in enumerate(lat)}
     force = np.zeros(lat.size, dtype=np.complex128)
     for u in rotor.unbalances:
         force += unbalance_force(lat.size, pos[6 * u.node], pos[6 * u.node + 1], u.mass * u.radius, u.phase)
-    res = harmonic_response(system, speeds, force, method=method)
+    w = np.atleast_1d(np.asarray(speeds, dtype=np.float64))
+    if w.ndim != 1 or not np.all(np.isfinite(w)):
+        raise ValueError("speeds must be a finite 1-D array [rad/s]")
     ix_x = np.array([pos[6 * i] for i in range(rotor.n_nodes)], dtype=np.intp)
-    return UnbalanceResponseResult(
-        speeds=res.speeds,
-        node_positions=fe.node_positions,
-        x=res.response[:, ix_x],
-        y=res.response[:, ix_x + 1],
-    )
+    out = _sweep(system, w, force, True, np.concatenate([ix_x, ix_x + 1]), method)
+    nn = rotor.n_nodes
+    return UnbalanceResponseResult(speeds=w, node_positions=node_positions, x=out[:, :nn], y=out[:, nn:])
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
