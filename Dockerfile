@@ -1,16 +1,22 @@
 # syntax=docker/dockerfile:1
-# rotorlab's dashboard in a container.
+# rotorlab's dashboard in a container, served by app/server.py (the one way to serve; README.md "Serving").
 #   docker build -t rotorlab .
-#   docker run -p 5006:5006 -e BOKEH_ALLOW_WS_ORIGIN=rotorlab.example.org rotorlab
-# BOKEH_ALLOW_WS_ORIGIN is the comma-separated list of host[:port] the browser uses to reach the app (Bokeh's
-# --allow-websocket-origin); set it to the public host behind a proxy. Panel's admin page stays off.
+#   docker run -p 5006:5006 -e ROTORLAB_ALLOW_WEBSOCKET_ORIGIN=rotorlab.example.org rotorlab
+# ROTORLAB_ALLOW_WEBSOCKET_ORIGIN is the comma-separated list of host[:port] the browser uses to reach the app;
+# set it to the public host behind a proxy. The other ROTORLAB_* variables below are the defaults; bad values
+# stop the container at start with a message naming the variable. Panel's admin page and REST endpoints stay off.
 FROM python:3.11-slim
 
 ENV PYTHONDONTWRITEBYTECODE=1 \
     PYTHONUNBUFFERED=1 \
     PIP_NO_CACHE_DIR=1 \
     PIP_DISABLE_PIP_VERSION_CHECK=1 \
-    BOKEH_ALLOW_WS_ORIGIN=localhost:5006,127.0.0.1:5006
+    ROTORLAB_ADDRESS=0.0.0.0 \
+    ROTORLAB_PORT=5006 \
+    ROTORLAB_ALLOW_WEBSOCKET_ORIGIN=localhost:5006,127.0.0.1:5006 \
+    ROTORLAB_NUM_PROCS=1 \
+    ROTORLAB_NUM_THREADS=4 \
+    ROTORLAB_SESSION_BUDGET=20
 
 WORKDIR /srv/rotorlab
 
@@ -26,6 +32,6 @@ USER 10001
 
 EXPOSE 5006
 HEALTHCHECK --interval=30s --timeout=5s --start-period=60s --retries=3 \
-    CMD ["python", "-c", "import urllib.request as u; u.urlopen('http://127.0.0.1:5006/liveness', timeout=4)"]
+    CMD ["python", "-c", "import os, urllib.request as u; u.urlopen('http://127.0.0.1:%s/liveness' % os.environ['ROTORLAB_PORT'], timeout=4)"]
 
-CMD ["panel", "serve", "app/main.py", "--address", "0.0.0.0", "--port", "5006", "--liveness", "--index", "main", "--num-threads", "4"]
+CMD ["python", "-m", "app.server"]

@@ -9,7 +9,7 @@ ROTORLAB_ADDRESS ?= localhost
 ROTORLAB_PORT    ?= 5006
 CHROMIUM ?= /usr/bin/chromium
 
-.PHONY: run test lint screenshot bench bench-env lock clean
+.PHONY: run test lint screenshot bench bench-env lock clean loadtest audit
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -24,9 +24,19 @@ $(VENV)/.installed-test: $(BIN)/python pyproject.toml constraints.txt
 	$(BIN)/python -m pip install --quiet -c constraints.txt -e '.[test]'
 	touch $@ $(VENV)/.installed-run
 
+# Served by app/server.py, as in the container: every ROTORLAB_* variable of README.md "Serving" applies.
 run: $(VENV)/.installed-run
-	$(BIN)/panel serve app/main.py --address $(ROTORLAB_ADDRESS) --port $(ROTORLAB_PORT) \
-		--liveness --index main --num-threads 4
+	ROTORLAB_ADDRESS=$(ROTORLAB_ADDRESS) ROTORLAB_PORT=$(ROTORLAB_PORT) $(BIN)/python -m app.server
+
+# 20 sessions x 60 s on loopback, then 100 opened and closed (about 4 minutes; stops by itself).
+loadtest: $(VENV)/.installed-run
+	$(BIN)/python benchmarks/bench_load.py
+
+# pip-audit of the lock, in its own environment (it never touches .venv); --strict: a package it cannot look up
+# (no route to the vulnerability database) fails the target instead of passing silently.
+audit:
+	[ -x .venv-audit/bin/pip-audit ] || { $(PYTHON) -m venv .venv-audit && .venv-audit/bin/python -m pip install --quiet pip-audit; }
+	.venv-audit/bin/pip-audit --requirement constraints.txt --no-deps --disable-pip --strict --progress-spinner off
 
 $(CHROMIUM):
 	apt-get update -qq

@@ -188,7 +188,8 @@ class Session:
         from tornado.httpclient import AsyncHTTPClient, HTTPRequest
         from tornado.websocket import websocket_connect
 
-        html = (await AsyncHTTPClient().fetch(f"{self.base}/main?model={self.model}", request_timeout=60)).body
+        client = AsyncHTTPClient(max_clients=64)  # Tornado's default of 10 would queue the 11th session
+        html = (await client.fetch(f"{self.base}/main?model={self.model}", request_timeout=120)).body
         match = re.search(rb'"token":\s*"([^"]+)"', html)
         if match is None:
             raise RuntimeError("no session token in the page")
@@ -295,11 +296,17 @@ class LoadResult:
     rss: list[tuple[float, int]] = field(default_factory=list)
 
 
-async def _user(index: int, base: str, model: str, stop: float, result: LoadResult, rng: random.Random) -> None:
+async def _user(
+    index: int, base: str, model: str, opened: asyncio.Barrier, duration: float, result: LoadResult, rng: random.Random
+) -> None:
     session = Session(base, model)
     try:
-        await session.open()
+        try:
+            await session.open()
+        finally:
+            await opened.wait()  # the fixed time starts when every session is open (or failed to open)
         await asyncio.sleep(2.0 + rng.random())  # the first page's own computations
+        stop = time.perf_counter() + duration
         while time.perf_counter() < stop and not session.closed:
             latency = await session.move(rng)
             if latency is None:
@@ -327,9 +334,9 @@ async def load_phase(server: Server, sessions: int, duration: float, models: lis
     result = LoadResult()
     stop_rss = asyncio.Event()
     sampler = asyncio.create_task(_sample_rss(server, result, stop_rss))
-    stop = time.perf_counter() + duration
+    opened = asyncio.Barrier(sessions)
     rngs = [random.Random(seed + i) for i in range(sessions)]
-    users = [_user(i, server.base, models[i % len(models)], stop, result, rngs[i]) for i in range(sessions)]
+    users = [_user(i, server.base, models[i % len(models)], opened, duration, result, rngs[i]) for i in range(sessions)]
     await asyncio.gather(*users)
     stop_rss.set()
     await sampler

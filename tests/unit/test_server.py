@@ -1,0 +1,211 @@
+"""app.server (the one way to serve) and app.limits: configuration checks, the command, and the served app.
+
+The configuration tests are pure. The served tests start ``python -m app.server`` on a free loopback port
+(once for the module) and check what a visitor can reach: the app and /liveness, nothing else (no admin page,
+no REST endpoint, no file outside the static folders), and, with ROTORLAB_MAX_SESSIONS=1, the second visitor
+gets the "laboratory full" notice instead of the app. The websocket client is the load test's
+(benchmarks/bench_load.py): it speaks Bokeh's protocol as a browser does.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import importlib.util
+import math
+import sys
+from collections.abc import Iterator
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+from typing import Any
+
+import pytest
+import requests
+
+from app import limits, server
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+# ----------------------------------------------------------------------------------------------- config
+def test_defaults() -> None:
+    config = server.config_from_env({})
+    assert config == server.ServerConfig(allow_websocket_origin=("localhost:5006", "127.0.0.1:5006"))
+    assert config.session_budget == limits.DEFAULT_SESSION_BUDGET and config.max_sessions is None
+
+
+def test_every_variable_is_read() -> None:
+    env = {
+        "ROTORLAB_ADDRESS": "0.0.0.0",
+        "ROTORLAB_PORT": "8080",
+        "ROTORLAB_ALLOW_WEBSOCKET_ORIGIN": "lab.example.org, *.example.org:443 ,lab.example.org",
+        "ROTORLAB_NUM_PROCS": "2",
+        "ROTORLAB_NUM_THREADS": "8",
+        "ROTORLAB_SESSION_BUDGET": "12.5",
+        "ROTORLAB_MAX_SESSIONS": "40",
+    }
+    config = server.config_from_env(env)
+    assert config == server.ServerConfig(
+        address="0.0.0.0", port=8080, allow_websocket_origin=("lab.example.org", "*.example.org:443"),
+        num_procs=2, num_threads=8, session_budget=12.5, max_sessions=40,
+    )  # fmt: skip
+    cmd = server.panel_command(config)
+    assert cmd[cmd.index("--port") + 1] == "8080" and cmd[cmd.index("--num-procs") + 1] == "2"
+    assert [cmd[i + 1] for i, a in enumerate(cmd) if a == "--allow-websocket-origin"] == list(
+        config.allow_websocket_origin
+    )
+    assert "--liveness" in cmd and "--admin" not in cmd and "--num-threads" not in cmd
+    assert cmd[cmd.index("--setup") + 1] == str(ROOT / "app" / "server.py")
+    for flag in (
+        "--check-unused-sessions",
+        "--unused-session-lifetime",
+        "--keep-alive",
+        "--websocket-max-message-size",
+    ):
+        assert int(cmd[cmd.index(flag) + 1]) > 0
+    child = server.server_environment(config, {**env, "BOKEH_ALLOW_WS_ORIGIN": "*"})
+    assert "BOKEH_ALLOW_WS_ORIGIN" not in child and child["ROTORLAB_MAX_SESSIONS"] == "40"
+
+
+def test_legacy_bokeh_origin_variable_is_read_when_ours_is_unset() -> None:
+    config = server.config_from_env({"BOKEH_ALLOW_WS_ORIGIN": "old.example.org"})
+    assert config.allow_websocket_origin == ("old.example.org",)
+
+
+@pytest.mark.parametrize(
+    ("name", "value", "message"),
+    [
+        ("ROTORLAB_PORT", "http", r"ROTORLAB_PORT must be an integer in \[1, 65535\], got 'http'"),
+        ("ROTORLAB_PORT", "70000", r"ROTORLAB_PORT must be an integer in \[1, 65535\]"),
+        ("ROTORLAB_PORT", "-1", r"ROTORLAB_PORT must be an integer"),
+        ("ROTORLAB_ADDRESS", "my host", r"ROTORLAB_ADDRESS must be an IP address or a host name"),
+        ("ROTORLAB_ALLOW_WEBSOCKET_ORIGIN", "*", r"'\*' is refused"),
+        ("ROTORLAB_ALLOW_WEBSOCKET_ORIGIN", "https://lab.example.org", r"without scheme or path"),
+        ("ROTORLAB_ALLOW_WEBSOCKET_ORIGIN", "lab.example.org/app", r"without scheme or path"),
+        ("ROTORLAB_ALLOW_WEBSOCKET_ORIGIN", "lab.example.org:99999", r"host\[:port\]"),
+        ("ROTORLAB_NUM_PROCS", "0", r"ROTORLAB_NUM_PROCS must be an integer in \[1, 32\]"),
+        ("ROTORLAB_NUM_PROCS", "2.5", r"ROTORLAB_NUM_PROCS must be an integer"),
+        ("ROTORLAB_NUM_THREADS", "100", r"ROTORLAB_NUM_THREADS must be an integer in \[0, 64\]"),
+        ("ROTORLAB_SESSION_BUDGET", "nan", r"ROTORLAB_SESSION_BUDGET must be a number of seconds in \[0.5, 600\]"),
+        ("ROTORLAB_SESSION_BUDGET", "1e9", r"ROTORLAB_SESSION_BUDGET must be a number of seconds"),
+        ("ROTORLAB_SESSION_BUDGET", "soon", r"got 'soon'"),
+        ("ROTORLAB_MAX_SESSIONS", "0", r"ROTORLAB_MAX_SESSIONS must be an integer in \[1, 10000\]"),
+    ],
+)
+def test_bad_values_are_named(name: str, value: str, message: str) -> None:
+    with pytest.raises(server.ConfigError, match=message):
+        server.config_from_env({name: value})
+
+
+def test_main_reports_a_bad_value_without_traceback(capsys: pytest.CaptureFixture[str]) -> None:
+    assert server.main([], {"ROTORLAB_PORT": "x"}) == 2
+    err = capsys.readouterr().err
+    assert "configuration error: ROTORLAB_PORT" in err and "Traceback" not in err
+    assert server.main(["--check"], {}) == 0
+    assert "panel serve" in capsys.readouterr().out
+    assert server.main(["--verbose"], {}) == 2
+
+
+# ----------------------------------------------------------------------------------------------- limits
+def test_budget_and_sizes() -> None:
+    assert limits.session_budget({}) == limits.DEFAULT_SESSION_BUDGET
+    assert limits.session_budget({limits.BUDGET_ENV: "3"}) == 3.0
+    with pytest.raises(limits.LimitError, match=r"\[0.5, 600\]"):
+        limits.session_budget({limits.BUDGET_ENV: "inf"})
+    assert limits.compute_threads({limits.COMPUTE_THREADS_ENV: "0"}) == limits.DEFAULT_COMPUTE_THREADS
+    assert limits.check_size("speeds", 40, limits.MAX_SPEEDS) == 40
+    for bad in (0, limits.MAX_SPEEDS + 1, 2.0, True, math.nan):
+        with pytest.raises(limits.SizeLimitError, match=rf"speeds must be an integer in \[1, {limits.MAX_SPEEDS}\]"):
+            limits.check_size("speeds", bad, limits.MAX_SPEEDS)  # type: ignore[arg-type]
+
+
+def _in_thread(coroutine: Any) -> Any:
+    """Run a coroutine on its own loop in a worker thread (a browser test may leave a loop in this one)."""
+    with ThreadPoolExecutor(max_workers=1) as pool:
+        return pool.submit(asyncio.run, coroutine).result(timeout=60)
+
+
+def test_run_within_budget_returns_or_tells_the_user() -> None:
+    import time
+
+    async def scenario() -> tuple[int, str]:
+        quick = await limits.run_within_budget(sum, [1, 2, 3], budget=5.0)
+        try:
+            await limits.run_within_budget(time.sleep, 1.0, budget=0.1)
+        except limits.BudgetExceeded as exc:
+            return quick, str(exc)
+        return quick, ""
+
+    quick, message = _in_thread(scenario())
+    assert quick == 6
+    assert "longer than the server's budget of 0.1 s" in message and "Traceback" not in message
+
+
+# ----------------------------------------------------------------------------------------------- served
+def _bench_load() -> Any:
+    spec = importlib.util.spec_from_file_location("bench_load", ROOT / "benchmarks" / "bench_load.py")
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    sys.modules["bench_load"] = module
+    spec.loader.exec_module(module)
+    return module
+
+
+@pytest.fixture(scope="module")
+def served() -> Iterator[Any]:
+    bench = _bench_load()
+    with bench.Server({"ROTORLAB_MAX_SESSIONS": "1"}) as running:
+        yield bench, running
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    "path",
+    ["/admin", "/admin/", "/rest", "/rest/session_info", "/api", "/metrics", "/docs", "/debug", "/main/admin",
+     "/static/../pyproject.toml", "/static/%2e%2e/%2e%2e/pyproject.toml", "/app/server.py", "/assets/presets",
+     "/panel-preview", "/components/app/server.py"],
+)  # fmt: skip
+def test_no_endpoint_beyond_the_app_and_liveness(served: Any, path: str) -> None:
+    _, running = served
+    reply = requests.get(running.base + path, timeout=30, allow_redirects=False)
+    # 404; 403 where Tornado's static handler refuses a path outside its folder; 400 from Panel's /components/
+    # handler (it serves registered components' resources only); never a file's content
+    expected = {404} | ({403} if "%2e" in path else set()) | ({400} if path.startswith("/components/") else set())
+    assert reply.status_code in expected, reply.status_code
+    assert "[build-system]" not in reply.text and "def main" not in reply.text
+
+
+@pytest.mark.slow
+def test_the_app_and_liveness_answer(served: Any) -> None:
+    _, running = served
+    assert requests.get(running.base + "/liveness", timeout=30).status_code == 200
+    assert requests.get(running.base + "/liveness", params={"endpoint": "/main"}, timeout=60).json() == {"/main": True}
+
+
+@pytest.mark.slow
+def test_visitors_beyond_max_sessions_get_a_notice(served: Any) -> None:
+    bench, running = served
+
+    def texts(session: Any) -> str:
+        values = []
+        for model in session.doc.models:
+            for name in ("text", "object"):
+                value = getattr(model, name, None)
+                if isinstance(value, str):
+                    values.append(value)
+        return "\n".join(values)
+
+    async def scenario() -> tuple[str, str, int]:
+        first, second = bench.Session(running.base, "delaval"), bench.Session(running.base, "delaval")
+        await first.open()
+        await second.open()
+        await asyncio.sleep(2.0)  # the notice replaces the page on the next tick
+        result = texts(first), texts(second), len(second.doc.roots) > 0
+        await first.close()
+        await second.close()
+        return result
+
+    first_text, second_text, second_roots = _in_thread(scenario())
+    assert "laboratory is full" not in first_text and "crack" in first_text.lower()
+    assert "The laboratory is full: this server takes 1 people at a time" in second_text
+    assert "crack" not in second_text.lower()  # none of the app's widgets or notes: the page was replaced
+    assert not [line for line in running.errors() if "full" in line]
