@@ -1,8 +1,8 @@
 """Command-line interface: ``rotorlab delaval ...`` analyses to CSV, and ``rotorlab serve`` for the dashboard.
 
 The CLI speaks SI units like the library, with rpm accepted where a speed range is asked for (``--rpm``).
-``rotorlab serve`` starts ``panel serve`` on the dashboard of a source checkout in a subprocess, so that this
-package never imports the web stack.
+``rotorlab serve`` starts ``python -m app.server`` (the one way to serve, configured by the ``ROTORLAB_*``
+environment variables) from a source checkout in a subprocess, so that this package never imports the web stack.
 """
 
 from __future__ import annotations
@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import csv
 import math
+import os
 import subprocess
 import sys
 from collections.abc import Sequence
@@ -85,12 +86,23 @@ def _cmd_time(ns: argparse.Namespace, out: TextIO) -> None:
     _write(out, ["t_s", "x_m", "y_m", "z_m"], [res.t, res.x, res.y, res.z])
 
 
+def serve_command(ns: argparse.Namespace) -> tuple[list[str], dict[str, str], Path]:
+    """Command, environment and working folder of ``rotorlab serve``: ``python -m app.server`` of the checkout,
+    with ``--address``/``--port`` given as ROTORLAB_ADDRESS/ROTORLAB_PORT (the other ROTORLAB_* pass through)."""
+    root = Path(__file__).resolve().parents[2]
+    if not (root / "app" / "server.py").is_file():
+        raise SystemExit("rotorlab serve needs a source checkout (app/server.py next to src/); see README.md")
+    env = dict(os.environ)
+    if ns.address is not None:
+        env["ROTORLAB_ADDRESS"] = ns.address
+    if ns.port is not None:
+        env["ROTORLAB_PORT"] = str(ns.port)
+    return [sys.executable, "-m", "app.server"], env, root
+
+
 def _cmd_serve(ns: argparse.Namespace, out: TextIO) -> None:
-    app = Path(__file__).resolve().parents[2] / "app" / "main.py"
-    if not app.is_file():
-        raise SystemExit("rotorlab serve needs a source checkout (app/main.py next to src/); see README.md")
-    cmd = [sys.executable, "-m", "panel", "serve", str(app), "--address", ns.address, "--port", str(ns.port)]
-    raise SystemExit(subprocess.call([*cmd, "--liveness", "--index", "main"]))
+    cmd, env, root = serve_command(ns)
+    raise SystemExit(subprocess.call(cmd, env=env, cwd=root))
 
 
 def _cmd_sweep(ns: argparse.Namespace, out: TextIO) -> None:
@@ -126,8 +138,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--start", choices=("rest", "steady"), default="rest", help="initial state")
     p.set_defaults(func=_cmd_time)
     serve = sub.add_parser("serve", help="serve the dashboard (source checkout)")
-    serve.add_argument("--address", default="localhost")
-    serve.add_argument("--port", type=int, default=5006)
+    serve.add_argument("--address", default=None, help="interface (default: ROTORLAB_ADDRESS or localhost)")
+    serve.add_argument("--port", type=int, default=None, help="TCP port (default: ROTORLAB_PORT or 5006)")
     serve.set_defaults(func=_cmd_serve)
     from rotorlab._sweep_cli import add_arguments as _sweep_arguments
 

@@ -38,3 +38,30 @@ def test_invalid_depth_is_a_message_not_a_traceback(capsys):
     assert main(["delaval", "eigen", "--crack-depth", "0.75"], out=io.StringIO()) == 2
     err = capsys.readouterr().err
     assert "crack_depth" in err and "Traceback" not in err
+
+
+def test_serve_runs_app_server_with_address_and_port_in_the_environment(monkeypatch: pytest.MonkeyPatch) -> None:
+    from rotorlab.cli import build_parser, serve_command
+
+    monkeypatch.setenv("ROTORLAB_SESSION_BUDGET", "7")
+    cmd, env, root = serve_command(build_parser().parse_args(["serve", "--address", "0.0.0.0", "--port", "8123"]))
+    assert cmd[1:] == ["-m", "app.server"] and (root / "app" / "server.py").is_file()
+    assert env["ROTORLAB_ADDRESS"] == "0.0.0.0" and env["ROTORLAB_PORT"] == "8123"
+    assert env["ROTORLAB_SESSION_BUDGET"] == "7"  # the other variables pass through
+    monkeypatch.delenv("ROTORLAB_PORT", raising=False)
+    _, env, _ = serve_command(build_parser().parse_args(["serve"]))
+    assert "ROTORLAB_PORT" not in env  # no option: app.server's default (or the caller's variable) applies
+
+
+def test_serve_reports_a_bad_port_without_traceback() -> None:
+    import subprocess
+    import sys
+
+    from rotorlab.cli import build_parser, serve_command
+
+    cmd, env, root = serve_command(build_parser().parse_args(["serve"]))
+    result = subprocess.run(
+        [*cmd, "--check"], env={**env, "ROTORLAB_PORT": "99999"}, cwd=root, capture_output=True, text=True, timeout=60
+    )
+    assert result.returncode == 2 and "ROTORLAB_PORT must be an integer" in result.stderr
+    assert "Traceback" not in result.stderr and cmd[0] == sys.executable
