@@ -156,6 +156,34 @@ def test_hht_alpha_damps_unresolved_modes_only() -> None:
     assert np.abs(plain.displacement[-20:, 1]).max() > 0.5  # average acceleration: no damping
 
 
+def test_kernel_ignores_stale_heap() -> None:
+    """Regression: the compiled loop must not read a work buffer it never wrote.
+
+    Without a local block the kernel used an uninitialised (np.empty) buffer times a zero correction; a NaN
+    left on the heap by earlier code turned the step into NaN (status "non-finite") in grouped test runs only.
+    Freeing NaN-filled arrays allocated by numba (the kernel's allocator) right before the run reproduced it
+    20 times in 20 on the old kernel.
+    """
+    from numba import njit
+
+    @njit
+    def leave_nans(k: int) -> float:  # allocate NaN arrays of the kernel's buffer sizes, then free them
+        arrs = [np.full(1 + i % 3, np.nan) for i in range(k)]
+        return float(sum([a.size for a in arrs]))
+
+    system = SecondOrderSystem(mass=np.eye(2), stiffness=np.diag([1.0, 4.0e4]), gyroscopic=np.array([[0.0, 1e-3],
+                               [-1e-3, 0.0]]))  # fmt: skip
+    for drive in (ConstantSpeed(speed=0.0), SpeedRamp(start_speed=0.0, end_speed=5.0, acceleration=1.0)):
+        for _ in range(3):
+            leave_nans(64)
+            res = integrate_newmark(
+                system, _zero_load(2), drive, 5.0, initial_state=([1.0, 1.0], [0.0, 0.0]), time_step=0.05,
+                options=NewmarkOptions(alpha=-0.1),
+            )  # fmt: skip
+            assert res.success, res.message
+            assert np.all(np.isfinite(res.displacement))
+
+
 def test_free_spin_constant_torque_is_exact() -> None:
     system = SecondOrderSystem(mass=np.eye(1), stiffness=np.eye(1))
     spin = FreeSpin(inertia=0.5, torque=lambda w: 2.0, initial_speed=1.0, initial_angle=0.3)

@@ -279,10 +279,14 @@ def advance(  # type: ignore[no-untyped-def]  # noqa: PLR0913, PLR0915, C901
     out_d, out_v, out_a, save_dofs = out
     n, p = base.shape[0], lmap.shape[0]
     d, v, a, f_ext, f_int = state[0].copy(), state[1].copy(), state[2].copy(), state[3].copy(), state[4].copy()
-    dp, vp, x, rhs, y = np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n)
-    d1, d_new, u, tmp, scratch = np.empty(n), np.empty(n), np.zeros(n), np.empty(n), np.empty(tmat.shape[0])
-    ly, lu, ld, wp, wz = np.empty(p), np.zeros(p), np.empty(p), np.empty(p), np.empty(p)
-    cap, corr, dk = np.empty((p, p)), np.zeros((p, p)), np.empty((p, p))
+    # Work buffers zeroed, not np.empty: without a local block ``ly`` is never computed but enters
+    # ``_correct`` as ``corr (ly - delta lu)`` with ``corr = 0``, and 0 * (a stale NaN/inf of the heap) is NaN:
+    # the run then stopped as "non-finite" depending on what the process had freed before (the flaky
+    # test_hht_alpha_damps_unresolved_modes_only; tests/unit/test_newmark.py::test_kernel_ignores_stale_heap).
+    dp, vp, x, rhs, y = np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n)
+    d1, d_new, u, tmp, scratch = np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(tmat.shape[0])
+    ly, lu, ld, wp, wz = np.zeros(p), np.zeros(p), np.zeros(p), np.zeros(p), np.zeros(p)
+    cap, corr, dk = np.zeros((p, p)), np.zeros((p, p)), np.zeros((p, p))
     n_refresh, n_its, max_step = 0, 0, 0
     h2b, h1g = h * h * (0.5 - beta), h * (1.0 - gamma)
     for j in range(forces.shape[0]):
