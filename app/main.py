@@ -20,6 +20,7 @@ if str(_ROOT) not in sys.path:  # `panel serve app/main.py` puts only app/ on sy
 
 import panel as pn  # noqa: E402
 import panel_material_ui as pmui  # noqa: E402
+from panel.util import edit_readonly  # noqa: E402
 from panel_material_ui.template.base import Page  # noqa: E402
 
 from app.common import download_buttons, link_url  # noqa: E402
@@ -244,14 +245,22 @@ def create_app() -> Page:
     about = pmui.Card(pn.pane.Markdown(ABOUT, sizing_mode="stretch_width"), title="About / how to use",
                       collapsed=False, sizing_mode="stretch_width", margin=(5, 5))  # fmt: skip
     main = pmui.Column(about, switcher.main, sizing_mode="stretch_width", stylesheets=[css])
-    return Page(
+    page = Page(
         title=TITLE,
         sidebar=[switcher.selector, switcher.sidebar],
         main=[main],
         sidebar_width=330,
         logo=str(ASSETS / "logo.svg"),
         favicon=str(ASSETS / "logo.svg"),
+        busy_indicator=None,
     )
+    # The template follows pn.state.busy, which flips twice per browser event; each flip re-sets a property of
+    # the page's root component, and Panel then walks every model of the document (panel/reactive.py,
+    # _patch_datamodel_ref): ~40 % of the server's time per slider step here (py-spy). The views show their own
+    # busy indicators (``loading`` on what is being recomputed), so the template's is switched off.
+    with edit_readonly(page):
+        page.busy = False
+    return page
 
 
 if pn.state.served:

@@ -249,10 +249,15 @@ def press(page: Any, slider: Any, key: str, quiet: float) -> dict[str, float]:
     raise TimeoutError(f"no quiet window within {UPDATE_TIMEOUT} s after {key}")
 
 
+def probe() -> str:
+    """The init script with the column-name prefixes of the view groups filled in."""
+    return PROBE.replace("MAPS", repr(list(MAP_PREFIXES))).replace("STEADY", repr(list(STEADY_PREFIXES)))
+
+
 def _open(browser: Any, url: str, model: str, errors: list[str]) -> tuple[Any, Any, float]:
     """A new browser context on ``?model=``: (context, page, seconds to the first page fully rendered)."""
     context = browser.new_context(viewport=VIEWPORT)
-    context.add_init_script(PROBE.replace("MAPS", repr(list(MAP_PREFIXES))).replace("STEADY", repr(list(STEADY_PREFIXES))))
+    context.add_init_script(probe())
     page = context.new_page()
     page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
     page.on("pageerror", lambda e: errors.append(str(e)))

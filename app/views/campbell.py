@@ -124,8 +124,9 @@ class StabilityView(pn.viewable.Viewer):
         blank = plots.StabilityMap(speeds=speeds, depths=compute.MAP_DEPTHS, growth=growth)
         self.sources = plots.sources(plots.stability_data(blank, rotor.crack_depth))
         self.figure = plots.stability_figure(self.sources)
-        self.box = pmui.Column(pn.pane.Bokeh(self.figure, sizing_mode="stretch_width", name="stability"),
-                               sizing_mode="stretch_width")  # fmt: skip
+        # a Bokeh layout, not a pmui one: setting `loading` on a pmui component walks its whole subtree
+        self.box = pn.Column(pn.pane.Bokeh(self.figure, sizing_mode="stretch_width", name="stability"),
+                             sizing_mode="stretch_width")  # fmt: skip
         rotor.param.watch(self.update, "rotor")
         run.param.watch(self.update, "settings")
         self.update()

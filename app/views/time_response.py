@@ -115,7 +115,7 @@ class TimeResponseView(pn.viewable.Viewer):
         self.trajectory = pn.pane.Plotly(plots.trajectory_figure(res.response), sizing_mode="stretch_width",
                                          name="trajectory", config={"displaylogo": False})  # fmt: skip
         self.text = pn.pane.Markdown(time_readout(res), sizing_mode="stretch_width")
-        self.box = pmui.Column(sizing_mode="stretch_width")
+        self.box = pn.Column(sizing_mode="stretch_width")  # a Bokeh layout: `loading` on it is cheap
         rotor.param.watch(self.request, "rotor")
         run.param.watch(self.request, "settings")
 
