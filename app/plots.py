@@ -36,8 +36,11 @@ FloatArray = npt.NDArray[np.float64]
 Columns = dict[str, Any]
 Data = dict[str, Columns]
 
-#: Tick labels of speed and frequency axes in rpm: 43,500 rather than 4.350e+4.
-THOUSANDS = "0,0"
+#: Tick labels of speed and frequency axes in rpm: 43,500 rather than 4.350e+4 (the numeral format; the
+#: HoloViews-based pages import the formatter THOUSANDS, the figures here make one each: a Bokeh model belongs to
+#: one document).
+THOUSANDS_FORMAT = "0,0"
+THOUSANDS = NumeralTickFormatter(format=THOUSANDS_FORMAT)
 #: Most points drawn for one 2-D time trace [-] and for the 3-D trajectory (software WebGL redraws every
 #: vertex, ~0.1 ms each here) [-].
 MAX_TRACE_POINTS = 4000
@@ -165,7 +168,7 @@ def campbell_figure(src: dict[str, ColumnDataSource]) -> Any:
     fig.line(source=src["axial"], color=ORANGE, line_width=2.5, legend_label="longitudinal", **xy)
     fig.scatter(source=src["critical"], marker="diamond", size=11, color="black", legend_label="critical speeds", **xy)
     for axis in (fig.xaxis, fig.yaxis):
-        axis.formatter = NumeralTickFormatter(format=THOUSANDS)
+        axis.formatter = NumeralTickFormatter(format=THOUSANDS_FORMAT)
     _legend(fig)
     fig.add_layout(fig.legend[0], "right")
     return fig
@@ -251,7 +254,7 @@ def stability_figure(src: dict[str, ColumnDataSource]) -> Any:
     fig.line(x="stability_speed", y="stability_depth", source=src["depth"], color="black", line_width=2,
              line_dash="dotted", legend_label="current crack depth")  # fmt: skip
     fig.add_layout(ColorBar(color_mapper=mapper, title="Re λ [1/s]", width=12), "right")
-    fig.xaxis.formatter = NumeralTickFormatter(format=THOUSANDS)
+    fig.xaxis.formatter = NumeralTickFormatter(format=THOUSANDS_FORMAT)
     _legend(fig)
     return fig
 
@@ -313,7 +316,7 @@ def forced_figure(src: dict[str, ColumnDataSource], component: int, *, legend: b
     fig.line(source=src["weight"], color=ORANGE, line_width=2, legend_label="disc weight", **xy)
     fig.vspan(x="forced_resonance", source=src["marks"], color="gray", line_dash="dashed",
               legend_label="resonances of the weight")  # fmt: skip
-    fig.xaxis.formatter = NumeralTickFormatter(format=THOUSANDS)
+    fig.xaxis.formatter = NumeralTickFormatter(format=THOUSANDS_FORMAT)
     _legend(fig)
     fig.legend.visible = legend
     return fig
