@@ -380,8 +380,8 @@ def harmonic_rows(repeat: int) -> list[tuple[str, float, float, str]]:
     amp_ro = np.abs(np.asarray(ross.forced_resp)[6 * MID])
     diff = float(np.max(np.abs(np.abs(res.x[:, MID]) - amp_ro)) / np.max(amp_ro))
     return [
-        ("unbalance response 500 speeds", t_rl, t_ro / t_rl, f"traced peak {m_rl:.1f} MB; max |x6| diff {diff:.1e}"),
-        ("ROSS run_unbalance_response", t_ro, 1.0, f"traced peak {m_ro:.1f} MB ({m_ro / m_rl:.0f}x rotorlab)"),
+        ("unbalance response 500 speeds", t_rl, t_ro / t_rl, f"traced peak {m_rl:.2f} MB; max |x6| diff {diff:.1e}"),
+        ("ROSS run_unbalance_response", t_ro, 1.0, f"traced peak {m_ro:.2f} MB ({m_ro / m_rl:.1f}x rotorlab)"),
     ]
 
 
