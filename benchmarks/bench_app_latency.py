@@ -332,7 +332,11 @@ def main() -> None:
                     print(f"budget of {args.budget:.0f} s spent: {model} skipped", file=sys.stderr)
                     continue
                 t0 = time.monotonic()
-                measure_model(browser, url, model, args.reps, args.quiet, samples)
+                try:
+                    measure_model(browser, url, model, args.reps, args.quiet, samples)
+                except TimeoutError as exc:  # reported, and the other models are still measured
+                    print(f"  {model}: {exc}", file=sys.stderr, flush=True)
+                    continue
                 print(f"  {model}: measured in {time.monotonic() - t0:.0f} s", flush=True)
             browser.close()
     finally:
