@@ -60,11 +60,11 @@ CHROMIUM_ARGS = [
 VIEWPORT = {"width": 1280, "height": 720}
 #: Targets of issue #8 [s].
 TARGETS = {"modal/steady": 0.150, "stability map": 0.150, "transient": 0.400, "first page": 5.0}
-#: Sliders moved per model: (aria label, preferred direction); the direction flips if there is no room.
+#: Sliders moved per model, by the start of their aria label (the widget's label; units may be reworded).
 SLIDERS: dict[str, list[str]] = {
-    "delaval": ["crack depth a/D [-]", "damping ratio ζ [-]", "operating speed Ω [rpm]"],
-    "fe": ["crack depth a/D [-]", "support stiffness log₁₀(k / 1 N/m) [-]", "angular acceleration α [rad/s²]"],
-    "cardan": ["viscosity μ [Pa s]", "motor speed Ω [rpm]", "misalignment angle β [deg]"],
+    "delaval": ["crack depth", "damping ratio", "operating speed"],
+    "fe": ["crack depth", "support stiffness", "angular acceleration"],
+    "cardan": ["viscosity", "motor speed", "misalignment angle"],
 }
 #: Column-name prefixes of the data sources of the modal / steady-state views (all other plots are transient).
 STEADY_PREFIXES = ("campbell_", "forced_", "fe_campbell_", "fe_bode_")
@@ -270,7 +270,10 @@ def measure_model(browser: Any, url: str, model: str, reps: int, quiet: float, s
     context, page, seconds = _open(browser, url, model, errors)  # the first visit in this server process
     samples.add(model, "first page (cold)", seconds)
     for label in SLIDERS[model]:
-        slider = page.get_by_role("slider", name=label)
+        slider = page.get_by_role("slider", name=label)  # a case-insensitive substring of the label
+        if slider.count() != 1:
+            print(f"  {model}: {slider.count()} sliders named '{label}*': skipped", file=sys.stderr)
+            continue
         slider.focus()
         key = _direction(slider, "ArrowRight", reps + 1)
         warm = press(page, slider, key, max(quiet, 2.0))  # warm-up: calibrates the quiet window
@@ -318,6 +321,7 @@ def main() -> None:
     parser.add_argument("--quiet", type=float, default=QUIET, help="shortest quiet window after an update [s]")
     parser.add_argument("--budget", type=float, default=900.0, help="stop after this many seconds [s]")
     args = parser.parse_args()
+    from playwright.sync_api import Error as PlaywrightError
     from playwright.sync_api import sync_playwright
 
     started = time.monotonic()
@@ -334,7 +338,7 @@ def main() -> None:
                 t0 = time.monotonic()
                 try:
                     measure_model(browser, url, model, args.reps, args.quiet, samples)
-                except TimeoutError as exc:  # reported, and the other models are still measured
+                except (TimeoutError, PlaywrightError) as exc:  # reported; the other models are still measured
                     print(f"  {model}: {exc}", file=sys.stderr, flush=True)
                     continue
                 print(f"  {model}: measured in {time.monotonic() - t0:.0f} s", flush=True)
