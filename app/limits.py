@@ -20,6 +20,15 @@ Typical use in a page (the generation counter keeps the newest request)::
         self.message.object = str(exc)       # shown in the page, never a traceback
         return
 
+A result that arrives after its session was closed must not touch the session's document (Bokeh has torn it
+down: ``add_next_tick_callback`` on it raises ``AttributeError ... '_change_callbacks'``). Jobs therefore hand
+their result to :func:`apply_to_session` with the document captured when the request was made::
+
+    doc = pn.state.curdoc                      # at request time, on the event loop
+    ...
+    result = await run_within_budget(fn, settings)
+    apply_to_session(doc, self._show, result)  # _show runs with the document lock, or not at all
+
 This module imports neither panel nor the numerics, so :mod:`app.server` can use it before Panel starts.
 """
 
@@ -49,10 +58,12 @@ __all__ = [
     "MAX_UPLOAD_BYTES",
     "MIN_SESSION_BUDGET",
     "SizeLimitError",
+    "apply_to_session",
     "check_size",
     "compute_pool",
     "compute_threads",
     "run_within_budget",
+    "session_alive",
     "session_budget",
 ]
 
@@ -193,3 +204,51 @@ async def run_within_budget(fn: Callable[..., T], /, *args: Any, budget: float |
             "Choose a smaller case (fewer speeds, a shorter or faster run-up) or try again when fewer people "
             "are computing."
         ) from None
+
+
+def session_alive(doc: Any) -> bool:
+    """Whether ``doc`` is the document of a server session that has not been destroyed.
+
+    Bokeh's ``Document.destroy`` sets the document's ``session_context`` to None and deletes its callback
+    tables; before that, ``ServerSession.destroy`` marks the session ``destroyed``. Either means: gone.
+    """
+    context = getattr(doc, "session_context", None)
+    return context is not None and not context.destroyed
+
+
+def apply_to_session(doc: Any, fn: Callable[..., Any], /, *args: Any, **kwargs: Any) -> bool:
+    """Run ``fn(*args, **kwargs)`` on the next tick of ``doc``'s session, holding its document lock.
+
+    The safe way for a job that finished off the event loop (or after an ``await``) to change a session's
+    views: Bokeh's ``add_next_tick_callback`` takes the document lock and makes ``doc`` Panel's ``curdoc``
+    while ``fn`` runs, so the changes are sent to that browser as one patch. A result for a session that has
+    been closed meanwhile is dropped, never an error: the check is made when the callback is added and again
+    when it runs (both on the event loop, so nothing can destroy the session in between).
+
+    Parameters
+    ----------
+    doc : bokeh.document.Document
+        The session's document, captured when the request was made (``pn.state.curdoc`` at that time): after
+        an ``await`` Panel's ``curdoc`` may be another session's or None.
+    fn : callable
+        What to do with the result; its return value is ignored.
+    *args, **kwargs
+        Its arguments.
+
+    Returns
+    -------
+    bool
+        True if ``fn`` was scheduled, False if the session is gone and the result was dropped.
+    """
+    if not session_alive(doc):
+        return False
+
+    def apply() -> None:
+        if session_alive(doc):
+            fn(*args, **kwargs)
+
+    try:
+        doc.add_next_tick_callback(apply)
+    except (AttributeError, RuntimeError):  # destroyed between the check and here (another thread)
+        return False
+    return True

@@ -17,7 +17,6 @@ import asyncio
 import dataclasses
 import warnings
 from collections.abc import Callable
-from functools import partial
 from typing import Any
 
 import numpy as np
@@ -37,7 +36,7 @@ from app.cardan.forms import (
     load_figure_presets,
 )
 from app.common import download_buttons, link_url
-from app.limits import BudgetExceeded, run_within_budget
+from app.limits import BudgetExceeded, apply_to_session, run_within_budget, session_alive
 from app.units import m_to_mm, rad_s_to_rpm
 from rotorlab.analyses.cardan import CardanResult
 from rotorlab.elements.fluid import LAMINAR_REYNOLDS_LIMIT
@@ -373,13 +372,15 @@ class CardanPage(pn.viewable.Viewer):
                 await asyncio.sleep(SETTLED_DELAY)
                 if generation != self._generation[which]:
                     return
+            if not session_alive(doc):  # the browser left: nobody would see the result
+                return
             payload, message = None, ""
             try:  # in the server's shared compute pool, within its wall-time budget
                 payload = await run_within_budget(fn, settings)
             except BudgetExceeded as exc:
                 message = str(exc)
-            if generation == self._generation[which]:
-                doc.add_next_tick_callback(partial(finish, payload, message))
+            if generation == self._generation[which]:  # dropped if the session was closed meanwhile
+                apply_to_session(doc, finish, payload, message)
 
         pn.state.execute(job)
 

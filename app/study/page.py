@@ -27,7 +27,7 @@ import param
 from panel_material_ui.template.base import Page
 
 from app.common import link_url
-from app.limits import compute_pool
+from app.limits import apply_to_session, compute_pool
 from app.study import compute, plots
 from app.study.compute import StudyOutcome
 from app.study.forms import MAX_CASES, METRICS, NONE, PARAMETERS, StudyForm
@@ -210,23 +210,33 @@ class StudyPage(pn.viewable.Viewer):
             # in the app's shared, bounded compute pool (app.limits); not under its per-request time budget:
             # a study shows its progress and the user may cancel it
             work = functools.partial(compute.run_study, study, progress=self._progress, cancel=stop.is_set)
+            # After each await the views are changed only through apply_to_session (the document lock, and
+            # nothing at all once the session is closed); a closed session's study is cancelled.
             task = asyncio.get_running_loop().run_in_executor(compute_pool(), work)
             while not task.done():
                 await asyncio.wait({task}, timeout=POLL_INTERVAL)
-                self._show_progress()
+                if not apply_to_session(doc, self._show_progress):
+                    stop.set()  # the browser left: free the pool after the running case
             if generation != self._generation:
                 return
             try:
                 outcome = task.result()
             except Exception as exc:  # an error outside the cases (the cases themselves never raise)
-                self.message = f"The study stopped: {type(exc).__name__}: {exc}"
-                self.running = False
-                self._plot_box.loading = False
+                apply_to_session(doc, self._failed, f"The study stopped: {type(exc).__name__}: {exc}")
                 return
-            self._finish(outcome)
-            self._plot_box.loading = False
+            apply_to_session(doc, self._finished, generation, outcome)
 
         pn.state.execute(job)
+
+    def _failed(self, message: str) -> None:
+        self.message = message
+        self.running = False
+        self._plot_box.loading = False
+
+    def _finished(self, generation: int, outcome: StudyOutcome) -> None:
+        if generation == self._generation:  # not replaced by a newer study while waiting for the tick
+            self._finish(outcome)
+            self._plot_box.loading = False
 
     def _finish(self, outcome: StudyOutcome) -> None:
         self.running = False
