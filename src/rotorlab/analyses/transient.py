@@ -307,10 +307,21 @@ def _node2_block(
     if model.response_dependent:
         return lmap, local, None, None
 
-    def batch(angles: FloatArray) -> FloatArray:
-        return np.asarray(model.stiffness(angles)[:, 6:, 6:] - k22, dtype=np.float64)
+    # The node-2 coordinates the retained DOFs never move (the torsion rz: a zero row of L) do no work: they
+    # are dropped from the angle-only block (p = 5, Woodbury capacitance 5^3 instead of 6^3 per step).
+    live = np.flatnonzero(np.abs(lmap).max(axis=1) > 0.0)
+    sel = np.ix_(live, live)
 
-    return lmap, local, _trigonometric_batch(batch) or batch, None
+    def batch(angles: FloatArray) -> FloatArray:
+        dk = np.asarray(model.stiffness(angles)[:, 6:, 6:] - k22, dtype=np.float64)
+        return np.ascontiguousarray(dk[:, live][:, :, live])
+
+    def local_live(angle: float, q_live: FloatArray) -> FloatArray:
+        q6 = np.zeros(6)
+        q6[live] = q_live
+        return local(angle, q6)[sel]
+
+    return lmap[live], local_live, _trigonometric_batch(batch) or batch, None
 
 
 #: Highest harmonic tried for an angle-only block (the cosine-weighted Mayes change has degree 3).
@@ -435,6 +446,11 @@ def _reduction_basis(system: SecondOrderSystem, n_modes: int, shapes: FloatArray
     return np.stack(basis, axis=1)
 
 
+#: The projected mass ``T^T M T`` of the M-orthonormal basis is taken as exactly ``I`` within this (rounding, measured
+#: 2e-15 on the paper 001 rotor); the compiled loop then scales by ``c0`` instead of a mass product per step.
+_UNIT_MASS_ATOL = 1e-12
+
+
 def _reduce(model: _Model, n_modes: int, load_shapes: FloatArray) -> _Model:
     """Project on ``n_modes`` modes plus static corrections (also for the crack block's DOFs)."""
     s = model.system
@@ -444,8 +460,11 @@ def _reduce(model: _Model, n_modes: int, load_shapes: FloatArray) -> _Model:
     def project(a: FloatArray | None) -> FloatArray | None:
         return None if a is None else t.T @ a @ t
 
+    mass = t.T @ s.mass @ t
+    if np.abs(mass - np.eye(t.shape[1])).max() <= _UNIT_MASS_ATOL:
+        mass = np.eye(t.shape[1])  # M-orthonormal by construction: the rounding residue (~1e-15) dropped
     reduced = SecondOrderSystem(
-        mass=t.T @ s.mass @ t,
+        mass=mass,
         stiffness=t.T @ s.stiffness @ t,
         damping=project(s.damping),
         gyroscopic=project(s.gyroscopic),

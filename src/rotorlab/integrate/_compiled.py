@@ -58,7 +58,8 @@ class _Inputs:
         self.coef = np.array([c0, c1, ap, opt.alpha, stepper.h, opt.beta, opt.gamma, opt.max_displacement,
                               kern.RHO_REFRESH, opt.rtol, opt.atol, float(opt.max_iterations)])  # fmt: skip
         uses = [sys.gyroscopic is not None, sys.local_map is not None, tab is not None, displacement_map is not None]
-        self.flags = np.array([*uses, saver.every, 0, saver.n_steps], dtype=np.int64)
+        unit_mass = bool(np.array_equal(sys.mass, np.eye(n)))
+        self.flags = np.array([*uses, saver.every, 0, saver.n_steps, unit_mass], dtype=np.int64)
         if displacement_map is None:
             self.check = (np.ones(n), np.zeros((1, n)))
         else:

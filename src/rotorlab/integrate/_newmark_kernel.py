@@ -49,7 +49,8 @@ RHO_REFRESH = 1e-3
 C0, C1, AP, ALPHA, H, BETA, GAMMA, MAX_DISP, RHO, RTOL, ATOL, MAX_ITS = range(12)
 #: Indices into the integer flag vector ``flags``: gyroscopic term, local block, iterated (table) block,
 #: physical check through a basis, save every, global index of the chunk's first step, last step of the run.
-USE_GYRO, USE_LOCAL, USE_TABLE, USE_BASIS, EVERY, K0, N_TOTAL = range(7)
+#: unit mass matrix (``c0 M d_p = c0 d_p``: a modal basis is mass-normalised).
+USE_GYRO, USE_LOCAL, USE_TABLE, USE_BASIS, EVERY, K0, N_TOTAL, UNIT_MASS = range(8)
 #: Indices into the reference scalars ``refs``: reference speed, ``||P||_inf``.
 W_REF, P_NORM = range(2)
 
@@ -66,14 +67,61 @@ def _mv(a, x, out):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
+def _invert(a, out):  # type: ignore[no-untyped-def]
+    """``out = a^-1`` by Gauss-Jordan elimination with partial pivoting (``a`` overwritten).
+
+    Written out for the same reason as :func:`_solve_small`: through numba, ``np.linalg.inv`` of a 20 x 20
+    (copies, finiteness checks, LAPACK getrf + getri) cost ~50 us per reference refresh, several times the
+    ``n^3`` flops.
+    """
+    n = a.shape[0]
+    out[:, :] = 0.0
+    for i in range(n):
+        out[i, i] = 1.0
+    for col in range(n):
+        _pivot(a, out, col)
+        f = 1.0 / a[col, col]
+        for j in range(n):
+            a[col, j] *= f
+            out[col, j] *= f
+        for r in range(n):
+            if r != col:
+                g = a[r, col]
+                if g != 0.0:
+                    for j in range(col, n):
+                        a[r, j] -= g * a[col, j]
+                    for j in range(n):
+                        out[r, j] -= g * out[col, j]
+
+
+@njit(cache=True)
+def _mm(a, b, out, ta, tb):  # type: ignore[no-untyped-def]  # noqa: PLR0913
+    """``out = op(a) op(b)``, ``op`` the transpose when ``ta`` / ``tb`` (loops: no temporaries, no copies)."""
+    n, m = out.shape
+    inner = a.shape[0] if ta else a.shape[1]
+    for i in range(n):
+        for j in range(m):
+            acc = 0.0
+            for k in range(inner):
+                acc += (a[k, i] if ta else a[i, k]) * (b[j, k] if tb else b[k, j])
+            out[i, j] = acc
+
+
+@njit(cache=True)
 def refresh(base, gyro_s, lmap, dk, ap, speed, inv, z, s, pm, lp, dk_ref, refs):  # type: ignore[no-untyped-def]  # noqa: PLR0913
     """Reference inverse at (speed, dk) and its derived products, in place."""
-    mat = base + speed * gyro_s + ap * (lmap.T @ (dk @ lmap))
-    inv[:, :] = np.linalg.inv(mat)
-    z[:, :] = inv @ lmap.T
-    s[:, :] = lmap @ z
-    pm[:, :] = inv @ gyro_s
-    lp[:, :] = lmap @ pm
+    n, p = base.shape[0], lmap.shape[0]
+    ld, mat = np.empty((p, n)), np.empty((n, n))
+    _mm(dk, lmap, ld, False, False)
+    _mm(lmap, ld, mat, True, False)  # L^T dK L
+    for i in range(n):
+        for j in range(n):
+            mat[i, j] = base[i, j] + speed * gyro_s[i, j] + ap * mat[i, j]
+    _invert(mat, inv)
+    _mm(inv, lmap, z, False, True)
+    _mm(lmap, z, s, False, False)
+    _mm(inv, gyro_s, pm, False, False)
+    _mm(lmap, pm, lp, False, False)
     dk_ref[:, :] = dk
     refs[W_REF] = speed
     refs[P_NORM] = np.max(np.sum(np.abs(pm), axis=1))
@@ -170,12 +218,20 @@ def table_block(table, wmap, keep, pairs, phi, q_local, out):  # type: ignore[no
 
 
 @njit(cache=True, fastmath={"reassoc", "contract"})
-def _rhs(mc, ca, ga, f1, f0, fi, dp, x, w, ap, alpha, use_gyro, out):  # type: ignore[no-untyped-def]  # noqa: PLR0913
+def _rhs(mc, ca, ga, f1, f0, fi, dp, x, w, ap, alpha, use_gyro, unit_mass, out):  # type: ignore[no-untyped-def]  # noqa: PLR0913
     """``ap F1 - alpha F0 + alpha f_int + c0 M d_p - ap (C + w G) x`` in one pass over the matrices."""
     n = out.size
     for i in range(n):
         s = ap * f1[i] - alpha * f0[i] + alpha * fi[i]
-        if use_gyro:
+        if unit_mass:  # mc = c0 I
+            s += mc[i, i] * dp[i]
+            if use_gyro:
+                for j in range(n):
+                    s -= (ca[i, j] + w * ga[i, j]) * x[j]
+            else:
+                for j in range(n):
+                    s -= ca[i, j] * x[j]
+        elif use_gyro:
             for j in range(n):
                 s += mc[i, j] * dp[j] - (ca[i, j] + w * ga[i, j]) * x[j]
         else:
@@ -272,7 +328,7 @@ def advance(  # type: ignore[no-untyped-def]  # noqa: PLR0913, PLR0915, C901
     rtol, atol, max_its = coef[RTOL], coef[ATOL], int(coef[MAX_ITS])
     use_gyro, use_local = flags[USE_GYRO] != 0, flags[USE_LOCAL] != 0
     use_table, use_basis = flags[USE_TABLE] != 0, flags[USE_BASIS] != 0
-    every, k0, n_total = flags[EVERY], flags[K0], flags[N_TOTAL]
+    every, k0, n_total, unit_mass = flags[EVERY], flags[K0], flags[N_TOTAL], flags[UNIT_MASS] != 0
     table, wmap, keep, pairs = tab
     cw, tmat = check
     inv, z, s, pm, lp, dk_ref = ref
@@ -295,7 +351,7 @@ def advance(  # type: ignore[no-untyped-def]  # noqa: PLR0913, PLR0915, C901
             dp[i] = d[i] + h * v[i] + h2b * a[i]
             vp[i] = v[i] + h1g * a[i]
             x[i] = vp[i] - c1 * dp[i]
-        _rhs(mc, ca, ga, forces[j], f_ext, f_int, dp, x, w, ap, alpha, use_gyro, rhs)
+        _rhs(mc, ca, ga, forces[j], f_ext, f_int, dp, x, w, ap, alpha, use_gyro, unit_mass, rhs)
         _mv(inv, rhs, y)
         delta = w - refs[W_REF] if use_gyro else 0.0
         its, ok = 1, True
@@ -306,8 +362,10 @@ def advance(  # type: ignore[no-untyped-def]  # noqa: PLR0913, PLR0915, C901
             if use_local:
                 dk[:, :] = dks[j]
                 _capacitance(dk, dk_ref, s, ap, cap, corr)
-            _correct(y, z, corr, ly, lu, 0.0, u, d1, wp, wz)  # the solution at the reference speed
-            if delta != 0.0:
+            if delta == 0.0:
+                _correct(y, z, corr, ly, lu, 0.0, u, d1, wp, wz)
+            else:  # from the Newmark predictor: its gyroscopic defect is ~|d - d_p| (~1e-3), not |d|
+                d1[:] = dp
                 ok = _defect(y, z, corr, ly, pm, lp, delta, rb, use_local, d1, d_new, u, lu, wp, wz)
         else:
             for _attempt in range(2):  # a second attempt at the step's own speed if the defect fails
