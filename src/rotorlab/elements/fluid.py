@@ -23,7 +23,10 @@ Two geometries:
 
 The Bessel functions are used in their exponentially scaled forms (``ive``, ``kve``) and normalised to
 their value at the wall where they are largest, so the 4x4 solve stays well conditioned for large ``s``
-and large ``b / a``.
+and large ``b / a``. Above ``|z| = ASYMPTOTIC_ABS_Z`` they are replaced by their Hankel expansions (Abramowitz
+& Stegun 9.7.1-9.7.2, DLMF 10.40.1-10.40.2), whose ratios stay finite where scipy's complex ``kve`` returns
+NaN (``s`` above ~1e9); ``s`` itself is bounded by ``MAX_STOKES_PARAMETER``, beyond which the continuum
+model does not hold.
 
 References
 ----------
@@ -44,6 +47,7 @@ from scipy import special
 
 __all__ = [
     "LAMINAR_REYNOLDS_LIMIT",
+    "MAX_STOKES_PARAMETER",
     "FluidCoefficients",
     "FluidProperties",
     "annulus_h",
@@ -55,9 +59,63 @@ LAMINAR_REYNOLDS_LIMIT = 2000.0
 """Reynolds number above which the laminar (Stokes) solution is flagged as invalid [-] (paper 002, sec. 3)."""
 
 
+MAX_STOKES_PARAMETER = 1e12
+"""Largest Stokes parameter s = a sqrt(omega / nu) accepted [-]. The viscous boundary layer is ~ a / s thick:
+at s = 1e12 it is 1e-11 m even on a 10 m radius, thinner than a water molecule (3e-10 m), where the continuum
+(Navier-Stokes) flow this module solves no longer exists. Water on a 0.1 m shaft at 1e4 rad/s gives s = 1e4."""
+
+ASYMPTOTIC_ABS_Z = 1e3
+"""|z| above which the Bessel functions are taken from their Hankel expansions [-]. With ``HANKEL_TERMS``
+terms the first omitted one is below 1e-30 relative there; scipy agrees to ~1e-15 up to |z| ~ 1e8
+(tests/unit/test_fluid.py), so the switch is seamless."""
+
+HANKEL_TERMS = 12
+"""Terms of the Hankel expansions in 1/z (k = 0 .. HANKEL_TERMS - 1) [-]."""
+
+
+def _hankel_coefficients(order: int) -> np.ndarray:
+    """a_k(nu) = prod_{j=1..k} (4 nu^2 - (2j - 1)^2) / (k! 8^k), k = 0 .. HANKEL_TERMS - 1 (DLMF 10.17.1)."""
+    out = np.ones(HANKEL_TERMS)
+    for k in range(1, HANKEL_TERMS):
+        out[k] = out[k - 1] * (4.0 * order**2 - (2.0 * k - 1.0) ** 2) / (8.0 * k)
+    return out
+
+
+_A0, _A1 = _hankel_coefficients(0), _hankel_coefficients(1)
+_SIGNS = (-1.0) ** np.arange(HANKEL_TERMS)
+
+
+def _series(coefficients: np.ndarray, z: complex) -> complex:
+    """sum_k coefficients[k] z^-k by Horner's rule in 1/z."""
+    w = 1.0 / z
+    acc = 0j
+    for c in coefficients[::-1]:
+        acc = acc * w + c
+    return complex(acc)
+
+
+def _k_series(order: int, z: complex) -> complex:
+    """K_nu(z) sqrt(2 z / pi) e^z for large |z|, |arg z| < 3 pi / 2 (DLMF 10.40.2)."""
+    return _series(_A1 if order else _A0, z)
+
+
+def _i_series(order: int, z: complex) -> complex:
+    """I_nu(z) sqrt(2 pi z) e^-z for large |z|, Re z > 0 (DLMF 10.40.1; the e^-z branch is below e^-2 Re z)."""
+    return _series(_SIGNS * (_A1 if order else _A0), z)
+
+
 def _check_positive(name: str, value: float, unit: str) -> None:
     if not (math.isfinite(value) and value > 0.0):
         raise ValueError(f"{name} must be finite and > 0 [{unit}], got {value!r}")
+
+
+def _check_stokes_parameter(s: float) -> None:
+    _check_positive("s", s, "-")
+    if s > MAX_STOKES_PARAMETER:
+        raise ValueError(
+            f"s (Stokes parameter a sqrt(omega / nu)) must be <= {MAX_STOKES_PARAMETER:g} [-] (a boundary layer "
+            f"thinner than a molecule), got {s!r}"
+        )
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -148,10 +206,11 @@ def stokes_h(s: float) -> complex:
     ----------
     Stokes (1851); physics reference section 4 of this project.
     """
-    _check_positive("s", s, "-")
-    z = s * np.exp(0.25j * np.pi)
-    # The exp(z) scaling of kve cancels in the ratio K1 / K0.
-    ratio = special.kve(1, z) / special.kve(0, z)
+    _check_stokes_parameter(s)
+    z = complex(s * np.exp(0.25j * np.pi))
+    # Below the switch the exp(z) scaling of kve cancels in the ratio K1 / K0.
+    big = abs(z) > ASYMPTOTIC_ABS_Z
+    ratio = _k_series(1, z) / _k_series(0, z) if big else special.kve(1, z) / special.kve(0, z)
     return complex(1.0 + 4.0 * ratio / z)
 
 
@@ -161,14 +220,24 @@ def _bessel_columns(kbar: complex, r: float, beta: float) -> tuple[complex, ...]
     Both modified Bessel functions obey z^2 w'' + z w' - (z^2 + 1) w = 0, which gives w''.
     """
     z, zb, za = kbar * r, kbar * beta, kbar
-    scale_i = np.exp(abs(z.real) - abs(zb.real)) / special.ive(1, zb)
-    scale_k = np.exp(za.real - z.real) / special.kve(1, za)
-    i1, i0 = special.ive(1, z) * scale_i, special.ive(0, z) * scale_i
-    k1, k0 = special.kve(1, z) * scale_k, special.kve(0, z) * scale_k
+    if abs(za) > ASYMPTOTIC_ABS_Z:  # |z|, |zb| >= |za| too (r, beta >= 1)
+        # I(z) / I1(zb) = e^(z - zb) sqrt(zb / z) S(z) / S1(zb), and likewise K(z) / K1(za) with e^(za - z)
+        scale_i = np.exp(z - zb) * np.sqrt(zb / z) / _i_series(1, zb)
+        scale_k = np.exp(za - z) * np.sqrt(za / z) / _k_series(1, za)
+        i1, i0 = _i_series(1, z) * scale_i, _i_series(0, z) * scale_i
+        k1, k0 = _k_series(1, z) * scale_k, _k_series(0, z) * scale_k
+    else:
+        scale_i = np.exp(abs(z.real) - abs(zb.real)) / special.ive(1, zb)
+        # kve(n, z) = K_n(z) e^z with the complex e^z (ive scales by the real e^|Re z|): K1(z) / K1(za) needs
+        # the complex e^(za - z); the real part alone left a phase error exp(i Im(za - z)) at the outer wall
+        scale_k = np.exp(za - z) / special.kve(1, za)
+        i1, i0 = special.ive(1, z) * scale_i, special.ive(0, z) * scale_i
+        k1, k0 = special.kve(1, z) * scale_k, special.kve(0, z) * scale_k
     di1 = i0 - i1 / z  # I1'(z)
     dk1 = -k0 - k1 / z  # K1'(z)
-    d2i1 = ((z * z + 1.0) * i1 - z * di1) / (z * z)
-    d2k1 = ((z * z + 1.0) * k1 - z * dk1) / (z * z)
+    # w'' = ((z^2 + 1) w - z w') / z^2, written without z^2, which overflows for |z| > 1e154
+    d2i1 = (1.0 + 1.0 / z / z) * i1 - di1 / z
+    d2k1 = (1.0 + 1.0 / z / z) * k1 - dk1 / z
     return (
         complex(i1),
         complex(kbar * di1),
@@ -205,7 +274,7 @@ def annulus_h(s: float, radius_ratio: float) -> complex:
     ----------
     Chen, Wambsganss & Jendrzejczyk, J. Appl. Mech. 43 (1976) 325-329; physics reference section 4.
     """
-    _check_positive("s", s, "-")
+    _check_stokes_parameter(s)
     if not (math.isfinite(radius_ratio) and radius_ratio > 1.0):
         raise ValueError(f"radius_ratio b/a must be finite and > 1 [-], got {radius_ratio!r}")
     kbar = s * np.exp(0.25j * np.pi)
@@ -274,6 +343,11 @@ def fluid_coefficients(
     _check_positive("frequency", frequency, "rad/s")
     fluid = FluidProperties(density=density, viscosity=viscosity, outer_radius=outer_radius)
     s = radius * math.sqrt(frequency / fluid.kinematic_viscosity)
+    if not s <= MAX_STOKES_PARAMETER:
+        raise ValueError(
+            f"radius, frequency, density and viscosity give a Stokes parameter s = a sqrt(omega / nu) = {s!r} [-], "
+            f"above {MAX_STOKES_PARAMETER:g}: the viscous boundary layer a / s would be thinner than a molecule"
+        )
     if outer_radius is None:
         h = stokes_h(s)
         length = 2.0 * radius
