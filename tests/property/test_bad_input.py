@@ -389,20 +389,32 @@ def test_cardan_entry_point(data: st.DataObject) -> None:
     assert_finite(_quietly(run_cardan, rotor, duration=0.05))
 
 
-# ----------------------------------------------------------------------- known gaps (strict: fix, then drop)
+# -------------------------------------------- absurd finite inputs (issue 9 findings, fixed: refused by a bound)
 EXTREME_CASES = {
     "delaval-time-at-1e10-rad-s": lambda: _delaval_time(speed=1.2e10, eccentricity=(0.0, 0.0)),
     "delaval-eccentricity-1e237-m": lambda: _delaval_time(speed=1.0, eccentricity=(0.0, 1.5e237)),
     "fe-campbell-at-1e154-rad-s": lambda: _fe(lambda r: _campbell(r, [0.0, 1.34e154])),
+    "fluid-stokes-parameter-1e13": lambda: _fluid(frequency=1e23, outer_radius=None),
+    "fluid-annulus-stokes-parameter-1e10": lambda: _fluid(frequency=1e17, outer_radius=0.05),
 }
+
+
+def _fluid(*, frequency: float, outer_radius: float | None) -> Any:
+    """Water on a 20 mm shaft: s = 0.02 sqrt(frequency / 1e-6) (1e10: past scipy's complex kve, 1e13: past the
+    continuum bound)."""
+    from rotorlab.elements.fluid import fluid_coefficients
+
+    return _quietly(
+        fluid_coefficients, radius=0.02, frequency=frequency, density=1e3, viscosity=1e-3, outer_radius=outer_radius
+    )
 
 
 def _delaval_time(*, speed: float, eccentricity: tuple[float, float]) -> Any:
     from rotorlab.analyses.delaval import run_delaval_time
     from rotorlab.models.delaval import DeLavalRotor
 
-    rotor = DeLavalRotor(crack_depth=0.0, damping_ratio=0.0, eccentricities=eccentricity, gravity=True)
-    return _quietly(run_delaval_time, rotor, speed, 0.03125, n_samples=2)
+    rotor = _quietly(DeLavalRotor, crack_depth=0.0, damping_ratio=0.0, eccentricities=eccentricity, gravity=True)
+    return None if rotor is None else _quietly(run_delaval_time, rotor, speed, 0.03125, n_samples=2)
 
 
 def _fe(run: Any) -> Any:
@@ -415,9 +427,10 @@ def _campbell(rotor: FERotor, speeds: list[float]) -> Any:
     return _quietly(run_campbell, rotor, np.asarray(speeds), n_modes=4)
 
 
-@pytest.mark.xfail(strict=True, reason="issue 9 finding: finite but absurd inputs are computed into NaN/inf")
 @pytest.mark.parametrize("case", sorted(EXTREME_CASES))
 def test_absurd_finite_inputs_are_refused_or_finite(case: str) -> None:
     """Found by the tests above with unbounded floats. The app cannot send these (its forms bound every
-    value), but the library should refuse them with a ValueError (a speed bound) or return finite numbers."""
+    value); the library refuses them with a ValueError (the speed bounds ``DeLavalRotor.speed_limit`` and
+    ``material_speed_limit``, eccentricity within the span, ``MAX_STOKES_PARAMETER``) or returns finite numbers
+    (the Hankel expansions of the fluid's Bessel functions)."""
     assert_finite(EXTREME_CASES[case]())

@@ -16,6 +16,7 @@ A mode is flagged unstable where its damping ratio is below ``-UNSTABLE_ZETA_TOL
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -32,7 +33,7 @@ from rotorlab.analyses.modal import (
 )
 from rotorlab.models.fe_rotor import FERotor, assemble
 
-__all__ = ["CampbellResult", "CriticalSpeed", "run_campbell"]
+__all__ = ["CampbellResult", "CriticalSpeed", "material_speed_limit", "run_campbell"]
 
 FloatArray = npt.NDArray[np.float64]
 ComplexArray = npt.NDArray[np.complex128]
@@ -57,6 +58,23 @@ INVERSE_ITERATIONS = 2
 # Ritz basis size beyond n_modes: each damped gyroscopic mode grows out of one planar undamped mode, and the
 # margin lets modes just above the tracked window (and the X/Y partner of the last pair) enter the basis.
 BASIS_MARGIN = 4
+
+
+def material_speed_limit(rotor: FERotor) -> float:
+    """Highest spin speed ``run_campbell`` accepts: the surface of a shaft element reaches its bar-wave speed [rad/s].
+
+    ``omega_max = min over elements of sqrt(E / rho) / r_outer``. At that speed the centrifugal hoop stress at
+    the axis of a solid shaft, ``(3 + nu) / 8 rho omega^2 r^2`` (Timoshenko & Goodier, rotating disc), is ~0.4 E:
+    a strain of 40 %, some 200 x the yield strain of steel, so every real rotor has burst long before, and the
+    bound is generous (2.1e5 rad/s, 2 million rpm, for the 50 mm steel shaft of the two-disk preset; the app
+    asks at most 628 rad/s). It also keeps ``speed^2`` and ``speed * G`` far from floating-point overflow,
+    where the eigen-solutions turn into NaN (near 1.3e154 rad/s). Disks carry no radius or material in the
+    model and are not included.
+    """
+    return min(
+        math.sqrt(seg.material.youngs_modulus / seg.material.density) / (0.5 * seg.outer_diameter)
+        for seg in rotor.shaft
+    )
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -210,7 +228,8 @@ def run_campbell(
     rotor : FERotor
         The model.
     speeds : array_like, shape (n_speeds,)
-        Increasing spin speeds [rad/s], n_speeds >= 2.
+        Increasing spin speeds [rad/s], n_speeds >= 2, finite and of magnitude at most ``material_speed_limit(rotor)``
+        (the shaft surface below its bar-wave speed).
     harmonics : tuple of int
         Orders h >= 1 of the excitation lines w = h * speed [-].
     n_modes : int
@@ -236,6 +255,12 @@ def run_campbell(
     grid = np.asarray(speeds, dtype=np.float64)
     if grid.ndim != 1 or grid.size < 2 or np.any(np.diff(grid) <= 0.0):
         raise ValueError("speeds must be a strictly increasing 1-D array of >= 2 values [rad/s]")
+    limit = material_speed_limit(rotor)
+    if not (np.all(np.isfinite(grid)) and np.max(np.abs(grid)) <= limit):
+        raise ValueError(
+            f"speeds must be finite and within +-{limit:.6g} [rad/s] (the shaft surface at its bar-wave speed "
+            f"sqrt(E / rho)), got {grid[0]!r} to {grid[-1]!r}"
+        )
     if any(int(h) != h or h < 1 for h in harmonics):
         raise ValueError(f"harmonics must be integers >= 1 [-], got {harmonics!r}")
     if basis_modes is not None and basis_modes == -1:

@@ -47,12 +47,13 @@ EDGE_RTOL = 1e-10
 SINGULAR_CONDITION = 1e14
 
 
-def _check_speeds(speeds: npt.ArrayLike) -> FloatArray:
+def _check_speeds(rotor: DeLavalRotor, speeds: npt.ArrayLike) -> FloatArray:
     arr = np.asarray(speeds, dtype=np.float64)
     if arr.ndim != 1 or arr.size < 2:
         raise ValueError("speeds must be a 1-D array of at least two spin speeds [rad/s]")
     if not np.all(np.isfinite(arr)) or np.any(arr < 0.0):
         raise ValueError("speeds must be finite and >= 0 [rad/s]")
+    rotor.check_speed("speeds", float(arr.max()))  # the model's bound (DeLavalRotor.speed_limit)
     if np.any(np.diff(arr) <= 0.0):
         raise ValueError("speeds must be strictly increasing [rad/s]")
     return arr
@@ -270,7 +271,7 @@ def run_delaval_eigen(rotor: DeLavalRotor, speeds: npt.ArrayLike) -> DeLavalEige
     rotor : DeLavalRotor
         The rotor (its damping, if any, is included in the eigenvalues and the bands).
     speeds : array_like, shape (n,)
-        Strictly increasing spin speeds [rad/s], n >= 2.
+        Strictly increasing spin speeds [rad/s], n >= 2, within ``[0, rotor.speed_limit]``.
 
     Returns
     -------
@@ -284,7 +285,7 @@ def run_delaval_eigen(rotor: DeLavalRotor, speeds: npt.ArrayLike) -> DeLavalEige
     >>> bool(140 < lo < hi < 160)
     True
     """
-    w = _check_speeds(speeds)
+    w = _check_speeds(rotor, speeds)
     lam, vec = np.linalg.eig(_state_matrices(rotor, w))
     order = np.argsort(lam.imag + 1e-9 * lam.real, axis=1)
     lam = np.take_along_axis(lam, order, axis=1)
@@ -363,13 +364,13 @@ def run_delaval_forced(rotor: DeLavalRotor, speeds: npt.ArrayLike) -> DeLavalFor
     rotor : DeLavalRotor
         The rotor (damping included, paper eq. 4.1).
     speeds : array_like, shape (n,)
-        Strictly increasing spin speeds [rad/s].
+        Strictly increasing spin speeds [rad/s], within ``[0, rotor.speed_limit]``.
 
     Returns
     -------
     DeLavalForcedResult
     """
-    w = _check_speeds(speeds)
+    w = _check_speeds(rotor, speeds)
     velocity, displacement = _dynamic_stack(rotor, w)
     eps1, eps2 = rotor.eccentricities
     f_unb = rotor.mass * w[:, None] ** 2 * np.array([eps1, eps2, 0.0])
@@ -497,8 +498,10 @@ def steady_state(rotor: DeLavalRotor, speed: float) -> FloatArray:
     Raises
     ------
     ValueError
-        At an undamped resonance, where no bounded steady state exists.
+        At an undamped resonance, where no bounded steady state exists, or for a speed outside
+        ``[0, rotor.speed_limit]``.
     """
+    rotor.check_speed("speed", speed)
     mass, velocity, displacement = rotor.rotating_frame_matrices(speed)
     q_unb = _solve(displacement, rotor.unbalance_force(speed))
     s = -1j * speed
@@ -526,7 +529,7 @@ def run_delaval_time(
     rotor : DeLavalRotor
         The rotor.
     speed : float
-        Constant spin speed [rad/s], >= 0.
+        Constant spin speed [rad/s], 0 <= speed <= ``rotor.speed_limit`` (100 x the axial frequency at rest).
     duration : float
         Simulated time [s], > 0.
     n_samples : int
@@ -543,8 +546,7 @@ def run_delaval_time(
     -------
     DeLavalTimeResult
     """
-    if not (math.isfinite(speed) and speed >= 0.0):
-        raise ValueError(f"speed must be finite and >= 0 [rad/s], got {speed!r}")
+    rotor.check_speed("speed", speed)
     if not (math.isfinite(duration) and duration > 0.0):
         raise ValueError(f"duration must be finite and > 0 [s], got {duration!r}")
     if not 2 <= n_samples <= 200_000:

@@ -58,6 +58,14 @@ STANDARD_GRAVITY = 9.80665
 # Load-to-crack mapping, rows P1..P6, columns (F_xi, F_eta, F_u); the L/4 factors are filled in per rotor.
 _P1, _P4, _P5 = 0, 3, 4
 
+#: Highest spin speed accepted, as a multiple of the highest natural frequency of the model at rest (the axial
+#: one, ``sqrt(max eig(K) / m)``) [-]. Everything the paper discusses (both critical speeds, the instability band,
+#: the longitudinal resonance) lies below 1.2 x that frequency, and the app's sweep ends at 1.15 x; 100 x leaves
+#: two decades of margin while keeping ``m omega^2 / k`` below ~1e4, where the exact time integration and the
+#: eigen-solutions stay finite and accurate (tests/unit/test_bounds_delaval.py). Past it ``omega^2`` terms swamp
+#: the stiffness and, around 1e10 rad/s, the matrix exponential overflows into NaN.
+MAX_SPEED_FACTOR = 100.0
+
 
 def _positive(name: str, value: float, unit: str) -> None:
     if not (math.isfinite(value) and value > 0.0):
@@ -120,10 +128,28 @@ class DeLavalRotor:
             raise ValueError(f"damping_ratio must be in [0, 1) [-], got {self.damping_ratio!r}")
         if len(self.eccentricities) != 2 or not all(math.isfinite(e) for e in self.eccentricities):
             raise ValueError(f"eccentricities must be two finite numbers [m], got {self.eccentricities!r}")
+        # The mass centre lies on the disc, and a disc wider than the span is outside the slender-shaft model
+        # (the paper's eccentricities are 1e-3 m on a 1 m span): |eps| <= L is generous and keeps the unbalance
+        # force m eps omega^2 far from overflow at every accepted speed.
+        if not all(abs(e) <= self.length for e in self.eccentricities):
+            raise ValueError(
+                f"eccentricities must each be within +-length = {self.length!r} [m], got {self.eccentricities!r}"
+            )
         object.__setattr__(self, "eccentricities", tuple(float(e) for e in self.eccentricities))
-        stiffness = np.linalg.inv(self.compliance_matrix())
+        # Each size is finite, but their combination may still over- or underflow (L^3 / 48EI, K / m)
+        problem = "mass, length, radius and youngs_modulus give a {} that is not finite and positive: {}"
+        try:
+            with np.errstate(over="raise", divide="raise", invalid="raise"):
+                compliance = self.compliance_matrix()
+        except (ArithmeticError, FloatingPointError) as err:
+            raise ValueError(problem.format("compliance [m/N]", err)) from err
+        if not (np.all(np.isfinite(compliance)) and np.all(np.diag(compliance) > 0.0)):
+            raise ValueError(problem.format("compliance [m/N]", compliance))
+        stiffness = np.linalg.inv(compliance)
         stiffness = 0.5 * (stiffness + stiffness.T)
         stiffness.setflags(write=False)
+        if not np.all(np.isfinite(stiffness)) or not math.isfinite(float(np.max(np.diag(stiffness))) / self.mass):
+            raise ValueError(problem.format("stiffness K = C^-1 [N/m] or K / m", stiffness))
         object.__setattr__(self, "_stiffness", stiffness)
 
     # ----------------------------------------------------------------------------------------------- geometry
@@ -161,6 +187,19 @@ class DeLavalRotor:
     def stiffness_matrix(self) -> FloatArray:
         """Stiffness ``K = C^-1`` at the disc (3x3, order xi, eta, u) [N/m]; read-only."""
         return self._stiffness
+
+    @property
+    def speed_limit(self) -> float:
+        """Highest spin speed the analyses accept, ``MAX_SPEED_FACTOR`` x the axial frequency at rest [rad/s]."""
+        return MAX_SPEED_FACTOR * math.sqrt(float(np.linalg.eigvalsh(self._stiffness)[-1]) / self.mass)
+
+    def check_speed(self, name: str, speed: float) -> None:
+        """Raise ``ValueError`` unless ``0 <= speed <= speed_limit`` (and finite) [rad/s]."""
+        if not (math.isfinite(speed) and 0.0 <= speed <= self.speed_limit):
+            raise ValueError(
+                f"{name} must be finite and in [0, {self.speed_limit:.6g}] [rad/s] ({MAX_SPEED_FACTOR:g} x the "
+                f"axial natural frequency of this rotor), got {speed!r}"
+            )
 
     # ----------------------------------------------------------------------------------------------- dynamics
     def squared_frequencies(self) -> FloatArray:
