@@ -177,7 +177,7 @@ def _annulus_h_unscaled(s: float, beta: float) -> complex:
 @pytest.mark.parametrize(("s", "beta"), [(5.0, 2.0), (10.0, 1.5), (20.0, 1.2), (50.0, 1.1), (300.0, 1.1)])
 def test_annulus_h_matches_the_unscaled_bessel_solution(s: float, beta: float) -> None:
     """Regression of issue 9's finding: the K columns at the outer wall carried a phase exp(i Im(ka - kb))
-    (kve is scaled by the complex e^z), which moved H by up to 17 % (H_I at s = 20, b/a = 1.2) where the
+    (kve is scaled by the complex e^z), which moved H by up to 16 % (H_I at s = 20, b/a = 1.2) where the
     inner boundary layer reaches the wall. The unscaled solution is independent of that scaling; the
     systems agree to round-off times their condition (~1e6 here), so 1e-8."""
     assert abs(annulus_h(s, beta) - _annulus_h_unscaled(s, beta)) <= 1e-8 * abs(_annulus_h_unscaled(s, beta))
