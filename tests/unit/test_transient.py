@@ -109,13 +109,28 @@ def paper001_crack(name: str, depth_ratio: float = 0.3) -> ElementCrack:
     return ElementCrack(element=MID - 1, model=make_crack_model(name, shaft))
 
 
+@pytest.mark.parametrize("n_modes", [None, 12], ids=["full", "12-modes"])
 @pytest.mark.parametrize("name", ["mayes", "gasch", "open"])
-def test_angle_only_crack_compiled_equals_python_loop(name: str) -> None:
+def test_angle_only_crack_compiled_equals_python_loop(name: str, n_modes: int | None) -> None:
+    """The compiled loop (loads and block evaluated per step from their shapes and trigonometric coefficients,
+    unit modal mass) vs the Python loop (vectorised loads and blocks, mass products)."""
     rotor, crack = paper001_rotor(), paper001_crack(name)
     drive = SpeedRamp(start_speed=50.0, end_speed=200.0, acceleration=300.0)
+    if name != "gasch":  # the kernel's fast paths are the ones taken (gasch: not a degree-3 polynomial)
+        from rotorlab.analyses import transient as tr
+        from rotorlab.analyses._transient_loads import make_load
+        from rotorlab.integrate.system import SeparableLoad, TrigonometricBlock
+
+        full = tr._full_model(rotor, crack)
+        load = make_load(rotor, full.dofs, 9.81, (0.0, 0.0))
+        model = full if n_modes is None else tr._reduce(full, n_modes, tr._load_shapes(rotor, full, load))
+        assert isinstance(model.system.local_stiffness_batch, TrigonometricBlock)
+        assert isinstance(tr._separable_load(load, model.basis), SeparableLoad)
+        assert model.system.local_map is not None and model.system.local_map.shape[0] == 5  # torsion row dropped
+        assert n_modes is None or np.array_equal(model.system.mass, np.eye(model.system.n))
     runs = []
     for compiled in (True, False):
-        opts = TransientOptions(time_step=2e-4, newmark=NewmarkOptions(compiled=compiled))
+        opts = TransientOptions(time_step=2e-4, n_modes=n_modes, newmark=NewmarkOptions(compiled=compiled))
         runs.append(run_transient(rotor, drive, 0.1, outputs=TransientOutputs(nodes=(MID,)), options=opts,
                                   crack=crack))  # fmt: skip
     scale = np.abs(runs[1].x).max()

@@ -41,7 +41,17 @@ from rotorlab.analyses.static import STANDARD_GRAVITY
 from rotorlab.cracks.models import CrackModel, ResponseDependentCrack
 from rotorlab.integrate._options import DEFAULT_MAX_STEPS, check_budget
 from rotorlab.integrate.newmark import NewmarkOptions, NewmarkResult, integrate_newmark, suggest_time_step
-from rotorlab.integrate.system import DirectionTable, FreeSpin, LoadFunction, SecondOrderSystem
+from rotorlab.integrate.system import (
+    MAX_HARMONIC,
+    DirectionTable,
+    FreeSpin,
+    LoadFunction,
+    SecondOrderSystem,
+    SeparableLoad,
+    TrigonometricBlock,
+    load_features,
+    trig_columns,
+)
 from rotorlab.models.fe_rotor import FERotor, _element_matrices, assemble, crack_model
 
 FloatArray = npt.NDArray[np.float64]
@@ -324,26 +334,11 @@ def _node2_block(
     return lmap[live], local_live, _trigonometric_batch(batch) or batch, None
 
 
-#: Highest harmonic tried for an angle-only block (the cosine-weighted Mayes change has degree 3).
-_MAX_HARMONIC = 3
 #: The fitted trigonometric polynomial must reproduce the block to this relative error (rounding) to be used.
 _TRIG_RTOL = 1e-12
 
 
-def _trig_columns(angles: FloatArray) -> FloatArray:
-    """``[1, cos k a, sin k a]`` for ``k = 1..3`` (multiple angles by the addition theorems: one cos, one sin)."""
-    a = np.asarray(angles, dtype=np.float64)
-    out = np.empty((a.size, 2 * _MAX_HARMONIC + 1))
-    out[:, 0] = 1.0
-    c, s = np.cos(a), np.sin(a)
-    out[:, 1], out[:, 1 + _MAX_HARMONIC] = c, s
-    for k in range(2, _MAX_HARMONIC + 1):
-        ck, sk = out[:, k - 1], out[:, k - 1 + _MAX_HARMONIC]
-        out[:, k], out[:, k + _MAX_HARMONIC] = ck * c - sk * s, sk * c + ck * s
-    return out
-
-
-def _trigonometric_batch(batch: Callable[[FloatArray], FloatArray]) -> Callable[[FloatArray], FloatArray] | None:
+def _trigonometric_batch(batch: Callable[[FloatArray], FloatArray]) -> TrigonometricBlock | None:
     """The block as ``sum_k w_k(angle) A_k`` over harmonics ``0..3`` when it is exactly such a polynomial.
 
     The Mayes and open models are (``Q^T D Q`` has degree 2, the Mayes weight adds 1): the run-up then costs a
@@ -351,22 +346,18 @@ def _trigonometric_batch(batch: Callable[[FloatArray], FloatArray]) -> Callable[
     the discrete Fourier coefficients on 2 * 3 + 2 equally spaced angles (exact for degree 3), checked at
     other angles; None if the check fails (e.g. the tabulated weight-dominated model).
     """
-    n = 2 * _MAX_HARMONIC + 2
+    n = 2 * MAX_HARMONIC + 2
     grid = 2.0 * np.pi * np.arange(n) / n
     samples = batch(grid)
     p = samples.shape[-1]
-    coef = np.linalg.lstsq(_trig_columns(grid), samples.reshape(n, p * p), rcond=None)[0]
+    coef = np.linalg.lstsq(trig_columns(grid), samples.reshape(n, p * p), rcond=None)[0]
     probe = np.array([0.3141, 1.234, 2.718, 4.0, 5.55])
     exact = batch(probe).reshape(probe.size, p * p)
     scale = float(np.abs(samples).max())
-    if scale == 0.0 or np.abs(_trig_columns(probe) @ coef - exact).max() > _TRIG_RTOL * scale:
+    if scale == 0.0 or np.abs(trig_columns(probe) @ coef - exact).max() > _TRIG_RTOL * scale:
         return None
 
-    def fitted(angles: FloatArray) -> FloatArray:
-        out: FloatArray = (_trig_columns(angles) @ coef).reshape(-1, p, p)
-        return out
-
-    return fitted
+    return TrigonometricBlock(coefficients=np.ascontiguousarray(coef.reshape(-1, p, p), dtype=np.float64))
 
 
 #: Probe points (t [s], angle [rad], speed [rad/s], acceleration [rad/s^2]) of the separable-load fit and check.
@@ -378,13 +369,7 @@ _LOAD_PROBES = np.array([[0.0, 0.0, 0.0, 0.0], [0.1, 0.5 * math.pi, 0.0, 0.0], [
 _LOAD_RTOL = 1e-12
 
 
-def _load_features(angle: FloatArray, speed: FloatArray, acc: FloatArray) -> FloatArray:
-    """``[1, cos, sin, w^2 cos, w^2 sin, acc cos, acc sin]`` of the angle (the unbalance, gravity, bow loads)."""
-    c, s, w2 = np.cos(angle), np.sin(angle), speed * speed
-    return np.stack([np.ones_like(c), c, s, w2 * c, w2 * s, acc * c, acc * s], axis=1)
-
-
-def _separable_load(load: LoadFunction, basis: FloatArray | None) -> LoadFunction | None:
+def _separable_load(load: LoadFunction, basis: FloatArray | None) -> SeparableLoad | None:
     """The load as ``features(angle, speed, acc) @ shapes`` (projected on ``basis``) when it is of that form.
 
     Gravity, the residual bow and the unbalances with their angular-acceleration term are (see
@@ -393,17 +378,13 @@ def _separable_load(load: LoadFunction, basis: FloatArray | None) -> LoadFunctio
     """
     p = _LOAD_PROBES
     full = load(p[:, 0], p[:, 1], p[:, 2], p[:, 3])
-    feats = _load_features(p[:, 1], p[:, 2], p[:, 3])
+    feats = load_features(p[:, 1], p[:, 2], p[:, 3])
     shapes = np.linalg.lstsq(feats[:10], full[:10], rcond=None)[0]
     scale = float(np.abs(full).max())
     if scale > 0.0 and np.abs(feats @ shapes - full).max() > _LOAD_RTOL * scale:
         return None
     reduced = shapes if basis is None else shapes @ basis
-
-    def separable(t: FloatArray, angle: FloatArray, speed: FloatArray, acc: FloatArray) -> FloatArray:
-        return np.asarray(_load_features(angle, speed, acc) @ reduced, dtype=np.float64)
-
-    return separable
+    return SeparableLoad(shapes=np.ascontiguousarray(reduced, dtype=np.float64))
 
 
 def _full_model(rotor: FERotor, crack: ElementCrack | None) -> _Model:

@@ -15,7 +15,7 @@ import numpy.typing as npt
 from rotorlab.integrate import _newmark_kernel as kern
 from rotorlab.integrate._options import STATUS_SUCCESS, STATUS_TIME_BUDGET, NewmarkOptions, PrescribedSpin
 from rotorlab.integrate._stepper import CHUNK, Saver, State, Stepper
-from rotorlab.integrate.system import FreeSpin, LoadFunction, SecondOrderSystem
+from rotorlab.integrate.system import FreeSpin, LoadFunction, SecondOrderSystem, SeparableLoad, TrigonometricBlock
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -38,7 +38,9 @@ def _contiguous(a: FloatArray) -> FloatArray:
 class _Inputs:
     """The arrays of :func:`rotorlab.integrate._newmark_kernel.advance` that do not change between chunks."""
 
-    def __init__(self, stepper: Stepper, saver: Saver, displacement_map: FloatArray | None, dk0: FloatArray) -> None:
+    def __init__(  # noqa: PLR0913
+        self, stepper: Stepper, saver: Saver, displacement_map: FloatArray | None, dk0: FloatArray, load: LoadFunction
+    ) -> None:
         sys, opt = stepper.sys, stepper.opt
         n = sys.n
         g = np.zeros((n, n)) if sys.gyroscopic is None else sys.gyroscopic
@@ -59,7 +61,16 @@ class _Inputs:
                               kern.RHO_REFRESH, opt.rtol, opt.atol, float(opt.max_iterations)])  # fmt: skip
         uses = [sys.gyroscopic is not None, sys.local_map is not None, tab is not None, displacement_map is not None]
         unit_mass = bool(np.array_equal(sys.mass, np.eye(n)))
-        self.flags = np.array([*uses, saver.every, 0, saver.n_steps, unit_mass], dtype=np.int64)
+        batch = sys.local_stiffness_batch
+        trig_load = isinstance(load, SeparableLoad) and load.shapes.shape == (7, n)
+        trig_block = isinstance(batch, TrigonometricBlock) and batch.coefficients.shape == (7, p, p)
+        self.trig = (
+            _contiguous(load.shapes) if isinstance(load, SeparableLoad) and trig_load else np.zeros((7, n)),
+            _contiguous(batch.coefficients)
+            if isinstance(batch, TrigonometricBlock) and trig_block
+            else np.zeros((7, p, p)),
+        )
+        self.flags = np.array([*uses, saver.every, 0, saver.n_steps, unit_mass, trig_load, trig_block], dtype=np.int64)
         if displacement_map is None:
             self.check = (np.ones(n), np.zeros((1, n)))
         else:
@@ -89,25 +100,26 @@ def run_compiled(
     sys, h, n_steps = stepper.sys, stepper.h, saver.n_steps
     p = 1 if sys.local_map is None else sys.local_map.shape[0]
     dk0 = stepper.local_dk(state.angle, state.d)
-    inputs = _Inputs(stepper, saver, displacement_map, np.zeros((p, p)) if dk0 is None else dk0)
+    inputs = _Inputs(stepper, saver, displacement_map, np.zeros((p, p)) if dk0 is None else dk0, load)
     st = _contiguous(np.stack([state.d, state.v, state.a, state.f_ext, state.f_int]))
     count = np.array([saver.count], dtype=np.int64)
-    no_blocks = np.zeros((1, p, p))
+    no_blocks, no_forces = np.zeros((1, p, p)), np.zeros((1, sys.n))
+    trig_load, trig_block = bool(inputs.flags[kern.TRIG_LOAD]), bool(inputs.flags[kern.TRIG_BLOCK])
     for k0 in range(1, n_steps + 1, CHUNK):
         k1 = min(k0 + CHUNK, n_steps + 1)
         t = h * np.arange(k0, k1, dtype=np.float64)
         angle, speed, acc = spin.kinematics(t)
-        forces = _contiguous(load(t, angle, speed, acc))
+        forces = no_forces if trig_load else _contiguous(load(t, angle, speed, acc))
         batch = sys.local_stiffness_batch
-        dks = no_blocks if batch is None else _contiguous(batch(angle))
+        dks = no_blocks if batch is None or trig_block else _contiguous(batch(angle))
         if k0 == 1:
             inputs.refresh(float(speed[0]))
             stepper.solver.n_factorizations += 1
         inputs.flags[kern.K0] = k0
         done, status, refreshes, its, top = kern.advance(
             inputs.mats, inputs.base, inputs.gyro_s, inputs.lmap, dks, inputs.tab, _contiguous(angle), forces,
-            _contiguous(speed), st, inputs.coef, inputs.flags, inputs.check, inputs.ref, inputs.refs, inputs.out,
-            count,
+            _contiguous(speed), _contiguous(acc), inputs.trig, st, inputs.coef, inputs.flags, inputs.check, inputs.ref,
+            inputs.refs, inputs.out, count,
         )  # fmt: skip
         stepper.solver.n_factorizations += int(refreshes)
         stepper.n_iterations += int(its)

@@ -49,8 +49,9 @@ RHO_REFRESH = 1e-3
 C0, C1, AP, ALPHA, H, BETA, GAMMA, MAX_DISP, RHO, RTOL, ATOL, MAX_ITS = range(12)
 #: Indices into the integer flag vector ``flags``: gyroscopic term, local block, iterated (table) block,
 #: physical check through a basis, save every, global index of the chunk's first step, last step of the run.
-#: unit mass matrix (``c0 M d_p = c0 d_p``: a modal basis is mass-normalised).
-USE_GYRO, USE_LOCAL, USE_TABLE, USE_BASIS, EVERY, K0, N_TOTAL, UNIT_MASS = range(8)
+#: unit mass matrix (``c0 M d_p = c0 d_p``: a modal basis is mass-normalised), loads from ``load_features`` shapes
+#: and an angle-only block from trigonometric coefficients (``system.SeparableLoad``, ``system.TrigonometricBlock``).
+USE_GYRO, USE_LOCAL, USE_TABLE, USE_BASIS, EVERY, K0, N_TOTAL, UNIT_MASS, TRIG_LOAD, TRIG_BLOCK = range(10)
 #: Indices into the reference scalars ``refs``: reference speed, ``||P||_inf``.
 W_REF, P_NORM = range(2)
 
@@ -298,17 +299,49 @@ def _defect(y, z, corr, ly, pm, lp, delta, rb, use_local, d1, d_new, u, lu, wp, 
     return False
 
 
+@njit(cache=True)
+def _trig_load(shapes, angle, speed, acc, feat, out):  # type: ignore[no-untyped-def]  # noqa: PLR0913
+    """``out = load_features(angle, speed, acc) @ shapes`` (``system.load_features``; ``feat`` scratch of 7)."""
+    c, s = np.cos(angle), np.sin(angle)
+    w2 = speed * speed
+    feat[0], feat[1], feat[2], feat[3], feat[4], feat[5], feat[6] = 1.0, c, s, w2 * c, w2 * s, acc * c, acc * s
+    for i in range(out.size):
+        acc_i = 0.0
+        for k in range(7):
+            acc_i += feat[k] * shapes[k, i]
+        out[i] = acc_i
+
+
+@njit(cache=True)
+def _trig_block(coef, angle, cols, out):  # type: ignore[no-untyped-def]
+    """``out = sum_k trig_columns(angle)[k] coef[k]`` (``system.trig_columns``, same recurrence; ``cols`` of 7)."""
+    c, s = np.cos(angle), np.sin(angle)
+    cols[0], cols[1], cols[4] = 1.0, c, s
+    for k in range(2, 4):
+        ck, sk = cols[k - 1], cols[k + 2]
+        cols[k], cols[k + 3] = ck * c - sk * s, sk * c + ck * s
+    p = out.shape[0]
+    for a in range(p):
+        for b in range(p):
+            acc = 0.0
+            for k in range(7):
+                acc += cols[k] * coef[k, a, b]
+            out[a, b] = acc
+
+
 @njit(cache=True, fastmath={"reassoc", "contract"})
 def advance(  # type: ignore[no-untyped-def]  # noqa: PLR0913, PLR0915, C901
     mats,  # (7, n, n): M (unused here), C, G, K, c0 M, ap C, ap G
     base,  # (n, n): c0 M + ap (c1 C + K)
     gyro_s,  # (n, n): ap c1 G
     lmap,  # (p, n)
-    dks,  # (m, p, p) angle-only blocks (unused with a table)
+    dks,  # (m, p, p) angle-only blocks (unused with a table or trigonometric coefficients)
     tab,  # (table, wmap, keep, pairs) of the response-dependent block (unused without)
     angles,  # (m,)
-    forces,  # (m, n)
+    forces,  # (m, n) loads (unused with load shapes)
     speeds,  # (m,)
+    accs,  # (m,) angular accelerations (used with load shapes only)
+    trig,  # (load shapes (7, n), block coefficients (7, p, p)): see TRIG_LOAD, TRIG_BLOCK
     state,  # (5, n): d, v, a, f_ext, f_int at the start (updated in place)
     coef,  # see C0 .. MAX_ITS
     flags,  # see USE_GYRO .. N_TOTAL
@@ -329,6 +362,8 @@ def advance(  # type: ignore[no-untyped-def]  # noqa: PLR0913, PLR0915, C901
     use_gyro, use_local = flags[USE_GYRO] != 0, flags[USE_LOCAL] != 0
     use_table, use_basis = flags[USE_TABLE] != 0, flags[USE_BASIS] != 0
     every, k0, n_total, unit_mass = flags[EVERY], flags[K0], flags[N_TOTAL], flags[UNIT_MASS] != 0
+    trig_load, trig_blk = flags[TRIG_LOAD] != 0, flags[TRIG_BLOCK] != 0
+    load_shapes, blk_coef = trig
     table, wmap, keep, pairs = tab
     cw, tmat = check
     inv, z, s, pm, lp, dk_ref = ref
@@ -343,15 +378,20 @@ def advance(  # type: ignore[no-untyped-def]  # noqa: PLR0913, PLR0915, C901
     d1, d_new, u, tmp, scratch = np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(tmat.shape[0])
     ly, lu, ld, wp, wz = np.zeros(p), np.zeros(p), np.zeros(p), np.zeros(p), np.zeros(p)
     cap, corr, dk = np.zeros((p, p)), np.zeros((p, p)), np.zeros((p, p))
+    f1, feat = np.zeros(n), np.zeros(7)
     n_refresh, n_its, max_step = 0, 0, 0
     h2b, h1g = h * h * (0.5 - beta), h * (1.0 - gamma)
-    for j in range(forces.shape[0]):
+    for j in range(speeds.size):
         w = speeds[j]
+        if trig_load:
+            _trig_load(load_shapes, angles[j], w, accs[j], feat, f1)
+        else:
+            f1[:] = forces[j]
         for i in range(n):
             dp[i] = d[i] + h * v[i] + h2b * a[i]
             vp[i] = v[i] + h1g * a[i]
             x[i] = vp[i] - c1 * dp[i]
-        _rhs(mc, ca, ga, forces[j], f_ext, f_int, dp, x, w, ap, alpha, use_gyro, unit_mass, rhs)
+        _rhs(mc, ca, ga, f1, f_ext, f_int, dp, x, w, ap, alpha, use_gyro, unit_mass, rhs)
         _mv(inv, rhs, y)
         delta = w - refs[W_REF] if use_gyro else 0.0
         its, ok = 1, True
@@ -360,7 +400,10 @@ def advance(  # type: ignore[no-untyped-def]  # noqa: PLR0913, PLR0915, C901
             _mv(lmap, y, ly)
         if not use_table:
             if use_local:
-                dk[:, :] = dks[j]
+                if trig_blk:
+                    _trig_block(blk_coef, angles[j], feat, dk)
+                else:
+                    dk[:, :] = dks[j]
                 _capacitance(dk, dk_ref, s, ap, cap, corr)
             if delta == 0.0:
                 _correct(y, z, corr, ly, lu, 0.0, u, d1, wp, wz)
@@ -405,7 +448,7 @@ def advance(  # type: ignore[no-untyped-def]  # noqa: PLR0913, PLR0915, C901
             a[i] = c0 * (d1[i] - dp[i])
             v[i] = vp[i] + gamma * h * a[i]
             d[i] = d1[i]
-            f_ext[i] = forces[j, i]
+            f_ext[i] = f1[i]
         status = _status(d, cw, tmat, use_basis, max_disp, scratch)
         if status == 0 and not ok:
             status = 2
@@ -416,7 +459,7 @@ def advance(  # type: ignore[no-untyped-def]  # noqa: PLR0913, PLR0915, C901
                 q = save_dofs[c]
                 out_d[r, c], out_v[r, c], out_a[r, c] = d[q], v[q], a[q]
             count[0] = r + 1
-        if alpha != 0.0 or status != 0 or j == forces.shape[0] - 1:  # f_int only enters the HHT (alpha) term
+        if alpha != 0.0 or status != 0 or j == speeds.size - 1:  # f_int only enters the HHT (alpha) term
             _mv(c_mat, v, f_int)
             _mv(k_mat, d, tmp)
             f_int += tmp
@@ -435,4 +478,4 @@ def advance(  # type: ignore[no-untyped-def]  # noqa: PLR0913, PLR0915, C901
             state[0], state[1], state[2], state[3], state[4] = d, v, a, f_ext, f_int
             return j + 1, status, n_refresh, n_its, max_step
     state[0], state[1], state[2], state[3], state[4] = d, v, a, f_ext, f_int
-    return forces.shape[0], 0, n_refresh, n_its, max_step
+    return speeds.size, 0, n_refresh, n_its, max_step

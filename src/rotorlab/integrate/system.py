@@ -27,6 +27,85 @@ LoadFunction = Callable[[FloatArray, FloatArray, FloatArray, FloatArray], FloatA
 SpinReaction = Callable[[float, float, FloatArray, FloatArray], float]
 
 
+#: Highest harmonic of the shaft angle in :class:`TrigonometricBlock` (the cosine-weighted Mayes change has degree 3).
+MAX_HARMONIC = 3
+#: Number of :func:`load_features`.
+N_LOAD_FEATURES = 7
+
+
+def trig_columns(angles: npt.ArrayLike) -> FloatArray:
+    """``[1, cos k a (k = 1..3), sin k a (k = 1..3)]`` per angle ``a`` [rad], shape (m, 7).
+
+    The multiple angles by the addition theorems (one cos, one sin per angle); the compiled Newmark loop
+    evaluates the same recurrence.
+    """
+    a = np.atleast_1d(np.asarray(angles, dtype=np.float64))
+    out = np.empty((a.size, 2 * MAX_HARMONIC + 1))
+    out[:, 0] = 1.0
+    c, s = np.cos(a), np.sin(a)
+    out[:, 1], out[:, 1 + MAX_HARMONIC] = c, s
+    for k in range(2, MAX_HARMONIC + 1):
+        ck, sk = out[:, k - 1], out[:, k - 1 + MAX_HARMONIC]
+        out[:, k], out[:, k + MAX_HARMONIC] = ck * c - sk * s, sk * c + ck * s
+    return out
+
+
+def load_features(angle: npt.ArrayLike, speed: npt.ArrayLike, acceleration: npt.ArrayLike) -> FloatArray:
+    """``[1, cos, sin, w^2 cos, w^2 sin, acc cos, acc sin]`` of the shaft angle, shape (m, 7).
+
+    ``w`` the speed [rad/s], ``acc`` the angular acceleration [rad/s^2]: the time dependence of gravity, the
+    residual bow and the unbalance loads with their angular-acceleration term.
+    """
+    a = np.atleast_1d(np.asarray(angle, dtype=np.float64))
+    w = np.broadcast_to(np.asarray(speed, dtype=np.float64), a.shape)
+    acc = np.broadcast_to(np.asarray(acceleration, dtype=np.float64), a.shape)
+    out = np.empty((a.size, N_LOAD_FEATURES))
+    c, s, w2 = np.cos(a), np.sin(a), w * w
+    out[:, 0], out[:, 1], out[:, 2] = 1.0, c, s
+    out[:, 3], out[:, 4], out[:, 5], out[:, 6] = w2 * c, w2 * s, acc * c, acc * s
+    return out
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class TrigonometricBlock:
+    """An angle-only local block that is a trigonometric polynomial of the shaft angle, ``sum_k c_k(a) A_k``.
+
+    ``c(a) = trig_columns(a)`` (harmonics 0..3); called with angles (m,) it returns the blocks (m, p, p)
+    [N/m, N, N m/rad], as a ``local_stiffness_batch``. The compiled Newmark loop evaluates it per step from
+    ``coefficients`` instead of reading precomputed blocks.
+
+    Parameters
+    ----------
+    coefficients : ndarray, shape (7, p, p)
+        ``A_k`` in the order of :func:`trig_columns`.
+    """
+
+    coefficients: FloatArray
+
+    def __call__(self, angles: FloatArray) -> FloatArray:
+        c = self.coefficients
+        out: FloatArray = (trig_columns(angles) @ c.reshape(c.shape[0], -1)).reshape(-1, *c.shape[1:])
+        return out
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class SeparableLoad:
+    """A load ``F = load_features(angle, speed, acceleration) @ shapes`` (a :data:`LoadFunction`).
+
+    The compiled Newmark loop evaluates it per step from ``shapes`` instead of reading precomputed loads.
+
+    Parameters
+    ----------
+    shapes : ndarray, shape (7, n)
+        Load vector of each feature [N, N m] (per rad/s^2 for the speed and acceleration features).
+    """
+
+    shapes: FloatArray
+
+    def __call__(self, t: FloatArray, angle: FloatArray, speed: FloatArray, acceleration: FloatArray) -> FloatArray:
+        return np.asarray(load_features(angle, speed, acceleration) @ self.shapes, dtype=np.float64)
+
+
 #: Lateral coordinate pairs of a shaft element (12) or of one node (6), rotated by the shaft angle.
 _ELEMENT_PAIRS = {12: ((0, 1), (3, 4), (6, 7), (9, 10)), 6: ((0, 1), (3, 4))}
 
