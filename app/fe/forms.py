@@ -355,7 +355,7 @@ class FERotorForm(param.Parameterized):
         100.0,
         bounds=(20.0, 1000.0),
         step=10.0,
-        label="angular acceleration |α| [rad/s²]",
+        label="angular acceleration α [rad/s²]",
         doc="Constant acceleration (or deceleration) of the prescribed ramp. Slower runs pass the critical "
         "speed with a higher, sharper peak (and take longer to compute).",
     )

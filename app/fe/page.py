@@ -3,244 +3,64 @@
 ``FERotorPage`` is a Viewer whose ``__panel__`` is the main area and whose ``sidebar`` holds the controls, so
 ``app/main.py`` can mount it next to the de Laval page; ``create_fe_app()`` serves it alone. Two copies of the
 form exist: the *live* one follows every slider movement and drives the cheap views (Campbell diagram,
-unbalance response, ~0.3 s); the *settled* one follows a slider when it is released (``value_throttled``) and
-drives the run-up, which is computed off the event loop with a busy indicator, the newest request winning.
+unbalance response, mode shape: Bokeh figures whose sources are patched, :mod:`app.fe.live`); the *settled*
+one follows a slider when it is released (``value_throttled``) and drives the run-up and the stability map.
+Every computation of a server session runs in the shared compute pool within the session budget
+(``app.limits.run_within_budget``), the newest request winning; its result reaches the views only while the
+session is alive (``app.limits.apply_to_session``). URL state, uploads and exports: :mod:`app.fe.state`;
+readouts: :mod:`app.fe.readouts`.
 """
 
 from __future__ import annotations
 
-import contextlib
 import warnings
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import holoviews as hv
-import numpy as np
 import panel as pn
 import panel_material_ui as pmui
 import param
 from panel_material_ui.template.base import Page
 
 from app.common import download_buttons, link_url
-from app.fe import analysis_plots, compute, notes, plots
-from app.fe.analysis import RunUpAnalysis, analyse
-from app.fe.compute import RunUp
-from app.fe.forms import FERotorForm, FESettings, preset_label, register_upload, rotor_data
+from app.fe import analysis_plots, compute, live, notes, plots, state
+from app.fe.forms import FERotorForm, FESettings, preset_label
 from app.fe.presets import figure_presets
+from app.fe.readouts import (
+    Notice,
+    RunUpViews,
+    attempt,
+    campbell_readout,
+    drive_readout,
+    runup_readout,
+    runups,
+    stability_job,
+    stability_readout,
+    support_text,
+)
+from app.fe.state import FIELDS, URL_PREFIX, accept_upload, mirror
 from app.forms import field_names
-from app.limits import MAX_ELEMENTS, MAX_UPLOAD_BYTES, BudgetExceeded, run_within_budget
-from app.units import m_to_mm, rad_s_to_rpm, rpm_to_rad_s
-from rotorlab.analyses.campbell import CampbellResult
+from app.limits import MAX_ELEMENTS, MAX_UPLOAD_BYTES, BudgetExceeded, apply_to_session, run_within_budget
+from app.units import rpm_to_rad_s
 from rotorlab.analyses.stability import StabilityMapResult
-from rotorlab.io import RotorFileError, load_rotor, parse_rotor_file
+from rotorlab.io import RotorFileError
+
+__all__ = [
+    "FIELDS", "URL_PREFIX", "FERotorPage", "accept_upload", "campbell_readout", "create_fe_app", "mirror",
+    "runup_readout",
+]  # fmt: skip
+_mirror = mirror  # the name the state tests use
 
 ASSETS = Path(__file__).resolve().parents[2] / "assets"
 TITLE = "rotorlab · cracked FE rotor"
+NO_FIGURE = ""
 _WIDGETS: dict[type[param.Parameter[Any]], type[Any]] = {
     param.Number: pmui.FloatSlider,
     param.Selector: pmui.Select,
     param.Boolean: pmui.Switch,
     param.Integer: pmui.IntSlider,
 }
-
-
-@dataclass(frozen=True, slots=True, kw_only=True)
-class RunUpViews:
-    """What the run-up views draw: the run-up, the healthy rotor's (or None) and their analyses."""
-
-    run: RunUp
-    healthy: RunUp | None
-    analysis: RunUpAnalysis
-    healthy_analysis: RunUpAnalysis | None
-    settings: FESettings
-    critical: float | None
-
-
-def _values(form: FERotorForm) -> dict[str, Any]:
-    return {name: getattr(form, name) for name in field_names(form)}
-
-
-def _finite(run: RunUp) -> RunUp:
-    tr = run.result
-    if not all(np.isfinite(a).all() for a in (tr.t, tr.speed, tr.angle, tr.x, tr.y)):
-        raise ValueError("the run-up produced non-finite values (NaN or inf); nothing was plotted")
-    return run
-
-
-def runups(settings: FESettings, compare: bool) -> RunUpViews:
-    """The run-up for ``settings`` and, if ``compare`` and cracked, the healthy rotor's (cached), analysed.
-
-    Raises ValueError when a result holds NaN or inf (the page then shows the message and keeps its views).
-    """
-    healthy = _finite(compute.runup(settings, healthy=True)) if compare and settings.cracked else None
-    run = _finite(compute.runup(settings))
-    criticals = plots.forward_criticals(compute.campbell(settings))
-    return RunUpViews(
-        run=run, healthy=healthy, analysis=analyse(run), healthy_analysis=analyse(healthy) if healthy else None,
-        settings=settings, critical=criticals[0].speed if criticals else None,
-    )  # fmt: skip
-
-
-def _criticals_line(cr: CampbellResult) -> str:
-    groups = []
-    for h in cr.harmonics:
-        found = [c for c in cr.critical_speeds if c.harmonic == h]
-        if found:
-            text = ", ".join(
-                f"{rad_s_to_rpm(c.speed):,.0f} ({'F' if c.whirl == 1 else 'B' if c.whirl == -1 else '?'})"
-                for c in found
-            )
-            groups.append(f"{h}X: {text}")
-    return "; ".join(groups) or "none in range"
-
-
-def campbell_readout(cr: CampbellResult, healthy: CampbellResult | None) -> str:
-    """Markdown: the critical speeds by harmonic (F forward, B backward) [rpm], unstable ranges, and the
-    shift of the first forward 1X critical speed from the healthy rotor's."""
-    bands = ", ".join(f"{rad_s_to_rpm(lo):,.0f}–{rad_s_to_rpm(hi):,.0f} rpm" for lo, hi in plots.unstable_ranges(cr))
-    line = f"**Critical speeds [rpm]:** {_criticals_line(cr)} · **unstable:** {bands or 'nowhere in range'}"
-    if healthy is not None:
-        mine, ref = plots.forward_criticals(cr), plots.forward_criticals(healthy)
-        if mine and ref:
-            shift = rad_s_to_rpm(mine[0].speed - ref[0].speed)
-            line += (
-                f" · **first forward 1X critical vs healthy:** {rad_s_to_rpm(mine[0].speed):,.1f} vs "
-                f"{rad_s_to_rpm(ref[0].speed):,.1f} rpm (shift {shift:+,.1f} rpm, "
-                f"{100.0 * shift / rad_s_to_rpm(ref[0].speed):+.2f} %)"
-            )
-    return line
-
-
-def runup_readout(run: RunUp, healthy: RunUp | None) -> str:
-    """Markdown: the envelope peak at the output node [mm] and its speed [rpm], vs the healthy rotor's."""
-    speed, radius = plots.envelope(run)
-    k = int(radius.argmax())
-    where = f"node {run.result.nodes[run.node]}, z = {run.result.node_positions[run.node]:.3g} m"
-    line = (
-        f"**Run peak at the output node ({where}):** {m_to_mm(radius[k]):.4g} mm at {rad_s_to_rpm(speed[k]):,.0f} rpm"
-    )
-    if healthy is not None:
-        h_speed, h_radius = plots.envelope(healthy)
-        j = int(h_radius.argmax())
-        change = 100.0 * (radius[k] - h_radius[j]) / h_radius[j] if h_radius[j] > 0.0 else float("nan")
-        line += (
-            f" · **healthy:** {m_to_mm(h_radius[j]):.4g} mm at {rad_s_to_rpm(h_speed[j]):,.0f} rpm "
-            f"(peak change {change:+.1f} %)"
-        )
-    if not run.result.success:
-        line += f" · **stopped early:** {run.result.message}"
-    return line
-
-
-#: Share of the first 1X critical speed within which a motor-driven rotor counts as "at" the critical [-].
-CAPTURE_BAND = 0.05
-#: Share of the run time spent in that band above which a rotor that never got through is "captured" [-].
-CAPTURE_SHARE = 0.25
-
-
-def drive_readout(views: RunUpViews) -> str:
-    """Markdown: the drive and, for the motor, whether the rotor got through the first 1X critical speed."""
-    s, tr = views.settings, views.run.result
-    if s.drive == "ramp":
-        kind = "run-down" if s.run_down else "run-up"
-        return (f"**Drive:** prescribed {kind} {rad_s_to_rpm(s.start_speed):,.0f} → {rad_s_to_rpm(s.end_speed):,.0f} "
-                f"rpm at {s.acceleration:g} rad/s², {tr.t[-1]:.2f} s simulated.")  # fmt: skip
-    speed = np.asarray(tr.speed, dtype=float)
-    line = (f"**Motor drive:** T₀ = {s.motor_torque:g} N m; speed at {tr.t[-1]:.2f} s: "
-            f"{rad_s_to_rpm(speed[-1]):,.0f} rpm (top {rad_s_to_rpm(speed.max()):,.0f} rpm)")  # fmt: skip
-    if views.critical is None:
-        return line + "; no 1X critical speed in range."
-    crit = views.critical
-    near = float(np.mean(np.abs(speed - crit) < CAPTURE_BAND * crit)) * float(tr.t[-1])
-    line += (
-        f"; {near:.2f} s within ±{100 * CAPTURE_BAND:.0f} % of the first 1X critical ({rad_s_to_rpm(crit):,.0f} rpm)"
-    )
-    if speed.max() > (1.0 + CAPTURE_BAND) * crit:
-        return line + " · **passed the critical speed**."
-    if near > CAPTURE_SHARE * float(tr.t[-1]):
-        return line + " · **captured at the critical speed (Sommerfeld effect)**: more torque or less unbalance."
-    return line + " · has not reached the critical speed in the run time."
-
-
-class Notice:
-    """A message shown in a Markdown pane (``box``), empty while hidden: an Alert whose ``visible`` or whose
-    container changed after the first render did not appear in the browser (panel-material-ui 0.16)."""
-
-    STYLES = {
-        "error": {"color": "#5f2120", "background": "#fdeded", "border-left": "4px solid #d32f2f"},
-        "warning": {"color": "#663c00", "background": "#fff4e5", "border-left": "4px solid #ed6c02"},
-    }
-
-    def __init__(self, title: str, kind: str) -> None:
-        self.title, self._text, self._shown = title, "", False
-        style = {**self.STYLES[kind], "padding": "0 8px", "border-radius": "4px"}
-        self.box = pn.pane.Markdown("", sizing_mode="stretch_width", styles=style, visible=True)
-        self._style = style
-
-    def _render(self) -> None:
-        self.box.object = f"**{self.title}.** {self._text}" if self._shown else ""
-        self.box.styles = self._style if self._shown else {}
-
-    @property
-    def object(self) -> str:
-        """The message (Markdown)."""
-        return self._text
-
-    @object.setter
-    def object(self, text: str) -> None:
-        self._text = text
-        self._render()
-
-    @property
-    def visible(self) -> bool:
-        """Whether the message is shown."""
-        return self._shown
-
-    @visible.setter
-    def visible(self, show: bool) -> None:
-        self._shown = bool(show)
-        self._render()
-
-
-#: URL query prefix of this page's fields: several pages share one document (``crack_depth`` elsewhere).
-URL_PREFIX = "fe_"
-NO_FIGURE = ""
-
-
-def _clone(parameter: param.Parameter[Any]) -> param.Parameter[Any]:
-    """A new parameter with the type, default, bounds and options of ``parameter`` (param cannot share one)."""
-    kw: dict[str, Any] = {"default": parameter.default, "label": parameter.label, "doc": parameter.doc}
-    if isinstance(parameter, param.Number):
-        kw.update(bounds=parameter.bounds, step=parameter.step)
-    if isinstance(parameter, param.Selector):
-        kw.update(objects=dict(parameter.names) if parameter.names else list(parameter.objects))
-    return type(parameter)(**kw)
-
-
-#: The URL fields: every form field under a prefixed name, validated by the same bounds (app.common.link_url).
-FIELDS = tuple(field_names(FERotorForm))
-FEURLState = type("FEURLState", (param.Parameterized,), {URL_PREFIX + n: _clone(FERotorForm.param[n]) for n in FIELDS})
-
-
-def _mirror(form: FERotorForm) -> param.Parameterized:
-    """An FEURLState kept equal to ``form`` both ways (an uploaded preset is not a URL value: it stays out)."""
-    state = FEURLState()
-
-    def to_form(*events: param.parameterized.Event) -> None:
-        form.param.update(**{e.name[len(URL_PREFIX) :]: e.new for e in events})
-
-    def to_state(*events: param.parameterized.Event) -> None:
-        for e in events:
-            with contextlib.suppress(ValueError):  # an upload's key: not shareable by link
-                setattr(state, URL_PREFIX + e.name, e.new)
-
-    for name in FIELDS:
-        with contextlib.suppress(ValueError):
-            setattr(state, URL_PREFIX + name, getattr(form, name))
-    state.param.watch(to_form, [URL_PREFIX + n for n in FIELDS])
-    form.param.watch(to_state, list(FIELDS))
-    return state
 
 
 class FERotorPage(pn.viewable.Viewer):
@@ -254,14 +74,26 @@ class FERotorPage(pn.viewable.Viewer):
         #: Live form: follows every slider movement (Campbell, unbalance response, mode shape).
         self.form = FERotorForm()
         #: Settled form: follows a slider when it is released (the run-up and its analysis).
-        self.settled = FERotorForm(**_values(self.form))
+        self.settled = FERotorForm(**state.values(self.form))
         self.widgets: dict[str, Any] = {name: self._widget(name) for name in field_names(self.form)}
         self._generations: dict[str, int] = {}
+        self._closed = False
+        self.live_alert = Notice("The Campbell diagram, Bode plots and mode shape were not updated", "error")
+        first = live.live_results(self.form.current(), self.form.compare, self.form.mode_number, self.form.mode_speed)
+        self.campbell_sources = live.sources(live.campbell_data(first.campbell, first.healthy))
+        self.campbell_figure = live.campbell_figure(self.campbell_sources)
+        self.bode_sources = live.sources(live.bode_data(first.unbalance, first.node))
+        self.bode_figures = live.bode_figures(self.bode_sources)
+        self.campbell_text = pn.pane.Markdown("", sizing_mode="stretch_width")
+        self.mode_pane = pn.pane.Plotly(live.mode_view(first), sizing_mode="stretch_width", name="fe_mode")
+        self._show_live(first)
+        self.form.param.watch(self._request_live, ["settings", "compare", "mode_number", "mode_speed"])
         self.runup_alert = Notice("The run-up could not be shown", "error")
         self.stability_alert = Notice("The stability map could not be computed", "warning")
-        self._runup_box = pmui.Column(sizing_mode="stretch_width")
-        self._analysis_box = pmui.Column(sizing_mode="stretch_width")
-        self._stability_box = pmui.Column(sizing_mode="stretch_width")
+        # Bokeh layouts, not pmui ones: setting `loading` on a pmui component walks its whole subtree
+        self._runup_box = pn.Column(sizing_mode="stretch_width")
+        self._analysis_box = pn.Column(sizing_mode="stretch_width")
+        self._stability_box = pn.Column(sizing_mode="stretch_width")
         self.runup = runups(self.settled.current(), self.settled.compare)
         self._stability_inputs: object = None
         self.settled.param.watch(self._request_runup, ["settings", "compare"])
@@ -283,7 +115,7 @@ class FERotorPage(pn.viewable.Viewer):
         )  # fmt: skip
         self.upload.param.watch(self._uploaded, "value")
         self.upload_alert = Notice("The rotor file was not accepted", "error")
-        self.url_alert = link_url(_mirror(self.form), [URL_PREFIX + n for n in FIELDS])
+        self.url_alert = link_url(mirror(self.form), [URL_PREFIX + n for n in FIELDS])
         self.settle()
         self.sidebar = pn.Column(
             pmui.Typography("FE rotor (paper 001)", variant="subtitle2"),
@@ -312,9 +144,17 @@ class FERotorPage(pn.viewable.Viewer):
             pmui.Typography("Rotor file", variant="subtitle2"),
             self.upload,
             self.upload_alert.box,
-            pn.pane.Markdown(self.form.param.settings.rx.pipe(_support_text), sizing_mode="stretch_width"),
+            pn.pane.Markdown(self.form.param.settings.rx.pipe(support_text), sizing_mode="stretch_width"),
             sizing_mode="stretch_width",
         )
+        pn.state.on_session_destroyed(self._release)
+
+    def _release(self, *_: Any) -> None:
+        """The session is closed: drop pending results and the large per-session state (the run-up)."""
+        self._closed = True
+        self._generations.clear()
+        with param.discard_events(self):  # nothing is drawn any more: only the memory is given back
+            self.param.update(runup=None, stability=None)
 
     def _widget(self, name: str) -> Any:
         parameter = self.form.param[name]
@@ -329,7 +169,7 @@ class FERotorPage(pn.viewable.Viewer):
 
     def settle(self) -> None:
         """Copy the live values into the settled form (e.g. after a programmatic change)."""
-        self.settled.param.update(**_values(self.form))
+        self.settled.param.update(**state.values(self.form))
 
     def apply(self, values: dict[str, Any]) -> None:
         """Set the live and the settled form from ``values`` (form field -> value in display units, as the
@@ -400,29 +240,54 @@ class FERotorPage(pn.viewable.Viewer):
         self.stability_alert.visible = False
         self.stability = result
 
+    def _show_live(self, result: live.LiveResults | Exception) -> None:
+        """Patch the live views' sources (a message instead, the last plots kept, for an error or NaN/inf)."""
+        if not isinstance(result, Exception) and not live.finite(result):
+            result = ValueError("the results hold non-finite values (NaN or inf); the last valid plots are kept")
+        if isinstance(result, Exception):
+            self.live_alert.object = f"{result}"
+            self.live_alert.visible = True
+            return
+        if self.live_alert.visible:
+            self.live_alert.visible = False
+        live.update(self.campbell_sources, live.campbell_data(result.campbell, result.healthy))
+        live.set_campbell_ranges(self.campbell_figure, result.campbell)
+        live.update(self.bode_sources, live.bode_data(result.unbalance, result.node))
+        self.bode_figures[0].title.text = live.bode_title(result.unbalance, result.node)
+        self.campbell_text.object = campbell_readout(result.campbell, result.healthy)
+        self.mode_pane.object = live.mode_view(result)
+
     def _job(self, name: str, boxes: tuple[Any, ...], fn: Any, args: tuple[Any, ...], done: Any) -> None:
-        """``done(fn(*args))`` off the event loop in a server session (busy ``boxes``, newest request wins),
-        at once otherwise (tests, notebooks); an error or the server's time budget reaches ``done`` as an
-        exception."""
+        """``done(fn(*args))`` in the shared compute pool within the session budget in a server session (busy
+        ``boxes``, newest request wins, dropped once the session is closed), at once otherwise (tests,
+        notebooks); an error or the exceeded budget reaches ``done`` as an exception (shown as a message)."""
         self._generations[name] = generation = self._generations.get(name, 0) + 1
         doc = pn.state.curdoc
         if doc is None or doc.session_context is None:
-            done(_attempt(fn, *args))
+            done(attempt(fn, *args))
             return
         for box in boxes:
             box.loading = True
 
+        def finish(result: Any) -> None:
+            if self._closed or generation != self._generations.get(name):  # a newer request owns the view
+                return
+            done(result)
+            for box in boxes:
+                box.loading = False
+
         async def job() -> None:
             try:
-                result = await run_within_budget(_attempt, fn, *args)
+                result = await run_within_budget(attempt, fn, *args)
             except BudgetExceeded as exc:
                 result = exc
-            if generation == self._generations[name]:  # a newer request owns the view
-                done(result)
-                for box in boxes:
-                    box.loading = False
+            apply_to_session(doc, finish, result)  # dropped if the session was closed meanwhile
 
         pn.state.execute(job)
+
+    def _request_live(self, *_: Any) -> None:
+        args = (self.form.current(), self.form.compare, self.form.mode_number, self.form.mode_speed)
+        self._job("live", (), live.live_results, args, self._show_live)
 
     def _request_runup(self, *_: Any) -> None:
         settings, compare = self.settled.current(), self.settled.compare
@@ -438,61 +303,25 @@ class FERotorPage(pn.viewable.Viewer):
                 self.stability = (self.stability[0], settings)  # move the current-depth line
             return
         self._stability_inputs = inputs
-        self._job("stability", (self._stability_box,), _stability, (settings,), self._show_stability)
+        self._job("stability", (self._stability_box,), stability_job, (settings,), self._show_stability)
 
-        # -- exports: the plotted data as tables, the inputs as a rotor file with the form values ---------------------
+    # -- exports: the plotted data as tables, the inputs as a rotor file with the form values (app.fe.state) ----
 
     def parameters(self) -> dict[str, Any]:
         """The live settings as a rotor file (SI) whose ``[meta.form]`` holds the page's form values."""
-        return {**rotor_data(self.form.current()), "meta": {"form": _values(self.form)}}
+        return state.parameters(self.form)
 
-    def campbell_tables(self) -> dict[str, dict[str, Any]]:
-        """Campbell diagram: tracked frequencies [Hz] per mode vs speed [rpm], and the critical speeds."""
-        cr = compute.campbell(self.form.current())
-        table = {"speed [rpm]": rad_s_to_rpm(np.asarray(cr.speeds, dtype=float))}
-        for j in range(cr.frequencies.shape[1]):
-            table[f"mode {j + 1} [Hz]"] = plots.hz(cr.frequencies[:, j])
-        crit = cr.critical_speeds
-        return {
-            "frequencies": table,
-            "critical_speeds": {
-                "harmonic [-]": [c.harmonic for c in crit], "whirl [-]": [c.whirl for c in crit],
-                "speed [rpm]": [rad_s_to_rpm(c.speed) for c in crit],
-                "frequency [Hz]": [float(plots.hz(c.frequency)) for c in crit],
-            },
-        }  # fmt: skip
+    def campbell_tables(self) -> state.Tables:
+        """Campbell diagram of the live settings: frequencies [Hz] per mode vs speed [rpm], critical speeds."""
+        return state.campbell_tables(self.form.current())
 
-    def unbalance_tables(self) -> dict[str, dict[str, Any]]:
-        """Unbalance response at the output node: amplitude [mm] and phase [deg] of X and Y vs speed [rpm]."""
-        settings = self.form.current()
-        ur = compute.unbalance_response(settings)
-        node = compute.output_node(compute.build_rotor(settings, healthy=True), settings)
-        x, y = np.asarray(ur.x[:, node]), np.asarray(ur.y[:, node])
-        return {"unbalance_response": {
-            "speed [rpm]": rad_s_to_rpm(np.asarray(ur.speeds, dtype=float)),
-            "|X| [mm]": m_to_mm(np.abs(x)), "phase X [deg]": np.degrees(np.angle(x)),
-            "|Y| [mm]": m_to_mm(np.abs(y)), "phase Y [deg]": np.degrees(np.angle(y)),
-        }}  # fmt: skip
+    def unbalance_tables(self) -> state.Tables:
+        """Unbalance response of the live settings at the output node (amplitude [mm], phase [deg])."""
+        return state.unbalance_tables(self.form.current())
 
-    def runup_tables(self) -> dict[str, dict[str, Any]]:
+    def runup_tables(self) -> state.Tables:
         """The settled run at the output node: time series, envelope and order tracks."""
-        views = self.runup
-        tr, j = views.run.result, views.run.node
-        speed, radius = plots.envelope(views.run)
-        track = views.analysis.orders
-        orders = {"speed [rpm]": rad_s_to_rpm(np.asarray(track.speed))}
-        for k, order in enumerate(track.orders):
-            if order > 0:
-                orders[f"{order:g}X amplitude [mm]"] = m_to_mm(track.amplitude[:, k])
-                orders[f"{order:g}X phase [deg]"] = np.degrees(track.phase[:, k])
-        return {
-            "time_series": {
-                "time [s]": tr.t, "speed [rpm]": rad_s_to_rpm(np.asarray(tr.speed, dtype=float)),
-                "X [mm]": m_to_mm(tr.x[:, j]), "Y [mm]": m_to_mm(tr.y[:, j]),
-            },
-            "envelope": {"speed [rpm]": rad_s_to_rpm(speed), "orbit radius [mm]": m_to_mm(radius)},
-            "orders": orders,
-        }  # fmt: skip
+        return state.runup_tables(self.runup)
 
     def _downloads(self, stem: str, tables: Any) -> Any:
         with warnings.catch_warnings():  # app.common passes variant= to pmui.FileDownload (reported to the lead)
@@ -500,25 +329,6 @@ class FERotorPage(pn.viewable.Viewer):
             return download_buttons(stem, tables, self.parameters)
 
     # -- plots for the current values (the bound callables below, also used by tests) -----------------------
-
-    @staticmethod
-    def _campbell(settings: FESettings, compare: bool) -> tuple[CampbellResult, CampbellResult | None]:
-        healthy = compute.campbell(settings, healthy=True) if compare and settings.cracked else None
-        return compute.campbell(settings), healthy
-
-    def campbell_plot(self, settings: FESettings, compare: bool) -> hv.Overlay:
-        """Campbell diagram of ``settings`` (healthy overlaid if ``compare``)."""
-        return plots.campbell_plot(*self._campbell(settings, compare))
-
-    def campbell_text(self, settings: FESettings, compare: bool) -> str:
-        """Critical-speed readout of ``settings``."""
-        return campbell_readout(*self._campbell(settings, compare))
-
-    @staticmethod
-    def bode(settings: FESettings, which: int) -> hv.Overlay:
-        """Bode amplitude (``which`` = 0) or phase (1) of the unbalance response."""
-        rotor = compute.build_rotor(settings, healthy=True)
-        return plots.bode_plots(compute.unbalance_response(settings), compute.output_node(rotor, settings))[which]
 
     @staticmethod
     def mode_shape(settings: FESettings, number: int, speed_rpm: float) -> dict[str, Any]:
@@ -558,8 +368,7 @@ class FERotorPage(pn.viewable.Viewer):
             pmui.Row(
                 pn.pane.Plotly(run.rx.pipe(lambda v: plots.shaft_figure(v.run, v.healthy)),
                                sizing_mode="stretch_width", name="fe_shaft"),
-                pn.pane.Plotly(pn.bind(self.mode_shape, self.form.param.settings, self.form.param.mode_number,
-                                       self.form.param.mode_speed), sizing_mode="stretch_width", name="fe_mode"),
+                self.mode_pane,
                 sizing_mode="stretch_width",
             ),
             pn.pane.Markdown(notes.SHAFT, sizing_mode="stretch_width"),
@@ -590,16 +399,19 @@ class FERotorPage(pn.viewable.Viewer):
         ]  # fmt: skip
 
     def __panel__(self) -> pn.viewable.Viewable:
-        live = (self.form.param.settings, self.form.param.compare)
         campbell = pmui.Column(
-            self._dmap(self.campbell_plot, *live),
-            pn.pane.Markdown(pn.bind(self.campbell_text, *live), sizing_mode="stretch_width"),
+            self.live_alert.box,
+            pn.pane.Bokeh(self.campbell_figure, sizing_mode="stretch_width", name="fe_campbell"),
+            self.campbell_text,
             pn.pane.Markdown(notes.CAMPBELL, sizing_mode="stretch_width"),
             self._downloads("fe_campbell", self.campbell_tables),
             sizing_mode="stretch_width",
         )
         bode = pmui.Column(
-            *[self._dmap(self.bode, self.form.param.settings, i) for i in (0, 1)],
+            *[
+                pn.pane.Bokeh(fig, sizing_mode="stretch_width", name=f"fe_bode_{i}")
+                for i, fig in enumerate(self.bode_figures)
+            ],
             pn.pane.Markdown(notes.BODE, sizing_mode="stretch_width"),
             self._downloads("fe_unbalance_response", self.unbalance_tables),
             sizing_mode="stretch_width",
@@ -625,53 +437,6 @@ class FERotorPage(pn.viewable.Viewer):
             _card("Floquet stability over speed and crack depth", self._stability_box),
             sizing_mode="stretch_width",
         )
-
-
-def accept_upload(filename: str, raw: bytes) -> str:
-    """Validate an uploaded rotor file (size, UTF-8 TOML, every key by ``load_rotor``, supports present) and
-    register it; returns its preset key. Raises RotorFileError or ValueError with a message naming the key."""
-    if len(raw) > MAX_UPLOAD_BYTES:
-        raise ValueError(f"the file has {len(raw):,} bytes; at most {MAX_UPLOAD_BYTES:,} are accepted")
-    data = parse_rotor_file(raw, max_bytes=MAX_UPLOAD_BYTES)
-    load_rotor(data, max_elements=MAX_ELEMENTS)
-    if not data.get("bearing"):
-        raise ValueError("[[bearing]] is missing: the FE page needs at least one support (its sliders set them)")
-    key = register_upload(filename, data)
-    load_rotor(rotor_data(FESettings(preset=key)), max_elements=MAX_ELEMENTS)  # with the page's supports
-    return key
-
-
-def _attempt(fn: Any, *args: Any) -> Any:
-    """``fn(*args)`` or the error it raised (shown by the page instead of a traceback)."""
-    try:
-        return fn(*args)
-    except (ValueError, ArithmeticError, np.linalg.LinAlgError) as exc:
-        return exc
-
-
-def _stability(settings: FESettings) -> tuple[StabilityMapResult, FESettings]:
-    return compute.stability_map(settings), settings
-
-
-def stability_readout(state: tuple[StabilityMapResult, FESettings] | None) -> str:
-    """Markdown: where the map is unstable, and the least stable cell, with the cost of the map."""
-    if state is None:
-        return "The map is computed when the rotor has a crack (its inputs: supports, crack position and model)."
-    sm, settings = state
-    k = np.unravel_index(int(np.argmax(sm.growth_rate)), sm.growth_rate.shape)
-    worst = (f"least stable: growth {sm.growth_rate[k]:.3g} 1/s (|μ| = {sm.spectral_radius[k]:.4f}) at "
-             f"{rad_s_to_rpm(sm.speeds[k[1]]):,.0f} rpm, a/D = {sm.depth_ratios[k[0]]:.2f}")  # fmt: skip
-    cells = int(sm.unstable.sum())
-    row = int(np.argmin(np.abs(sm.depth_ratios - settings.crack_depth)))
-    here = "unstable" if sm.unstable[row].any() else "stable"
-    return (f"**Unstable cells:** {cells} of {sm.unstable.size} · {worst} · at a/D ≈ {sm.depth_ratios[row]:.2f} "
-            f"(nearest the current {settings.crack_depth:.2f}) the rotor is **{here}** over the sweep.")  # fmt: skip
-
-
-def _support_text(settings: FESettings) -> str:
-    kyy = settings.support_stiffness * settings.support_anisotropy
-    return (f"Supports: kxx = {settings.support_stiffness:.3g} N/m, kyy = {kyy:.3g} N/m, "
-            f"c = {settings.support_damping:.3g} N s/m.")  # fmt: skip
 
 
 def _card(title: str, body: Any) -> pmui.Card:

@@ -1,8 +1,9 @@
 """Pure functions from FE results (SI) to plots (display units: rpm, Hz, mm, degrees).
 
 Each function takes results of :mod:`app.fe.compute` and returns a HoloViews element (Bokeh backend) or a
-Plotly figure dictionary, so tests can check that the plotted data is the computed data. Dimension names
-start with ``fe_`` so that Panel links no axis with the de Laval page's plots.
+Plotly figure dictionary, so tests can check that the plotted data is the computed data (the live Campbell and
+Bode views are patched Bokeh figures: :mod:`app.fe.live`). Dimension names start with ``fe_`` so that Panel
+links no axis with the de Laval page's plots.
 """
 
 from __future__ import annotations
@@ -18,7 +19,6 @@ from app.fe.compute import RunUp
 from app.plots import THOUSANDS
 from app.units import m_to_mm, rad_s_to_rpm
 from rotorlab.analyses.campbell import CampbellResult, CriticalSpeed
-from rotorlab.analyses.harmonic import UnbalanceResponseResult
 from rotorlab.analyses.modal import ModalResult
 from rotorlab.analyses.stability import StabilityMapResult
 
@@ -27,11 +27,6 @@ FloatArray = npt.NDArray[np.float64]
 if "bokeh" not in hv.Store.renderers:  # options below are validated against the Bokeh backend
     hv.extension("bokeh", logo=False)
 
-SPEED = hv.Dimension("fe_campbell_speed", label="spin speed Ω [rpm]")
-FREQUENCY = hv.Dimension("fe_campbell_frequency", label="natural frequency [Hz]")
-BODE_SPEED = hv.Dimension("fe_bode_speed", label="spin speed Ω [rpm]")
-BODE_AMPLITUDE = hv.Dimension("fe_bode_amplitude", label="amplitude |X| [mm]")
-BODE_PHASE = hv.Dimension("fe_bode_phase", label="phase of X [deg]")
 RUNUP_SPEED = hv.Dimension("fe_runup_speed", label="spin speed Ω [rpm]")
 RUNUP_AMPLITUDE = hv.Dimension("fe_runup_amplitude", label="orbit radius at the output node [mm]")
 TIME = hv.Dimension("fe_time", label="time t [s]")
@@ -77,87 +72,9 @@ def unstable_ranges(cr: CampbellResult) -> list[tuple[float, float]]:
     return ranges
 
 
-def _whirl_curves(cr: CampbellResult, *, faint: bool) -> list[hv.Curve]:
-    speed, freq = rad_s_to_rpm(np.asarray(cr.speeds, dtype=float)), hz(cr.frequencies)
-    dims = {"kdims": [SPEED], "vdims": [FREQUENCY]}
-    curves = []
-    for whirl, label, style in WHIRL_STYLES:
-        mask = np.asarray(cr.whirl) == whirl
-        if not mask.any():
-            continue
-        xy = _joined(speed, np.where(mask, freq, np.nan))
-        extra = {"alpha": 0.35, "color": "black", "line_width": 1.5} if faint else {}
-        curves.append(hv.Curve(xy, label=f"healthy: {label}" if faint else label, **dims).opts(**{**style, **extra}))
-    return curves
-
-
-def campbell_plot(cr: CampbellResult, healthy: CampbellResult | None = None) -> hv.Overlay:
-    """Campbell diagram: tracked damped natural frequencies [Hz] vs spin speed [rpm].
-
-    Forward-whirl branches solid, backward dashed, axial/torsional/mixed dotted; the excitation lines
-    1X/2X/3X (frequency = h * speed / 60); the critical speeds (their crossings, from ``run_campbell``)
-    marked; speeds with an unstable mode shaded; ``healthy`` overlaid faint.
-    """
-    speed = rad_s_to_rpm(np.asarray(cr.speeds, dtype=float))
-    top = float(speed.max())
-    dims = {"kdims": [SPEED], "vdims": [FREQUENCY]}
-    lines = [
-        hv.Curve(([0.0, top], [0.0, h * top / 60.0]), label=f"{h}X", **dims).opts(
-            color=HARMONIC_COLOURS.get(h, "gray"), line_width=1.2, line_dash="dashdot"
-        )
-        for h in cr.harmonics
-    ]
-    spans = hv.VSpans(
-        [(rad_s_to_rpm(lo), rad_s_to_rpm(hi)) for lo, hi in unstable_ranges(cr)],
-        kdims=[SPEED, "fe_campbell_band_end"],
-        label="unstable",
-    )
-    crit = cr.critical_speeds
-    marks = hv.Scatter(
-        ([rad_s_to_rpm(c.speed) for c in crit], [float(hz(c.frequency)) for c in crit]), label="critical speeds", **dims
-    )
-    faint = _whirl_curves(healthy, faint=True) if healthy is not None else []
-    overlay = hv.Overlay([spans, *lines, *faint, *_whirl_curves(cr, faint=False), marks])
-    ymax = HEADROOM * max(max(cr.harmonics) * top / 60.0, 1.0)
-    return overlay.redim.range(**{SPEED.name: (0.0, top), FREQUENCY.name: (0.0, ymax)}).opts(
-        hv.opts.VSpans(color="#d62728", alpha=0.18, framewise=True),
-        hv.opts.Scatter(size=9, marker="diamond", color="black", framewise=True),
-        hv.opts.Curve(framewise=True),
-        hv.opts.Overlay(
-            xformatter=THOUSANDS, legend_position="right", responsive=True, height=PLOT_HEIGHT,
-            framewise=True, show_grid=True, title="Campbell diagram (paper 001, Fig. 3)",
-        ),
-    )  # fmt: skip
-
-
 def forward_criticals(cr: CampbellResult, harmonic: int = 1) -> list[CriticalSpeed]:
     """The forward-whirl crossings with the ``harmonic`` line, ascending speed."""
     return [c for c in cr.critical_speeds if c.harmonic == harmonic and c.whirl == 1]
-
-
-def bode_plots(ur: UnbalanceResponseResult, node: int) -> tuple[hv.Overlay, hv.Overlay]:
-    """Bode plot of the unbalance response at ``node``: amplitude of X [mm] (log) and its phase [deg]."""
-    speed = rad_s_to_rpm(np.asarray(ur.speeds, dtype=float))
-    amp = m_to_mm(np.abs(ur.x[:, node]))
-    amp_y = m_to_mm(np.abs(ur.y[:, node]))
-    positive = np.where(amp > 0.0, amp, np.nan)
-    phase = np.degrees(np.unwrap(np.angle(ur.x[:, node])))
-    where = f"node {node}, z = {ur.node_positions[node]:.3g} m"
-    amplitude = hv.Overlay([
-        hv.Curve((speed, positive), BODE_SPEED, BODE_AMPLITUDE, label="X (vertical)"),
-        hv.Curve((speed, np.where(amp_y > 0.0, amp_y, np.nan)), BODE_SPEED, BODE_AMPLITUDE,
-                 label="Y (horizontal)").opts(line_dash="dashed"),
-    ]).opts(
-        hv.opts.Curve(line_width=2, framewise=True),
-        hv.opts.Overlay(logy=True, xformatter=THOUSANDS, responsive=True, height=PLOT_HEIGHT - 60, framewise=True,
-                        show_grid=True, legend_position="top_left", title=f"Unbalance response amplitude ({where})"),
-    )  # fmt: skip
-    phase_plot = hv.Overlay([hv.Curve((speed, phase), BODE_SPEED, BODE_PHASE, label="phase of X")]).opts(
-        hv.opts.Curve(line_width=2, color="#d62728", framewise=True),
-        hv.opts.Overlay(xformatter=THOUSANDS, responsive=True, height=PLOT_HEIGHT - 100, framewise=True,
-                        show_grid=True, legend_position="top_right", title="Unbalance response phase (lag < 0)"),
-    )  # fmt: skip
-    return amplitude, phase_plot
 
 
 def envelope(run: RunUp) -> tuple[FloatArray, FloatArray]:

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import panel as pn
 import pytest
-from app.fe import compute, plots
+from app.fe import compute, live, plots
 from app.fe.forms import FERotorForm, FESettings, preset_supports, rotor_data
 from app.fe.page import FERotorPage, campbell_readout, create_fe_app, runup_readout
 from app.units import rad_s_to_rpm, rpm_to_rad_s
@@ -24,6 +24,11 @@ RIGID_SHAFT_RTOL = 0.015
 DENSITY, LENGTH, DIAMETER = 2700.0, 1.2, 0.05
 #: Damping step that must lower the run-up peak [N s/m]: the paper's 20 and ten times it.
 LOW_DAMPING, HIGH_DAMPING = 20.0, 200.0
+
+
+def _columns(data: dict[str, dict[str, np.ndarray]], name: str) -> tuple[np.ndarray, np.ndarray]:
+    x, y = data[name].values()
+    return np.asarray(x, float), np.asarray(y, float)
 
 
 def _curve(overlay: object, label: str) -> tuple[np.ndarray, np.ndarray]:
@@ -83,18 +88,20 @@ def test_rotor_data_sets_supports_crack_and_unbalance() -> None:
 def test_campbell_plot_holds_the_computed_data_in_rpm_and_hz() -> None:
     settings = FESettings(crack_depth=0.3)
     cr, healthy = compute.campbell(settings), compute.campbell(settings, healthy=True)
-    overlay = plots.campbell_plot(cr, healthy)
-    x, y = _curve(overlay, "forward whirl")
+    data = live.campbell_data(cr, healthy)
+    x, y = _columns(data, "forward")
     forward = np.where(cr.whirl == 1, cr.frequencies, np.nan)
     n = cr.speeds.size
     np.testing.assert_allclose(x.reshape(-1, n + 1)[:, :n][0], rad_s_to_rpm(cr.speeds), rtol=CONVERSION_RTOL)
     np.testing.assert_allclose(y.reshape(-1, n + 1)[:, :n], forward.T / (2 * math.pi), rtol=CONVERSION_RTOL)
-    mx, my = _curve(overlay, "critical speeds")
+    mx, my = _columns(data, "critical")
     np.testing.assert_allclose(mx, [rad_s_to_rpm(c.speed) for c in cr.critical_speeds], rtol=CONVERSION_RTOL)
     np.testing.assert_allclose(my, [c.frequency / (2 * math.pi) for c in cr.critical_speeds], rtol=CONVERSION_RTOL)
-    hx, hy = _curve(overlay, "1X")
+    hx, hy = _columns(data, "1X")
     assert hy[-1] == pytest.approx(hx[-1] / 60.0)  # 1X: one cycle per revolution
-    assert {"healthy: forward whirl", "backward whirl", "2X", "3X", "unstable"} <= {el.label for el in overlay}
+    assert _columns(data, "3X")[1][-1] == pytest.approx(3 * hx[-1] / 60.0)
+    assert np.isfinite(_columns(data, "healthy")[1]).sum() == np.isfinite(healthy.frequencies).sum()
+    assert {"backward", "other", "2X", "unstable"} <= set(data)
     text = campbell_readout(cr, healthy)
     first = plots.forward_criticals(cr)[0]
     assert f"{rad_s_to_rpm(first.speed):,.1f}" in text and "shift" in text
@@ -123,14 +130,14 @@ def test_soft_support_modes_match_the_rigid_shaft_on_springs() -> None:
 def test_bode_plot_holds_the_unbalance_response_at_the_unbalance_node() -> None:
     settings = FESettings()
     ur = compute.unbalance_response(settings)
-    amplitude, phase = plots.bode_plots(ur, 6)
-    speed, amp = _curve(amplitude, "X (vertical)")
+    data = live.bode_data(ur, 6)
+    speed, amp = data["amplitude"]["fe_bode_speed"], data["amplitude"]["fe_bode_x"]
     np.testing.assert_allclose(speed, rad_s_to_rpm(ur.speeds), rtol=CONVERSION_RTOL)
     np.testing.assert_allclose(amp, 1e3 * np.abs(ur.x[:, 6]), rtol=CONVERSION_RTOL)
     peak = rad_s_to_rpm(float(ur.speeds[np.argmax(amp)]))
     first = rad_s_to_rpm(plots.forward_criticals(compute.campbell(settings))[0].speed)
     assert abs(peak - first) < 2 * rad_s_to_rpm(float(ur.speeds[1] - ur.speeds[0])) + 0.01 * first  # peak at 1X
-    _, lag = _curve(phase, "phase of X")
+    lag = data["phase"]["fe_bode_phase"]
     assert lag[-1] - lag[0] == pytest.approx(-180.0, abs=30.0)  # through the resonance the response lags by ~180°
 
 
@@ -172,11 +179,12 @@ def test_page_sliders_drive_live_and_settled_forms() -> None:
     slider.value = 6.0  # a drag in progress: the live form follows, the run-up waits
     assert page.form.settings.support_stiffness == pytest.approx(1.0e6)
     assert page.settled.settings.support_stiffness == pytest.approx(1.0e5) and page.runup is before
-    live = _curve(page.campbell_plot(page.form.settings, True), "critical speeds")[0]
+    moved = page.campbell_sources["critical"].data["fe_campbell_critical_speed"]  # patched at once (no session)
     slider.value_throttled = 6.0  # release
     assert page.settled.settings.support_stiffness == pytest.approx(1.0e6)
     assert page.runup is not before and page.runup.run.result.success
-    assert live[0] > 1.5 * _curve(page.campbell_plot(FESettings(), True), "critical speeds")[0][0]
+    rest = live.campbell_data(compute.campbell(FESettings()))["critical"]["fe_campbell_critical_speed"]
+    assert moved[0] > 1.5 * rest[0]
     assert page.sidebar.objects and create_fe_app().title.startswith("rotorlab")
 
 
@@ -190,6 +198,6 @@ def test_every_preset_runs_cracked_through_the_page(preset: str) -> None:
     assert run.result.success and healthy is not None and healthy.result.success  # full length, both rotors
     assert run.result.t[-1] == pytest.approx(compute.runup_duration(settings))
     # the frozen crack mixes the whirl of paper 000's massless shaft (no "F"), so check the 1X crossings only
-    assert "**Critical speeds [rpm]:** 1X: " in page.campbell_text(settings, True)
-    speed, amp = _curve(page.bode(settings, 0), "X (vertical)")
+    assert "**Critical speeds [rpm]:** 1X: " in page.campbell_text.object
+    speed, amp = (page.bode_sources["amplitude"].data[k] for k in ("fe_bode_speed", "fe_bode_x"))
     assert speed.size == compute.N_BODE_SPEEDS and np.isfinite(amp).all()
