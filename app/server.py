@@ -82,6 +82,12 @@ WEBSOCKET_MAX_MESSAGE_BYTES = 1024 * 1024
 #: server's heap blocks the event loop for ~0.1 s, so a class leaving at once triggers a few, not fifty.
 GC_INTERVAL = 5.0
 
+#: Environment of the served processes for the numerical libraries: ssqueezepy's parallel kernels
+#: (``SSQ_PARALLEL``, numba ``prange`` over every core) compete for both cores with the other sessions' work;
+#: serial, one synchrosqueezing of the Cardan page takes 50 ms against 222 ms parallel on the 2-core machine
+#: under load (benchmarks/bench_signal.py), and the compute pool of app.limits is the one source of parallelism.
+SERIAL_KERNELS = {"SSQ_PARALLEL": "0"}
+
 ENV_VARIABLES = (
     "ROTORLAB_ADDRESS",
     "ROTORLAB_PORT",
@@ -214,13 +220,15 @@ def server_environment(config: ServerConfig, environ: Mapping[str, str] | None =
     """The environment of the server: the validated values written back, Bokeh's own origin list removed.
 
     ``BOKEH_ALLOW_WS_ORIGIN`` is dropped because Bokeh would add it to the origins given on the command line;
-    the command line is the one list.
+    the command line is the one list. :data:`SERIAL_KERNELS` is set (whatever the caller's environment says):
+    the served process starts with it, before anything imports ssqueezepy.
     """
     env = dict(os.environ if environ is None else environ)
     env.pop("BOKEH_ALLOW_WS_ORIGIN", None)
     env.update(
         ROTORLAB_NUM_THREADS=str(config.num_threads),
         ROTORLAB_SESSION_BUDGET=repr(config.session_budget),
+        **SERIAL_KERNELS,
     )
     if config.max_sessions is None:
         env.pop("ROTORLAB_MAX_SESSIONS", None)
@@ -340,6 +348,7 @@ def install_session_hooks() -> None:
     """What the --setup run does in each server process."""
     import panel as pn
 
+    os.environ.update(SERIAL_KERNELS)  # also when started as `panel serve --setup app/server.py` by hand
     _register_extensions()
     pn.state.on_session_created(_refuse_if_full)
     pn.state.on_session_destroyed(_release_session)

@@ -140,6 +140,12 @@ def test_run_within_budget_returns_or_tells_the_user() -> None:
     assert "longer than the server's budget of 0.1 s" in message and "Traceback" not in message
 
 
+def test_served_processes_use_serial_ssqueezepy_kernels() -> None:
+    # whatever the caller's environment says: parallel kernels fight the other sessions for both cores
+    child = server.server_environment(server.config_from_env({}), {"SSQ_PARALLEL": "1", "HOME": "/h"})
+    assert child["SSQ_PARALLEL"] == "0" and child["HOME"] == "/h"
+
+
 # ----------------------------------------------------------------------------------------------- served
 def _bench_load() -> Any:
     spec = importlib.util.spec_from_file_location("bench_load", ROOT / "benchmarks" / "bench_load.py")
@@ -179,6 +185,16 @@ def test_the_app_and_liveness_answer(served: Any) -> None:
     _, running = served
     assert requests.get(running.base + "/liveness", timeout=30).status_code == 200
     assert requests.get(running.base + "/liveness", params={"endpoint": "/main"}, timeout=60).json() == {"/main": True}
+
+
+@pytest.mark.slow
+def test_the_server_process_starts_with_serial_kernels(served: Any) -> None:
+    # the environment the process was exec'd with (app.server replaces itself with panel serve, same pid):
+    # set before any module, ssqueezepy included, is imported
+    _, running = served
+    environ = Path(f"/proc/{running.process.pid}/environ").read_bytes().split(b"\0")
+    assert b"SSQ_PARALLEL=0" in environ
+    assert b"panel" in Path(f"/proc/{running.process.pid}/cmdline").read_bytes()  # the server itself, not a shell
 
 
 @pytest.mark.slow
