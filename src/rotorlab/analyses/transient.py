@@ -410,21 +410,33 @@ def _full_model(rotor: FERotor, crack: ElementCrack | None) -> _Model:
 
 
 def _reduction_basis(system: SecondOrderSystem, n_modes: int, shapes: FloatArray) -> FloatArray:
-    """Mass-normalised modes plus M-orthonormal static-correction vectors of the load ``shapes`` (columns)."""
-    lam, phi = sla.eigh(system.stiffness, system.mass)
+    """Mass-normalised modes plus M-orthonormal static-correction vectors of the load ``shapes`` (columns).
+
+    The corrections are M-orthogonalised against the modes as a block (twice, for round-off) and then one by
+    one against each other (Gram-Schmidt, twice); a correction already in the span (relative M-norm left
+    <= 1e-8) is dropped.
+    """
+    mass = system.mass
+    lam, phi = sla.eigh(system.stiffness, mass)
     phi = phi[:, :n_modes]
     shift = 1e-6 * max(float(np.abs(lam[:n_modes]).max()), 1.0)
-    attach = np.linalg.solve(system.stiffness + shift * system.mass, shapes)
-    basis = [phi[:, i] for i in range(phi.shape[1])]
-    for j in range(attach.shape[1]):
-        v = attach[:, j].copy()
+    attach = np.linalg.solve(system.stiffness + shift * mass, shapes)
+    ref = np.sqrt(np.maximum(np.einsum("ij,ij->j", attach, mass @ attach), 0.0))
+    v_all = attach.copy()
+    for _ in range(2):
+        v_all -= phi @ (phi.T @ (mass @ v_all))
+    kept: list[FloatArray] = []
+    for j in range(v_all.shape[1]):
+        v = v_all[:, j]
         for _ in range(2):  # twice: re-orthogonalisation for round-off
-            for b in basis:
-                v -= (b @ system.mass @ v) * b
-        norm = math.sqrt(max(float(v @ system.mass @ v), 0.0))
-        if norm > 1e-8 * math.sqrt(float(attach[:, j] @ system.mass @ attach[:, j])):
-            basis.append(v / norm)
-    return np.stack(basis, axis=1)
+            for b in kept:
+                v = v - (b @ (mass @ v)) * b
+            if kept:
+                v = v - phi @ (phi.T @ (mass @ v))
+        norm = math.sqrt(max(float(v @ mass @ v), 0.0))
+        if norm > 1e-8 * ref[j]:
+            kept.append(v / norm)
+    return np.concatenate([phi, np.stack(kept, axis=1)], axis=1) if kept else phi
 
 
 #: The projected mass ``T^T M T`` of the M-orthonormal basis is taken as exactly ``I`` within this (rounding, measured

@@ -19,6 +19,9 @@ from rotorlab.integrate.system import FreeSpin, LoadFunction, SecondOrderSystem,
 
 FloatArray = npt.NDArray[np.float64]
 
+#: Steps per kernel call when loads and block are evaluated in the kernel (else ``_stepper.CHUNK``).
+_LONG_CHUNK = 4 * CHUNK
+
 
 def compiled_applies(system: SecondOrderSystem, spin: PrescribedSpin | FreeSpin, opt: NewmarkOptions) -> bool:
     """True when the compiled loop can run this case (prescribed spin, block as a batch or a table)."""
@@ -105,8 +108,13 @@ def run_compiled(
     count = np.array([saver.count], dtype=np.int64)
     no_blocks, no_forces = np.zeros((1, p, p)), np.zeros((1, sys.n))
     trig_load, trig_block = bool(inputs.flags[kern.TRIG_LOAD]), bool(inputs.flags[kern.TRIG_BLOCK])
-    for k0 in range(1, n_steps + 1, CHUNK):
-        k1 = min(k0 + CHUNK, n_steps + 1)
+    # Loads and block evaluated in the kernel: a chunk holds only angle, speed, acceleration (24 bytes a step),
+    # so it can be longer; each chunk costs ~0.3 ms of Python and numba dispatch. 8192 steps of the 20-DOF
+    # paper 001 model take ~12 ms, the wall-time budget's granularity.
+    in_kernel = trig_load and (sys.local_stiffness_batch is None or trig_block)
+    chunk = _LONG_CHUNK if in_kernel else CHUNK
+    for k0 in range(1, n_steps + 1, chunk):
+        k1 = min(k0 + chunk, n_steps + 1)
         t = h * np.arange(k0, k1, dtype=np.float64)
         angle, speed, acc = spin.kinematics(t)
         forces = no_forces if trig_load else _contiguous(load(t, angle, speed, acc))

@@ -258,6 +258,11 @@ class Saver:
     def save_times(self, k0: int, t: FloatArray, angle: FloatArray, speed: FloatArray, stopped: bool) -> None:
         """Store time, angle and speed of the saved steps among ``k0 .. k0 + len(t) - 1`` (the rows the
         compiled loop wrote); ``stopped``: the last of them ended the run and is kept."""
+        if self.every == 1:  # every step saved
+            i, j = self.count, self.count + t.size
+            self.t[i:j], self.angle[i:j], self.speed[i:j] = t, angle, speed
+            self.count = j
+            return
         k = k0 + np.arange(t.size)
         keep = (k % self.every == 0) | (k == self.n_steps)
         if stopped:
