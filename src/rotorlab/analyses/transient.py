@@ -435,7 +435,7 @@ def _reduction_basis(system: SecondOrderSystem, n_modes: int, shapes: FloatArray
                 v = v - phi @ (phi.T @ (mass @ v))
         norm = math.sqrt(max(float(v @ mass @ v), 0.0))
         if norm > 1e-8 * ref[j]:
-            kept.append(v / norm)
+            kept.append(np.asarray(v / norm, dtype=np.float64))
     return np.concatenate([phi, np.stack(kept, axis=1)], axis=1) if kept else phi
 
 
