@@ -96,7 +96,7 @@ def link_url(form: param.Parameterized, fields: Sequence[str]) -> pmui.Alert:
     Outside a server session (tests, notebooks) nothing is linked and the alert stays hidden.
     """
     alert = pmui.Alert(
-        "", title="Some values in the link were not valid and were ignored", alert_type="warning",
+        "", title="Some values in the link were not valid and were ignored", severity="warning",
         visible=False, sizing_mode="stretch_width",
     )  # fmt: skip
     location = pn.state.location

@@ -8,9 +8,10 @@ slider by its label, as a screen reader would).
 
 from __future__ import annotations
 
+import math
 import sys
 import warnings
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -56,6 +57,7 @@ MODELS = {
     "delaval": "Open-crack de Laval rotor (paper 000)",
     "fe": "FE rotor on flexible supports (paper 001)",
     "cardan": "Cardan twin-rotor in fluid (paper 002)",
+    "study": "Parameter study (sweeps of the FE rotor)",
 }
 
 pn.extension("plotly")
@@ -178,11 +180,55 @@ def _build_cardan() -> tuple[Any, Any]:
 
 #: One builder per key of MODELS: () -> (sidebar, main). A page module is imported by its builder, on first
 #: use (each costs start-up time). A 4th page: ``MODELS["study"] = "..."`` and ``PAGE_BUILDERS["study"] = ...``.
+def _build_study() -> tuple[Any, Any]:
+    from app.study.page import StudyPage
+
+    page = StudyPage()
+    return page.sidebar, page
+
+
 PAGE_BUILDERS: dict[str, Callable[[], tuple[Any, Any]]] = {
     "delaval": _build_delaval,
     "fe": _build_fe,
     "cardan": _build_cardan,
+    "study": _build_study,
 }
+#: How a study case's swept values (SI, by the Study page's parameter names) become FE page fields (display
+#: units): field name and conversion. Parameters without an FE control (study speed, viscosity...) are listed
+#: as not transferred.
+_STUDY_TO_FE: dict[str, tuple[str, Callable[[float], float]]] = {
+    "support_stiffness": ("log_support_stiffness", lambda k: math.log10(k) if k > 0.0 else -math.inf),
+    "support_damping": ("support_damping", float),
+    "crack_depth": ("crack_depth", float),
+    "acceleration": ("acceleration", float),
+    "stall_torque": ("motor_torque", float),
+}
+
+
+def study_case_to_fe(values: Mapping[str, float], preset: str | None, form: Any) -> tuple[dict[str, Any], list[str]]:
+    """FE page fields for a study case, and notes on what could not be carried over as it is.
+
+    ``form`` is the FE page's form (its parameters give the bounds): a value outside the FE control's range
+    is clipped to it and noted; the study's base rotor becomes the FE preset when the FE page knows it.
+    """
+    fields: dict[str, Any] = {}
+    notes: list[str] = []
+    if preset is not None and preset in form.param.preset.objects:
+        fields["preset"] = preset
+    if "stall_torque" in values:
+        fields["drive"] = "torque"
+    for name, value in values.items():
+        if name not in _STUDY_TO_FE:
+            notes.append(f"{name} = {value:.4g} has no control on the FE page (not carried over)")
+            continue
+        field, convert = _STUDY_TO_FE[name]
+        shown = convert(float(value))
+        low, high = form.param[field].bounds
+        clipped = min(max(shown, low), high)
+        if clipped != shown:
+            notes.append(f"{field} = {shown:.4g} is outside the FE control's range [{low:g}, {high:g}]: {clipped:g}")
+        fields[field] = clipped
+    return fields, notes
 
 
 def _build(model: str) -> tuple[Any, Any]:
@@ -208,6 +254,10 @@ class ModelSwitcher:
             description="Which rotor model the laboratory shows; each has its own controls below.",
         )
         self._pages: dict[str, tuple[Any, Any]] = {}
+        #: The page objects by model key (the FE page receives the cases the Study page opens).
+        self.pages: dict[str, Any] = {}
+        #: What the last case opened from the Study page could not carry over (shown on the FE page).
+        self.case_note = pn.pane.Markdown("", sizing_mode="stretch_width", visible=False)
         self.sidebar = pn.Column(sizing_mode="stretch_width")
         self.main = pn.Column(sizing_mode="stretch_width")
         self.selector.param.watch(self._show, "value")
@@ -220,12 +270,30 @@ class ModelSwitcher:
         key = self.selector.value
         if key not in self._pages:
             side, main = _build(key)
+            self.pages[key] = main
+            if key == "study" and hasattr(main, "on_open"):
+                main.on_open = self.open_case
+            extra = [self.case_note] if key == "fe" else []
             self._pages[key] = (pn.Column(side, sizing_mode="stretch_width"),
-                                pn.Column(main, sizing_mode="stretch_width"))  # fmt: skip
+                                pn.Column(*extra, main, sizing_mode="stretch_width"))  # fmt: skip
             self.sidebar.append(self._pages[key][0])
             self.main.append(self._pages[key][1])
         for name, (side, main) in self._pages.items():
             side.visible = main.visible = name == key
+
+    def open_case(self, values: Mapping[str, float]) -> None:
+        """Show the FE page with a study case's values (the Study page's "open this case")."""
+        study = self.pages.get("study")
+        preset = getattr(getattr(study, "form", None), "study_preset", None)
+        self.selector.value = "fe"  # builds the FE page on first use
+        fe = self.pages.get("fe")
+        if not hasattr(fe, "apply"):
+            return
+        fields, notes = study_case_to_fe(values, preset, fe.form)
+        fe.apply(fields)
+        opened = ", ".join(f"{k} = {v:.4g}" for k, v in values.items())
+        self.case_note.object = f"**Opened from the study:** {opened}." + "".join(f"\n- {n}" for n in notes)
+        self.case_note.visible = True
 
 
 def _initial_model() -> str:
