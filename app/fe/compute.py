@@ -159,14 +159,7 @@ def _runup(key: SettingsKey, healthy: bool) -> TransientResult:
     rotor = build_rotor(settings, healthy=healthy)
     gravity = STANDARD_GRAVITY if settings.gravity else 0.0
     options = TransientOptions(n_modes=RUNUP_MODES, time_step=time_step(settings), gravity=gravity)
-    result = run_transient(rotor, drive(settings), runup_duration(settings), options=options)
-    if result.status == 1:
-        # The reduced run checks divergence on modal coordinates against max_displacement / ||T||_inf, which
-        # may stop it early (TransientOptions); on the near-massless paper 000 shaft it stops at the first
-        # step. Say it with the physical displacements of the full model instead (45-78 DOF here: ~0.2 s).
-        options = replace(options, n_modes=None)
-        result = run_transient(rotor, drive(settings), runup_duration(settings), options=options)
-    return result
+    return run_transient(rotor, drive(settings), runup_duration(settings), options=options)
 
 
 def _healthy(settings: FESettings) -> FESettings:
