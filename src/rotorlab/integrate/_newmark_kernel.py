@@ -380,7 +380,8 @@ def advance(  # type: ignore[no-untyped-def]  # noqa: PLR0913, PLR0915, C901
     cap, corr, dk = np.zeros((p, p)), np.zeros((p, p)), np.zeros((p, p))
     f1, feat = np.zeros(n), np.zeros(7)
     n_refresh, n_its, max_step = 0, 0, 0
-    h2b, h1g = h * h * (0.5 - beta), h * (1.0 - gamma)
+    h2b, h1g, bh2 = h * h * (0.5 - beta), h * (1.0 - gamma), beta * h * h
+    a_prev = a.copy()  # the previous step's acceleration (the chunk's first step: a_n itself)
     for j in range(speeds.size):
         w = speeds[j]
         if trig_load:
@@ -407,8 +408,9 @@ def advance(  # type: ignore[no-untyped-def]  # noqa: PLR0913, PLR0915, C901
                 _capacitance(dk, dk_ref, s, ap, cap, corr)
             if delta == 0.0:
                 _correct(y, z, corr, ly, lu, 0.0, u, d1, wp, wz)
-            else:  # from the Newmark predictor: its gyroscopic defect is ~|d - d_p| (~1e-3), not |d|
-                d1[:] = dp
+            else:  # from d_p + beta h^2 (2 a_n - a_n-1): its defect is ~ beta h^2 |a'' h^2|, not |d|
+                for i in range(n):
+                    d1[i] = dp[i] + bh2 * (2.0 * a[i] - a_prev[i])
                 ok = _defect(y, z, corr, ly, pm, lp, delta, rb, use_local, d1, d_new, u, lu, wp, wz)
         else:
             for _attempt in range(2):  # a second attempt at the step's own speed if the defect fails
@@ -445,6 +447,7 @@ def advance(  # type: ignore[no-untyped-def]  # noqa: PLR0913, PLR0915, C901
         n_its += its if ok else its + 1
         max_step = max(max_step, its if ok else its + 1)
         for i in range(n):
+            a_prev[i] = a[i]
             a[i] = c0 * (d1[i] - dp[i])
             v[i] = vp[i] + gamma * h * a[i]
             d[i] = d1[i]
