@@ -55,6 +55,8 @@ _mirror = mirror  # the name the state tests use
 ASSETS = Path(__file__).resolve().parents[2] / "assets"
 TITLE = "rotorlab · cracked FE rotor"
 NO_FIGURE = ""
+#: What a pooled job returns when a newer request (e.g. the next URL field applied) made it obsolete.
+_STALE = object()
 _WIDGETS: dict[type[param.Parameter[Any]], type[Any]] = {
     param.Number: pmui.FloatSlider,
     param.Selector: pmui.Select,
@@ -272,15 +274,25 @@ class FERotorPage(pn.viewable.Viewer):
         def finish(result: Any) -> None:
             if self._closed or generation != self._generations.get(name):  # a newer request owns the view
                 return
-            done(result)
-            for box in boxes:
-                box.loading = False
+            try:
+                done(result)
+            finally:  # a view that failed to draw must not leave its box busy
+                for box in boxes:
+                    box.loading = False
+
+        def current(*job_args: Any) -> Any:
+            """In the pool: skip a request superseded (or a session closed) while it waited for a thread."""
+            if self._closed or generation != self._generations.get(name):
+                return _STALE
+            return attempt(fn, *job_args)
 
         async def job() -> None:
             try:
-                result = await run_within_budget(attempt, fn, *args)
+                result = await run_within_budget(current, *args)
             except BudgetExceeded as exc:
                 result = exc
+            if result is _STALE:
+                return
             apply_to_session(doc, finish, result)  # dropped if the session was closed meanwhile
 
         pn.state.execute(job)

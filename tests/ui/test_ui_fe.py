@@ -1,11 +1,13 @@
 """The FE rotor page served alone (``create_fe_app``) in Debian's chromium: one step of the support-stiffness
-slider changes the Campbell diagram's data in the page, with no error shown, logged by the server, or reported
-by the browser console. Browser fixtures come from tests/ui/conftest.py; the server fixture is this module's."""
+slider changes the Campbell diagram's data in the page, uploads and downloads work, the link state is applied,
+with no error shown, logged by the server, or reported by the browser console (two page loads in all).
+Browser fixtures come from tests/ui/conftest.py; the server fixture is this module's."""
 
 import logging
 import re
 import socket
 import time
+import zipfile
 from collections.abc import Iterator
 
 import pytest
@@ -76,46 +78,6 @@ class _Errors(logging.Handler):
         self.records.append(record)
 
 
-def test_support_stiffness_slider_updates_the_campbell_diagram(page: Page, served_fe: str) -> None:
-    handler = _Errors()
-    logging.getLogger().addHandler(handler)
-    console: list[ConsoleMessage] = []
-    page_errors: list[Error] = []
-    page.on("console", lambda message: console.append(message))
-    page.on("pageerror", lambda error: page_errors.append(error))
-    try:
-        page.goto(served_fe, timeout=RENDER_TIMEOUT_MS)
-        page.wait_for_function(READY, timeout=RENDER_TIMEOUT_MS)
-        slider = page.get_by_role("slider", name=SLIDER)
-        expect(slider).to_have_attribute("aria-valuetext", re.compile(r"^5(\.00?)?$"), timeout=RENDER_TIMEOUT_MS)
-        before = page.evaluate(CAMPBELL)
-        readout = page.locator("p", has_text="Run peak at the output node")
-        runup_before = readout.inner_text(timeout=RENDER_TIMEOUT_MS)
-        slider.focus()
-        slider.press("ArrowRight")  # one step: log10 k from 5.0 to 5.1
-        # MUI formats the text from the value ("5" at first, "5.10" after a step): match the number
-        expect(slider).to_have_attribute("aria-valuetext", re.compile(r"^5\.10?$"), timeout=RENDER_TIMEOUT_MS)
-        page.wait_for_function(
-            f"before => JSON.stringify(({CAMPBELL})()) !== JSON.stringify(before)",
-            arg=before,
-            timeout=RENDER_TIMEOUT_MS,
-        )
-        after = page.evaluate(CAMPBELL)
-        assert len(after) == len(before) and after != before  # same curves, new data
-        # the run-up follows on release (a key press sets value_throttled too), computed off the event loop
-        expect(readout).not_to_have_text(runup_before, timeout=RENDER_TIMEOUT_MS)
-        expect(page.locator(".pn-loading")).to_have_count(0, timeout=RENDER_TIMEOUT_MS)
-        body = page.inner_text("body")
-        for marker in ("Traceback", "Exception", "Error"):
-            assert marker not in body
-    finally:
-        logging.getLogger().removeHandler(handler)
-    errors = [m for m in console if m.type == "error"]
-    assert not errors, [f"{m.type}: {m.text}" for m in errors]
-    assert not page_errors, [str(e) for e in page_errors]
-    assert not handler.records, [r.getMessage() for r in handler.records]
-
-
 def _watch(page: Page) -> tuple[list[ConsoleMessage], list[Error]]:
     console: list[ConsoleMessage] = []
     page_errors: list[Error] = []
@@ -140,7 +102,9 @@ ORDERS = f"""() => {_MODELS}
 
 def test_url_state_is_applied_and_a_bad_value_shows_the_alert(page: Page, served_fe: str) -> None:
     console, page_errors = _watch(page)
-    page.goto(served_fe + "?fe_crack_depth=0.2&fe_support_damping=9999&fe_orbit_filter=2X", timeout=RENDER_TIMEOUT_MS)
+    # a faster ramp (300 rad/s^2 instead of 100) is a third of the simulated time: the smaller run-up
+    link = "?fe_crack_depth=0.2&fe_support_damping=9999&fe_orbit_filter=2X&fe_acceleration=300"
+    page.goto(served_fe + link, timeout=RENDER_TIMEOUT_MS)
     page.wait_for_function(READY, timeout=RENDER_TIMEOUT_MS)
     depth = page.get_by_role("slider", name="crack depth a/D [-]")
     expect(depth).to_have_attribute("aria-valuetext", re.compile(r"^0\.20?$"), timeout=RENDER_TIMEOUT_MS)
@@ -161,32 +125,62 @@ def test_url_state_is_applied_and_a_bad_value_shows_the_alert(page: Page, served
     _no_errors(page, console, page_errors)
 
 
-def test_upload_good_and_bad_rotor_files_and_download_csv(page: Page, served_fe: str) -> None:
+def test_slider_upload_and_download_on_one_page(page: Page, served_fe: str) -> None:
+    """One page load (each load costs ~10-20 s here): a slider step changes the Campbell data and, on release,
+    the run-up; a bad rotor file is refused with its key named, a good one becomes the rotor; the Campbell CSV
+    holds the frequencies; no error in the page, the console or the server log."""
     from app.fe.forms import PRESET_DIR
 
+    handler = _Errors()
+    logging.getLogger().addHandler(handler)
     console, page_errors = _watch(page)
-    page.goto(served_fe, timeout=RENDER_TIMEOUT_MS)
-    page.wait_for_function(READY, timeout=RENDER_TIMEOUT_MS)
-    good = (PRESET_DIR / "two_disk_rotor.toml").read_bytes()
-    upload = page.locator("input[type=file]")
-    upload.set_input_files(files=[{"name": "bad.toml", "mimeType": "text/plain",
-                                   "buffer": good.replace(b"density", b"densty", 1)}])  # fmt: skip
-    expect(page.get_by_text("The rotor file was not accepted")).to_be_visible(timeout=RENDER_TIMEOUT_MS)
-    expect(page.get_by_text("densty", exact=False).first).to_be_visible()
-    before = page.evaluate(CAMPBELL)
-    upload.set_input_files(files=[{"name": "mine.toml", "mimeType": "text/plain", "buffer": good}])
-    expect(page.get_by_text("Rotor: uploaded file mine.toml")).to_be_visible(timeout=RENDER_TIMEOUT_MS)
-    expect(page.get_by_text("The rotor file was not accepted")).to_be_hidden()
-    page.wait_for_function(
-        f"before => JSON.stringify(({CAMPBELL})()) !== JSON.stringify(before)", arg=before, timeout=RENDER_TIMEOUT_MS
-    )
-    with page.expect_download(timeout=RENDER_TIMEOUT_MS) as info:
-        page.get_by_role("button", name="CSV").first.click()
-    path = info.value.path()
-    assert info.value.suggested_filename == "fe_campbell_csv.zip" and path is not None
-    import zipfile
+    try:
+        page.goto(served_fe, timeout=RENDER_TIMEOUT_MS)
+        page.wait_for_function(READY, timeout=RENDER_TIMEOUT_MS)
+        slider = page.get_by_role("slider", name=SLIDER)
+        expect(slider).to_have_attribute("aria-valuetext", re.compile(r"^5(\.00?)?$"), timeout=RENDER_TIMEOUT_MS)
+        before = page.evaluate(CAMPBELL)
+        readout = page.locator("p", has_text="Run peak at the output node")
+        runup_before = readout.inner_text(timeout=RENDER_TIMEOUT_MS)
+        slider.focus()
+        slider.press("ArrowRight")  # one step: log10 k from 5.0 to 5.1
+        # MUI formats the text from the value ("5" at first, "5.10" after a step): match the number
+        expect(slider).to_have_attribute("aria-valuetext", re.compile(r"^5\.10?$"), timeout=RENDER_TIMEOUT_MS)
+        page.wait_for_function(
+            f"before => JSON.stringify(({CAMPBELL})()) !== JSON.stringify(before)", arg=before,
+            timeout=RENDER_TIMEOUT_MS,
+        )  # fmt: skip
+        after = page.evaluate(CAMPBELL)
+        assert len(after) == len(before) and after != before  # same curves, new data
+        # the run-up follows on release (a key press sets value_throttled too), computed off the event loop
+        expect(readout).not_to_have_text(runup_before, timeout=RENDER_TIMEOUT_MS)
+        expect(page.locator(".pn-loading")).to_have_count(0, timeout=RENDER_TIMEOUT_MS)
+        body = page.inner_text("body")
+        for marker in ("Traceback", "Exception", "Error"):
+            assert marker not in body
 
-    with zipfile.ZipFile(path) as archive:
-        text = archive.read("fe_campbell_frequencies.csv").decode()
-    assert text.startswith("speed [rpm],mode 1 [Hz]") and len(text.splitlines()) > 10
-    _no_errors(page, console, page_errors)
+        good = (PRESET_DIR / "two_disk_rotor.toml").read_bytes()
+        upload = page.locator("input[type=file]")
+        upload.set_input_files(files=[{"name": "bad.toml", "mimeType": "text/plain",
+                                       "buffer": good.replace(b"density", b"densty", 1)}])  # fmt: skip
+        expect(page.get_by_text("The rotor file was not accepted")).to_be_visible(timeout=RENDER_TIMEOUT_MS)
+        expect(page.get_by_text("densty", exact=False).first).to_be_visible()
+        before = page.evaluate(CAMPBELL)
+        upload.set_input_files(files=[{"name": "mine.toml", "mimeType": "text/plain", "buffer": good}])
+        expect(page.get_by_text("Rotor: uploaded file mine.toml")).to_be_visible(timeout=RENDER_TIMEOUT_MS)
+        expect(page.get_by_text("The rotor file was not accepted")).to_be_hidden()
+        page.wait_for_function(
+            f"before => JSON.stringify(({CAMPBELL})()) !== JSON.stringify(before)", arg=before,
+            timeout=RENDER_TIMEOUT_MS,
+        )  # fmt: skip
+        with page.expect_download(timeout=RENDER_TIMEOUT_MS) as info:
+            page.get_by_role("button", name="CSV").first.click()
+        path = info.value.path()
+        assert info.value.suggested_filename == "fe_campbell_csv.zip" and path is not None
+        with zipfile.ZipFile(path) as archive:
+            text = archive.read("fe_campbell_frequencies.csv").decode()
+        assert text.startswith("speed [rpm],mode 1 [Hz]") and len(text.splitlines()) > 10
+        _no_errors(page, console, page_errors)
+    finally:
+        logging.getLogger().removeHandler(handler)
+    assert not handler.records, [r.getMessage() for r in handler.records]
