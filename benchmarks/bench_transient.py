@@ -354,7 +354,7 @@ def transient_rows(duration: float, repeat: int) -> list[tuple[str, float, float
         mem = traced_peak(lambda c=crack, m=modes: run_rotorlab(duration, c, m))  # type: ignore[misc]
         a = one_x(res.t, res.angle, res.x[:, 0], window) if res.success else math.nan
         note = f"1X {a * 1e6:.3f} um vs ROSS {a_ross * 1e6:.3f} um ({100 * (a / a_ross - 1):+.2f} %)"
-        note += f"; CPU ratio {_CPU['ross'] / _CPU['last']:.1f}"
+        note += f"; CPU {_CPU['last'] * 1e3:.1f} ms, CPU ratio {_CPU['ross'] / _CPU['last']:.1f}"
         rows.append((label, el, t_ross / el, note if res.success else f"{note}: {res.message}"))
         print(f"  {label:34s} {n_steps / el:10.0f} {duration / el:13.3f} {res.n_iterations / max(res.n_steps, 1):9.2f}"
               f" {res.max_step_iterations:8d} {mem:8.1f}")  # fmt: skip
@@ -392,6 +392,7 @@ def main() -> None:
     args = parser.parse_args()
     print(f"Case: paper 001 rotor, {N_EL} elements, 3 g at 25 mm, Mayes/response-dependent crack a/D = {DEPTH},"
           f" run-up to 3000 rpm at {TOP / 2:.1f} rad/s^2 for {args.duration} s, dt = {DT} s, gravity on")  # fmt: skip
+    print("load average (1, 5, 15 min) at start: {:.2f} {:.2f} {:.2f}".format(*os.getloadavg()))
     rows = [intact_row(args.duration, args.repeat), *transient_rows(args.duration, args.repeat)]
     rows += harmonic_rows(args.repeat)
     mem = traced_peak(lambda: run_rotorlab(args.duration, "mayes", None, nodes=None))
@@ -407,6 +408,7 @@ def main() -> None:
         " timing, ROSS's jit is warmed\nup on a 5 ms run. The 1X difference to ROSS is the crack convention"
         " (ROSS-conv. rows)."
     )
+    print("\nload average (1, 5, 15 min) at the end: {:.2f} {:.2f} {:.2f}".format(*os.getloadavg()))
     print(f"\nPeak traced memory, all 13 nodes saved: Mayes full model {mem:.1f} MB, response-dependent 12 modes"
           f" {mem_rd:.1f} MB")  # fmt: skip
 

@@ -1,7 +1,9 @@
 """numba kernel of the HHT-alpha stepping loop for a prescribed spin (angle-only or tabulated local stiffness).
 
 It replaces, for a chunk of steps whose loads ``F``, speeds and (angle-only) local blocks ``dK`` are
-precomputed (vectorised) by the caller, the readable Python loop of :mod:`rotorlab.integrate._stepper` (same
+precomputed (vectorised) by the caller, or evaluated per step from a separable load's shapes and a
+trigonometric block's coefficients (``system.SeparableLoad``, ``system.TrigonometricBlock``: 7 n and 7 p^2
+products, no (chunk, n) arrays), the readable Python loop of :mod:`rotorlab.integrate._stepper` (same
 equations); ``tests/unit/test_newmark.py::test_compiled_and_python_loops_agree`` and
 ``tests/unit/test_crack_newmark.py::test_compiled_table_loop_matches_python_loop`` check that both give the
 same history to rounding.
@@ -18,6 +20,11 @@ Linear algebra without a factorisation per step. The effective matrix is
   ``W G_s x = P x - Z C (LP x)`` costs one ``n x n`` product per sweep. The contraction is at most
   ``|d| ||P||_inf``; the reference is refreshed at the current step's matrix when that bound exceeds
   ``rho_refresh`` (so a few sweeps reach rounding), and at once when a sweep sequence does not converge.
+  The sweeps start from ``d_p + beta h^2 (2 a_n - a_n-1)`` (the predictor with the extrapolated
+  acceleration), so that two sweeps usually reach rounding.
+
+A modal model's unit mass (``M = I`` exactly, see ``analyses.transient._reduce``) makes the ``c0 M d_p`` term
+of the right-hand side a scaling instead of an ``n x n`` product.
 
 With a response-dependent block the step's fixed-point iteration on ``dK(phi, L d)`` and the defect
 correction of the speed are one iteration, ``d <- W(dK(phi, L d)) (r - d G_s d)``, to the step tolerance.
@@ -43,6 +50,8 @@ _MAX_DEFECT = 12
 #: Refresh the reference inverse when the defect contraction bound ``|W - W_ref| ||P||_inf`` exceeds this [-].
 #: Measured on the paper 001 run-up (benchmarks/bench_transient.py, 1e-7..1e-2 tried): 1e-3 is the best or
 #: within 5 % of it for 20 DOF (2 refreshes in the 2 s run-up) and 65 DOF (38); 1e-5 costs 1.3x / 3.5x.
+#: Re-measured with the extrapolated sweep start (20 DOF): 2.18 sweeps a step at 1e-3 (2 refreshes), 2.00 at
+#: 1e-4 (15), 1.98 at 1e-5 (143); the CPU times are equal within the noise, and 65-DOF refreshes cost ~n^3.
 RHO_REFRESH = 1e-3
 
 #: Indices into the coefficient vector ``coef`` of :func:`advance`.
