@@ -309,9 +309,9 @@ def _defect(y, z, corr, ly, pm, lp, delta, rb, use_local, d1, d_new, u, lu, wp, 
 
 
 @njit(cache=True)
-def _trig_load(shapes, angle, speed, acc, feat, out):  # type: ignore[no-untyped-def]  # noqa: PLR0913
-    """``out = load_features(angle, speed, acc) @ shapes`` (``system.load_features``; ``feat`` scratch of 7)."""
-    c, s = np.cos(angle), np.sin(angle)
+def _trig_load(shapes, c, s, speed, acc, feat, out):  # type: ignore[no-untyped-def]  # noqa: PLR0913
+    """``out = load_features(angle, speed, acc) @ shapes`` (``system.load_features``; ``c, s`` the cosine and
+    sine of the angle, ``feat`` scratch of 7)."""
     w2 = speed * speed
     feat[0], feat[1], feat[2], feat[3], feat[4], feat[5], feat[6] = 1.0, c, s, w2 * c, w2 * s, acc * c, acc * s
     for i in range(out.size):
@@ -322,9 +322,9 @@ def _trig_load(shapes, angle, speed, acc, feat, out):  # type: ignore[no-untyped
 
 
 @njit(cache=True)
-def _trig_block(coef, angle, cols, out):  # type: ignore[no-untyped-def]
-    """``out = sum_k trig_columns(angle)[k] coef[k]`` (``system.trig_columns``, same recurrence; ``cols`` of 7)."""
-    c, s = np.cos(angle), np.sin(angle)
+def _trig_block(coef, c, s, cols, out):  # type: ignore[no-untyped-def]
+    """``out = sum_k trig_columns(angle)[k] coef[k]`` (``system.trig_columns``, same recurrence; ``c, s`` the
+    cosine and sine of the angle, ``cols`` of 7)."""
     cols[0], cols[1], cols[4] = 1.0, c, s
     for k in range(2, 4):
         ck, sk = cols[k - 1], cols[k + 2]
@@ -393,8 +393,10 @@ def advance(  # type: ignore[no-untyped-def]  # noqa: PLR0913, PLR0915, C901
     a_prev = a.copy()  # the previous step's acceleration (the chunk's first step: a_n itself)
     for j in range(speeds.size):
         w = speeds[j]
+        if trig_load or trig_blk:  # one cosine and sine of the angle for both
+            cos_j, sin_j = np.cos(angles[j]), np.sin(angles[j])
         if trig_load:
-            _trig_load(load_shapes, angles[j], w, accs[j], feat, f1)
+            _trig_load(load_shapes, cos_j, sin_j, w, accs[j], feat, f1)
         else:
             f1[:] = forces[j]
         for i in range(n):
@@ -411,7 +413,7 @@ def advance(  # type: ignore[no-untyped-def]  # noqa: PLR0913, PLR0915, C901
         if not use_table:
             if use_local:
                 if trig_blk:
-                    _trig_block(blk_coef, angles[j], feat, dk)
+                    _trig_block(blk_coef, cos_j, sin_j, feat, dk)
                 else:
                     dk[:, :] = dks[j]
                 _capacitance(dk, dk_ref, s, ap, cap, corr)
