@@ -79,7 +79,7 @@ class _Inputs:
         else:
             tmat = _contiguous(displacement_map)
             self.check = (_contiguous(np.max(np.abs(tmat), axis=0)), tmat)
-        self.ref = (np.empty((n, n)), np.empty((n, p)), np.empty((p, p)), np.empty((n, n)), np.empty((p, n)),
+        self.ref = (np.empty((n, n)), np.empty((p, n)), np.empty((p, p)), np.empty((n, n)), np.empty((p, n)),
                     np.empty((p, p)))  # fmt: skip
         self.refs = np.zeros(2)
         self.dk0 = _contiguous(dk0)

@@ -128,8 +128,8 @@ def refresh(base, gyro_s, lmap, dk, ap, speed, inv, z, s, pm, lp, dk_ref, refs):
         for j in range(n):
             mat[i, j] = base[i, j] + speed * gyro_s[i, j] + ap * mat[i, j]
     _invert(mat, inv)
-    _mm(inv, lmap, z, False, True)
-    _mm(lmap, z, s, False, False)
+    _mm(lmap, inv, z, False, True)  # z = (inv L^T)^T, stored (p, n): _correct sweeps it by rows
+    _mm(lmap, z, s, False, True)
     _mm(inv, gyro_s, pm, False, False)
     _mm(lmap, pm, lp, False, False)
     dk_ref[:, :] = dk
@@ -158,33 +158,44 @@ def _solve_small(a, b):  # type: ignore[no-untyped-def]
     """
     p = a.shape[0]
     for col in range(p):
-        _pivot(a, b, col)
+        piv, big = col, abs(a[col, col])
         for r in range(col + 1, p):
-            f = a[r, col] / a[col, col]
-            if f != 0.0:
-                for j in range(col, p):
-                    a[r, j] -= f * a[col, j]
-                for j in range(p):
-                    b[r, j] -= f * b[col, j]
+            if abs(a[r, col]) > big:
+                piv, big = r, abs(a[r, col])
+        if piv != col:
+            for j in range(p):
+                a[col, j], a[piv, j] = a[piv, j], a[col, j]
+                b[col, j], b[piv, j] = b[piv, j], b[col, j]
+        inv = 1.0 / a[col, col]
+        for r in range(col + 1, p):
+            f = a[r, col] * inv
+            for j in range(col + 1, p):
+                a[r, j] -= f * a[col, j]
+            for j in range(p):
+                b[r, j] -= f * b[col, j]
     for col in range(p - 1, -1, -1):
+        inv = 1.0 / a[col, col]
         for j in range(p):
             acc = b[col, j]
             for k in range(col + 1, p):
                 acc -= a[col, k] * b[k, j]
-            b[col, j] = acc / a[col, col]
+            b[col, j] = acc * inv
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath={"reassoc", "contract"})
 def _capacitance(dk, dk_ref, s, ap, cap, corr):  # type: ignore[no-untyped-def]
     """``corr = (I + ap dD S)^-1 ap dD`` with ``dD = dk - dk_ref`` (p x p, ``cap`` is scratch)."""
     p = dk.shape[0]
     for i in range(p):
+        for k in range(p):
+            corr[i, k] = ap * (dk[i, k] - dk_ref[i, k])
+    for i in range(p):
         for j in range(p):
             acc = 0.0
             for k in range(p):
-                acc += (dk[i, k] - dk_ref[i, k]) * s[k, j]
-            cap[i, j] = ap * acc + (1.0 if i == j else 0.0)
-            corr[i, j] = ap * (dk[i, j] - dk_ref[i, j])
+                acc += corr[i, k] * s[k, j]
+            cap[i, j] = acc
+        cap[i, i] += 1.0
     _solve_small(cap, corr)
 
 
@@ -250,18 +261,23 @@ def _rhs(mc, ca, ga, f1, f0, fi, dp, x, w, ap, alpha, use_gyro, unit_mass, out):
         out[i] = s
 
 
-@njit(cache=True)
-def _correct(y, z, corr, ly, lu, delta, u, out, wp, wz):  # type: ignore[no-untyped-def]  # noqa: PLR0913
-    """``out = y - delta u - Z corr (ly - delta lu)`` (``wp``, ``wz`` scratch of length p)."""
+@njit(cache=True, fastmath={"reassoc", "contract"})
+def _correct(y, zt, corr, ly, lu, delta, u, out, wp, wz):  # type: ignore[no-untyped-def]  # noqa: PLR0913
+    """``out = y - delta u - Z corr (ly - delta lu)`` (``zt = Z^T`` (p, n); ``wp``, ``wz`` scratch of length p).
+
+    ``Z`` applied column by column (an axpy over the n rows per column, which vectorises) instead of a
+    p-long dot product per row: 3x faster for n = 20, p = 5.
+    """
     p = ly.size
     for i in range(p):
         wp[i] = ly[i] - delta * lu[i]
     _mv(corr, wp, wz)
     for i in range(y.size):
-        acc = 0.0
-        for k in range(p):
-            acc += z[i, k] * wz[k]
-        out[i] = y[i] - delta * u[i] - acc
+        out[i] = y[i] - delta * u[i]
+    for k in range(p):
+        c = wz[k]
+        for i in range(y.size):
+            out[i] -= zt[k, i] * c
 
 
 @njit(cache=True)
@@ -355,7 +371,7 @@ def advance(  # type: ignore[no-untyped-def]  # noqa: PLR0913, PLR0915, C901
     coef,  # see C0 .. MAX_ITS
     flags,  # see USE_GYRO .. N_TOTAL
     check,  # (cw (n,), tmat (n_phys, n)): divergence check weights and basis
-    ref,  # (inv, z, s, pm, lp, dk_ref): the reference inverse and products (updated in place)
+    ref,  # (inv, Z^T (p, n), s, pm, lp, dk_ref): the reference inverse and products (updated in place)
     refs,  # (2,): W_REF, P_NORM (updated in place)
     out,  # (out_d, out_v, out_a (rows, k), save_dofs (k,)) and the row counter ``count`` (1,)
     count,
