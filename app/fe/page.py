@@ -80,6 +80,12 @@ class FERotorPage(pn.viewable.Viewer):
         self.widgets: dict[str, Any] = {name: self._widget(name) for name in field_names(self.form)}
         self._generations: dict[str, int] = {}
         self._closed = False
+        #: Whether the browser has the page: a box made busy before that (the link's values applied while the
+        #: page is built) was seen to stay busy in the browser although its job finished; the first results
+        #: of a page fill in where the plots will be, without a busy indicator.
+        self._loaded = pn.state.curdoc is None or pn.state.curdoc.session_context is None
+        if not self._loaded:
+            pn.state.onload(self._mark_loaded)
         self.live_alert = Notice("The Campbell diagram, Bode plots and mode shape were not updated", "error")
         first = live.live_results(self.form.current(), self.form.compare, self.form.mode_number, self.form.mode_speed)
         self.campbell_sources = live.sources(live.campbell_data(first.campbell, first.healthy))
@@ -268,7 +274,7 @@ class FERotorPage(pn.viewable.Viewer):
         if doc is None or doc.session_context is None:
             done(attempt(fn, *args))
             return
-        for box in boxes:
+        for box in boxes if self._loaded else ():
             box.loading = True
 
         def finish(result: Any) -> None:
@@ -296,6 +302,9 @@ class FERotorPage(pn.viewable.Viewer):
             apply_to_session(doc, finish, result)  # dropped if the session was closed meanwhile
 
         pn.state.execute(job)
+
+    def _mark_loaded(self) -> None:
+        self._loaded = True
 
     def _request_live(self, *_: Any) -> None:
         args = (self.form.current(), self.form.compare, self.form.mode_number, self.form.mode_speed)

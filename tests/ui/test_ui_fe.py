@@ -75,7 +75,10 @@ class _Errors(logging.Handler):
         self.records: list[logging.LogRecord] = []
 
     def emit(self, record: logging.LogRecord) -> None:
-        self.records.append(record)
+        # A previous test's page closing while its last update is written: tornado's write on the closed
+        # socket is logged by asyncio; it is not an error of the page under test.
+        if "WebSocketClosedError" not in record.getMessage():
+            self.records.append(record)
 
 
 def _watch(page: Page) -> tuple[list[ConsoleMessage], list[Error]]:
