@@ -33,15 +33,23 @@ and the whole run stops at ``--budget`` seconds (default 900).
 
 from __future__ import annotations
 
-import argparse
-import math
-import socket
-import statistics
-import sys
-import time
-from dataclasses import dataclass, field
-from pathlib import Path
-from typing import Any
+import os
+
+# As the served app (app/server.py): one BLAS thread per solve. On 2 cores a multi-threaded OpenBLAS makes the
+# small eigen-solves of a slider step 3-5x slower (the Campbell step of the FE page: 0.26-0.47 s -> 45-48 ms).
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+os.environ.setdefault("SSQ_PARALLEL", "0")  # ssqueezepy's parallel mode competes for both cores as well
+
+import argparse  # noqa: E402
+import math  # noqa: E402
+import socket  # noqa: E402
+import statistics  # noqa: E402
+import sys  # noqa: E402
+import time  # noqa: E402
+from dataclasses import dataclass, field  # noqa: E402
+from pathlib import Path  # noqa: E402
+from typing import Any  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 APP = ROOT / "app" / "main.py"
