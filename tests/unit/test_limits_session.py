@@ -8,6 +8,7 @@ the very teardown that made late results fail under load (issue 9: 22 x ``Attrib
 from __future__ import annotations
 
 import asyncio
+import concurrent.futures
 from typing import Any
 
 import pytest
@@ -47,8 +48,15 @@ async def _live() -> list[Any]:
     return seen
 
 
+def _run(coro: Any) -> Any:
+    """``asyncio.run(coro)`` on a thread of its own: earlier tests of the suite (Playwright's sync API, in-process
+    servers) can leave an event loop running on the main thread, where ``asyncio.run`` refuses to start."""
+    with concurrent.futures.ThreadPoolExecutor(max_workers=1) as pool:
+        return pool.submit(asyncio.run, coro).result(timeout=60)
+
+
 def test_live_session_applies_on_next_tick() -> None:
-    assert asyncio.run(_live()) == [42]
+    assert _run(_live()) == [42]
 
 
 async def _destroyed() -> None:
@@ -65,7 +73,7 @@ async def _destroyed() -> None:
 
 
 def test_destroyed_session_drops_the_result_without_error() -> None:
-    asyncio.run(_destroyed())
+    _run(_destroyed())
 
 
 async def _destroyed_after_scheduling() -> list[Any]:
@@ -78,7 +86,7 @@ async def _destroyed_after_scheduling() -> list[Any]:
 
 
 def test_session_destroyed_after_scheduling_does_not_run() -> None:
-    assert asyncio.run(_destroyed_after_scheduling()) == []
+    assert _run(_destroyed_after_scheduling()) == []
 
 
 def test_no_session_counts_as_gone() -> None:
