@@ -17,6 +17,7 @@ import panel_material_ui as pmui
 
 from app import compute, plots
 from app.forms import DeLavalForm, RunForm, RunSettings
+from app.limits import apply_to_session, session_alive
 from app.units import rad_s_to_rpm
 from app.views.status import StatusArea
 from rotorlab.analyses.delaval import DeLavalEigenResult
@@ -152,9 +153,11 @@ class StabilityView(pn.viewable.Viewer):
         self.box.loading = True
 
         async def job() -> None:
+            if not session_alive(doc):  # closed while queued: nothing to compute for
+                return
             smap = await asyncio.to_thread(compute.stability_map, rotor, run)
             if generation == self._generation:
-                doc.add_next_tick_callback(lambda: self._show(smap))
+                apply_to_session(doc, self._show, smap)  # dropped if the session was closed meanwhile
 
         pn.state.execute(job)
 

@@ -18,6 +18,7 @@ import panel_material_ui as pmui
 
 from app import compute, plots
 from app.forms import DeLavalForm, RunForm, RunSettings
+from app.limits import apply_to_session, session_alive
 from app.units import m_to_mm, rad_s_to_rpm
 from app.views.status import StatusArea
 from rotorlab.analyses.delaval import DeLavalTimeResult
@@ -134,12 +135,14 @@ class TimeResponseView(pn.viewable.Viewer):
         self.box.loading = True
 
         async def job() -> None:
+            if not session_alive(doc):  # closed while queued: nothing to compute for
+                return
             try:
                 res: TimeResults | Exception = await asyncio.to_thread(time_results, rotor, run)
             except Exception as exc:  # shown, not raised into the event loop
                 res = exc
             if generation == self._generation:
-                doc.add_next_tick_callback(lambda: self._show(res, rotor.crack_depth > 0.0))
+                apply_to_session(doc, self._show, res, rotor.crack_depth > 0.0)  # dropped for a closed session
 
         pn.state.execute(job)
 
