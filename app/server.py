@@ -86,7 +86,9 @@ GC_INTERVAL = 5.0
 #: (``SSQ_PARALLEL``, numba ``prange`` over every core) compete for both cores with the other sessions' work;
 #: serial, one synchrosqueezing of the Cardan page takes 50 ms against 222 ms parallel on the 2-core machine
 #: under load (benchmarks/bench_signal.py), and the compute pool of app.limits is the one source of parallelism.
-SERIAL_KERNELS = {"SSQ_PARALLEL": "0"}
+#: The same holds for OpenBLAS's threads: the small eigen-solves of a slider step (the FE page's Campbell diagram
+#: over 40 speeds) take 45-48 ms on one thread against 0.26-0.47 s multi-threaded on 2 shared cores.
+SERIAL_KERNELS = {"SSQ_PARALLEL": "0", "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 
 ENV_VARIABLES = (
     "ROTORLAB_ADDRESS",

@@ -144,6 +144,7 @@ def test_served_processes_use_serial_ssqueezepy_kernels() -> None:
     # whatever the caller's environment says: parallel kernels fight the other sessions for both cores
     child = server.server_environment(server.config_from_env({}), {"SSQ_PARALLEL": "1", "HOME": "/h"})
     assert child["SSQ_PARALLEL"] == "0" and child["HOME"] == "/h"
+    assert child["OPENBLAS_NUM_THREADS"] == child["OMP_NUM_THREADS"] == "1"
 
 
 # ----------------------------------------------------------------------------------------------- served
