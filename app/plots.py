@@ -36,11 +36,16 @@ FloatArray = npt.NDArray[np.float64]
 Columns = dict[str, Any]
 Data = dict[str, Columns]
 
-#: Tick labels of speed and frequency axes in rpm: 43,500 rather than 4.350e+4 (the numeral format; the
-#: HoloViews-based pages import the formatter THOUSANDS, the figures here make one each: a Bokeh model belongs to
-#: one document).
+#: Tick labels of speed and frequency axes in rpm: 43,500 rather than 4.350e+4 (the numeral format).
 THOUSANDS_FORMAT = "0,0"
-THOUSANDS = NumeralTickFormatter(format=THOUSANDS_FORMAT)
+
+
+def thousands() -> NumeralTickFormatter:
+    """A new rpm tick formatter for one plot: a Bokeh model belongs to one document, so a module-level instance
+    shared by two sessions fails in the second ("Models must be owned by only a single document")."""
+    return NumeralTickFormatter(format=THOUSANDS_FORMAT)
+
+
 #: Most points drawn for one 2-D time trace [-] and for the 3-D trajectory (software WebGL redraws every
 #: vertex, ~0.1 ms each here) [-].
 MAX_TRACE_POINTS = 4000

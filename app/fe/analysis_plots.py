@@ -16,7 +16,7 @@ import numpy.typing as npt
 
 from app.fe.analysis import ORDERS, Orbit, RunUpAnalysis, order_columns
 from app.fe.plots import HARMONIC_COLOURS, PLOT_HEIGHT, SHAFT_HEIGHT
-from app.plots import THOUSANDS
+from app.plots import thousands
 from app.units import m_to_mm, rad_s_to_rpm
 
 FloatArray = npt.NDArray[np.float64]
@@ -98,7 +98,7 @@ def order_bode_plots(an: RunUpAnalysis, healthy: RunUpAnalysis | None = None) ->
             f"Order-tracked amplitude of X at node {an.node} (Bode)")  # fmt: skip
         plots.append(hv.Overlay([*faint, *_order_curves(an, healthy=False, phase=phase)]).opts(
             hv.opts.Curve(framewise=True),
-            hv.opts.Overlay(logy=not phase, xformatter=THOUSANDS, responsive=True, framewise=True, show_grid=True,
+            hv.opts.Overlay(logy=not phase, xformatter=thousands(), responsive=True, framewise=True, show_grid=True,
                             height=PLOT_HEIGHT - (100 if phase else 40), legend_position="top_left", title=title),
         ))  # fmt: skip
     return plots[0], plots[1]

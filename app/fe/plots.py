@@ -16,7 +16,7 @@ import numpy as np
 import numpy.typing as npt
 
 from app.fe.compute import RunUp
-from app.plots import THOUSANDS
+from app.plots import thousands
 from app.units import m_to_mm, rad_s_to_rpm
 from rotorlab.analyses.campbell import CampbellResult, CriticalSpeed
 from rotorlab.analyses.modal import ModalResult
@@ -108,7 +108,7 @@ def envelope_plot(run: RunUp, healthy: RunUp | None = None) -> hv.Overlay:
                       .opts(**style))  # fmt: skip
     return hv.Overlay(curves).opts(
         hv.opts.Curve(framewise=True),
-        hv.opts.Overlay(xformatter=THOUSANDS, responsive=True, height=PLOT_HEIGHT - 40, framewise=True,
+        hv.opts.Overlay(xformatter=thousands(), responsive=True, height=PLOT_HEIGHT - 40, framewise=True,
                         show_grid=True, legend_position="top_left", title="Run envelope at the output node"),
     )  # fmt: skip
 
@@ -148,8 +148,8 @@ def speed_plot(run: RunUp, healthy: RunUp | None = None, critical: float | None 
                                                                                       line_dash="dotted"))  # fmt: skip
     return hv.Overlay(items).opts(
         hv.opts.Curve(framewise=True),
-        hv.opts.Overlay(responsive=True, height=PLOT_HEIGHT - 100, framewise=True, show_grid=True, yformatter=THOUSANDS,
-                        legend_position="bottom_right", title="Spin speed of the run (drive)"),
+        hv.opts.Overlay(responsive=True, height=PLOT_HEIGHT - 100, framewise=True, show_grid=True,
+                        yformatter=thousands(), legend_position="bottom_right", title="Spin speed of the run (drive)"),
     )  # fmt: skip
 
 
@@ -274,7 +274,7 @@ def stability_plot(sm: StabilityMapResult, depth: float) -> hv.Overlay:
     return hv.Overlay([image, marks, line]).opts(
         hv.opts.Image(cmap="RdBu_r", colorbar=True, clim=(-limit, limit), framewise=True, tools=["hover"]),
         hv.opts.Scatter(color="black", marker="x", size=10, framewise=True),
-        hv.opts.Overlay(responsive=True, height=PLOT_HEIGHT - 40, framewise=True, xformatter=THOUSANDS,
+        hv.opts.Overlay(responsive=True, height=PLOT_HEIGHT - 40, framewise=True, xformatter=thousands(),
                         legend_position="top_left",
                         title=f"Floquet stability map ({sm.model} crack): growth rate of the least stable motion"),
     )  # fmt: skip

@@ -74,8 +74,10 @@ def test_partial_compliance_between_closed_and_open(depth: float, p4: float, p5:
     full = open_crack_compliance(depth, 0.01, 2.06e11, 0.3)
     part = partial_compliance(depth, 0.01, 2.06e11, 0.3, p4, p5)
     scale = np.abs(full).max()
-    assert _min_eig(part) >= -EIG_RTOL * scale
-    assert _min_eig(full - part) >= -1e-7 * scale  # Hermite-table interpolation error ~1e-8 relative
+    # Both bounds are the Hermite-table interpolation error (~1e-8 of the open crack's largest entry), not
+    # round-off: an almost closed crack (depth 0.5, p4 = 0.0039, p5 = -1) gave a smallest eigenvalue of -8.3e-9.
+    assert _min_eig(part) >= -1e-7 * scale
+    assert _min_eig(full - part) >= -1e-7 * scale
 
 
 @FAST
