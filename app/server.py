@@ -11,7 +11,7 @@ every value (a bad one stops it with a message naming the variable, exit status 
   connections after about a minute), and client messages capped at :data:`WEBSOCKET_MAX_MESSAGE_BYTES`;
 * this file as Panel's ``--setup`` script, run in every server process before it serves: it registers the
   panel-material-ui extension bundle (with ``--num-procs`` a page rendered by one process would otherwise get
-  404s for its assets from another, /work/shared/reference/panel.md section 6.6), releases what a session holds
+  404s for its assets from another; a documented Panel gotcha), releases what a session holds
   when it is destroyed, and refuses sessions beyond ``ROTORLAB_MAX_SESSIONS`` with a notice.
 
 Environment variables
