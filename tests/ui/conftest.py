@@ -6,13 +6,12 @@ downloaded: pytest-playwright's launch arguments are pointed at /usr/bin/chromiu
 """
 
 import os
-import socket
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
 import pytest
-import requests
+from _serving import serve
 
 ROOT = Path(__file__).resolve().parents[2]
 APP = ROOT / "app" / "main.py"
@@ -27,8 +26,6 @@ CHROMIUM_ARGS = [
     "--disable-component-update",
     "--disable-sync",
 ]
-#: Longest wait for the server to answer /liveness [s]: the first app import builds numba/holoviews state.
-SERVER_START_TIMEOUT = 60.0
 VIEWPORT = {"width": 1400, "height": 1000}
 
 
@@ -45,44 +42,8 @@ def browser_context_args(browser_context_args: dict[str, Any]) -> dict[str, Any]
     return {**browser_context_args, "viewport": VIEWPORT}
 
 
-def _free_port() -> int:
-    with socket.socket() as sock:
-        sock.bind(("127.0.0.1", 0))
-        port: int = sock.getsockname()[1]
-        return port
-
-
-def _alive(url: str) -> bool:
-    try:
-        return requests.get(url, timeout=1).ok
-    except requests.RequestException:
-        return False
-
-
 @pytest.fixture(scope="module")
 def served_app() -> Iterator[str]:
     """URL of app/main.py served in this process (threaded), stopped after the module's tests."""
-    import time
-
-    import panel as pn
-
-    port = _free_port()
-    server = pn.serve(
-        {"main": str(APP)},
-        port=port,
-        address="127.0.0.1",
-        threaded=True,
-        show=False,
-        liveness=True,
-        verbose=False,
-    )
-    deadline = time.monotonic() + SERVER_START_TIMEOUT
-    while not _alive(f"http://127.0.0.1:{port}/liveness"):
-        if time.monotonic() > deadline:
-            server.stop()
-            pytest.fail(f"the app server did not answer /liveness within {SERVER_START_TIMEOUT} s")
-        time.sleep(0.2)
-    yield f"http://127.0.0.1:{port}/main"
-    server.stop()  # asynchronous: wait for the thread, or reset() would ask it to stop a second time
-    server.join(timeout=SERVER_START_TIMEOUT)
-    pn.state.reset()
+    with serve({"main": str(APP)}, "main", "app") as url:
+        yield url

@@ -8,13 +8,11 @@ import time
 from collections.abc import Iterator
 
 import pytest
-import requests
+from _serving import serve
 from playwright.sync_api import ConsoleMessage, Error, Page, expect
 
 pytestmark = pytest.mark.ui
 
-#: Longest wait for the server to answer /liveness [s] (the first import compiles numba kernels).
-SERVER_START_TIMEOUT = 60.0
 #: Longest wait for the first render and for an update [ms]: browser and server share 2 busy cores.
 RENDER_TIMEOUT_MS = 60_000
 
@@ -37,43 +35,13 @@ class _Errors(logging.Handler):
         self.records.append(record)
 
 
-def _alive(url: str) -> bool:
-    try:
-        return requests.get(url, timeout=1).ok
-    except requests.RequestException:
-        return False
-
-
 @pytest.fixture(scope="module")
 def cardan_url() -> Iterator[str]:
     """URL of create_cardan_app() served in this process (threaded), stopped after the module's tests."""
-    import socket
-
-    import panel as pn
     from app.cardan.page import create_cardan_app
 
-    with socket.socket() as sock:
-        sock.bind(("127.0.0.1", 0))
-        port = sock.getsockname()[1]
-    server = pn.serve(
-        {"cardan": create_cardan_app},
-        port=port,
-        address="127.0.0.1",
-        threaded=True,
-        show=False,
-        liveness=True,
-        verbose=False,
-    )
-    deadline = time.monotonic() + SERVER_START_TIMEOUT
-    while not _alive(f"http://127.0.0.1:{port}/liveness"):
-        if time.monotonic() > deadline:
-            server.stop()
-            pytest.fail(f"the Cardan server did not answer /liveness within {SERVER_START_TIMEOUT} s")
-        time.sleep(0.2)
-    yield f"http://127.0.0.1:{port}/cardan"
-    server.stop()
-    server.join(timeout=SERVER_START_TIMEOUT)
-    pn.state.reset()
+    with serve({"cardan": create_cardan_app}, "cardan", "Cardan") as url:
+        yield url
 
 
 @pytest.fixture

@@ -5,19 +5,15 @@ Browser fixtures come from tests/ui/conftest.py; the server fixture is this modu
 
 import logging
 import re
-import socket
-import time
 import zipfile
 from collections.abc import Iterator
 
 import pytest
-import requests
+from _serving import serve
 from playwright.sync_api import ConsoleMessage, Error, Page, expect
 
 pytestmark = pytest.mark.ui
 
-#: Longest wait for the server to answer /liveness [s]: the first import builds numba/holoviews state.
-SERVER_START_TIMEOUT = 60.0
 #: Longest wait for the first render and for an update to reach the page [ms]: 2-5 s measured on 2 cores with
 #: software WebGL; generous because the browser and the server share those cores with other work.
 RENDER_TIMEOUT_MS = 60_000
@@ -32,20 +28,6 @@ CAMPBELL = f"""() => {_MODELS}
 READY = f"() => window.Bokeh && Bokeh.documents.length > 0 && ({CAMPBELL})().length >= 3"
 
 
-def _free_port() -> int:
-    with socket.socket() as sock:
-        sock.bind(("127.0.0.1", 0))
-        port: int = sock.getsockname()[1]
-        return port
-
-
-def _alive(url: str) -> bool:
-    try:
-        return requests.get(url, timeout=1).ok
-    except requests.RequestException:
-        return False
-
-
 @pytest.fixture(scope="module")
 def served_fe() -> Iterator[str]:
     """URL of ``create_fe_app`` served in this process (threaded, like tests/ui/conftest.py serves main.py)."""
@@ -53,20 +35,8 @@ def served_fe() -> Iterator[str]:
     from app.fe.page import create_fe_app
 
     pn.extension("plotly")
-    port = _free_port()
-    server = pn.serve(
-        {"fe": create_fe_app}, port=port, address="127.0.0.1", threaded=True, show=False, liveness=True, verbose=False
-    )
-    deadline = time.monotonic() + SERVER_START_TIMEOUT
-    while not _alive(f"http://127.0.0.1:{port}/liveness"):
-        if time.monotonic() > deadline:
-            server.stop()
-            pytest.fail(f"the FE page server did not answer /liveness within {SERVER_START_TIMEOUT} s")
-        time.sleep(0.2)
-    yield f"http://127.0.0.1:{port}/fe"
-    server.stop()
-    server.join(timeout=SERVER_START_TIMEOUT)
-    pn.state.reset()
+    with serve({"fe": create_fe_app}, "fe", "FE page") as url:
+        yield url
 
 
 class _Errors(logging.Handler):

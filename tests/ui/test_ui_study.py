@@ -5,18 +5,14 @@ the server, or reported by the browser console. Browser fixtures come from tests
 
 import logging
 import re
-import socket
-import time
 from collections.abc import Iterator
 
 import pytest
-import requests
+from _serving import serve
 from playwright.sync_api import ConsoleMessage, Error, Page, expect
 
 pytestmark = pytest.mark.ui
 
-#: Longest wait for the server to answer /liveness [s]: the first import builds numba/holoviews state.
-SERVER_START_TIMEOUT = 60.0
 #: Longest wait for the page, the study and the click to reach the page [ms]: the 6-case study takes ~1-4 s on
 #: 2 shared cores (first run-up of a process included); generous because the machine is shared.
 RENDER_TIMEOUT_MS = 40_000
@@ -38,42 +34,14 @@ POINT = """([x, y]) => {
 }"""
 
 
-def _free_port() -> int:
-    with socket.socket() as sock:
-        sock.bind(("127.0.0.1", 0))
-        port: int = sock.getsockname()[1]
-        return port
-
-
-def _alive(url: str) -> bool:
-    try:
-        return requests.get(url, timeout=1).ok
-    except requests.RequestException:
-        return False
-
-
 @pytest.fixture(scope="module")
 def served_study() -> Iterator[tuple[str, list[dict[str, float]]]]:
     """URL of ``create_study_app`` served in this process, and the list its ``on_open`` hook appends to."""
-    import panel as pn
     from app.study.page import create_study_app
 
     opened: list[dict[str, float]] = []
-    port = _free_port()
-    server = pn.serve(
-        {"study": lambda: create_study_app(on_open=opened.append)}, port=port, address="127.0.0.1",
-        threaded=True, show=False, liveness=True, verbose=False,
-    )  # fmt: skip
-    deadline = time.monotonic() + SERVER_START_TIMEOUT
-    while not _alive(f"http://127.0.0.1:{port}/liveness"):
-        if time.monotonic() > deadline:
-            server.stop()
-            pytest.fail(f"the Study page server did not answer /liveness within {SERVER_START_TIMEOUT} s")
-        time.sleep(0.2)
-    yield f"http://127.0.0.1:{port}/study", opened
-    server.stop()
-    server.join(timeout=SERVER_START_TIMEOUT)
-    pn.state.reset()
+    with serve({"study": lambda: create_study_app(on_open=opened.append)}, "study", "Study page") as url:
+        yield url, opened
 
 
 class _Errors(logging.Handler):
