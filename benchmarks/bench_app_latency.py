@@ -19,7 +19,8 @@ measures
 How a change is seen: an init script polls, once per animation frame, a checksum (length, finite sum, ends)
 of every ColumnDataSource in ``Bokeh.documents[0]`` (HoloViews plots and the Plotly pane's traces both keep
 their arrays there) and stamps the time of the frame after the one in which the checksum changed (the frame
-in which Bokeh draws it). An update is finished when no busy indicator shows and no checksum has changed for a
+in which Bokeh draws it). An update is finished when no busy indicator shows (Panel's ``pn-loading`` class or the
+badge of ``app.updates``) and no checksum has changed for a
 quiet window (longer than the slowest step of the warm-up press, so a late transient view is not missed).
 The rows "(data in page)" stop at the frame in which the last new data were found, before they are drawn:
 the difference to the row above is the browser's drawing. A view group none of whose sources changed for a
@@ -52,6 +53,8 @@ from pathlib import Path  # noqa: E402
 from typing import Any  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
+if str(ROOT) not in sys.path:  # the app package (app.updates names the busy indicator)
+    sys.path.insert(0, str(ROOT))
 APP = ROOT / "app" / "main.py"
 CHROMIUM = "/usr/bin/chromium"
 CHROMIUM_ARGS = [
@@ -130,6 +133,8 @@ PROBE = r"""
           if (m.type === 'panel.models.plotly.PlotlyPlot') for (const s of m.data_sources) plotly.add(s.id);
           const css = m.css_classes;
           if (css && css.includes && css.includes('pn-loading')) busy = true;
+          const st = m.styles;  // the busy badge of app.updates: an inline custom property (a Map or an object)
+          if (st && (st instanceof Map ? st.get(BUSY_PROP) : st[BUSY_PROP]) === '1') busy = true;
         }
         let changed = false;
         for (const m of doc.all_models) {
@@ -259,7 +264,13 @@ def press(page: Any, slider: Any, key: str, quiet: float) -> dict[str, float]:
 
 def probe() -> str:
     """The init script with the column-name prefixes of the view groups filled in."""
-    return PROBE.replace("MAPS", repr(list(MAP_PREFIXES))).replace("STEADY", repr(list(STEADY_PREFIXES)))
+    from app.updates import BUSY_PROPERTY
+
+    return (
+        PROBE.replace("MAPS", repr(list(MAP_PREFIXES)))
+        .replace("STEADY", repr(list(STEADY_PREFIXES)))
+        .replace("BUSY_PROP", repr(BUSY_PROPERTY))
+    )
 
 
 def _open(browser: Any, url: str, model: str, errors: list[str]) -> tuple[Any, Any, float]:

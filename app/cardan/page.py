@@ -38,6 +38,7 @@ from app.cardan.forms import (
 from app.common import download_buttons, link_url
 from app.limits import BudgetExceeded, apply_to_session, run_within_budget, session_alive
 from app.units import m_to_mm, rad_s_to_rpm
+from app.updates import batched, busy_capable, set_busy
 from rotorlab.analyses.cardan import CardanResult
 from rotorlab.elements.fluid import LAMINAR_REYNOLDS_LIMIT
 
@@ -247,7 +248,9 @@ class CardanPage(pn.viewable.Viewer):
         self.preset.param.watch(self._apply_preset, "value")
         self.caption = pn.pane.Markdown("", sizing_mode="stretch_width")
         self._generation = {"live": 0, "squeeze": 0}
-        self.busy = pmui.LinearProgress(variant="indeterminate", visible=False, sizing_mode="stretch_width")
+        # hidden by its style, not by `visible`: toggling `visible` makes the browser lay out the whole page
+        self.busy = pmui.LinearProgress(variant="indeterminate", sizing_mode="stretch_width",
+                                        styles={"visibility": "hidden"})  # fmt: skip
         first = _live_job(self.form.settings)
         squeezed = _squeeze_job(self.settled.settings)
         self.trajectory = pn.pane.Plotly(squeezed[3], sizing_mode="stretch_width", config={"displaylogo": False})
@@ -258,7 +261,7 @@ class CardanPage(pn.viewable.Viewer):
         self._deliver("squeeze", squeezed)
         self.form.param.watch(self._request_live, "settings")
         self.settled.param.watch(self._request_squeeze, "settings")
-        self._squeeze_box = pmui.Column(sizing_mode="stretch_width", min_height=SQUEEZE_MIN_HEIGHT)
+        self._squeeze_box = busy_capable(pn.Column(sizing_mode="stretch_width", min_height=SQUEEZE_MIN_HEIGHT))
         self.url_state = _mirror(self.form)
         self.url_alert = link_url(self.url_state, [URL_PREFIX + n for n in FORM_FIELDS])
         self.settle()
@@ -344,10 +347,11 @@ class CardanPage(pn.viewable.Viewer):
         self.views = result
 
     def _busy(self, which: str, on: bool) -> None:
+        """Show or hide a busy indicator by inline styles only (app.updates: no layout pass in the browser)."""
         if which == "live":
-            self.busy.visible = on
+            self.busy.styles = {**self.busy.styles, "visibility": "visible" if on else "hidden"}
         else:
-            self._squeeze_box.loading = on
+            set_busy(self._squeeze_box, on)
 
     def _run(self, which: str, fn: Callable[[CardanSettings], Any], settings: CardanSettings) -> None:
         self._generation[which] += 1
@@ -358,6 +362,7 @@ class CardanPage(pn.viewable.Viewer):
             return
         self._busy(which, True)
 
+        @batched  # the views' changes and the indicator's end in one message
         def finish(payload: Any, message: str) -> None:  # on the event loop with the document lock
             if generation != self._generation[which]:  # a newer request owns the view
                 return

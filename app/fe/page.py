@@ -43,6 +43,7 @@ from app.fe.state import FIELDS, URL_PREFIX, accept_upload, mirror
 from app.forms import field_names
 from app.limits import MAX_ELEMENTS, MAX_UPLOAD_BYTES, BudgetExceeded, apply_to_session, run_within_budget
 from app.units import rpm_to_rad_s
+from app.updates import batched, busy_capable, set_busy
 from rotorlab.analyses.stability import StabilityMapResult
 from rotorlab.io import RotorFileError
 
@@ -98,10 +99,10 @@ class FERotorPage(pn.viewable.Viewer):
         self.form.param.watch(self._request_live, ["settings", "compare", "mode_number", "mode_speed"])
         self.runup_alert = Notice("The run-up could not be shown", "error")
         self.stability_alert = Notice("The stability map could not be computed", "warning")
-        # Bokeh layouts, not pmui ones: setting `loading` on a pmui component walks its whole subtree
-        self._runup_box = pn.Column(sizing_mode="stretch_width")
-        self._analysis_box = pn.Column(sizing_mode="stretch_width")
-        self._stability_box = pn.Column(sizing_mode="stretch_width")
+        # Bokeh layouts with the busy badge of app.updates (no layout pass when it shows)
+        self._runup_box = busy_capable(pn.Column(sizing_mode="stretch_width"))
+        self._analysis_box = busy_capable(pn.Column(sizing_mode="stretch_width"))
+        self._stability_box = busy_capable(pn.Column(sizing_mode="stretch_width"))
         self.runup = runups(self.settled.current(), self.settled.compare)
         self._stability_inputs: object = None
         self.settled.param.watch(self._request_runup, ["settings", "compare"])
@@ -275,8 +276,9 @@ class FERotorPage(pn.viewable.Viewer):
             done(attempt(fn, *args))
             return
         for box in boxes if self._loaded else ():
-            box.loading = True
+            set_busy(box, True)
 
+        @batched  # the view's changes and the badge's end in one message
         def finish(result: Any) -> None:
             if self._closed or generation != self._generations.get(name):  # a newer request owns the view
                 return
@@ -284,7 +286,7 @@ class FERotorPage(pn.viewable.Viewer):
                 done(result)
             finally:  # a view that failed to draw must not leave its box busy
                 for box in boxes:
-                    box.loading = False
+                    set_busy(box, False)
 
         def current(*job_args: Any) -> Any:
             """In the pool: skip a request superseded (or a session closed) while it waited for a thread."""

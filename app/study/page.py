@@ -31,6 +31,7 @@ from app.limits import apply_to_session, compute_pool
 from app.study import compute, plots
 from app.study.compute import StudyOutcome
 from app.study.forms import MAX_CASES, METRICS, NONE, PARAMETERS, StudyForm
+from app.updates import busy_capable, set_busy
 from rotorlab.study import write_study
 
 ASSETS = Path(__file__).resolve().parents[2] / "assets"
@@ -94,7 +95,7 @@ class StudyPage(pn.viewable.Viewer):
         self.param.watch(self._buttons, "running")
         self.form.param.watch(self._unit_labels, ["study_x", "study_y"])
         self._unit_labels()
-        self._plot_box = pmui.Column(sizing_mode="stretch_width")
+        self._plot_box = busy_capable(pn.Column(sizing_mode="stretch_width"))
         self.sidebar = pn.Column(
             pmui.Typography("Parameter study", variant="subtitle2"),
             self.preset_button,
@@ -204,7 +205,7 @@ class StudyPage(pn.viewable.Viewer):
         if doc is None or doc.session_context is None:  # no server session (tests, notebooks): compute here
             self._finish(compute.run_study(study, progress=self._progress, cancel=stop.is_set))
             return
-        self._plot_box.loading = True
+        set_busy(self._plot_box, True)
 
         async def job() -> None:
             # in the app's shared, bounded compute pool (app.limits); not under its per-request time budget:
@@ -231,12 +232,12 @@ class StudyPage(pn.viewable.Viewer):
     def _failed(self, message: str) -> None:
         self.message = message
         self.running = False
-        self._plot_box.loading = False
+        set_busy(self._plot_box, False)
 
     def _finished(self, generation: int, outcome: StudyOutcome) -> None:
         if generation == self._generation:  # not replaced by a newer study while waiting for the tick
             self._finish(outcome)
-            self._plot_box.loading = False
+            set_busy(self._plot_box, False)
 
     def _finish(self, outcome: StudyOutcome) -> None:
         self.running = False

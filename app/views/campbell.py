@@ -19,6 +19,7 @@ from app import compute, plots
 from app.forms import DeLavalForm, RunForm, RunSettings
 from app.limits import apply_to_session, session_alive
 from app.units import rad_s_to_rpm
+from app.updates import batched, busy_capable, set_busy
 from app.views.status import StatusArea
 from rotorlab.analyses.delaval import DeLavalEigenResult
 from rotorlab.models.delaval import DeLavalRotor
@@ -87,6 +88,7 @@ class CampbellView(pn.viewable.Viewer):
         """The eigenvalue results for the forms' current values (cracked, healthy or None)."""
         return eigen_pair(self.rotor.to_params(), self.run.current_settings())
 
+    @batched
     def update(self, *_: Any) -> None:
         """Recompute and patch the plot data (a message instead if a result is not finite)."""
         try:
@@ -125,9 +127,8 @@ class StabilityView(pn.viewable.Viewer):
         blank = plots.StabilityMap(speeds=speeds, depths=compute.MAP_DEPTHS, growth=growth)
         self.sources = plots.sources(plots.stability_data(blank, rotor.crack_depth))
         self.figure = plots.stability_figure(self.sources)
-        # a Bokeh layout, not a pmui one: setting `loading` on a pmui component walks its whole subtree
-        self.box = pn.Column(pn.pane.Bokeh(self.figure, sizing_mode="stretch_width", name="stability"),
-                             sizing_mode="stretch_width")  # fmt: skip
+        self.box = busy_capable(pn.Column(pn.pane.Bokeh(self.figure, sizing_mode="stretch_width", name="stability"),
+                                          sizing_mode="stretch_width"))  # fmt: skip
         rotor.param.watch(self.update, "rotor")
         run.param.watch(self.update, "settings")
         self.update()
@@ -136,6 +137,7 @@ class StabilityView(pn.viewable.Viewer):
         run = self.run.current_settings()
         return (self.rotor.damping_ratio, run.speed_min, run.speed_max)
 
+    @batched
     def update(self, *_: Any) -> None:
         """Move the current-depth line; request a new map if the damping or the speed range changed."""
         depth = {"stability_speed": self.sources["depth"].data["stability_speed"],
@@ -150,7 +152,7 @@ class StabilityView(pn.viewable.Viewer):
         if doc is None or doc.session_context is None:  # no server session (tests): compute here
             self._show(compute.stability_map(rotor, run))
             return
-        self.box.loading = True
+        set_busy(self.box, True)
 
         async def job() -> None:
             if not session_alive(doc):  # closed while queued: nothing to compute for
@@ -161,11 +163,12 @@ class StabilityView(pn.viewable.Viewer):
 
         pn.state.execute(job)
 
+    @batched
     def _show(self, smap: plots.StabilityMap) -> None:
         plots.update(self.sources, plots.stability_data(smap, self.rotor.crack_depth))
         speed = rad_s_to_rpm(np.asarray(smap.speeds))
         self.figure.x_range.update(start=float(speed[0]), end=float(speed[-1]))
-        self.box.loading = False
+        set_busy(self.box, False)
 
     def __panel__(self) -> pn.viewable.Viewable:
         return pmui.Column(self.box, pn.pane.Markdown(MAP_EXPLANATION, sizing_mode="stretch_width"),

@@ -20,6 +20,7 @@ from app import compute, plots
 from app.forms import DeLavalForm, RunForm, RunSettings
 from app.limits import apply_to_session, session_alive
 from app.units import m_to_mm, rad_s_to_rpm
+from app.updates import batched, busy_capable, set_busy
 from app.views.status import StatusArea
 from rotorlab.analyses.delaval import DeLavalTimeResult
 from rotorlab.models.delaval import DeLavalRotor
@@ -116,7 +117,7 @@ class TimeResponseView(pn.viewable.Viewer):
         self.trajectory = pn.pane.Plotly(plots.trajectory_figure(res.response), sizing_mode="stretch_width",
                                          name="trajectory", config={"displaylogo": False})  # fmt: skip
         self.text = pn.pane.Markdown(time_readout(res), sizing_mode="stretch_width")
-        self.box = pn.Column(sizing_mode="stretch_width")  # a Bokeh layout: `loading` on it is cheap
+        self.box = busy_capable(pn.Column(sizing_mode="stretch_width"))
         rotor.param.watch(self.request, "rotor")
         run.param.watch(self.request, "settings")
 
@@ -132,7 +133,7 @@ class TimeResponseView(pn.viewable.Viewer):
         if doc is None or doc.session_context is None:
             self._compute_and_show(rotor, run)
             return
-        self.box.loading = True
+        set_busy(self.box, True)
 
         async def job() -> None:
             if not session_alive(doc):  # closed while queued: nothing to compute for
@@ -153,8 +154,9 @@ class TimeResponseView(pn.viewable.Viewer):
             res = exc
         self._show(res, rotor.crack_depth > 0.0)
 
+    @batched
     def _show(self, res: TimeResults | Exception, cracked: bool) -> None:
-        self.box.loading = False
+        set_busy(self.box, False)
         if isinstance(res, Exception):
             self.status.report("Time response", f"not computed: {res}")
             return

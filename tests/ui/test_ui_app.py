@@ -12,6 +12,7 @@ from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
+from app.updates import BUSY_SELECTOR
 from playwright.sync_api import Browser, ConsoleMessage, Error, FloatRect, Locator, Page, ViewportSize, expect
 
 pytestmark = pytest.mark.ui
@@ -196,7 +197,7 @@ def _save_screenshot(browser: Browser, url: str) -> None:
         page.wait_for_function(READY, timeout=RENDER_TIMEOUT_MS)
         # Playwright's CSS locators pierce Panel's shadow roots: wait for the drawn 3D scene and no spinner.
         expect(page.locator(".js-plotly-plot .gl-container canvas").first).to_be_visible(timeout=RENDER_TIMEOUT_MS)
-        spinners = page.locator(".MuiCircularProgress-root, .pn-loading")
+        spinners = page.locator(f".MuiCircularProgress-root, .pn-loading, {BUSY_SELECTOR}")
         expect(spinners).to_have_count(0, timeout=RENDER_TIMEOUT_MS)
         page.wait_for_timeout(1000)  # one more second for WebGL to paint
         SCREENSHOT.parent.mkdir(exist_ok=True)

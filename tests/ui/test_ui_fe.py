@@ -10,6 +10,7 @@ from collections.abc import Iterator
 
 import pytest
 from _serving import serve
+from app.updates import BUSY_SELECTOR
 from playwright.sync_api import ConsoleMessage, Error, Page, expect
 
 pytestmark = pytest.mark.ui
@@ -88,7 +89,7 @@ def test_url_state_is_applied_and_a_bad_value_shows_the_alert(page: Page, served
     expect(damping).to_have_attribute("aria-valuetext", re.compile(r"^20(\.00?)?$"))  # the default kept
     # the crack from the link reaches the run-up analysis: 2X is tracked; a deeper crack changes it
     page.wait_for_function(f"() => ({ORDERS})().length >= 3", timeout=RENDER_TIMEOUT_MS)
-    expect(page.locator(".pn-loading")).to_have_count(0, timeout=RENDER_TIMEOUT_MS)
+    expect(page.locator(f".pn-loading, {BUSY_SELECTOR}")).to_have_count(0, timeout=RENDER_TIMEOUT_MS)
     before = page.evaluate(ORDERS)
     depth.focus()
     depth.press("ArrowRight")
@@ -127,7 +128,7 @@ def test_slider_upload_and_download_on_one_page(page: Page, served_fe: str) -> N
         assert len(after) == len(before) and after != before  # same curves, new data
         # the run-up follows on release (a key press sets value_throttled too), computed off the event loop
         expect(readout).not_to_have_text(runup_before, timeout=RENDER_TIMEOUT_MS)
-        expect(page.locator(".pn-loading")).to_have_count(0, timeout=RENDER_TIMEOUT_MS)
+        expect(page.locator(f".pn-loading, {BUSY_SELECTOR}")).to_have_count(0, timeout=RENDER_TIMEOUT_MS)
         body = page.inner_text("body")
         for marker in ("Traceback", "Exception", "Error"):
             assert marker not in body

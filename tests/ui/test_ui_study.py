@@ -9,6 +9,7 @@ from collections.abc import Iterator
 
 import pytest
 from _serving import serve
+from app.updates import BUSY_SELECTOR
 from playwright.sync_api import ConsoleMessage, Error, Page, expect
 
 pytestmark = pytest.mark.ui
@@ -71,7 +72,7 @@ def test_a_tiny_study_runs_plots_and_opens_a_clicked_case(
         bar = page.get_by_role("progressbar").last  # the template's busy bar comes first, in the header
         expect(bar).to_have_attribute("aria-valuenow", "100")
         page.wait_for_function(f"() => ({CELLS})().some(v => v.length === 6)", timeout=RENDER_TIMEOUT_MS)
-        expect(page.locator(".pn-loading")).to_have_count(0, timeout=RENDER_TIMEOUT_MS)
+        expect(page.locator(f".pn-loading, {BUSY_SELECTOR}")).to_have_count(0, timeout=RENDER_TIMEOUT_MS)
         x, y = page.evaluate(POINT, [STIFFNESS[1], DAMPING[1]])
         page.mouse.click(x, y)
         readout = page.locator("p", has_text=re.compile(r"^Case:"))

@@ -1,0 +1,98 @@
+"""How the views change what the browser shows without making it lay out the whole page again.
+
+Two costs dominated a slider step in the browser (measured with Chromium's profiler on the de Laval page,
+2 cores, software rendering; ``benchmarks/bench_app_latency.py`` for the end-to-end figures):
+
+* **one message per property change.** Without a hold, every changed data source, range and text of a step
+  goes to the browser as its own ``PATCH-DOC`` message (33 for one de Laval step), each decoded and applied on
+  its own. :func:`batched` holds the document while a view updates, so a view's changes travel as one message.
+* **layout invalidation by the busy indicator.** Panel's ``loading`` adds a CSS class, and a change of
+  ``css_classes`` (or of ``visible``) makes Bokeh re-measure every plot of the page (70-120 ms per toggle on
+  the de Laval page, twice per run). :func:`set_busy` instead changes only the inline ``styles`` of the box,
+  which Bokeh applies without a layout pass: a custom property that the box's stylesheet turns into a
+  "computing…" badge over the box, a progress cursor and faded plots (opacity is composited, not laid out). Neither the box's size nor the page's layout change.
+
+With both, a de Laval crack-depth step went from 630 ms to 220 ms (modal / steady views painted) and from
+680 ms to 430 ms (transient views) on this machine.
+"""
+
+from __future__ import annotations
+
+import functools
+from collections.abc import Callable
+from typing import Any, ParamSpec, TypeVar
+
+import panel as pn
+
+P = ParamSpec("P")
+R = TypeVar("R")
+
+#: The CSS custom property that marks a busy box ("1") or an idle one ("0").
+BUSY_PROPERTY = "--rotorlab-busy"
+#: A CSS selector matching every busy box of the page (Playwright's CSS engine pierces the shadow roots).
+BUSY_SELECTOR = f'[style*="{BUSY_PROPERTY}: 1"]'
+#: Opacity of a busy box's content [-]: its plots are stale until the new results arrive.
+BUSY_OPACITY = "0.6"
+#: The box's stylesheet: a badge in its top-right corner, shown while the property is 1. It overlays the
+#: content (absolute position, no pointer events), so showing it changes no size.
+BUSY_STYLESHEET = f"""
+:host {{ position: relative; }}
+:host::after {{
+  content: "computing\\2026";
+  position: absolute; top: 4px; right: 12px; z-index: 20;
+  padding: 1px 10px; border-radius: 10px;
+  font: 600 12px/1.7 system-ui, sans-serif; color: #fff; background: #1565c0;
+  box-shadow: 0 1px 3px rgba(0, 0, 0, 0.3);
+  pointer-events: none;
+  opacity: var({BUSY_PROPERTY}, 0);
+  transition: opacity 100ms;
+}}
+"""
+
+
+def batched(method: Callable[P, R]) -> Callable[P, R]:
+    """Decorate a view's update so that all the Bokeh changes it makes reach the browser as one message.
+
+    ``pn.io.hold`` collects the document events of the body and sends them together when it exits (nested
+    holds join the outer one; without a document it does nothing, as in tests and notebooks).
+
+    Only a document whose browser has connected is held. Panel drops the events a hold collected on a
+    document it believes unconnected (the full document is sent on connection, so they would be redundant);
+    a document that connected without Panel noticing (seen after ``pn.state.reset()`` between two servers in
+    one process) would then never receive them. Unheld, Bokeh sends every change itself, as without this
+    decorator.
+    """
+
+    @functools.wraps(method)
+    def wrapper(*args: P.args, **kwargs: P.kwargs) -> R:
+        doc = pn.state.curdoc
+        if doc is None or not getattr(pn.state, "_connected", {}).get(doc):
+            return method(*args, **kwargs)
+        with pn.io.hold(doc):
+            return method(*args, **kwargs)
+
+    return wrapper
+
+
+def busy_capable(component: Any) -> Any:
+    """Give ``component`` (a Panel layout or pane) the busy badge's stylesheet and return it."""
+    component.stylesheets = [*component.stylesheets, BUSY_STYLESHEET]
+    component.styles = {**component.styles, BUSY_PROPERTY: "0", "cursor": "auto", "opacity": "1"}
+    return component
+
+
+def set_busy(component: Any, busy: bool) -> None:
+    """Show or hide the busy badge of a box made :func:`busy_capable` (inline styles only: no layout pass)."""
+    styles = {
+        **component.styles,
+        BUSY_PROPERTY: "1" if busy else "0",
+        "cursor": "progress" if busy else "auto",
+        "opacity": BUSY_OPACITY if busy else "1",  # the stale plots fade wherever the box is scrolled to
+    }
+    if styles != component.styles:
+        component.styles = styles
+
+
+def is_busy(component: Any) -> bool:
+    """Whether the busy badge of ``component`` is shown."""
+    return bool(component.styles.get(BUSY_PROPERTY) == "1")

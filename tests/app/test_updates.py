@@ -1,0 +1,58 @@
+"""app.updates: the busy badge changes only inline styles; batched holds a connected document."""
+
+from __future__ import annotations
+
+import threading
+
+import panel as pn
+from app.updates import BUSY_PROPERTY, BUSY_SELECTOR, BUSY_STYLESHEET, batched, busy_capable, is_busy, set_busy
+from bokeh.document import Document
+from panel.io.state import set_curdoc
+
+
+def test_busy_badge_is_a_style_not_a_class_or_visibility() -> None:
+    box = busy_capable(pn.Column(pn.pane.Markdown("x"), styles={"background": "white"}))
+    assert BUSY_STYLESHEET in box.stylesheets
+    assert box.styles == {"background": "white", BUSY_PROPERTY: "0", "cursor": "auto", "opacity": "1"}
+    classes, visible = list(box.css_classes), box.visible
+    set_busy(box, True)
+    assert is_busy(box) and box.styles["cursor"] == "progress" and box.styles["background"] == "white"
+    set_busy(box, False)
+    assert not is_busy(box) and box.styles["cursor"] == "auto"
+    # what makes Bokeh lay out the whole page again is left alone
+    assert box.css_classes == classes and box.visible == visible and not box.loading
+    assert f'[style*="{BUSY_PROPERTY}: 1"]' == BUSY_SELECTOR  # how the browser tests find a busy box
+
+
+def test_set_busy_sends_nothing_when_unchanged() -> None:
+    box = busy_capable(pn.Column())
+    events: list[object] = []
+    box.param.watch(events.append, "styles")
+    set_busy(box, False)  # already idle
+    assert events == []
+    set_busy(box, True)
+    set_busy(box, True)
+    assert len(events) == 1
+
+
+def test_batched_holds_a_connected_document_only() -> None:
+    seen: list[object] = []
+
+    @batched
+    def update(x: int) -> int:
+        doc = pn.state.curdoc
+        seen.append(doc.callbacks.hold_value if doc is not None else "no document")
+        return 2 * x
+
+    assert update(1) == 2 and seen == ["no document"]  # tests, notebooks: a plain call
+    doc = Document()
+    with set_curdoc(doc):
+        assert update(2) == 4  # not connected: Bokeh's own dispatch, no hold
+        pn.state._connected[doc] = True  # as Panel marks a session whose browser sent "document ready"
+        pn.state._thread_id_[doc] = threading.get_ident()  # ... built on this thread (its event loop's)
+        try:
+            assert update(3) == 6
+        finally:
+            del pn.state._connected[doc], pn.state._thread_id_[doc]
+    assert seen == ["no document", None, "combine"]
+    assert doc.callbacks.hold_value is None  # released afterwards
