@@ -13,7 +13,10 @@ readouts: :mod:`app.fe.readouts`.
 
 from __future__ import annotations
 
+import asyncio
+import contextlib
 import warnings
+from collections.abc import AsyncIterator
 from pathlib import Path
 from typing import Any
 
@@ -25,6 +28,7 @@ from panel_material_ui.template.base import Page
 
 from app.common import download_buttons, link_url
 from app.fe import analysis_plots, compute, live, notes, plots, state
+from app.fe import runup_views as rv
 from app.fe.forms import FERotorForm, FESettings, preset_label
 from app.fe.presets import figure_presets
 from app.fe.readouts import (
@@ -56,6 +60,9 @@ _mirror = mirror  # the name the state tests use
 ASSETS = Path(__file__).resolve().parents[2] / "assets"
 TITLE = "rotorlab · cracked FE rotor"
 NO_FIGURE = ""
+#: Longest wait of a run-up or stability job for the live job of the same change [s] (that job takes
+#: 40-100 ms; a slow one must not hold the run-up back much longer).
+LIVE_FIRST_WAIT = 0.5
 #: What a pooled job returns when a newer request (e.g. the next URL field applied) made it obsolete.
 _STALE = object()
 _WIDGETS: dict[type[param.Parameter[Any]], type[Any]] = {
@@ -80,6 +87,8 @@ class FERotorPage(pn.viewable.Viewer):
         self.settled = FERotorForm(**state.values(self.form))
         self.widgets: dict[str, Any] = {name: self._widget(name) for name in field_names(self.form)}
         self._generations: dict[str, int] = {}
+        #: The pending live job (done when its result is computed): the run-up and stability jobs wait for it.
+        self._live_job: asyncio.Future[None] | None = None
         self._closed = False
         #: Whether the browser has the page: a box made busy before that (the link's values applied while the
         #: page is built) was seen to stay busy in the browser although its job finished; the first results
@@ -104,6 +113,9 @@ class FERotorPage(pn.viewable.Viewer):
         self._analysis_box = busy_capable(pn.Column(sizing_mode="stretch_width"))
         self._stability_box = busy_capable(pn.Column(sizing_mode="stretch_width"))
         self.runup = runups(self.settled.current(), self.settled.compare)
+        self._build_runup_views(self.runup)
+        self.param.watch(self._draw_runup, "runup")
+        self.form.param.watch(self._draw_orbit, "orbit_filter")
         self._stability_inputs: object = None
         self.settled.param.watch(self._request_runup, ["settings", "compare"])
         self.settled.param.watch(self._request_stability, ["settings"])
@@ -264,7 +276,7 @@ class FERotorPage(pn.viewable.Viewer):
         live.update(self.bode_sources, live.bode_data(result.unbalance, result.node))
         self.bode_figures[0].title.text = live.bode_title(result.unbalance, result.node)
         self.campbell_text.object = campbell_readout(result.campbell, result.healthy)
-        self.mode_pane.object = live.mode_view(result)
+        self._set(self.mode_pane, live.mode_view(result))
 
     def _job(self, name: str, boxes: tuple[Any, ...], fn: Any, args: tuple[Any, ...], done: Any) -> None:
         """``done(fn(*args))`` in the shared compute pool within the session budget in a server session (busy
@@ -295,15 +307,34 @@ class FERotorPage(pn.viewable.Viewer):
             return attempt(fn, *job_args)
 
         async def job() -> None:
-            try:
-                result = await run_within_budget(current, *args)
-            except BudgetExceeded as exc:
-                result = exc
+            async with self._live_first(name):
+                try:
+                    result = await run_within_budget(current, *args)
+                except BudgetExceeded as exc:
+                    result = exc
             if result is _STALE:
                 return
             apply_to_session(doc, finish, result)  # dropped if the session was closed meanwhile
 
         pn.state.execute(job)
+
+    @contextlib.asynccontextmanager
+    async def _live_first(self, name: str) -> AsyncIterator[None]:
+        """Order the pooled jobs of one change: the cheap live job computes first. A run-up started beside it
+        (one key press starts both) takes the cores and the GIL from it; so the other jobs wait until the
+        pending live job has its result, at most ``LIVE_FIRST_WAIT``."""
+        if name != "live":
+            pending = self._live_job
+            if pending is not None and not pending.done():
+                await asyncio.wait([pending], timeout=LIVE_FIRST_WAIT)
+            yield
+            return
+        self._live_job = mine = asyncio.get_running_loop().create_future()
+        try:
+            yield
+        finally:
+            if not mine.done():
+                mine.set_result(None)
 
     def _mark_loaded(self) -> None:
         self._loaded = True
@@ -374,52 +405,83 @@ class FERotorPage(pn.viewable.Viewer):
         """The run-up orbit at the output node, raw or filtered to ``which``, healthy overlaid."""
         return analysis_plots.keyphasor_orbit_plot(views.analysis, which, views.healthy_analysis)
 
-    def _dmap(self, fn: Any, *refs: Any, stretch: bool = True) -> pn.pane.HoloViews:
-        return pn.pane.HoloViews(hv.DynamicMap(pn.bind(fn, *refs)), sizing_mode="stretch_width" if stretch else None)
+    # -- the run-up and analysis views: Bokeh figures built once, their sources' data replaced per run ---------
+
+    def _runup_columns(self, views: RunUpViews) -> rv.Data:
+        orbit = rv.orbit_data(views.analysis, self.form.orbit_filter, views.healthy_analysis)
+        return {**rv.runup_data(views), **rv.analysis_data(views.analysis, views.healthy_analysis), **orbit}
+
+    def _build_runup_views(self, views: RunUpViews) -> None:
+        """The run-up and analysis figures, readouts and Plotly panes, drawn for ``views``."""
+        self.runup_sources = rv.sources(self._runup_columns(views))
+        self.runup_figures = rv.figures(self.runup_sources)
+        self.runup_text = pn.pane.Markdown("", sizing_mode="stretch_width")
+        self.drive_text = pn.pane.Markdown("", sizing_mode="stretch_width")
+        self.shaft_pane = pn.pane.Plotly(None, sizing_mode="stretch_width", name="fe_shaft")
+        self.waterfall_pane = pn.pane.Plotly(None, sizing_mode="stretch_width", name="fe_waterfall")
+        self._draw_runup()
+
+    @staticmethod
+    def _set(pane: Any, value: Any) -> None:
+        """Give ``pane`` a new object only when it differs (an equal Plotly figure is not sent again)."""
+        if pane.object != value:
+            pane.object = value
+
+    @batched
+    def _draw_runup(self, *_: Any) -> None:
+        """Draw ``self.runup`` into the run-up and analysis views (new source data, titles, readouts)."""
+        views = self.runup
+        if views is None:
+            return
+        rv.update(self.runup_sources, self._runup_columns(views))
+        rv.set_titles(self.runup_figures, rv.titles(views, self.form.orbit_filter))
+        rv.set_level_range(self.runup_figures, rv.spectrogram_level_range(views.analysis))
+        self._set(self.runup_text, runup_readout(views.run, views.healthy))
+        self._set(self.drive_text, drive_readout(views))
+        self._set(self.shaft_pane, plots.shaft_figure(views.run, views.healthy))
+        self._set(self.waterfall_pane, analysis_plots.waterfall_figure(views.analysis))
+
+    @batched
+    def _draw_orbit(self, *_: Any) -> None:
+        """The orbit filter changed: only the orbit's sources and title."""
+        views = self.runup
+        if views is None:
+            return
+        which = self.form.orbit_filter
+        rv.update(self.runup_sources, rv.orbit_data(views.analysis, which, views.healthy_analysis))
+        rv.set_titles(self.runup_figures, {"orbit": rv.titles(views, which)["orbit"]})
+
+    def _bokeh(self, name: str, **kwargs: Any) -> pn.pane.Bokeh:
+        return pn.pane.Bokeh(self.runup_figures[name], name=f"fe_{name}", **kwargs)
 
     def _runup_views(self) -> list[Any]:
-        run = self.param.runup
-        return [
-            self.runup_alert.box,
-            pn.pane.Markdown(run.rx.pipe(lambda v: runup_readout(v.run, v.healthy)), sizing_mode="stretch_width"),
-            self._dmap(lambda v: plots.envelope_plot(v.run, v.healthy), run),
-            pn.pane.Markdown(run.rx.pipe(drive_readout), sizing_mode="stretch_width"),
-            self._dmap(lambda v: plots.speed_plot(v.run, v.healthy, v.critical), run),
-            pn.pane.Markdown(notes.DRIVE, sizing_mode="stretch_width"),
-            self._dmap(lambda v: plots.waveform_plot(v.run), run),
-            pn.pane.Markdown(notes.RUNUP, sizing_mode="stretch_width"),
-            pmui.Row(
-                pn.pane.Plotly(run.rx.pipe(lambda v: plots.shaft_figure(v.run, v.healthy)),
-                               sizing_mode="stretch_width", name="fe_shaft"),
-                self.mode_pane,
-                sizing_mode="stretch_width",
-            ),
-            pn.pane.Markdown(notes.SHAFT, sizing_mode="stretch_width"),
-        ]  # fmt: skip
-
-    def _analysis_views(self) -> list[Any]:
-        run = self.param.runup
         side = {"sizing_mode": "stretch_width"}
         return [
-            self._dmap(lambda v: analysis_plots.spectrogram_plot(v.analysis), run),
+            self.runup_alert.box,
+            self.runup_text,
+            self._bokeh("envelope", **side),
+            self.drive_text,
+            self._bokeh("speed", **side),
+            pn.pane.Markdown(notes.DRIVE, **side),
+            self._bokeh("waveform", **side),
+            pn.pane.Markdown(notes.RUNUP, **side),
+            pmui.Row(self.shaft_pane, self.mode_pane, **side),
+            pn.pane.Markdown(notes.SHAFT, **side),
+        ]
+
+    def _analysis_views(self) -> list[Any]:
+        side = {"sizing_mode": "stretch_width"}
+        return [
+            self._bokeh("spectrogram", **side),
             pn.pane.Markdown(notes.SPECTROGRAM, **side),
-            self._dmap(lambda v: analysis_plots.order_bode_plots(v.analysis, v.healthy_analysis)[0], run),
-            pmui.Row(
-                self._dmap(lambda v: analysis_plots.order_bode_plots(v.analysis, v.healthy_analysis)[1], run),
-                self._dmap(lambda v: analysis_plots.polar_plot(v.analysis, v.healthy_analysis), run, stretch=False),
-                **side,
-            ),
+            self._bokeh("order_amplitude", **side),
+            pmui.Row(self._bokeh("order_phase", **side), self._bokeh("polar"), **side),
             pn.pane.Markdown(notes.ORDERS, **side),
-            pn.pane.Plotly(run.rx.pipe(lambda v: analysis_plots.waterfall_figure(v.analysis)), name="fe_waterfall",
-                           **side),
+            self.waterfall_pane,
             pn.pane.Markdown(notes.WATERFALL, **side),
-            pmui.Row(
-                self._dmap(lambda v: analysis_plots.full_spectrum_plot(v.analysis, v.healthy_analysis), run),
-                self._dmap(self.orbit, run, self.form.param.orbit_filter, stretch=False),
-                **side,
-            ),
+            pmui.Row(self._bokeh("full", **side), self._bokeh("orbit"), **side),
             pmui.Row(pn.pane.Markdown(notes.FULL, **side), pn.pane.Markdown(notes.ORBIT, **side), **side),
-        ]  # fmt: skip
+        ]
 
     def __panel__(self) -> pn.viewable.Viewable:
         campbell = pmui.Column(
