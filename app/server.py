@@ -346,12 +346,78 @@ def _trim_heap() -> None:
         ctypes.CDLL(name).malloc_trim(0)
 
 
+def _closed_socket_error(context: Mapping[str, Any]) -> bool:
+    """Whether an asyncio error ``context`` is only a write to a websocket the browser has closed."""
+    from tornado.iostream import StreamClosedError
+    from tornado.websocket import WebSocketClosedError
+
+    return isinstance(context.get("exception"), WebSocketClosedError | StreamClosedError)
+
+
+def _ignore_closed_sockets(loop: Any, context: dict[str, Any]) -> None:
+    """Event-loop exception handler: a late write to a closed websocket is normal, everything else is logged.
+
+    A browser that closes its tab while an update is being sent leaves Tornado's write future failed with
+    ``WebSocketClosedError``; nobody awaits it, so asyncio logs "Task exception was never retrieved" at ERROR
+    level for each one (hundreds when a class leaves at once). The session is destroyed by Bokeh as usual.
+    """
+    if not _closed_socket_error(context):
+        loop.default_exception_handler(context)
+
+
+def _install_loop_handler(_session_context: Any) -> None:
+    """Session-created hook (on the server's event loop): install :func:`_ignore_closed_sockets` once."""
+    import asyncio
+
+    loop = asyncio.get_running_loop()
+    if loop.get_exception_handler() is not _ignore_closed_sockets:
+        loop.set_exception_handler(_ignore_closed_sockets)
+
+
+def _drop_messages_of_closed_connections() -> None:
+    """Drop a browser message that arrives after its connection was detached from its session (and close
+    such a connection without Bokeh's failing assertion).
+
+    Messages the browser sent just before it closed the page are still read from the socket after Bokeh has
+    detached the connection; Bokeh then fails an assertion (``self._session is not None``) and logs a
+    traceback per message. There is no session left to apply them to, so they are dropped here (Bokeh 3.9's
+    ``WSHandler.on_message``, wrapped once per process).
+    """
+    from bokeh.server.views.ws import WSHandler
+
+    original = WSHandler.on_message
+    if getattr(original, "_rotorlab", False):
+        return
+
+    async def on_message(self: Any, fragment: Any) -> Any:
+        connection = getattr(self, "connection", None)
+        if connection is None or getattr(connection, "_session", None) is None:
+            return None
+        return await original(self, fragment)
+
+    def on_close(self: Any) -> None:
+        """Bokeh's ``on_close``, for a connection whose session is already gone (destroyed while the socket
+        was still open): only the connection is released."""
+        connection = getattr(self, "connection", None)
+        if connection is not None and getattr(connection, "_session", None) is None:
+            self.application.client_lost(connection)
+            return
+        original_close(self)
+
+    original_close = WSHandler.on_close
+    on_message._rotorlab = True  # type: ignore[attr-defined]
+    WSHandler.on_message = on_message  # type: ignore[method-assign]
+    WSHandler.on_close = on_close  # type: ignore[method-assign]
+
+
 def install_session_hooks() -> None:
     """What the --setup run does in each server process."""
     import panel as pn
 
     os.environ.update(SERIAL_KERNELS)  # also when started as `panel serve --setup app/server.py` by hand
     _register_extensions()
+    _drop_messages_of_closed_connections()
+    pn.state.on_session_created(_install_loop_handler)
     pn.state.on_session_created(_refuse_if_full)
     pn.state.on_session_destroyed(_release_session)
 
