@@ -10,7 +10,8 @@ Two costs dominated a slider step in the browser (measured with Chromium's profi
   ``css_classes`` (or of ``visible``) makes Bokeh re-measure every plot of the page (70-120 ms per toggle on
   the de Laval page, twice per run). :func:`set_busy` instead changes only the inline ``styles`` of the box,
   which Bokeh applies without a layout pass: a custom property that the box's stylesheet turns into a
-  "computing…" badge over the box, a progress cursor and faded plots (opacity is composited, not laid out). Neither the box's size nor the page's layout change.
+  "computing…" badge over the box, a progress cursor and faded plots (opacity is composited, not laid
+  out). Neither the box's size nor the page's layout change.
 
 With both, a de Laval crack-depth step went from 630 ms to 220 ms (modal / steady views painted) and from
 680 ms to 430 ms (transient views) on this machine.

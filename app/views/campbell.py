@@ -13,7 +13,6 @@ from typing import Any
 
 import numpy as np
 import panel as pn
-import panel_material_ui as pmui
 
 from app import compute, plots
 from app.forms import DeLavalForm, RunForm, RunSettings
@@ -105,7 +104,7 @@ class CampbellView(pn.viewable.Viewer):
         self.text.object = campbell_readout(eig, healthy)
 
     def __panel__(self) -> pn.viewable.Viewable:
-        return pmui.Column(
+        return pn.Column(
             pn.pane.Bokeh(self.figure, sizing_mode="stretch_width", name="campbell"),
             self.text,
             pn.pane.Markdown(EXPLANATION, sizing_mode="stretch_width"),
@@ -171,5 +170,5 @@ class StabilityView(pn.viewable.Viewer):
         set_busy(self.box, False)
 
     def __panel__(self) -> pn.viewable.Viewable:
-        return pmui.Column(self.box, pn.pane.Markdown(MAP_EXPLANATION, sizing_mode="stretch_width"),
+        return pn.Column(self.box, pn.pane.Markdown(MAP_EXPLANATION, sizing_mode="stretch_width"),
                            sizing_mode="stretch_width")  # fmt: skip
