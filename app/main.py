@@ -21,6 +21,7 @@ if str(_ROOT) not in sys.path:  # `panel serve app/main.py` puts only app/ on sy
 
 import panel as pn  # noqa: E402
 import panel_material_ui as pmui  # noqa: E402
+import param  # noqa: E402
 from panel.util import edit_readonly  # noqa: E402
 from panel_material_ui.template.base import Page  # noqa: E402
 
@@ -325,10 +326,27 @@ def create_app() -> Page:
     # The template follows pn.state.busy, which flips twice per browser event; each flip re-sets a property of
     # the page's root component, and Panel then walks every model of the document (panel/reactive.py,
     # _patch_datamodel_ref): ~40 % of the server's time per slider step here (py-spy). The views show their own
-    # busy indicators (``loading`` on what is being recomputed), so the template's is switched off.
+    # busy indicators (app.updates on what is being recomputed), so the template's is switched off.
     with edit_readonly(page):
         page.busy = False
+    _unwatch_refs(page)
     return page
+
+
+def _unwatch_refs(obj: param.Parameterized) -> None:
+    """Remove the watchers ``obj``'s parameter references placed on other objects (here: on ``pn.state``).
+
+    pmui's Page sets ``busy = pn.state.param.busy``, a reference: param watches the process-global
+    ``pn.state`` on the page's behalf. Assigning a plain value afterwards drops the reference but, in param
+    2.4, not that watcher, so every page ever built stayed reachable from ``pn.state`` (its whole document of
+    views and results: the memory that did not come back after sessions closed) and each flip of
+    ``pn.state.busy`` (two per browser event) called one watcher per page ever served.
+    """
+    private = obj._param__private
+    for _names, watcher in private.ref_watchers:
+        owner = watcher.cls if watcher.inst is None else watcher.inst
+        owner.param.unwatch(watcher)
+    private.ref_watchers = []
 
 
 if pn.state.served:
