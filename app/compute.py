@@ -24,6 +24,7 @@ from rotorlab.analyses.delaval import (
     DeLavalTimeResult,
     run_delaval_eigen,
     run_delaval_forced,
+    run_delaval_stability,
     run_delaval_time,
 )
 from rotorlab.models.delaval import DeLavalRotor
@@ -182,9 +183,9 @@ def _stability(key: RotorKey, sweep: tuple[float, float, int]) -> StabilityMap:
     speeds = _sweep(sweep).speeds()
     rows, bands = [], []
     for depth in MAP_DEPTHS:
-        eig = run_delaval_eigen(replace(rotor, crack_depth=float(depth)), speeds)
-        rows.append(eig.growth_rates.max(axis=1))
-        bands += [(float(depth), lo, hi) for lo, hi in eig.bands]
+        growth, edges = run_delaval_stability(replace(rotor, crack_depth=float(depth)), speeds)
+        rows.append(growth)
+        bands += [(float(depth), lo, hi) for lo, hi in edges]
     return StabilityMap(
         speeds=speeds, depths=MAP_DEPTHS.copy(), growth=np.stack(rows), bands=np.asarray(bands).reshape(-1, 3)
     )

@@ -20,7 +20,10 @@ _EXPORTS = {
     "FERotor": "rotorlab.models.fe_rotor",
     "DeLavalRotor": "rotorlab.models.delaval",
     **dict.fromkeys(["CardanRotor", "load_cardan_preset"], "rotorlab.models.cardan"),
-    **dict.fromkeys(["run_delaval_eigen", "run_delaval_forced", "run_delaval_time"], "rotorlab.analyses.delaval"),
+    **dict.fromkeys(
+        ["run_delaval_eigen", "run_delaval_forced", "run_delaval_stability", "run_delaval_time"],
+        "rotorlab.analyses.delaval",
+    ),
     "run_modal": "rotorlab.analyses.modal",
     "run_campbell": "rotorlab.analyses.campbell",
     "run_static": "rotorlab.analyses.static",

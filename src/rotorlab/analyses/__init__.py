@@ -5,7 +5,7 @@ from rotorlab._lazy import attach
 _EXPORTS = {
     **dict.fromkeys(
         ["DeLavalEigenResult", "DeLavalForcedResult", "DeLavalTimeResult"]
-        + ["run_delaval_eigen", "run_delaval_forced", "run_delaval_time"],
+        + ["run_delaval_eigen", "run_delaval_forced", "run_delaval_stability", "run_delaval_time"],
         "rotorlab.analyses.delaval",
     ),
     **dict.fromkeys(["ModalResult", "run_modal"], "rotorlab.analyses.modal"),

@@ -311,6 +311,32 @@ def run_delaval_eigen(rotor: DeLavalRotor, speeds: npt.ArrayLike) -> DeLavalEige
     )
 
 
+def run_delaval_stability(
+    rotor: DeLavalRotor, speeds: npt.ArrayLike
+) -> tuple[FloatArray, tuple[tuple[float, float], ...]]:
+    """What a stability map needs of :func:`run_delaval_eigen`, at about half its cost.
+
+    Parameters
+    ----------
+    rotor : DeLavalRotor
+        The rotor (crack depth, damping).
+    speeds : array_like
+        Spin speeds, ascending [rad/s].
+
+    Returns
+    -------
+    growth : ndarray, shape (n,)
+        Largest real part of the eigenvalues at each speed [1/s]; equals
+        ``run_delaval_eigen(rotor, speeds).growth_rates.max(axis=1)`` (eigenvalues without eigenvectors).
+    bands : tuple of (float, float)
+        Unstable speed ranges [rad/s], as ``run_delaval_eigen(...).bands`` (edges by bisection). The critical
+        speeds, the branch classification and the longitudinal eigenvalue are not computed.
+    """
+    w = _check_speeds(rotor, speeds)
+    growth: FloatArray = np.linalg.eigvals(_state_matrices(rotor, w)).real.max(axis=1)
+    return growth, _bands(rotor, float(w[0]), float(w[-1]))
+
+
 # ----------------------------------------------------------------------------------------------- forced response
 @dataclass(frozen=True, slots=True, kw_only=True)
 class DeLavalForcedResult:

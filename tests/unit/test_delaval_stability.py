@@ -1,0 +1,29 @@
+"""run_delaval_stability: the stability map's row equals the full eigen-analysis (a second method)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from rotorlab.analyses.delaval import run_delaval_eigen, run_delaval_stability
+from rotorlab.models.delaval import DeLavalRotor
+
+
+@pytest.mark.parametrize(("depth", "damping"), [(0.0, 0.01), (0.3, 0.0), (0.5, 0.01), (0.5, 0.05)])
+def test_growth_and_bands_equal_the_eigen_analysis(depth: float, damping: float) -> None:
+    rotor = DeLavalRotor(crack_depth=depth, damping_ratio=damping)
+    speeds = np.linspace(0.0, 330.0, 120)
+    growth, bands = run_delaval_stability(rotor, speeds)
+    eig = run_delaval_eigen(rotor, speeds)
+    # eigvals and eig run the same LAPACK Hessenberg-QR; eigenvectors change only the rounding (|lambda| ~ 1e2 1/s)
+    np.testing.assert_allclose(growth, eig.growth_rates.max(axis=1), rtol=0.0, atol=1e-9)
+    assert bands == eig.bands  # the same bisection
+    if depth == 0.5 and damping == 0.0:
+        assert bands  # the open crack's band between the critical speeds (paper 000, Figure 4)
+
+
+def test_undamped_deep_crack_has_a_band_between_the_critical_speeds() -> None:
+    rotor = DeLavalRotor(crack_depth=0.5, damping_ratio=0.0)
+    _, bands = run_delaval_stability(rotor, np.linspace(100.0, 200.0, 50))
+    ((lo, hi),) = bands
+    assert 140.0 < lo < hi < 160.0  # between the two bending critical speeds (148.9-152.5 rad/s, test_papadopoulos)
