@@ -87,7 +87,7 @@ class DeLavalPage:
             warnings.simplefilter("ignore", PendingDeprecationWarning)  # deprecated, whatever variant is given
             exports = download_buttons("rotorlab_delaval", self.tables, self.parameters)
         self.sidebar = pn.Column(controls, sizing_mode="stretch_width")
-        self.main = pn.Column(
+        self.main = pmui.Column(
             self.url_alert,
             self.status,
             pn.pane.Markdown(INTRO, sizing_mode="stretch_width"),

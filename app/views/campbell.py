@@ -13,6 +13,7 @@ from typing import Any
 
 import numpy as np
 import panel as pn
+import panel_material_ui as pmui
 
 from app import compute, plots
 from app.forms import DeLavalForm, RunForm, RunSettings
@@ -104,7 +105,7 @@ class CampbellView(pn.viewable.Viewer):
         self.text.object = campbell_readout(eig, healthy)
 
     def __panel__(self) -> pn.viewable.Viewable:
-        return pn.Column(
+        return pmui.Column(
             pn.pane.Bokeh(self.figure, sizing_mode="stretch_width", name="campbell"),
             self.text,
             pn.pane.Markdown(EXPLANATION, sizing_mode="stretch_width"),
@@ -170,5 +171,5 @@ class StabilityView(pn.viewable.Viewer):
         set_busy(self.box, False)
 
     def __panel__(self) -> pn.viewable.Viewable:
-        return pn.Column(self.box, pn.pane.Markdown(MAP_EXPLANATION, sizing_mode="stretch_width"),
+        return pmui.Column(self.box, pn.pane.Markdown(MAP_EXPLANATION, sizing_mode="stretch_width"),
                            sizing_mode="stretch_width")  # fmt: skip

@@ -5,6 +5,7 @@ from __future__ import annotations
 from typing import Any
 
 import panel as pn
+import panel_material_ui as pmui
 
 from app import compute, plots
 from app.forms import DeLavalForm, RunForm, RunSettings
@@ -68,6 +69,6 @@ class ForcedResponseView(pn.viewable.Viewer):
             plots.update(src, plots.forced_data(fr, i, healthy))
 
     def __panel__(self) -> pn.viewable.Viewable:
-        row = pn.Row(*[pn.pane.Bokeh(f, sizing_mode="stretch_width") for f in self.figures],
+        row = pmui.Row(*[pn.pane.Bokeh(f, sizing_mode="stretch_width") for f in self.figures],
                        sizing_mode="stretch_width", name="forced")  # fmt: skip
-        return pn.Column(row, pn.pane.Markdown(EXPLANATION, sizing_mode="stretch_width"), sizing_mode="stretch_width")
+        return pmui.Column(row, pn.pane.Markdown(EXPLANATION, sizing_mode="stretch_width"), sizing_mode="stretch_width")

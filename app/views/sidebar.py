@@ -71,7 +71,7 @@ class ControlPanel(pn.viewable.Viewer):
             visible=self.run.param.error.rx.bool(),
             sizing_mode="stretch_width",
         )
-        return pn.Column(
+        return pmui.Column(
             pmui.Typography("Rotor (paper 000: m = 3 kg, L = 1 m, R = 10 mm)", variant="subtitle2"),
             *rotor,
             pmui.Typography("Speeds", variant="subtitle2"),

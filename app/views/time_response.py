@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 import panel as pn
+import panel_material_ui as pmui
 
 from app import compute, plots
 from app.forms import DeLavalForm, RunForm, RunSettings
@@ -176,13 +177,13 @@ class TimeResponseView(pn.viewable.Viewer):
         md = {"sizing_mode": "stretch_width"}
         self.box[:] = [
             self.text,
-            pn.Row(
-                pn.Column(pn.pane.Bokeh(self.orbit, name="orbit"), pn.pane.Markdown(ORBIT_EXPLANATION, **md),
+            pmui.Row(
+                pmui.Column(pn.pane.Bokeh(self.orbit, name="orbit"), pn.pane.Markdown(ORBIT_EXPLANATION, **md),
                             width=plots.ORBIT_SIZE + 60),
-                pn.Column(self.trajectory, pn.pane.Markdown(TRAJECTORY_EXPLANATION, **md), **md),
+                pmui.Column(self.trajectory, pn.pane.Markdown(TRAJECTORY_EXPLANATION, **md), **md),
                 **md,
             ),
-            pn.Row(pn.pane.Bokeh(self.spectrum, **md), pn.pane.Bokeh(self.spectrogram, **md), **md),
+            pmui.Row(pn.pane.Bokeh(self.spectrum, **md), pn.pane.Bokeh(self.spectrogram, **md), **md),
             pn.pane.Markdown(SPECTRUM_EXPLANATION, **md),
         ]  # fmt: skip
         return self.box
