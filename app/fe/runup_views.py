@@ -230,8 +230,9 @@ def _figure(title: str, height: int, x_label: str, y_label: str, **kwargs: Any) 
 
 
 def _square(title: str, x_label: str, y_label: str, **kwargs: Any) -> Any:
-    return _figure(title, SQUARE, x_label, y_label, sizing_mode="fixed", frame_width=SQUARE, frame_height=SQUARE,
-                   width=None, match_aspect=True, **kwargs)  # fmt: skip
+    # sized by its frame (a square plot area); sizing_mode None: "fixed" would also want width and height (W-1005)
+    return _figure(title, SQUARE, x_label, y_label, sizing_mode=None, frame_width=SQUARE, frame_height=SQUARE,
+                   match_aspect=True, **kwargs)  # fmt: skip
 
 
 def _legend(fig: Any, location: str) -> None:
