@@ -66,11 +66,53 @@ def batched(method: Callable[P, R]) -> Callable[P, R]:
 
     @functools.wraps(method)
     def wrapper(*args: P.args, **kwargs: P.kwargs) -> R:
-        doc = pn.state.curdoc
-        if doc is None or not getattr(pn.state, "_connected", {}).get(doc):
+        doc = _connected_doc()
+        if doc is None:
             return method(*args, **kwargs)
         with pn.io.hold(doc):
             return method(*args, **kwargs)
+
+    return wrapper
+
+
+def _connected_doc() -> Any:
+    """The current session's document if its browser has connected (see :func:`batched`), else None."""
+    doc = pn.state.curdoc
+    if doc is None or not getattr(pn.state, "_connected", {}).get(doc):
+        return None
+    return doc
+
+
+def coalesced(method: Callable[..., None]) -> Callable[..., None]:
+    """Decorate a view's update that reads the current state (and ignores its arguments) so that the calls made
+    before the server gets to it run it once, with the newest state.
+
+    In a connected session the update is deferred to the next tick of the event loop; calls arriving until it
+    runs (the intermediate values of a slider drag while the server is busy with other sessions) only find it
+    already scheduled. Alone on the server the next tick comes at once; under load a drag costs one update
+    instead of one per value the browser sent. Without a connected session (tests, notebooks, page
+    construction) the update runs at once.
+    """
+    flag = f"_coalesced_{method.__name__}"
+
+    @functools.wraps(method)
+    def wrapper(self: Any, *args: Any, **kwargs: Any) -> None:
+        doc = _connected_doc()
+        if doc is None:
+            method(self, *args, **kwargs)
+            return
+        if getattr(self, flag, False):
+            return
+
+        def run() -> None:
+            setattr(self, flag, False)
+            method(self, *args, **kwargs)
+
+        setattr(self, flag, True)
+        try:
+            doc.add_next_tick_callback(run)
+        except (AttributeError, RuntimeError):  # the session is being destroyed: nothing to update
+            setattr(self, flag, False)
 
     return wrapper
 

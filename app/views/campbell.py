@@ -19,7 +19,7 @@ from app import compute, plots
 from app.forms import DeLavalForm, RunForm, RunSettings
 from app.limits import apply_to_session, session_alive
 from app.units import rad_s_to_rpm
-from app.updates import batched, busy_capable, set_busy
+from app.updates import batched, busy_capable, coalesced, set_busy
 from app.views.status import StatusArea
 from rotorlab.analyses.delaval import DeLavalEigenResult
 from rotorlab.models.delaval import DeLavalRotor
@@ -88,6 +88,7 @@ class CampbellView(pn.viewable.Viewer):
         """The eigenvalue results for the forms' current values (cracked, healthy or None)."""
         return eigen_pair(self.rotor.to_params(), self.run.current_settings())
 
+    @coalesced
     @batched
     def update(self, *_: Any) -> None:
         """Recompute and patch the plot data (a message instead if a result is not finite)."""
@@ -137,6 +138,7 @@ class StabilityView(pn.viewable.Viewer):
         run = self.run.current_settings()
         return (self.rotor.damping_ratio, run.speed_min, run.speed_max)
 
+    @coalesced
     @batched
     def update(self, *_: Any) -> None:
         """Move the current-depth line; request a new map if the damping or the speed range changed."""

@@ -9,7 +9,7 @@ import panel_material_ui as pmui
 
 from app import compute, plots
 from app.forms import DeLavalForm, RunForm, RunSettings
-from app.updates import batched
+from app.updates import batched, coalesced
 from app.views.status import StatusArea
 from rotorlab.analyses.delaval import DeLavalForcedResult
 from rotorlab.models.delaval import DeLavalRotor
@@ -56,6 +56,7 @@ class ForcedResponseView(pn.viewable.Viewer):
         fr, healthy = self.results()
         return plots.forced_data(fr, component, healthy)
 
+    @coalesced
     @batched
     def update(self, *_: Any) -> None:
         """Recompute and patch the three plots."""

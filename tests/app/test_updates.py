@@ -5,7 +5,16 @@ from __future__ import annotations
 import threading
 
 import panel as pn
-from app.updates import BUSY_PROPERTY, BUSY_SELECTOR, BUSY_STYLESHEET, batched, busy_capable, is_busy, set_busy
+from app.updates import (
+    BUSY_PROPERTY,
+    BUSY_SELECTOR,
+    BUSY_STYLESHEET,
+    batched,
+    busy_capable,
+    coalesced,
+    is_busy,
+    set_busy,
+)
 from bokeh.document import Document
 from panel.io.state import set_curdoc
 
@@ -56,3 +65,37 @@ def test_batched_holds_a_connected_document_only() -> None:
             del pn.state._connected[doc], pn.state._thread_id_[doc]
     assert seen == ["no document", None, "combine"]
     assert doc.callbacks.hold_value is None  # released afterwards
+
+
+class _View:
+    def __init__(self) -> None:
+        self.state, self.drawn = 0, []
+
+    @coalesced
+    def update(self, *_: object) -> None:
+        self.drawn.append(self.state)  # reads the newest state, ignores its arguments
+
+
+def test_coalesced_runs_once_per_tick_with_the_newest_state() -> None:
+    view = _View()
+    view.update()  # no session: at once
+    assert view.drawn == [0]
+    doc = Document()
+    with set_curdoc(doc):
+        pn.state._connected[doc] = True
+        try:
+            for value in (1, 2, 3):  # three slider values before the server gets to the first
+                view.state = value
+                view.update("event")
+            callbacks = list(doc.session_callbacks)
+            assert len(callbacks) == 1 and view.drawn == [0]  # one update scheduled, nothing drawn yet
+            callbacks[0].callback()  # the next tick
+            assert view.drawn == [0, 3]
+            view.state = 4
+            view.update()  # after the tick a new call schedules again (the run one removed itself)
+            (again,) = list(doc.session_callbacks)
+            assert again is not callbacks[0]
+            again.callback()
+            assert view.drawn == [0, 3, 4]
+        finally:
+            del pn.state._connected[doc]
