@@ -117,6 +117,10 @@ class FERotorPage(pn.viewable.Viewer):
         self.param.watch(self._draw_runup, "runup")
         self.form.param.watch(self._draw_orbit, "orbit_filter")
         self._stability_inputs: object = None
+        self.stability_sources = rv.sources(rv.stability_data(None))
+        self.stability_parts = rv.stability_figure(self.stability_sources)
+        self.stability_text = pn.pane.Markdown(stability_readout(None), sizing_mode="stretch_width")
+        self.param.watch(self._draw_stability, "stability")
         self.settled.param.watch(self._request_runup, ["settings", "compare"])
         self.settled.param.watch(self._request_stability, ["settings"])
         self.figures = figure_presets()
@@ -336,6 +340,14 @@ class FERotorPage(pn.viewable.Viewer):
             if not mine.done():
                 mine.set_result(None)
 
+    @batched
+    def _draw_stability(self, *_: Any) -> None:
+        """Draw ``self.stability`` (a new map, or the current depth's line moved: a crack-depth step sends only
+        the line's position and the readout)."""
+        sm, depth = (None, 0.0) if self.stability is None else (self.stability[0], self.stability[1].crack_depth)
+        rv.set_stability(self.stability_parts, self.stability_sources, sm, depth)
+        self._set(self.stability_text, stability_readout(self.stability))
+
     def _mark_loaded(self) -> None:
         self._loaded = True
 
@@ -505,9 +517,8 @@ class FERotorPage(pn.viewable.Viewer):
         self._analysis_box[:] = self._analysis_views()
         self._stability_box[:] = [
             self.stability_alert.box,
-            # replaced, not patched: its first content is a text and the map changes rarely
-            pn.pane.HoloViews(pn.bind(self.stability_view, self.param.stability), sizing_mode="stretch_width"),
-            pn.pane.Markdown(self.param.stability.rx.pipe(stability_readout), sizing_mode="stretch_width"),
+            pn.pane.Bokeh(self.stability_parts["figure"], sizing_mode="stretch_width", name="fe_stability"),
+            self.stability_text,
             pn.pane.Markdown(notes.STABILITY, sizing_mode="stretch_width"),
         ]  # fmt: skip
         return pmui.Column(

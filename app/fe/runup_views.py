@@ -20,6 +20,7 @@ from typing import Any
 
 import numpy as np
 from bokeh.models import ColorBar, ColumnDataSource, DataRange1d, LinearColorMapper, NumeralTickFormatter, Span
+from bokeh.palettes import RdBu11
 from bokeh.plotting import figure
 
 from app.fe.analysis import ORDERS, Orbit, RunUpAnalysis, order_columns
@@ -37,6 +38,8 @@ THIS_RUN = {"color": "#1f77b4", "line_width": 2.5}
 #: The orbit orders shown faint for the healthy rotor in the polar plot.
 POLAR_ORDERS = (1.0, 2.0)
 _EMPTY = np.zeros(0)
+#: Colours of the stability map's growth rate: blue stable (< 0), red unstable (> 0).
+_RDBU = RdBu11
 
 
 def _label(order: float) -> str:
@@ -342,3 +345,72 @@ def set_level_range(figs: dict[str, Any], low_high: tuple[float, float]) -> None
     low, high = low_high
     if (mapper.low, mapper.high) != (low, high):
         mapper.update(low=low, high=high)
+
+
+# -- the Floquet stability map: built once, its image replaced when the map is recomputed, the depth line moved --
+
+#: Title of the map before a crack is set (the map is computed for the first cracked settings).
+NO_MAP_TITLE = "Floquet stability map: set a crack depth a/D > 0 to compute it"
+
+
+def stability_data(sm: Any | None) -> Data:
+    """The stability map as columns: the growth rate [1/s] as one image over spin speed [rpm] (columns) x
+    crack depth [-] (rows) with its corner and size (cells centred on the grid; uniform grids), and the
+    unstable cells' centres [rpm, -]; one transparent NaN cell and no unstable cells before a map exists
+    (``sm`` None)."""
+    if sm is None:  # one transparent cell: Bokeh cannot draw a 0 x 0 image (getImageData fails, no page at all)
+        return {
+            "map": {"fe_stab_growth": [np.full((1, 1), np.nan)], "fe_stab_x": [0.0], "fe_stab_y": [0.0],
+                    "fe_stab_dw": [1.0], "fe_stab_dh": [0.01]},
+            "unstable": {"fe_stab_speed": _EMPTY, "fe_stab_depth": _EMPTY},
+        }  # fmt: skip
+    speed = rad_s_to_rpm(np.asarray(sm.speeds, dtype=float))
+    depths = np.asarray(sm.depth_ratios, dtype=float)
+    ds = float(speed[1] - speed[0]) if speed.size > 1 else 1.0
+    dd = float(depths[1] - depths[0]) if depths.size > 1 else 0.1
+    grid_speed, grid_depth = np.meshgrid(speed, depths)
+    bad = np.asarray(sm.unstable)
+    return {
+        "map": {"fe_stab_growth": [np.asarray(sm.growth_rate, dtype=float)], "fe_stab_x": [speed[0] - 0.5 * ds],
+                "fe_stab_y": [depths[0] - 0.5 * dd], "fe_stab_dw": [speed.size * ds], "fe_stab_dh": [depths.size * dd]},
+        "unstable": {"fe_stab_speed": grid_speed[bad], "fe_stab_depth": grid_depth[bad]},
+    }  # fmt: skip
+
+
+def stability_title(sm: Any | None) -> str:
+    """Title of the map: the crack model, or how to get a map."""
+    if sm is None:
+        return NO_MAP_TITLE
+    return f"Floquet stability map ({sm.model} crack): growth rate of the least stable motion"
+
+
+def stability_figure(src: dict[str, ColumnDataSource]) -> dict[str, Any]:
+    """The stability map drawn from ``src`` (see :func:`stability_data`): ``"figure"``, its colour ``"mapper"``
+    (symmetric about 0: blue stable, red unstable) and the current depth's line ``"depth"`` (a Span)."""
+    mapper = LinearColorMapper(palette=_RDBU, low=-1.0, high=1.0, nan_color=(0, 0, 0, 0))
+    fig = _figure(NO_MAP_TITLE, PLOT_HEIGHT - 40, "spin speed Ω [rpm]", "crack depth a/D [-]",
+                  tools=TOOLS.replace(",hover", ""))  # fmt: skip
+    fig.image(image="fe_stab_growth", x="fe_stab_x", y="fe_stab_y", dw="fe_stab_dw", dh="fe_stab_dh",
+              source=src["map"], color_mapper=mapper)  # fmt: skip
+    fig.add_layout(ColorBar(color_mapper=mapper, title="growth rate ln|μ|max / T [1/s] (> 0 unstable)"), "right")
+    fig.scatter("fe_stab_speed", "fe_stab_depth", source=src["unstable"], marker="x", size=10, color="black",
+                legend_label="unstable (|μ| > 1)")  # fmt: skip
+    depth = Span(location=0.0, dimension="width", line_color="white", line_dash="dashed", line_width=2)
+    fig.add_layout(depth)
+    fig.line([], [], line_color="white", line_dash="dashed", line_width=2, legend_label="current depth (dashed)")
+    fig.xaxis.formatter = _formatter()
+    _legend(fig, "top_left")
+    return {"figure": fig, "mapper": mapper, "depth": depth}
+
+
+def set_stability(parts: dict[str, Any], src: dict[str, ColumnDataSource], sm: Any | None, depth: float) -> None:
+    """Draw map ``sm`` (None: empty) with the current ``depth`` [-]; only what changed is sent."""
+    update(src, stability_data(sm))
+    title = stability_title(sm)
+    if parts["figure"].title.text != title:
+        parts["figure"].title.text = title
+    limit = float(np.max(np.abs(sm.growth_rate))) if sm is not None and np.size(sm.growth_rate) else 1.0
+    if (parts["mapper"].low, parts["mapper"].high) != (-limit, limit):
+        parts["mapper"].update(low=-limit, high=limit)
+    if parts["depth"].location != float(depth):
+        parts["depth"].location = float(depth)

@@ -161,3 +161,31 @@ def test_page_redraws_the_views_in_place_on_a_new_run() -> None:
     shaft = page.shaft_pane.object
     page._draw_runup()  # the same run again: the Plotly figure is not replaced
     assert page.shaft_pane.object is shaft and shaft["layout"]["uirevision"]
+
+
+def test_stability_map_columns_and_the_depth_line() -> None:
+    page = FERotorPage()
+    empty = page.stability_sources["map"].data["fe_stab_growth"][0]
+    # before a map: one transparent (NaN) cell, drawable by Bokeh (a 0 x 0 image stops the whole page rendering)
+    assert (
+        empty.shape == (1, 1) and np.isnan(empty).all() and page.stability_parts["figure"].title.text == rv.NO_MAP_TITLE
+    )
+    assert page.stability_parts["mapper"].nan_color == "rgba(0, 0, 0, 0)"  # transparent
+    page.form.crack_depth = 0.3
+    page.settle()
+    sm, _ = page.stability
+    data = rv.stability_data(sm)
+    (growth,) = page.stability_sources["map"].data["fe_stab_growth"]
+    np.testing.assert_allclose(growth, sm.growth_rate)  # rows: depths, columns: speeds
+    speed = rad_s_to_rpm(np.asarray(sm.speeds))
+    assert data["map"]["fe_stab_x"][0] + data["map"]["fe_stab_dw"][0] == pytest.approx(
+        speed[-1] + 0.5 * (speed[1] - speed[0]))  # fmt: skip
+    assert data["unstable"]["fe_stab_speed"].size == int(np.asarray(sm.unstable).sum())
+    assert page.stability_parts["depth"].location == pytest.approx(0.3)
+    assert page.stability_parts["mapper"].high == pytest.approx(np.abs(sm.growth_rate).max())
+    map_data = page.stability_sources["map"].data
+    page.form.crack_depth = 0.4
+    page.settle()  # a depth step moves the line only: the map's data is not sent again
+    assert page.stability_parts["depth"].location == pytest.approx(0.4)
+    assert page.stability_sources["map"].data is map_data
+    assert "0.40" in page.stability_text.object
