@@ -15,6 +15,7 @@ about 1 ms.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -173,7 +174,7 @@ def campbell_figure(src: dict[str, ColumnDataSource]) -> Any:
     fig.line(source=src["axial"], color=ORANGE, line_width=2.5, legend_label="longitudinal", **xy)
     fig.scatter(source=src["critical"], marker="diamond", size=11, color="black", legend_label="critical speeds", **xy)
     for axis in (fig.xaxis, fig.yaxis):
-        axis.formatter = NumeralTickFormatter(format=THOUSANDS_FORMAT)
+        axis.formatter = thousands()
     _legend(fig)
     fig.add_layout(fig.legend[0], "right")
     return fig
@@ -259,7 +260,7 @@ def stability_figure(src: dict[str, ColumnDataSource]) -> Any:
     fig.line(x="stability_speed", y="stability_depth", source=src["depth"], color="black", line_width=2,
              line_dash="dotted", legend_label="current crack depth")  # fmt: skip
     fig.add_layout(ColorBar(color_mapper=mapper, title="Re λ [1/s]", width=12), "right")
-    fig.xaxis.formatter = NumeralTickFormatter(format=THOUSANDS_FORMAT)
+    fig.xaxis.formatter = thousands()
     _legend(fig)
     return fig
 
@@ -321,7 +322,7 @@ def forced_figure(src: dict[str, ColumnDataSource], component: int, *, legend: b
     fig.line(source=src["weight"], color=ORANGE, line_width=2, legend_label="disc weight", **xy)
     fig.vspan(x="forced_resonance", source=src["marks"], color="gray", line_dash="dashed",
               legend_label="resonances of the weight")  # fmt: skip
-    fig.xaxis.formatter = NumeralTickFormatter(format=THOUSANDS_FORMAT)
+    fig.xaxis.formatter = thousands()
     _legend(fig)
     fig.legend.visible = legend
     return fig
@@ -551,12 +552,38 @@ def spectrogram_figure(src: dict[str, ColumnDataSource]) -> Any:
     return fig
 
 
-def sources(data: Data) -> dict[str, ColumnDataSource]:
-    """One ColumnDataSource per entry of ``data``."""
-    return {name: ColumnDataSource(columns) for name, columns in data.items()}
+def sources(data: Data, prefix: str | None = None) -> dict[str, ColumnDataSource]:
+    """One ColumnDataSource per entry of ``data`` (named ``prefix + entry`` when a prefix is given)."""
+    return {
+        name: ColumnDataSource(dict(columns), name=None if prefix is None else f"{prefix}{name}")
+        for name, columns in data.items()
+    }
 
 
 def update(src: dict[str, ColumnDataSource], data: Data) -> None:
-    """Assign new data to existing sources (one patch each; the figure is kept)."""
+    """Assign new data to the existing sources whose data changed (one patch each; the figures are kept, an
+    unchanged source sends nothing)."""
     for name, columns in data.items():
-        src[name].data = columns
+        if not same_columns(src[name].data, columns):
+            src[name].data = dict(columns)
+
+
+def same_columns(old: Mapping[str, Any], new: Columns) -> bool:
+    """Whether two sets of columns hold the same values (NaN equal to NaN; image columns are lists of arrays)."""
+    if set(old) != set(new):
+        return False
+    for key, b in new.items():
+        a = old[key]
+        if isinstance(b, list) and b and isinstance(b[0], np.ndarray):  # an image column: a list of 2-D arrays
+            if not isinstance(a, list) or len(a) != len(b):
+                return False
+            if not all(np.array_equal(np.asarray(u), v, equal_nan=True) for u, v in zip(a, b, strict=True)):
+                return False
+        elif not np.array_equal(np.asarray(a), np.asarray(b), equal_nan=_numeric(b)):
+            return False
+    return True
+
+
+def _numeric(values: Any) -> bool:
+    """Whether ``values`` are numbers (``equal_nan`` fails on strings)."""
+    return bool(np.asarray(values).dtype.kind in "fc")

@@ -17,6 +17,7 @@ import numpy.typing as npt
 from bokeh.models import ColorBar, ColumnDataSource, LinearColorMapper, Range1d
 from bokeh.plotting import figure
 
+from app import plots as app_plots
 from app.cardan.compute import ORDERS, LiveViews, OrbitAnalysis, SignalAnalysis, SqueezeAnalysis, steady_window
 from app.cardan.forms import SIGNALS
 from app.units import m_to_mm
@@ -244,7 +245,7 @@ def live_labels(views: LiveViews) -> dict[str, str]:
 # -- figures (built once per page over its sources) -------------------------------------------------------------
 def empty_sources(data: Data) -> dict[str, ColumnDataSource]:
     """One ColumnDataSource per source name of ``data``, holding that data (Bokeh name ``cardan_<name>``)."""
-    return {name: ColumnDataSource(data=dict(columns), name=f"cardan_{name}") for name, columns in data.items()}
+    return app_plots.sources(data, prefix="cardan_")
 
 
 def _figure(title: str, x_label: str, y_label: str, **kwargs: Any) -> Any:

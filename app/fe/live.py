@@ -16,9 +16,10 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from bokeh.models import ColumnDataSource, NumeralTickFormatter, Range1d
+from bokeh.models import ColumnDataSource, Range1d
 from bokeh.plotting import figure
 
+from app import plots as app_plots
 from app.fe import compute
 from app.fe.forms import FESettings
 from app.fe.plots import (
@@ -31,6 +32,7 @@ from app.fe.plots import (
     mode_figure,
     unstable_ranges,
 )
+from app.plots import TOOLS, thousands
 from app.units import m_to_mm, rad_s_to_rpm, rpm_to_rad_s
 from rotorlab.analyses.campbell import CampbellResult
 from rotorlab.analyses.harmonic import UnbalanceResponseResult
@@ -38,7 +40,6 @@ from rotorlab.analyses.modal import ModalResult
 
 Columns = dict[str, Any]
 Data = dict[str, Columns]
-TOOLS = "pan,wheel_zoom,box_zoom,reset,save,hover"
 HARMONICS = (1, 2, 3)
 #: Source names of the whirl families of the Campbell diagram (forward, backward, axial/torsional/mixed).
 WHIRL_NAMES = {1: "forward", -1: "backward", 0: "other"}
@@ -139,18 +140,12 @@ def bode_title(ur: UnbalanceResponseResult, node: int) -> str:
 
 
 def sources(data: Data) -> dict[str, ColumnDataSource]:
-    """One ColumnDataSource per entry of ``data``."""
-    return {name: ColumnDataSource(columns, name=f"fe_live_{name}") for name, columns in data.items()}
+    """One ColumnDataSource per entry of ``data`` (named ``fe_live_<entry>``)."""
+    return app_plots.sources(data, prefix="fe_live_")
 
 
-def update(found: dict[str, ColumnDataSource], data: Data) -> None:
-    """Assign new columns to the sources (one patch message each, the figures are kept)."""
-    for name, columns in data.items():
-        found[name].data = columns
-
-
-def _formatter() -> NumeralTickFormatter:
-    return NumeralTickFormatter(format="0,0")  # a Bokeh model belongs to one document: one per figure
+#: Assign new columns to the sources whose data changed (app.plots.update: one patch each, figures kept).
+update = app_plots.update
 
 
 def campbell_figure(src: dict[str, ColumnDataSource]) -> Any:
@@ -160,7 +155,7 @@ def campbell_figure(src: dict[str, ColumnDataSource]) -> Any:
         x_axis_label="spin speed Ω [rpm]", y_axis_label="natural frequency [Hz]",
         x_range=Range1d(0.0, 1.0), y_range=Range1d(0.0, 1.0),
     )  # fmt: skip
-    fig.xaxis.formatter = _formatter()
+    fig.xaxis.formatter = thousands()
     fig.quad(left="fe_campbell_band_left", right="fe_campbell_band_right", bottom=0.0, top=1e9,
              source=src["unstable"], color="#d62728", alpha=0.18, legend_label="unstable")  # fmt: skip
     for h in HARMONICS:
@@ -197,7 +192,7 @@ def bode_figures(src: dict[str, ColumnDataSource]) -> tuple[Any, Any]:
     phase.line("fe_bode_speed", "fe_bode_phase", source=src["phase"], line_width=2, color="#d62728",
                legend_label="phase of X")  # fmt: skip
     for fig in (amplitude, phase):
-        fig.xaxis.formatter = _formatter()
+        fig.xaxis.formatter = thousands()
         fig.legend.location, fig.legend.click_policy = "top_left", "hide"
     phase.legend.location = "top_right"
     return amplitude, phase

@@ -19,19 +19,20 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-from bokeh.models import ColorBar, ColumnDataSource, DataRange1d, LinearColorMapper, NumeralTickFormatter, Span
+from bokeh.models import ColorBar, ColumnDataSource, DataRange1d, LinearColorMapper, Span
 from bokeh.palettes import RdBu11
 from bokeh.plotting import figure
 
+from app import plots as app_plots
 from app.fe.analysis import ORDERS, Orbit, RunUpAnalysis, order_columns
 from app.fe.analysis_plots import AMPLITUDE_FLOOR, HEALTHY_STYLE, SPECTROGRAM_RANGE_DB, SQUARE, _top_frequency
 from app.fe.plots import HARMONIC_COLOURS, PLOT_HEIGHT, _decimated, envelope
 from app.fe.readouts import RunUpViews
+from app.plots import TOOLS, thousands
 from app.units import m_to_mm, rad_s_to_rpm
 
 Columns = dict[str, Any]
 Data = dict[str, Columns]
-TOOLS = "pan,wheel_zoom,box_zoom,reset,save,hover"
 #: Style of the healthy rotor's curves (faint, dashed) and of this rotor's in the run-up plots.
 HEALTHY_RUN = {"color": "black", "alpha": 0.45, "line_width": 1.5, "line_dash": "dashed"}
 THIS_RUN = {"color": "#1f77b4", "line_width": 2.5}
@@ -195,34 +196,11 @@ def titles(views: RunUpViews, which: str) -> dict[str, str]:
 
 def sources(data: Data) -> dict[str, ColumnDataSource]:
     """One ColumnDataSource per entry of ``data`` (named ``fe_runup_<entry>``)."""
-    return {name: ColumnDataSource(dict(columns), name=f"fe_runup_{name}") for name, columns in data.items()}
+    return app_plots.sources(data, prefix="fe_runup_")
 
 
-def update(found: dict[str, ColumnDataSource], data: Data) -> None:
-    """Assign new columns to the sources whose data changed (one patch message each, figures kept)."""
-    for name, columns in data.items():
-        source = found[name]
-        if not _same(source.data, columns):
-            source.data = dict(columns)
-
-
-def _same(old: Any, new: Columns) -> bool:
-    if set(old) != set(new):
-        return False
-    for key, value in new.items():
-        a, b = old[key], value
-        if isinstance(b, list):  # the image column: a list of 2-D arrays
-            if not isinstance(a, list) or len(a) != len(b):
-                return False
-            if not all(np.array_equal(np.asarray(u), np.asarray(v), equal_nan=True) for u, v in zip(a, b, strict=True)):
-                return False
-        elif not np.array_equal(np.asarray(a), np.asarray(b), equal_nan=True):
-            return False
-    return True
-
-
-def _formatter() -> NumeralTickFormatter:
-    return NumeralTickFormatter(format="0,0")  # a Bokeh model belongs to one document: one per figure
+#: Assign new columns to the sources whose data changed (app.plots.update: one patch each, figures kept).
+update = app_plots.update
 
 
 def _figure(title: str, height: int, x_label: str, y_label: str, **kwargs: Any) -> Any:
@@ -252,7 +230,7 @@ def figures(src: dict[str, ColumnDataSource]) -> dict[str, Any]:
     env.line("fe_runup_healthy_speed", "fe_runup_healthy_amplitude", source=src["envelope_healthy"],
              legend_label="healthy rotor", **HEALTHY_RUN)  # fmt: skip
     env.line("fe_runup_speed", "fe_runup_amplitude", source=src["envelope"], legend_label="this rotor", **THIS_RUN)
-    env.xaxis.formatter = _formatter()
+    env.xaxis.formatter = thousands()
     _legend(env, "top_left")
 
     spd = figs["speed"] = _figure("Spin speed of the run (drive)", PLOT_HEIGHT - 100, "time t [s]",
@@ -262,7 +240,7 @@ def figures(src: dict[str, ColumnDataSource]) -> dict[str, Any]:
     spd.line("fe_drive_time", "fe_drive_speed", source=src["speed"], legend_label="this rotor", **THIS_RUN)
     spd.line("fe_drive_critical_time", "fe_drive_critical_speed", source=src["critical"], color="#d62728",
              line_dash="dotted", line_width=1.5, legend_label="first 1X critical")  # fmt: skip
-    spd.yaxis.formatter = _formatter()
+    spd.yaxis.formatter = thousands()
     _legend(spd, "bottom_right")
 
     wav = figs["waveform"] = _figure("Time waveform at the output node", PLOT_HEIGHT - 60, "time t [s]",
@@ -295,7 +273,7 @@ def figures(src: dict[str, ColumnDataSource]) -> dict[str, Any]:
                 key = f"order {'healthy ' if healthy else ''}{_label(order)}"
                 style = {"color": HARMONIC_COLOURS[int(order)], "line_width": 2.5, **(HEALTHY_STYLE if healthy else {})}
                 fig.line("fe_order_speed", column, source=src[key], legend_label=key.removeprefix("order "), **style)
-        fig.xaxis.formatter = _formatter()
+        fig.xaxis.formatter = thousands()
         _legend(fig, "top_left")
 
     pol = figs["polar"] = _square("Polar plot of 1X and 2X", "Re P (in phase with the keyphasor) [mm]", "Im P [mm]")
@@ -398,7 +376,7 @@ def stability_figure(src: dict[str, ColumnDataSource]) -> dict[str, Any]:
     depth = Span(location=0.0, dimension="width", line_color="white", line_dash="dashed", line_width=2)
     fig.add_layout(depth)
     fig.line([], [], line_color="white", line_dash="dashed", line_width=2, legend_label="current depth (dashed)")
-    fig.xaxis.formatter = _formatter()
+    fig.xaxis.formatter = thousands()
     _legend(fig, "top_left")
     return {"figure": fig, "mapper": mapper, "depth": depth}
 
