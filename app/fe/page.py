@@ -20,7 +20,6 @@ from collections.abc import AsyncIterator
 from pathlib import Path
 from typing import Any
 
-import holoviews as hv
 import panel as pn
 import panel_material_ui as pmui
 import param
@@ -401,21 +400,6 @@ class FERotorPage(pn.viewable.Viewer):
         """Plotly figure of mode ``number`` (1-based) at ``speed_rpm`` [rpm] of the live settings."""
         modal = compute.modal(settings, rpm_to_rad_s(float(speed_rpm)))
         return plots.mode_figure(modal, min(int(number), modal.natural_frequencies.size) - 1)
-
-    @staticmethod
-    def stability_view(state: tuple[StabilityMapResult, FESettings] | None) -> hv.Overlay:
-        """The stability map with the current depth, or an empty map until a crack is set."""
-        if state is None:
-            return hv.Overlay([hv.Text(0.5, 0.5, "Set a crack depth a/D > 0 to compute the stability map.")]).opts(
-                hv.opts.Overlay(responsive=True, height=plots.PLOT_HEIGHT - 40, title="Floquet stability map"),
-                hv.opts.Text(text_font_size="14pt"),
-            )  # fmt: skip
-        return plots.stability_plot(state[0], state[1].crack_depth)
-
-    @staticmethod
-    def orbit(views: RunUpViews, which: str) -> hv.Overlay:
-        """The run-up orbit at the output node, raw or filtered to ``which``, healthy overlaid."""
-        return analysis_plots.keyphasor_orbit_plot(views.analysis, which, views.healthy_analysis)
 
     # -- the run-up and analysis views: Bokeh figures built once, their sources' data replaced per run ---------
 

@@ -1,9 +1,7 @@
-"""Pure functions from FE results (SI) to plots (display units: rpm, Hz, mm, degrees).
-
-Each function takes results of :mod:`app.fe.compute` and returns a HoloViews element (Bokeh backend) or a
-Plotly figure dictionary, so tests can check that the plotted data is the computed data (the live Campbell and
-Bode views are patched Bokeh figures: :mod:`app.fe.live`). Dimension names start with ``fe_`` so that Panel
-links no axis with the de Laval page's plots.
+"""Pure helpers from FE results (SI) to display units (rpm, Hz, mm, degrees): the run envelope, decimation,
+critical speeds and unstable ranges of a Campbell diagram, and the Plotly figure dictionaries of the deflected
+shaft and of the mode shapes (tests check that the plotted data is the computed data). The Bokeh views are
+patched in place: :mod:`app.fe.live` (Campbell, Bode) and :mod:`app.fe.runup_views` (run-up, analysis, map).
 """
 
 from __future__ import annotations
@@ -11,28 +9,17 @@ from __future__ import annotations
 import math
 from typing import Any
 
-import holoviews as hv
 import numpy as np
 import numpy.typing as npt
 
 from app.fe.compute import RunUp
-from app.plots import thousands
 from app.units import m_to_mm, rad_s_to_rpm
 from rotorlab.analyses.campbell import CampbellResult, CriticalSpeed
 from rotorlab.analyses.modal import ModalResult
-from rotorlab.analyses.stability import StabilityMapResult
 
 FloatArray = npt.NDArray[np.float64]
 
-if "bokeh" not in hv.Store.renderers:  # options below are validated against the Bokeh backend
-    hv.extension("bokeh", logo=False)
 
-RUNUP_SPEED = hv.Dimension("fe_runup_speed", label="spin speed Ω [rpm]")
-RUNUP_AMPLITUDE = hv.Dimension("fe_runup_amplitude", label="orbit radius at the output node [mm]")
-TIME = hv.Dimension("fe_time", label="time t [s]")
-DISPLACEMENT = hv.Dimension("fe_displacement", label="displacement at the output node [mm]")
-DRIVE_TIME = hv.Dimension("fe_drive_time", label="time t [s]")
-DRIVE_SPEED = hv.Dimension("fe_drive_speed", label="spin speed Ω [rpm]")
 #: Most points drawn for one time trace [-]: keeps the page update small (16 bytes a point per column).
 MAX_TRACE_POINTS = 4000
 #: Share of the Campbell y-range above the highest 1X line or tracked frequency in range [-].
@@ -94,63 +81,9 @@ def envelope(run: RunUp) -> tuple[FloatArray, FloatArray]:
     return np.asarray(speeds), np.asarray(radii)
 
 
-def envelope_plot(run: RunUp, healthy: RunUp | None = None) -> hv.Overlay:
-    """Run envelope (orbit radius per revolution [mm]) at the output node vs spin speed [rpm]; healthy overlaid."""
-    curves = []
-    for label, item, style in (
-        ("healthy rotor", healthy, {"color": "black", "alpha": 0.45, "line_width": 1.5, "line_dash": "dashed"}),
-        ("this rotor", run, {"color": "#1f77b4", "line_width": 2.5}),
-    ):
-        if item is None:
-            continue
-        speed, radius = envelope(item)
-        curves.append(hv.Curve((rad_s_to_rpm(speed), m_to_mm(radius)), RUNUP_SPEED, RUNUP_AMPLITUDE, label=label)
-                      .opts(**style))  # fmt: skip
-    return hv.Overlay(curves).opts(
-        hv.opts.Curve(framewise=True),
-        hv.opts.Overlay(xformatter=thousands(), responsive=True, height=PLOT_HEIGHT - 40, framewise=True,
-                        show_grid=True, legend_position="top_left", title="Run envelope at the output node"),
-    )  # fmt: skip
-
-
 def _decimated(*series: FloatArray) -> list[FloatArray]:
     step = max(1, int(np.ceil(len(series[0]) / MAX_TRACE_POINTS)))
     return [np.asarray(s, dtype=float)[::step] for s in series]
-
-
-def waveform_plot(run: RunUp) -> hv.Overlay:
-    """Time waveform of the X and Y displacements [mm] of the output node over the run."""
-    tr, j = run.result, run.node
-    t, x, y = _decimated(tr.t, m_to_mm(tr.x[:, j]), m_to_mm(tr.y[:, j]))
-    return hv.Overlay([
-        hv.Curve((t, x), TIME, DISPLACEMENT, label="X (vertical)").opts(color="#1f77b4"),
-        hv.Curve((t, y), TIME, DISPLACEMENT, label="Y (horizontal)").opts(color="#ff7f0e", alpha=0.8),
-    ]).opts(
-        hv.opts.Curve(line_width=1, framewise=True),
-        hv.opts.Overlay(responsive=True, height=PLOT_HEIGHT - 60, framewise=True, show_grid=True,
-                        legend_position="top_left", title="Time waveform at the output node"),
-    )  # fmt: skip
-
-
-def speed_plot(run: RunUp, healthy: RunUp | None = None, critical: float | None = None) -> hv.Overlay:
-    """Spin speed [rpm] vs time [s] of the run (the drive's output with a motor), the first forward 1X
-    critical speed ``critical`` [rad/s] as a horizontal line."""
-    items: list[hv.Element] = []
-    for label, item, style in (
-        ("healthy rotor", healthy, {"color": "black", "alpha": 0.45, "line_width": 1.5, "line_dash": "dashed"}),
-        ("this rotor", run, {"color": "#1f77b4", "line_width": 2.5}),
-    ):
-        if item is not None:
-            t, speed = _decimated(item.result.t, rad_s_to_rpm(np.asarray(item.result.speed, dtype=float)))
-            items.append(hv.Curve((t, speed), DRIVE_TIME, DRIVE_SPEED, label=label).opts(**style))
-    if critical is not None:
-        items.append(hv.HLine(rad_s_to_rpm(critical), label="first 1X critical").opts(color="#d62728",
-                                                                                      line_dash="dotted"))  # fmt: skip
-    return hv.Overlay(items).opts(
-        hv.opts.Curve(framewise=True),
-        hv.opts.Overlay(responsive=True, height=PLOT_HEIGHT - 100, framewise=True, show_grid=True,
-                        yformatter=thousands(), legend_position="bottom_right", title="Spin speed of the run (drive)"),
-    )  # fmt: skip
 
 
 def peak_index(run: RunUp) -> int:
@@ -205,9 +138,6 @@ def shaft_figure(run: RunUp, healthy: RunUp | None = None) -> dict[str, Any]:
 #: Phases of one period drawn in the mode-shape view [-], and points per node orbit [-].
 MODE_PHASES = 8
 MODE_ORBIT_POINTS = 49
-STAB_SPEED = hv.Dimension("fe_stab_speed", label="spin speed Ω [rpm]")
-STAB_DEPTH = hv.Dimension("fe_stab_depth", label="crack depth a/D [-]")
-STAB_GROWTH = hv.Dimension("fe_stab_growth", label="growth rate ln|μ|max / T [1/s] (> 0 unstable)")
 
 
 def mode_label(modal: ModalResult, index: int) -> str:
@@ -257,24 +187,3 @@ def mode_figure(modal: ModalResult, index: int) -> dict[str, Any]:
             },
         },
     }  # fmt: skip
-
-
-def stability_plot(sm: StabilityMapResult, depth: float) -> hv.Overlay:
-    """Floquet growth rate [1/s] over spin speed [rpm] x crack depth [-]; unstable cells marked, the current
-    depth a horizontal line."""
-    speed = rad_s_to_rpm(np.asarray(sm.speeds, dtype=float))
-    depths = np.asarray(sm.depth_ratios, dtype=float)
-    growth = np.asarray(sm.growth_rate, dtype=float)
-    image = hv.Image((speed, depths, growth), [STAB_SPEED, STAB_DEPTH], STAB_GROWTH, label="growth rate")
-    grid_speed, grid_depth = np.meshgrid(speed, depths)
-    bad = np.asarray(sm.unstable)
-    marks = hv.Scatter((grid_speed[bad], grid_depth[bad]), STAB_SPEED, STAB_DEPTH, label="unstable (|μ| > 1)")
-    line = hv.HLine(depth, label="current depth").opts(color="white", line_dash="dashed", line_width=2)
-    limit = float(np.max(np.abs(growth))) if growth.size else 1.0
-    return hv.Overlay([image, marks, line]).opts(
-        hv.opts.Image(cmap="RdBu_r", colorbar=True, clim=(-limit, limit), framewise=True, tools=["hover"]),
-        hv.opts.Scatter(color="black", marker="x", size=10, framewise=True),
-        hv.opts.Overlay(responsive=True, height=PLOT_HEIGHT - 40, framewise=True, xformatter=thousands(),
-                        legend_position="top_left",
-                        title=f"Floquet stability map ({sm.model} crack): growth rate of the least stable motion"),
-    )  # fmt: skip

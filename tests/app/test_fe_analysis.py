@@ -1,4 +1,4 @@
-"""The FE page's run-up analysis (app/fe/analysis.py, analysis_plots.py) without a browser: the plotted data is
+"""The FE page's run-up analysis (app/fe/analysis.py, runup_views.py) without a browser: the plotted data is
 the signal-processing result in display units, and the physics moves the right way (a crack raises 2X near half
 the critical speed, the 1X order peaks past the critical speed, the full spectrum's 1X radius is the steady
 unbalance response of the harmonic analysis, a second, independent method)."""
@@ -8,6 +8,7 @@ import math
 import numpy as np
 import pytest
 from app.fe import analysis, analysis_plots, compute, plots
+from app.fe import runup_views as rv
 from app.fe.forms import ORBIT_FILTERS, FESettings
 from app.fe.page import FERotorPage, runups
 from app.units import rad_s_to_rpm
@@ -21,11 +22,6 @@ STEADY_1X_RTOL = 0.08
 #: 2X near half the critical speed, cracked (a/D = 0.3) over healthy [-]: measured ~2000 (the healthy rotor's
 #: 2X is the order tracking's leakage, ~1e-9 m); 100 leaves a wide margin.
 CRACK_2X_RATIO = 100.0
-
-
-def _data(overlay: object, label: str) -> tuple[np.ndarray, np.ndarray]:
-    (element,) = [el for el in overlay if el.label == label]  # type: ignore[attr-defined]
-    return np.asarray(element.dimension_values(0), float), np.asarray(element.dimension_values(1), float)
 
 
 def _half_critical_2x(an: analysis.RunUpAnalysis, critical: float) -> float:
@@ -62,27 +58,28 @@ def test_full_spectrum_forward_1x_is_the_steady_unbalance_response(cracked) -> N
     k = int(np.argmin(np.abs(full.frequency - settings.end_speed / (2 * math.pi))))
     assert full.forward[k] == pytest.approx(steady, rel=STEADY_1X_RTOL)
     assert full.backward[k] < 0.01 * full.forward[k]  # isotropic supports: no backward 1X
-    x, y = _data(analysis_plots.full_spectrum_plot(healthy), "forward")
+    shown = rv.analysis_data(healthy)  # the full-spectrum view's columns
+    x, y = shown["full forward"]["fe_full_frequency"], shown["full forward"]["fe_full_radius"]
     np.testing.assert_allclose(y, 1e3 * full.forward[: y.size], rtol=CONVERSION_RTOL)
-    bx, _ = _data(analysis_plots.full_spectrum_plot(healthy), "backward")
+    bx = shown["full backward"]["fe_full_frequency"]
     assert np.all(bx <= 0.0) and np.all(x >= 0.0)
 
 
 def test_spectrogram_and_order_plots_hold_the_analysis(cracked) -> None:  # type: ignore[no-untyped-def]
     an, healthy, _ = cracked
-    overlay = analysis_plots.spectrogram_plot(an)
-    t, f1 = _data(overlay, "1X")
+    shown = rv.analysis_data(an, healthy)  # the columns of the spectrogram, order and polar views
+    f1 = shown["line 1X"]["fe_sg_frequency"]
     np.testing.assert_allclose(f1, an.spectrogram.speed / (2 * math.pi), rtol=CONVERSION_RTOL)  # f = Ω / 2π
-    _, f2 = _data(overlay, "2X")
+    f2 = shown["line 2X"]["fe_sg_frequency"]
     np.testing.assert_allclose(f2, 2 * f1, rtol=CONVERSION_RTOL)
-    amplitude, phase = analysis_plots.order_bode_plots(an, healthy)
     cols = analysis.order_columns(an.orders)
-    speed, amp = _data(amplitude, "2X")
+    speed, amp = shown["order 2X"]["fe_order_speed"], shown["order 2X"]["fe_order_amplitude"]
     np.testing.assert_allclose(speed, rad_s_to_rpm(an.orders.speed), rtol=CONVERSION_RTOL)
     finite = np.isfinite(amp)
     np.testing.assert_allclose(amp[finite], 1e3 * an.orders.amplitude[finite, cols[2.0]], rtol=CONVERSION_RTOL)
-    assert {"healthy 1X", "1X", "3X"} <= {el.label for el in amplitude} and len(phase) == 6
-    re, im = _data(analysis_plots.polar_plot(an, healthy), "1X")
+    assert {"order healthy 1X", "order 1X", "order 3X"} <= set(shown)  # amplitude and phase share these sources
+    assert shown["order healthy 1X"]["fe_order_phase"].size == healthy.orders.speed.size
+    re, im = shown["polar 1X"]["fe_polar_re"], shown["polar 1X"]["fe_polar_im"]
     np.testing.assert_allclose(re + 1j * im, 1e3 * an.orders.phasor[:, cols[1.0]], rtol=CONVERSION_RTOL)
     figure = analysis_plots.waterfall_figure(an)
     assert len(figure["data"]) == analysis.WATERFALL_SPECTRA + 3 and figure["layout"]["uirevision"]
@@ -93,10 +90,10 @@ def test_orbit_views_carry_keyphasor_marks(cracked, which: str) -> None:  # type
     an, healthy, _ = cracked
     orbit = an.orbits[which]
     assert orbit.mark_x.size in (analysis.ORBIT_REVOLUTIONS, analysis.ORBIT_REVOLUTIONS + 1)  # once per revolution
-    overlay = analysis_plots.keyphasor_orbit_plot(an, which, healthy)
-    y, x = _data(overlay, "keyphasor (Φ = 0)")
+    shown = rv.orbit_data(an, which, healthy)  # the orbit view's columns
+    x = shown["marks"]["fe_kp_mark_x"]
     np.testing.assert_allclose(x, 1e3 * orbit.mark_x, rtol=CONVERSION_RTOL)
-    assert f"healthy, {which}" in {el.label for el in overlay}
+    assert shown["orbit healthy"]["fe_kp_healthy_x"].size == healthy.orbits[which].x.size  # healthy, same filter
     if which == "1X":  # a 1X orbit passes the keyphasor at one point every revolution (measured spread 5 %:
         assert np.ptp(orbit.mark_x) < 0.15 * np.ptp(orbit.x)  # the free vibration the filter lets through)
 
@@ -105,8 +102,9 @@ def test_page_orbit_selector_switches_the_filter() -> None:
     page = FERotorPage()
     page.form.crack_depth = 0.3
     page.settle()
-    raw = _data(page.orbit(page.runup, "raw"), "raw, last revolutions")[1]
+    raw = page.runup_sources["orbit"].data["fe_kp_orbit_x"]  # X of the orbit view, raw (the default)
     page.widgets["orbit_filter"].value = "2X"
     assert page.form.orbit_filter == "2X"
-    filtered = _data(page.orbit(page.runup, page.form.orbit_filter), "2X, last revolutions")[1]
+    filtered = page.runup_sources["orbit"].data["fe_kp_orbit_x"]
+    assert "(2X)" in page.runup_figures["orbit"].title.text
     assert abs(filtered.mean()) < 0.1 * abs(raw.mean())  # the filter removes the static sag

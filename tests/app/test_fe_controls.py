@@ -6,6 +6,7 @@ import math
 import numpy as np
 import pytest
 from app.fe import compute, plots
+from app.fe import runup_views as rv
 from app.fe.forms import FERotorForm, FESettings
 from app.fe.page import FERotorPage, drive_readout, runups
 from app.units import rpm_to_rad_s
@@ -65,8 +66,9 @@ def test_motor_drive_accelerates_the_polar_inertia_and_a_weak_one_is_captured() 
     weak = runups(FESettings(**{**_fields(strong), "motor_torque": 0.1}), False)
     assert views.critical is not None and weak.run.result.speed.max() < 1.05 * views.critical
     assert "captured at the critical speed (Sommerfeld effect)" in drive_readout(weak)
-    speed_curve = plots.speed_plot(weak.run, None, weak.critical)
-    assert {el.label for el in speed_curve} == {"this rotor", "first 1X critical"}
+    speed_view = rv.runup_data(weak)  # the speed plot: this rotor and the critical line, no healthy rotor
+    assert speed_view["speed"]["fe_drive_speed"].size and speed_view["critical"]["fe_drive_critical_speed"].size
+    assert speed_view["speed_healthy"]["fe_drive_healthy_speed"].size == 0
 
 
 def _fields(settings: FESettings) -> dict[str, object]:

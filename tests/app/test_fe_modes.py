@@ -47,7 +47,5 @@ def test_stability_map_of_the_damped_rotor_is_stable_and_follows_the_depth() -> 
     page.form.crack_depth = 0.4
     page.settle()
     assert page.stability[0] is before and page.stability[1].crack_depth == 0.4  # no recomputation for a depth
-    overlay = plots.stability_plot(*page.stability[:1], 0.4)
-    (line,) = [el for el in overlay if el.label == "current depth"]
-    assert line.data == pytest.approx(0.4)
+    assert page.stability_parts["depth"].location == pytest.approx(0.4)  # the current-depth line of the map
     assert "stable" in stability_readout(page.stability)

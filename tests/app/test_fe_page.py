@@ -8,8 +8,9 @@ import numpy as np
 import panel as pn
 import pytest
 from app.fe import compute, live, plots
+from app.fe import runup_views as rv
 from app.fe.forms import FERotorForm, FESettings, preset_supports, rotor_data
-from app.fe.page import FERotorPage, campbell_readout, create_fe_app, runup_readout
+from app.fe.page import FERotorPage, campbell_readout, create_fe_app, runup_readout, runups
 from app.units import rad_s_to_rpm, rpm_to_rad_s
 
 from rotorlab.io import load_rotor
@@ -29,11 +30,6 @@ LOW_DAMPING, HIGH_DAMPING = 20.0, 200.0
 def _columns(data: dict[str, dict[str, np.ndarray]], name: str) -> tuple[np.ndarray, np.ndarray]:
     x, y = data[name].values()
     return np.asarray(x, float), np.asarray(y, float)
-
-
-def _curve(overlay: object, label: str) -> tuple[np.ndarray, np.ndarray]:
-    (element,) = [el for el in overlay if el.label == label]  # type: ignore[attr-defined]
-    return np.asarray(element.dimension_values(0), float), np.asarray(element.dimension_values(1), float)
 
 
 @pytest.fixture(autouse=True)
@@ -153,7 +149,8 @@ def test_runup_views_hold_the_transient_data() -> None:
     run, healthy = compute.runup(settings), compute.runup(settings, healthy=True)
     assert run.result.nodes[run.node] == 6  # mid-span of the 12 elements
     speed, radius = plots.envelope(run)
-    x, y = _curve(plots.envelope_plot(run, healthy), "this rotor")
+    shown = rv.runup_data(runups(settings, True))  # the envelope and waveform views' columns
+    x, y = shown["envelope"]["fe_runup_speed"], shown["envelope"]["fe_runup_amplitude"]
     np.testing.assert_allclose(x, rad_s_to_rpm(speed), rtol=CONVERSION_RTOL)
     np.testing.assert_allclose(y, 1e3 * radius, rtol=CONVERSION_RTOL)
     # the passage: the peak comes after the steady 1X critical speed and stays below the steady peak
@@ -165,7 +162,7 @@ def test_runup_views_hold_the_transient_data() -> None:
     i = plots.peak_index(run)
     np.testing.assert_allclose(figure["data"][1]["z"], 1e3 * run.result.x[i], rtol=CONVERSION_RTOL)
     assert len(figure["data"]) == 3 and figure["layout"]["uirevision"]
-    tx, _ = _curve(plots.waveform_plot(run), "X (vertical)")
+    tx = shown["waveform"]["fe_time"]
     assert tx[-1] <= run.result.t[-1] and tx.size <= plots.MAX_TRACE_POINTS
     assert "healthy" in runup_readout(run, healthy) and "peak change" in runup_readout(run, healthy)
 
