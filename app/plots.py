@@ -73,7 +73,7 @@ def _xy(prefix: str, x: Any, y: Any) -> Columns:
     return {f"{prefix}_x": np.asarray(x, dtype=float), f"{prefix}_y": np.asarray(y, dtype=float)}
 
 
-def _joined(x: FloatArray, columns: FloatArray) -> tuple[FloatArray, FloatArray]:
+def joined(x: FloatArray, columns: FloatArray) -> tuple[FloatArray, FloatArray]:
     """Concatenate the curves ``(x, columns[:, j])`` into one line broken by NaN between branches."""
     n, m = columns.shape
     xs = np.full((m, n + 1), np.nan)
@@ -108,7 +108,7 @@ def _campbell_lines(eig: DeLavalEigenResult, prefix: str = "campbell") -> Data:
     axial, physical = np.asarray(eig.axial_mode), np.asarray(eig.physical_branch)
     out: Data = {}
     for name, mask in (("whirl", ~axial & physical), ("mirror", ~axial & ~physical), ("axial", axial)):
-        x, y = _joined(speed, np.where(mask, frequency, np.nan))
+        x, y = joined(speed, np.where(mask, frequency, np.nan))
         out[name] = {f"{prefix}_speed": x, f"{prefix}_frequency": y}
     return out
 
@@ -333,6 +333,12 @@ def _step(n: int, most: int) -> int:
     return max(1, int(np.ceil(n / most)))
 
 
+def decimated(*series: Any, most: int = MAX_TRACE_POINTS) -> list[FloatArray]:
+    """Every k-th sample of each series, k chosen so that at most ``most`` remain (the time traces of all pages)."""
+    step = _step(len(series[0]), most)
+    return [np.asarray(s, dtype=float)[::step] for s in series]
+
+
 def steady_mask(tr: DeLavalTimeResult) -> npt.NDArray[np.bool_]:
     """Samples of the last STEADY_REVOLUTIONS revolutions (all samples at zero speed or if shorter)."""
     t = np.asarray(tr.t, dtype=float)
@@ -533,7 +539,7 @@ def spectrogram_data(analysis: Any) -> Data:
         "spectrogram_dh": [float(f[-1] - f[0]) + df],
     }
     lines = spec.order_lines  # (n_orders, n_time)
-    xs, ys = _joined(t, lines.T) if lines.size else (np.zeros(0), np.zeros(0))
+    xs, ys = joined(t, lines.T) if lines.size else (np.zeros(0), np.zeros(0))
     return {"image": image, "orders": {"spectrogram_time": xs, "spectrogram_frequency": ys}}
 
 

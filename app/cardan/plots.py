@@ -20,6 +20,7 @@ from bokeh.plotting import figure
 from app import plots as app_plots
 from app.cardan.compute import ORDERS, LiveViews, OrbitAnalysis, SignalAnalysis, SqueezeAnalysis, steady_window
 from app.cardan.forms import SIGNALS
+from app.plots import decimated
 from app.units import m_to_mm
 from rotorlab.analyses.cardan import CardanResult
 
@@ -43,17 +44,9 @@ ORBIT_FRAME = 420
 ORDER_COLOURS = ("#d62728", "#2ca02c", "#9467bd")
 #: Height of a plot [px].
 PLOT_HEIGHT = 360
-#: Most points of a trace sent to the browser [-].
-MAX_TRACE_POINTS = 4000
 #: Most points of the 3D trajectory sent to the browser [-] (plotly's 3D is slow beyond a few thousand).
 MAX_3D_POINTS = 1500
 TOOLS = "pan,wheel_zoom,box_zoom,reset,save"
-
-
-def _decimated(*series: Any) -> list[FloatArray]:
-    """Every k-th sample of each series, k chosen so that at most MAX_TRACE_POINTS remain."""
-    step = max(1, int(np.ceil(len(series[0]) / MAX_TRACE_POINTS)))
-    return [np.asarray(s, dtype=float)[::step] for s in series]
 
 
 def _square_limits(a: FloatArray, b: FloatArray) -> tuple[tuple[float, float], tuple[float, float]]:
@@ -85,7 +78,7 @@ def _xy(x: Any, y: Any) -> dict[str, Any]:
 # -- data (pure, computed off the event loop) --------------------------------------------------------------------
 def waveform_data(result: CardanResult) -> Data:
     """Lateral (drive disc X, Y in mm) and torsional (phi1, phi2 in rad) waveforms of the whole record."""
-    t, x1, y1, p1, p2 = _decimated(
+    t, x1, y1, p1, p2 = decimated(
         result.t, m_to_mm(np.asarray(result.x1)), m_to_mm(np.asarray(result.y1)), result.torsion_drive,
         result.torsion_driven,
     )  # fmt: skip
@@ -179,8 +172,8 @@ def squeeze_data(sq: SqueezeAnalysis) -> Data:
     freq, rows = uniform_rows(np.asarray(sq.frequency[band]))
     mag = sq.magnitude[band][rows][:, cols]
     ref = float(mag.max()) if mag.size and mag.max() > 0 else 1.0
-    t, f = _decimated(sq.ridge.time, sq.ridge.frequency)
-    inst = _decimated(sq.if_index.time, sq.if_index.frequency) if sq.if_index is not None else [[], []]
+    t, f = decimated(sq.ridge.time, sq.ridge.frequency)
+    inst = decimated(sq.if_index.time, sq.if_index.frequency) if sq.if_index is not None else [[], []]
     return {
         "ssq_image": _image(np.asarray(sq.time[cols]), freq, mag / ref),
         "ssq_ridge": _xy(t, f),
@@ -195,8 +188,8 @@ def orbit_data(result: CardanResult, orbit: OrbitAnalysis | None = None) -> Data
     """
     x_mm, y_mm = m_to_mm(np.asarray(result.x1)), m_to_mm(np.asarray(result.y1))
     window = steady_window(result)
-    x, y = _decimated(x_mm, y_mm)
-    xs, ys = _decimated(x_mm[window], y_mm[window])
+    x, y = decimated(x_mm, y_mm)
+    xs, ys = decimated(x_mm[window], y_mm[window])
     ylim, xlim = _square_limits(ys, xs)  # framed on the steady orbit; the start-up transient may leave it
     marks = orbit.marks if orbit is not None else None
     mx, my = (m_to_mm(np.asarray(marks.x)), m_to_mm(np.asarray(marks.y))) if marks is not None else ([], [])

@@ -28,14 +28,14 @@ SQUARE = 300
 HEALTHY_STYLE = {"alpha": 0.45, "line_dash": "dashed", "line_width": 1.5}
 
 
-def _top_frequency(an: RunUpAnalysis) -> float:
+def top_frequency(an: RunUpAnalysis) -> float:
     return MAX_ORDER_SHOWN * float(np.max(an.spectrogram.order_lines[0])) if an.spectrogram.orders.size else 1.0
 
 
 def waterfall_figure(an: RunUpAnalysis) -> dict[str, Any]:
     """Plotly figure (dict): amplitude spectra of X [mm] vs frequency [Hz], one line per speed [rpm]."""
     wf = an.waterfall
-    band = np.asarray(wf.frequency <= _top_frequency(an))
+    band = np.asarray(wf.frequency <= top_frequency(an))
     freq = np.asarray(wf.frequency[band])
     traces: list[dict[str, Any]] = []
     for k, speed in enumerate(rad_s_to_rpm(np.asarray(wf.speed))):

@@ -27,12 +27,11 @@ from app.fe.plots import (
     HEADROOM,
     PLOT_HEIGHT,
     WHIRL_STYLES,
-    _joined,
     hz,
     mode_figure,
     unstable_ranges,
 )
-from app.plots import TOOLS, thousands
+from app.plots import TOOLS, joined, thousands
 from app.units import m_to_mm, rad_s_to_rpm, rpm_to_rad_s
 from rotorlab.analyses.campbell import CampbellResult
 from rotorlab.analyses.harmonic import UnbalanceResponseResult
@@ -80,7 +79,7 @@ def finite(results: LiveResults) -> bool:
 def _whirl_data(cr: CampbellResult) -> dict[int, tuple[Any, Any]]:
     speed, freq = rad_s_to_rpm(np.asarray(cr.speeds, dtype=float)), hz(cr.frequencies)
     whirl = np.asarray(cr.whirl)
-    return {w: _joined(speed, np.where(whirl == w, freq, np.nan)) for w in WHIRL_NAMES}
+    return {w: joined(speed, np.where(whirl == w, freq, np.nan)) for w in WHIRL_NAMES}
 
 
 def campbell_data(cr: CampbellResult, healthy: CampbellResult | None = None) -> Data:

@@ -20,8 +20,6 @@ from rotorlab.analyses.modal import ModalResult
 FloatArray = npt.NDArray[np.float64]
 
 
-#: Most points drawn for one time trace [-]: keeps the page update small (16 bytes a point per column).
-MAX_TRACE_POINTS = 4000
 #: Share of the Campbell y-range above the highest 1X line or tracked frequency in range [-].
 HEADROOM = 1.1
 PLOT_HEIGHT = 360
@@ -37,14 +35,6 @@ WHIRL_STYLES = (
 def hz(omega: FloatArray | float) -> Any:
     """Angular frequency [rad/s] -> frequency [Hz] (a plotting unit: cycles per second)."""
     return np.asarray(omega, dtype=float) / (2.0 * math.pi)
-
-
-def _joined(x: FloatArray, columns: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """Concatenate the curves ``(x, columns[:, j])`` into one line broken by NaN between them."""
-    n, m = columns.shape
-    xs, ys = np.full((m, n + 1), np.nan), np.full((m, n + 1), np.nan)
-    xs[:, :n], ys[:, :n] = x, columns.T
-    return xs.ravel(), ys.ravel()
 
 
 def unstable_ranges(cr: CampbellResult) -> list[tuple[float, float]]:
@@ -79,11 +69,6 @@ def envelope(run: RunUp) -> tuple[FloatArray, FloatArray]:
         speeds.append(float(np.mean(tr.speed[a:b])))
         radii.append(float(np.max(np.hypot(x - x.mean(), y - y.mean()))))
     return np.asarray(speeds), np.asarray(radii)
-
-
-def _decimated(*series: FloatArray) -> list[FloatArray]:
-    step = max(1, int(np.ceil(len(series[0]) / MAX_TRACE_POINTS)))
-    return [np.asarray(s, dtype=float)[::step] for s in series]
 
 
 def peak_index(run: RunUp) -> int:

@@ -25,10 +25,10 @@ from bokeh.plotting import figure
 
 from app import plots as app_plots
 from app.fe.analysis import ORDERS, Orbit, RunUpAnalysis, order_columns
-from app.fe.analysis_plots import AMPLITUDE_FLOOR, HEALTHY_STYLE, SPECTROGRAM_RANGE_DB, SQUARE, _top_frequency
-from app.fe.plots import HARMONIC_COLOURS, PLOT_HEIGHT, _decimated, envelope
+from app.fe.analysis_plots import AMPLITUDE_FLOOR, HEALTHY_STYLE, SPECTROGRAM_RANGE_DB, SQUARE, top_frequency
+from app.fe.plots import HARMONIC_COLOURS, PLOT_HEIGHT, envelope
 from app.fe.readouts import RunUpViews
-from app.plots import TOOLS, thousands
+from app.plots import TOOLS, decimated, thousands
 from app.units import m_to_mm, rad_s_to_rpm
 
 Columns = dict[str, Any]
@@ -60,18 +60,18 @@ def _envelope_columns(run: Any, prefix: str) -> Columns:
 def _speed_columns(run: Any, prefix: str) -> Columns:
     if run is None:
         return {f"{prefix}time": _EMPTY, f"{prefix}speed": _EMPTY}
-    t, speed = _decimated(run.result.t, rad_s_to_rpm(np.asarray(run.result.speed, dtype=float)))
+    t, speed = decimated(run.result.t, rad_s_to_rpm(np.asarray(run.result.speed, dtype=float)))
     return {f"{prefix}time": t, f"{prefix}speed": speed}
 
 
 def runup_data(views: RunUpViews) -> Data:
     """Run-up views as columns: the envelope (orbit radius per revolution [mm] vs spin speed [rpm]) of this
     rotor and of the healthy one, the spin speed [rpm] vs time [s] of both runs (decimated to
-    ``plots.MAX_TRACE_POINTS``), the first forward 1X critical speed [rpm] as a line over the run's time, and
+    ``app.plots.MAX_TRACE_POINTS``), the first forward 1X critical speed [rpm] as a line over the run's time, and
     the X / Y waveform [mm] at the output node vs time [s] (decimated)."""
     run, healthy = views.run, views.healthy
     tr, j = run.result, run.node
-    t, x, y = _decimated(tr.t, m_to_mm(tr.x[:, j]), m_to_mm(tr.y[:, j]))
+    t, x, y = decimated(tr.t, m_to_mm(tr.x[:, j]), m_to_mm(tr.y[:, j]))
     if views.critical is None:
         crit_t, crit_speed = _EMPTY, _EMPTY
     else:
@@ -120,7 +120,7 @@ def _full_columns(an: RunUpAnalysis | None, top: float, forward: bool) -> Column
 def spectrogram_level_range(an: RunUpAnalysis) -> tuple[float, float]:
     """Colour range of the spectrogram [dB]: ``SPECTROGRAM_RANGE_DB`` below its largest cell to that cell."""
     sg = an.spectrogram
-    level = np.asarray(sg.magnitude[np.asarray(sg.frequency <= _top_frequency(an))])
+    level = np.asarray(sg.magnitude[np.asarray(sg.frequency <= top_frequency(an))])
     top = float(level.max()) if level.size else 0.0
     return top - SPECTROGRAM_RANGE_DB, top
 
@@ -138,7 +138,7 @@ def analysis_data(an: RunUpAnalysis, healthy: RunUpAnalysis | None = None) -> Da
       at negative frequencies.
     """
     sg = an.spectrogram
-    band = np.asarray(sg.frequency <= _top_frequency(an))
+    band = np.asarray(sg.frequency <= top_frequency(an))
     time, freq = np.asarray(sg.time, dtype=float), np.asarray(sg.frequency[band], dtype=float)
     level = np.asarray(sg.magnitude[band], dtype=float)
     dt = float(time[1] - time[0]) if time.size > 1 else 1.0
@@ -156,7 +156,7 @@ def analysis_data(an: RunUpAnalysis, healthy: RunUpAnalysis | None = None) -> Da
     for order in POLAR_ORDERS:
         data[f"polar {_label(order)}"] = _polar_columns(an, order)
         data[f"polar healthy {_label(order)}"] = _polar_columns(healthy, order)
-    top = _top_frequency(an)
+    top = top_frequency(an)
     for forward, name in ((True, "forward"), (False, "backward")):
         data[f"full {name}"] = _full_columns(an, top, forward)
         data[f"full healthy {name}"] = _full_columns(healthy, top, forward)

@@ -11,6 +11,7 @@ from app.fe import compute, live, plots
 from app.fe import runup_views as rv
 from app.fe.forms import FERotorForm, FESettings, preset_supports, rotor_data
 from app.fe.page import FERotorPage, campbell_readout, create_fe_app, runup_readout, runups
+from app.plots import MAX_TRACE_POINTS
 from app.units import rad_s_to_rpm, rpm_to_rad_s
 
 from rotorlab.io import load_rotor
@@ -163,7 +164,7 @@ def test_runup_views_hold_the_transient_data() -> None:
     np.testing.assert_allclose(figure["data"][1]["z"], 1e3 * run.result.x[i], rtol=CONVERSION_RTOL)
     assert len(figure["data"]) == 3 and figure["layout"]["uirevision"]
     tx = shown["waveform"]["fe_time"]
-    assert tx[-1] <= run.result.t[-1] and tx.size <= plots.MAX_TRACE_POINTS
+    assert tx[-1] <= run.result.t[-1] and tx.size <= MAX_TRACE_POINTS
     assert "healthy" in runup_readout(run, healthy) and "peak change" in runup_readout(run, healthy)
 
 

@@ -13,6 +13,7 @@ from app.fe import runup_views as rv
 from app.fe.forms import ORBIT_FILTERS, FESettings
 from app.fe.page import FERotorPage
 from app.fe.readouts import runups
+from app.plots import MAX_TRACE_POINTS
 from app.units import rad_s_to_rpm
 from bokeh.models import DataRange1d
 
@@ -39,7 +40,7 @@ def test_runup_columns_are_the_run_in_display_units(views) -> None:  # type: ign
     np.testing.assert_allclose(data["envelope_healthy"]["fe_runup_healthy_speed"], rad_s_to_rpm(h_speed))
     tr, j = views.run.result, views.run.node
     t, x = data["waveform"]["fe_time"], data["waveform"]["fe_displacement_x"]
-    assert t.size <= plots.MAX_TRACE_POINTS and t[0] == tr.t[0]
+    assert t.size <= MAX_TRACE_POINTS and t[0] == tr.t[0]
     np.testing.assert_allclose(x, 1e3 * np.interp(t, tr.t, tr.x[:, j]), rtol=CONVERSION_RTOL)  # samples of X
     crit = data["critical"]["fe_drive_critical_speed"]
     assert views.critical is not None
@@ -58,7 +59,7 @@ def test_analysis_columns_are_the_analysis_in_display_units(views) -> None:  # t
                                rtol=CONVERSION_RTOL)  # fmt: skip
     np.testing.assert_allclose(data["line 3X"]["fe_sg_frequency"], 3 * data["line 1X"]["fe_sg_frequency"])
     (image,) = data["spectrogram"]["fe_sg_level"]
-    assert image.shape == (int((an.spectrogram.frequency <= rv._top_frequency(an)).sum()), an.spectrogram.time.size)
+    assert image.shape == (int((an.spectrogram.frequency <= rv.top_frequency(an)).sum()), an.spectrogram.time.size)
     np.testing.assert_allclose(image, an.spectrogram.magnitude[: image.shape[0]], rtol=CONVERSION_RTOL)
     low, high = rv.spectrogram_level_range(an)
     assert high == pytest.approx(image.max()) and high - low == rv.SPECTROGRAM_RANGE_DB
