@@ -34,13 +34,20 @@ FloatArray = npt.NDArray[np.float64]
 ComplexArray = npt.NDArray[np.complex128]
 
 #: A growth rate counts as unstable above this fraction of the largest |eigenvalue|. Round-off in the 6x6
-#: eigenproblem is ~1e-13 relative; near the band edges the growth rises like sqrt(distance), so a threshold of
-#: 1e-7 moves an edge by ~1e-14 relative.
+#: eigenproblem is ~1e-13 relative. Inside the band the growth is ~sqrt((omega - w1)(w2 - omega)), so the
+#: threshold moves each edge inwards by (1e-7 |lambda|)^2 / (w2 - w1): 4e-10 relative at a/D = 0.5, 3e-7 at
+#: a/D = 0.02 (tests/unit/test_delaval_search.py).
 UNSTABLE_RELATIVE_GROWTH = 1e-7
-#: Points of the internal grid used to locate instability bands and line crossings.
-SEARCH_POINTS = 2001
-#: Half-width of the local refinement grids around the predicted axial-bending resonances [-, relative].
-AXIAL_SEARCH_HALF_WIDTH = 0.05
+#: Half-width of the local refinement grids around the predicted axial-bending resonances [-, relative], and
+#: their points [-].
+AXIAL_SEARCH_HALF_WIDTH, AXIAL_SEARCH_POINTS = 0.05, 500
+#: Points of the coarse uniform grid of the band search, and across the gap between the two principal critical
+#: speeds (plus the same again over that gap widened by BAND_MARGIN on each side) [-]: a band as narrow as 1/256
+#: of the gap is found, whatever the depth (the gap closes like the crack's stiffness loss).
+BAND_COARSE_POINTS, BAND_GAP_POINTS, BAND_MARGIN = 401, 257, 0.05
+#: Line-crossing search: points of the coarse grid over the range, and of the window around each root of the
+#: crossing cubic, whose half-width (relative) is CROSSING_WINDOW (see _crossing_grid) [-].
+CROSSING_COARSE_POINTS, CROSSING_WINDOW_POINTS, CROSSING_WINDOW = 201, 41, 1e-3
 #: Relative bisection tolerance for band edges and critical speeds.
 EDGE_RTOL = 1e-10
 #: Condition number above which a forced-response system counts as singular (an undamped resonance hit exactly).
@@ -143,19 +150,6 @@ class DeLavalEigenResult:
     longitudinal_frequency: float
 
 
-def _search_grid(rotor: DeLavalRotor, lo: float, hi: float) -> FloatArray:
-    """Uniform grid plus dense grids where the axial mode meets a rotating-frame bending mode."""
-    grid = [np.linspace(lo, hi, SEARCH_POINTS)]
-    axial = longitudinal_frequency(rotor)
-    for wb in principal_critical_speeds(rotor):
-        for centre in (axial - wb, axial + wb, 0.5 * axial):
-            a = max(lo, centre * (1 - AXIAL_SEARCH_HALF_WIDTH))
-            b = min(hi, centre * (1 + AXIAL_SEARCH_HALF_WIDTH))
-            if b > a:
-                grid.append(np.linspace(a, b, SEARCH_POINTS // 4))
-    return np.unique(np.concatenate(grid))
-
-
 def _runs(flags: npt.NDArray[np.bool_]) -> list[tuple[int, int]]:
     """Index ranges ``(first, last)`` of the consecutive True runs of ``flags``."""
     padded = np.concatenate([[False], flags, [False]]).astype(np.int8)
@@ -163,8 +157,33 @@ def _runs(flags: npt.NDArray[np.bool_]) -> list[tuple[int, int]]:
     return [(int(i), int(j) - 1) for i, j in zip(change[::2], change[1::2], strict=True)]
 
 
+def _band_grid(rotor: DeLavalRotor, lo: float, hi: float) -> FloatArray:
+    """Where to look for unstable bands: a coarse uniform grid, dense where the bands of this model can open.
+
+    The instability of the second kind lies between the two principal critical speeds (its exact undamped
+    edges; external damping narrows it from inside), so a grid spanning that gap resolves the band at any crack
+    depth, however narrow the gap; the combination resonances with the axial mode (``axial -+ bending`` and
+    half the axial frequency) get dense windows of their own. About 900 eigen-analyses over the default range
+    (a uniform 2001-point grid before, which missed the band of shallow cracks when it was narrower than its
+    spacing); the live Campbell diagram and each row of the stability map pay for them.
+    """
+    grid = [np.linspace(lo, hi, BAND_COARSE_POINTS)]
+    w1, w2 = principal_critical_speeds(rotor)
+    windows = [(w1, w2, BAND_GAP_POINTS), (w1 * (1 - BAND_MARGIN), w2 * (1 + BAND_MARGIN), BAND_GAP_POINTS)]
+    axial = longitudinal_frequency(rotor)
+    for wb in (w1, w2):
+        for centre in (axial - wb, axial + wb, 0.5 * axial):
+            half = AXIAL_SEARCH_HALF_WIDTH * centre
+            windows.append((centre - half, centre + half, AXIAL_SEARCH_POINTS))
+    for a, b, n in windows:
+        a, b = max(lo, a), min(hi, b)
+        if b > a:
+            grid.append(np.linspace(a, b, n))
+    return np.unique(np.concatenate(grid))
+
+
 def _bands(rotor: DeLavalRotor, lo: float, hi: float) -> tuple[tuple[float, float], ...]:
-    grid = _search_grid(rotor, lo, hi)
+    grid = _band_grid(rotor, lo, hi)
     flags = _growth(rotor, grid) > 0.0
     bands = []
     for i, j in _runs(flags):
@@ -228,7 +247,7 @@ def line_crossings(
         Crossing speeds, ascending [rad/s].
     """
     undamped = dataclasses.replace(rotor, damping_ratio=0.0)
-    grid = _search_grid(undamped, lo, hi)
+    grid = _crossing_grid(undamped, order, lo, hi)
     # Track the sorted eigenvalues of the Hermitian matrices rather than their determinant, so that a double
     # root (the isotropic rotor's two coincident critical speeds) is found as two sign changes, not missed.
     vals = np.linalg.eigvalsh(_line_matrices(undamped, grid, order))
@@ -244,6 +263,35 @@ def line_crossings(
     kept = sorted(r for r in roots if r > 0.0 and (not bending_only or _whirls_as(undamped, r, order)))
     unique = [r for i, r in enumerate(kept) if i == 0 or r - kept[i - 1] > 1e-9 * r]
     return tuple(unique)
+
+
+def _crossing_grid(undamped: DeLavalRotor, order: float, lo: float, hi: float) -> FloatArray:
+    """Speeds at which :func:`line_crossings` looks for sign changes: a coarse grid plus a dense window around
+    each root of the crossing cubic, instead of a dense grid over the whole range.
+
+    Undamped, every entry of ``H = m s^2 I + D s + S`` with ``s = i (order - 1) omega`` is affine in ``omega^2``
+    (``s^2`` and the Coriolis term ``D s`` are, ``S = K - m omega^2 diag(1, 1, 0)`` is), so ``det H`` is a real
+    cubic in ``omega^2``: four determinants give its coefficients and its roots locate every crossing. Round-off
+    moves a root by up to ~1e-6 relative (a double root splits into a pair, possibly complex), so the roots only
+    centre windows of CROSSING_WINDOW half-width; the crossings themselves are the sign changes of the
+    eigenvalues on the grid, refined by bisection, as exact as before.
+    """
+    grid = [np.linspace(lo, hi, CROSSING_COARSE_POINTS)]
+    scale = max(hi, 1e-12) ** 2  # omega^2 = scale * t, t in [0, 1] over the range: coefficients of similar size
+    nodes = np.array([0.0, 1.0 / 3.0, 2.0 / 3.0, 1.0])
+    speeds = np.sqrt(nodes * scale)
+    values = np.linalg.det(_line_matrices(undamped, speeds, order)).real
+    coeffs = np.linalg.solve(np.vander(nodes, 4), values)  # highest power first
+    coeffs[np.abs(coeffs) < 1e-13 * np.abs(coeffs).max(initial=0.0)] = 0.0  # e.g. the forward line: a quadratic
+    nonzero = np.flatnonzero(coeffs)
+    if nonzero.size and nonzero[0] < 3:
+        for root in np.roots(coeffs[nonzero[0] :]):
+            if root.real > 0.0 and abs(root.imag) <= CROSSING_WINDOW * root.real:
+                centre = math.sqrt(root.real * scale)
+                a, b = max(lo, centre * (1 - CROSSING_WINDOW)), min(hi, centre * (1 + CROSSING_WINDOW))
+                if b > a:
+                    grid.append(np.linspace(a, b, CROSSING_WINDOW_POINTS))
+    return np.unique(np.concatenate(grid))
 
 
 def principal_critical_speeds(rotor: DeLavalRotor) -> FloatArray:
