@@ -183,7 +183,8 @@ class Server:
 
 
 # ---------------------------------------------------------------------------------------------- client
-DATA_EVENTS = ("ColumnDataChangedEvent", "ColumnsStreamedEvent", "ColumnsPatchedEvent")
+#: Kinds of the document events that carry plot data, as they appear in a PATCH-DOC message.
+DATA_EVENTS = ("ColumnDataChanged", "ColumnsStreamed", "ColumnsPatched")
 
 
 def _register_models() -> None:
@@ -241,7 +242,6 @@ class Session:
         self.doc = Document()
         reply.push_to_document(self.doc)
         self.doc.callbacks.on_change_dispatch_to(self)
-        self.doc.on_change(self._on_change)
         self._index_models()
         self.reader = asyncio.create_task(self._read())
         from bokeh.document.events import MessageSentEvent
@@ -262,8 +262,10 @@ class Session:
             props = model.properties()
             if "label" in props and "value" in props and isinstance(model.label, str):
                 self.sliders.setdefault(model.label, model)
-            if type(model).__name__ == "PlotlyPlot":
+            if type(model).__name__ == "PlotlyPlot":  # its traces' arrays travel in sources of its own
                 self.groups[model.id] = "expensive"
+                for source in model.data_sources:
+                    self.groups[source.id] = "expensive"
             if "renderers" in props and "title" in props:
                 title = model.title
                 text = getattr(title, "text", title) if title is not None else ""
@@ -295,7 +297,7 @@ class Session:
             while True:
                 message = await self._message()
                 if message.msgtype == "PATCH-DOC":
-                    message.apply_to_document(self.doc, self)
+                    self._patch(message)
                 elif message.msgtype == "OK":
                     self.unacked.discard(message.header.get("reqid", ""))
                 elif message.msgtype == "ERROR":
@@ -303,14 +305,33 @@ class Session:
         except (ConnectionError, asyncio.CancelledError):
             self.closed = True
 
-    def _on_change(self, event: Any) -> None:
-        kind = type(event).__name__
-        is_data = kind in DATA_EVENTS or (kind == "ModelChangedEvent" and getattr(event, "attr", "") == "data")
-        if is_data and event.setter is self:  # a patch from the server
-            now = time.perf_counter()
-            self.data_times.append(now)
-            group = self.groups.get(event.model.id, "cheap")
-            self.group_times.setdefault(group, []).append(now)
+    def _patch(self, message: Any) -> None:
+        """Record the plot data of a server patch and apply the rest of it to the mirror document.
+
+        The data columns are only timed, not decoded into the mirror: decoding them (Bokeh's property
+        validation of every array) took ~0.4 of a core for 20 sessions, on the same 2 cores as the server it
+        measures. The mirror still gets every other change (new models included), which keeps the sliders and
+        the view groups of the data sources right.
+        """
+        events = message.content.get("events", [])
+        now = time.perf_counter()
+        kept = []
+        for event in events:
+            kind, attr = event.get("kind"), event.get("attr")
+            if kind in DATA_EVENTS or (kind == "ModelChanged" and attr == "data"):
+                self._record(str(event["model"]["id"]), now)
+            else:
+                kept.append(event)
+        if kept:
+            message.content["events"] = kept
+            message.apply_to_document(self.doc, self)
+
+    def _record(self, model_id: str, now: float) -> None:
+        if model_id not in self.groups:  # a source created after the page was indexed (e.g. new plotly traces)
+            self._index_models()
+        group = self.groups.setdefault(model_id, "cheap")  # not in a figure of the expensive group
+        self.data_times.append(now)
+        self.group_times.setdefault(group, []).append(now)
 
     def _document_patched(self, event: Any) -> None:  # dispatch target of the document's own changes
         if event.setter is self:
