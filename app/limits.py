@@ -11,6 +11,12 @@ threads than the pool holds, whatever the number of sessions):
   :class:`BudgetExceeded` with a message for the user. A request still queued is cancelled; one already running
   cannot be interrupted (Python threads cannot be killed), but the size bounds make it finish in bounded time
   and its result is dropped, while the server keeps serving the others.
+* processes: ``run_within_budget(..., process=True)`` runs a picklable, module-level computation in a shared
+  pool of worker *processes* (:func:`process_pool`, ``ROTORLAB_COMPUTE_PROCESSES``) instead. Threads share the
+  interpreter lock with the event loop: the Python between the LAPACK calls of a few threads computing made
+  the loop wait for the lock (measured in the load test: the loop ran a 50 ms timer 5-6 times a second
+  instead of 20, with the main thread only ~60 % busy), and every slider of every session waited with it.
+  Worker processes take the expensive jobs of all sessions off the lock; their results come back pickled.
 
 Typical use in a page (the generation counter keeps the newest request)::
 
@@ -36,17 +42,22 @@ from __future__ import annotations
 
 import asyncio
 import functools
+import importlib
 import math
+import multiprocessing
 import os
 import threading
-from collections.abc import Callable, Mapping
-from concurrent.futures import ThreadPoolExecutor
+from collections.abc import Callable, Mapping, Sequence
+from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
+from concurrent.futures.process import BrokenProcessPool
 from typing import Any, TypeVar
 
 __all__ = [
     "BUDGET_ENV",
     "BudgetExceeded",
+    "COMPUTE_PROCESSES_ENV",
     "COMPUTE_THREADS_ENV",
+    "DEFAULT_COMPUTE_PROCESSES",
     "DEFAULT_COMPUTE_THREADS",
     "DEFAULT_SESSION_BUDGET",
     "LimitError",
@@ -61,10 +72,13 @@ __all__ = [
     "apply_to_session",
     "check_size",
     "compute_pool",
+    "compute_processes",
     "compute_threads",
+    "process_pool",
     "run_within_budget",
     "session_alive",
     "session_budget",
+    "warm_process_pool",
 ]
 
 T = TypeVar("T")
@@ -83,6 +97,14 @@ COMPUTE_THREADS_ENV = "ROTORLAB_NUM_THREADS"
 #: Default number of compute threads [-]: the numerics release the GIL in LAPACK/numba, so a few threads keep
 #: two cores busy; more would only interleave the same work and delay every request.
 DEFAULT_COMPUTE_THREADS = 4
+#: Environment variable of the number of compute worker processes shared by all sessions of a process [-]
+#: (0: none, ``process=True`` jobs run in the threads).
+COMPUTE_PROCESSES_ENV = "ROTORLAB_COMPUTE_PROCESSES"
+#: Default number of worker processes [-]: one core per worker beside the one the event loop needs (1 on the
+#: 2-core development machine), so that the loop is never short of a core to serialise the live views.
+DEFAULT_COMPUTE_PROCESSES = max(1, (os.cpu_count() or 2) - 1)
+#: Most worker processes [-] (each holds a copy of the app's imports, ~200 MB).
+MAX_COMPUTE_PROCESSES = 16
 
 #: Most speeds in one sweep (Campbell, eigenvalue, forced or unbalance response) [-]. The pages use 40-400;
 #: 2000 keeps the largest sweep (de Laval eigenvalues, 6x6 per speed) well under a second.
@@ -146,6 +168,17 @@ def compute_threads(environ: Mapping[str, str] | None = None) -> int:
     return int(value) or DEFAULT_COMPUTE_THREADS
 
 
+def compute_processes(environ: Mapping[str, str] | None = None) -> int:
+    """Worker processes of :func:`process_pool` [-], from ``ROTORLAB_COMPUTE_PROCESSES`` (unset: the default;
+    0: none)."""
+    env = os.environ if environ is None else environ
+    value = _float_env(env, COMPUTE_PROCESSES_ENV, DEFAULT_COMPUTE_PROCESSES, 0, MAX_COMPUTE_PROCESSES, "processes")
+    if value != int(value):
+        raw = env[COMPUTE_PROCESSES_ENV]
+        raise LimitError(f"{COMPUTE_PROCESSES_ENV} must be an integer in [0, {MAX_COMPUTE_PROCESSES}], got {raw!r}")
+    return int(value)
+
+
 def check_size(name: str, value: int, maximum: int) -> int:
     """``value`` if it is an integer in [1, ``maximum``], else :class:`SizeLimitError` naming the bound.
 
@@ -176,7 +209,57 @@ def compute_pool() -> ThreadPoolExecutor:
         return _POOL
 
 
-async def run_within_budget(fn: Callable[..., T], /, *args: Any, budget: float | None = None, **kwargs: Any) -> T:
+_PROCESSES: ProcessPoolExecutor | None = None
+
+
+def _import(modules: Sequence[str]) -> None:
+    """In a worker process: import ``modules`` (its first job pays for the imports, not a user's request)."""
+    for name in modules:
+        importlib.import_module(name)
+
+
+def process_pool() -> ProcessPoolExecutor | None:
+    """The process-wide pool of :func:`compute_processes` worker processes (None if 0), created on first use.
+
+    Workers are *spawned* (a fresh interpreter each, with this process's ``sys.path`` and environment), not
+    forked: the server process runs threads (the event loop's, the compute pool's), and a fork copies their
+    locks in whatever state they are.
+    """
+    global _PROCESSES
+    with _POOL_LOCK:
+        if _PROCESSES is None:
+            workers = compute_processes()
+            if workers == 0:
+                return None
+            context = multiprocessing.get_context("spawn")
+            _PROCESSES = ProcessPoolExecutor(max_workers=workers, mp_context=context)
+        return _PROCESSES
+
+
+def _discard_process_pool(pool: ProcessPoolExecutor) -> None:
+    """Forget a broken pool (a worker died, e.g. killed for memory); the next job starts a new one."""
+    global _PROCESSES
+    with _POOL_LOCK:
+        if _PROCESSES is pool:
+            _PROCESSES = None
+    pool.shutdown(wait=False, cancel_futures=True)
+
+
+def warm_process_pool(modules: Sequence[str]) -> None:
+    """Create :func:`process_pool` now, if it does not exist yet, and import ``modules`` in each worker (at the
+    first session: the first requests would otherwise wait a few seconds for fresh interpreters and their
+    imports). Does nothing once the pool exists."""
+    with _POOL_LOCK:
+        exists = _PROCESSES is not None
+    pool = None if exists else process_pool()
+    if pool is not None:
+        for _ in range(compute_processes()):
+            pool.submit(_import, tuple(modules))
+
+
+async def run_within_budget(
+    fn: Callable[..., T], /, *args: Any, budget: float | None = None, process: bool = False, **kwargs: Any
+) -> T:
     """``fn(*args, **kwargs)`` in the shared compute pool, awaited for at most ``budget`` seconds.
 
     Parameters
@@ -187,15 +270,25 @@ async def run_within_budget(fn: Callable[..., T], /, *args: Any, budget: float |
         Its arguments.
     budget : float, optional
         Wall-time limit [s], queueing included; default :func:`session_budget`.
+    process : bool
+        Run it in a worker process of :func:`process_pool` (threads if that pool has no workers). ``fn`` must
+        then be a module-level function and its arguments and result picklable; caches such as ``pn.cache``
+        are those of the worker that runs it.
 
     Raises
     ------
     BudgetExceeded
         After ``budget`` seconds; the message says so in words a user can act on.
+    RuntimeError
+        If the worker process running it died (the pool is replaced for the next request).
     """
     limit = session_budget() if budget is None else budget
     loop = asyncio.get_running_loop()
-    future = loop.run_in_executor(compute_pool(), functools.partial(fn, *args, **kwargs))
+    pool = process_pool() if process else None
+    if pool is not None:
+        future = loop.run_in_executor(pool, functools.partial(fn, *args, **kwargs))
+    else:
+        future = loop.run_in_executor(compute_pool(), functools.partial(fn, *args, **kwargs))
     try:
         return await asyncio.wait_for(future, timeout=limit)
     except TimeoutError:
@@ -204,6 +297,10 @@ async def run_within_budget(fn: Callable[..., T], /, *args: Any, budget: float |
             "Choose a smaller case (fewer speeds, a shorter or faster run-up) or try again when fewer people "
             "are computing."
         ) from None
+    except BrokenProcessPool:
+        assert pool is not None
+        _discard_process_pool(pool)
+        raise RuntimeError("the server's compute process stopped during this computation; try again") from None
 
 
 def session_alive(doc: Any) -> bool:

@@ -78,7 +78,7 @@ class DeLavalPage:
         settled = {"rotor": controls.settled_rotor, "run": controls.settled_run, "status": self.status}
         self.url_alert = self._link_url()
         self.campbell = CampbellView(**live)
-        self.stability = StabilityView(rotor=controls.rotor, run=controls.run)
+        self.stability = StabilityView(**live)
         self.forced = ForcedResponseView(**live)
         self.time = TimeResponseView(**settled)
         self.caption = pn.pane.Markdown("", sizing_mode="stretch_width", name="preset caption")

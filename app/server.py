@@ -29,6 +29,9 @@ ROTORLAB_NUM_PROCS
 ROTORLAB_NUM_THREADS
     Threads of the compute pool of :mod:`app.limits` shared by all sessions of a process, 0-64 (default 4;
     0: the default). Panel's callbacks stay on the event loop (see ``DEFAULT_NUM_THREADS``).
+ROTORLAB_COMPUTE_PROCESSES
+    Worker processes for the expensive computations, shared by all sessions of a server process, 0-16 (default:
+    the number of cores minus one, at least 1; 0: they run in the threads). See :func:`app.limits.process_pool`.
 ROTORLAB_SESSION_BUDGET
     Wall-time budget of one computation [s], 0.5-600 (default 20), see :func:`app.limits.session_budget`.
 ROTORLAB_MAX_SESSIONS
@@ -96,6 +99,7 @@ ENV_VARIABLES = (
     "ROTORLAB_ALLOW_WEBSOCKET_ORIGIN",
     "ROTORLAB_NUM_PROCS",
     "ROTORLAB_NUM_THREADS",
+    "ROTORLAB_COMPUTE_PROCESSES",
     "ROTORLAB_SESSION_BUDGET",
     "ROTORLAB_MAX_SESSIONS",
 )
@@ -190,6 +194,7 @@ def config_from_env(environ: Mapping[str, str] | None = None) -> ServerConfig:
     assert port is not None
     try:
         budget = limits.session_budget(env)
+        limits.compute_processes(env)  # read again by the server process itself (app.limits.process_pool)
     except limits.LimitError as exc:
         raise ConfigError(str(exc)) from None
     return ServerConfig(
@@ -410,6 +415,15 @@ def _drop_messages_of_closed_connections() -> None:
     WSHandler.on_close = on_close  # type: ignore[method-assign]
 
 
+#: Modules the compute worker processes import before their first job (app.limits.warm_process_pool).
+WORKER_MODULES = ("app.compute", "app.views.time_response")
+
+
+def _warm_workers(_context: Any) -> None:
+    """At the first session of this process (after any --num-procs fork): start the compute workers."""
+    limits.warm_process_pool(WORKER_MODULES)
+
+
 def install_session_hooks() -> None:
     """What the --setup run does in each server process."""
     import panel as pn
@@ -418,6 +432,7 @@ def install_session_hooks() -> None:
     _register_extensions()
     _drop_messages_of_closed_connections()
     pn.state.on_session_created(_install_loop_handler)
+    pn.state.on_session_created(_warm_workers)
     pn.state.on_session_created(_refuse_if_full)
     pn.state.on_session_destroyed(_release_session)
 

@@ -8,7 +8,6 @@ line on it moves at once.
 
 from __future__ import annotations
 
-import asyncio
 from typing import Any
 
 import numpy as np
@@ -17,7 +16,7 @@ import panel_material_ui as pmui
 
 from app import compute, plots
 from app.forms import DeLavalForm, RunForm, RunSettings
-from app.limits import apply_to_session, session_alive
+from app.limits import apply_to_session, run_within_budget, session_alive
 from app.units import rad_s_to_rpm
 from app.updates import batched, busy_capable, coalesced, set_busy
 from app.views.status import StatusArea
@@ -117,9 +116,10 @@ class CampbellView(pn.viewable.Viewer):
 class StabilityView(pn.viewable.Viewer):
     """The stability map over speed x crack depth: computed off the event loop, newest request wins."""
 
-    def __init__(self, *, rotor: DeLavalForm, run: RunForm, **params: Any) -> None:
+    def __init__(self, *, rotor: DeLavalForm, run: RunForm, status: StatusArea | None = None, **params: Any) -> None:
         super().__init__(**params)
         self.rotor, self.run = rotor, run
+        self.status = status or StatusArea()
         self._generation = 0
         self._key: tuple[float, float, float] | None = None
         sweep = self.run.current_settings()
@@ -159,14 +159,25 @@ class StabilityView(pn.viewable.Viewer):
         async def job() -> None:
             if not session_alive(doc):  # closed while queued: nothing to compute for
                 return
-            smap = await asyncio.to_thread(compute.stability_map, rotor, run)
+            try:  # in a worker process of the shared pool, within the server's budget (app.limits)
+                smap: plots.StabilityMap | Exception = await run_within_budget(
+                    compute.stability_map, rotor, run, process=True
+                )
+            except Exception as exc:  # shown, not raised into the event loop
+                smap = exc
             if generation == self._generation:
                 apply_to_session(doc, self._show, smap)  # dropped if the session was closed meanwhile
 
         pn.state.execute(job)
 
     @batched
-    def _show(self, smap: plots.StabilityMap) -> None:
+    def _show(self, smap: plots.StabilityMap | Exception) -> None:
+        if isinstance(smap, Exception):  # over budget or failed: the last map stays, the reason is shown
+            self._key = None  # the next change asks again
+            self.status.report("Stability map", f"not computed: {smap}")
+            set_busy(self.box, False)
+            return
+        self.status.clear("Stability map")
         plots.update(self.sources, plots.stability_data(smap, self.rotor.crack_depth))
         speed = rad_s_to_rpm(np.asarray(smap.speeds))
         self.figure.x_range.update(start=float(speed[0]), end=float(speed[-1]))

@@ -8,7 +8,6 @@ into the existing figures.
 
 from __future__ import annotations
 
-import asyncio
 from dataclasses import dataclass
 from typing import Any
 
@@ -18,7 +17,7 @@ import panel_material_ui as pmui
 
 from app import compute, plots
 from app.forms import DeLavalForm, RunForm, RunSettings
-from app.limits import apply_to_session, session_alive
+from app.limits import apply_to_session, run_within_budget, session_alive
 from app.units import m_to_mm, rad_s_to_rpm
 from app.updates import batched, busy_capable, set_busy
 from app.views.status import StatusArea
@@ -139,7 +138,8 @@ class TimeResponseView(pn.viewable.Viewer):
             if not session_alive(doc):  # closed while queued: nothing to compute for
                 return
             try:
-                res: TimeResults | Exception = await asyncio.to_thread(time_results, rotor, run)
+                # in a worker process of the shared pool, within the server's budget (app.limits)
+                res: TimeResults | Exception = await run_within_budget(time_results, rotor, run, process=True)
             except Exception as exc:  # shown, not raised into the event loop
                 res = exc
             if generation == self._generation:

@@ -12,6 +12,7 @@ from __future__ import annotations
 import asyncio
 import importlib.util
 import math
+import os
 import sys
 from collections.abc import Iterator
 from concurrent.futures import ThreadPoolExecutor
@@ -138,6 +139,41 @@ def test_run_within_budget_returns_or_tells_the_user() -> None:
     quick, message = _in_thread(scenario())
     assert quick == 6
     assert "longer than the server's budget of 0.1 s" in message and "Traceback" not in message
+
+
+def test_compute_processes_setting() -> None:
+    assert limits.compute_processes({}) == limits.DEFAULT_COMPUTE_PROCESSES >= 1
+    assert limits.compute_processes({limits.COMPUTE_PROCESSES_ENV: "0"}) == 0  # threads only
+    assert limits.compute_processes({limits.COMPUTE_PROCESSES_ENV: "3"}) == 3
+    for bad in ("-1", "1.5", "17", "many", "nan"):
+        with pytest.raises(limits.LimitError, match=r"ROTORLAB_COMPUTE_PROCESSES must be .* in \[0, 16\]"):
+            limits.compute_processes({limits.COMPUTE_PROCESSES_ENV: bad})
+    with pytest.raises(server.ConfigError, match="ROTORLAB_COMPUTE_PROCESSES"):
+        server.config_from_env({limits.COMPUTE_PROCESSES_ENV: "many"})  # refused at start, not at the first job
+
+
+def test_run_within_budget_in_a_worker_process() -> None:
+    import time
+
+    async def scenario() -> tuple[int, str, str, int]:
+        worker = await limits.run_within_budget(os.getpid, process=True, budget=60.0)
+        try:
+            await limits.run_within_budget(time.sleep, 2.0, process=True, budget=0.2)
+            over = ""
+        except limits.BudgetExceeded as exc:
+            over = str(exc)
+        try:  # a worker that dies (e.g. killed for memory): an error for this request, a new pool for the next
+            await limits.run_within_budget(os._exit, 3, process=True, budget=60.0)
+            died = ""
+        except RuntimeError as exc:
+            died = str(exc)
+        again = await limits.run_within_budget(os.getpid, process=True, budget=60.0)
+        return worker, over, died, again
+
+    worker, over, died, again = _in_thread(scenario())
+    assert worker != os.getpid() and again not in (worker, os.getpid())
+    assert "longer than the server's budget of 0.2 s" in over
+    assert "compute process stopped" in died
 
 
 def test_served_processes_use_serial_ssqueezepy_kernels() -> None:
