@@ -177,7 +177,12 @@ def time_analysis(rotor: DeLavalRotor, run: RunSettings) -> TimeAnalysis:
     return _analysis(rotor_key(rotor), run.operating_speed, run.duration)
 
 
-@pn.cache(max_items=16)
+#: Stability maps kept [-]: each is ~20 kB (21 depths x 120 speeds) and depends only on the damping and the speed
+#: range, so this holds every step of the damping slider (41) for one range and a few others.
+MAP_CACHE_ITEMS = 64
+
+
+@pn.cache(max_items=MAP_CACHE_ITEMS)
 def _stability(key: RotorKey, sweep: tuple[float, float, int]) -> StabilityMap:
     rotor = _rotor(key)
     speeds = _sweep(sweep).speeds()
