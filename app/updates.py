@@ -125,7 +125,15 @@ def busy_capable(component: Any) -> Any:
 
 
 def set_busy(component: Any, busy: bool) -> None:
-    """Show or hide the busy badge of a box made :func:`busy_capable` (inline styles only: no layout pass)."""
+    """Show or hide the busy badge of a box made :func:`busy_capable` (inline styles only: no layout pass).
+
+    While a server session's page is still being built (its browser not connected yet), the badge is not
+    shown: a box made busy then stayed busy in the browser although its job finished and its plots filled
+    in (the page's first jobs, e.g. the de Laval stability map, which waits for a worker process). The
+    first results of a page fill in where its plots are, without a badge.
+    """
+    if busy and _building_page():
+        return
     styles = {
         **component.styles,
         BUSY_PROPERTY: "1" if busy else "0",
@@ -134,6 +142,16 @@ def set_busy(component: Any, busy: bool) -> None:
     }
     if styles != component.styles:
         component.styles = styles
+
+
+def _building_page() -> bool:
+    """Whether the current document belongs to a server session whose browser has not connected yet."""
+    doc = pn.state.curdoc
+    return bool(
+        doc is not None
+        and getattr(doc, "session_context", None) is not None
+        and not getattr(pn.state, "_connected", {}).get(doc)
+    )
 
 
 def is_busy(component: Any) -> bool:

@@ -89,12 +89,6 @@ class FERotorPage(pn.viewable.Viewer):
         #: The pending live job (done when its result is computed): the run-up and stability jobs wait for it.
         self._live_job: asyncio.Future[None] | None = None
         self._closed = False
-        #: Whether the browser has the page: a box made busy before that (the link's values applied while the
-        #: page is built) was seen to stay busy in the browser although its job finished; the first results
-        #: of a page fill in where the plots will be, without a busy indicator.
-        self._loaded = pn.state.curdoc is None or pn.state.curdoc.session_context is None
-        if not self._loaded:
-            pn.state.onload(self._mark_loaded)
         self.live_alert = Notice("The Campbell diagram, Bode plots and mode shape were not updated", "error")
         first = live.live_results(self.form.current(), self.form.compare, self.form.mode_number, self.form.mode_speed)
         self.campbell_sources = live.sources(live.campbell_data(first.campbell, first.healthy))
@@ -290,7 +284,7 @@ class FERotorPage(pn.viewable.Viewer):
         if doc is None or doc.session_context is None:
             done(attempt(fn, *args))
             return
-        for box in boxes if self._loaded else ():
+        for box in boxes:  # not while the page is built (app.updates.set_busy): the link's values applied
             set_busy(box, True)
 
         @batched  # the view's changes and the badge's end in one message
@@ -346,9 +340,6 @@ class FERotorPage(pn.viewable.Viewer):
         sm, depth = (None, 0.0) if self.stability is None else (self.stability[0], self.stability[1].crack_depth)
         rv.set_stability(self.stability_parts, self.stability_sources, sm, depth)
         self._set(self.stability_text, stability_readout(self.stability))
-
-    def _mark_loaded(self) -> None:
-        self._loaded = True
 
     def _request_live(self, *_: Any) -> None:
         args = (self.form.current(), self.form.compare, self.form.mode_number, self.form.mode_speed)

@@ -44,6 +44,30 @@ def test_set_busy_sends_nothing_when_unchanged() -> None:
     assert len(events) == 1
 
 
+def test_no_busy_badge_while_a_server_page_is_built() -> None:
+    # A box made busy before the browser connected stayed busy in the browser although its job finished; the
+    # first results of a page fill in without a badge, later requests show it.
+    class _Context:  # what set_busy looks at: a server session's context (BokehSessionContext), not destroyed
+        destroyed = False
+
+    box = busy_capable(pn.Column())
+    doc = Document()
+    context = _Context()
+    doc._session_context = lambda: context  # type: ignore[assignment]  (Bokeh stores a weakref-like callable)
+    with set_curdoc(doc):
+        set_busy(box, True)  # the page is being built: its browser has not connected
+        assert not is_busy(box)
+        pn.state._connected[doc] = True  # as Panel marks a session whose browser sent "document ready"
+        try:
+            set_busy(box, True)
+            assert is_busy(box)
+        finally:
+            del pn.state._connected[doc]
+    set_busy(box, False)
+    set_busy(box, True)  # no document (tests, notebooks): shown
+    assert is_busy(box)
+
+
 def test_batched_holds_a_connected_document_only() -> None:
     seen: list[object] = []
 
