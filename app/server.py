@@ -420,7 +420,7 @@ WORKER_MODULES = ("app.compute", "app.views.time_response")
 
 
 def _warm_workers(_context: Any) -> None:
-    """At the first session of this process (after any --num-procs fork): start the compute workers."""
+    """At the first session of a process forked by --num-procs: start its compute workers."""
     limits.warm_process_pool(WORKER_MODULES)
 
 
@@ -432,7 +432,10 @@ def install_session_hooks() -> None:
     _register_extensions()
     _drop_messages_of_closed_connections()
     pn.state.on_session_created(_install_loop_handler)
-    pn.state.on_session_created(_warm_workers)
+    if os.environ.get("ROTORLAB_NUM_PROCS", "1").strip() in ("", "1"):
+        limits.warm_process_pool(WORKER_MODULES)  # one server process: its workers start with it
+    else:  # --num-procs forks the server after this setup; a pool made before would be shared, broken
+        pn.state.on_session_created(_warm_workers)
     pn.state.on_session_created(_refuse_if_full)
     pn.state.on_session_destroyed(_release_session)
 

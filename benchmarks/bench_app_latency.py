@@ -345,6 +345,10 @@ def main() -> None:
 
     started = time.monotonic()
     server, url = _serve()
+    import app.limits
+    import app.server
+
+    app.limits.warm_process_pool(app.server.WORKER_MODULES)  # as app/server.py does when it starts
     print(f"server ready after {time.monotonic() - started:.1f} s at {url}", flush=True)
     samples = Samples()
     try:
