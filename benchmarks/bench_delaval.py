@@ -17,7 +17,6 @@ best and median of --repeat runs (the machine may be shared, so the best is the 
 from __future__ import annotations
 
 import argparse
-import time
 from collections.abc import Callable
 
 import numpy as np
@@ -29,19 +28,15 @@ from rotorlab.analyses.delaval import (
     run_delaval_stability,
 )
 from rotorlab.models.delaval import DeLavalRotor
+from timing import best_and_median
 
 #: The page's default sweep [rad/s] and points [-], and the stability map's speeds [-] (app.compute.MAP_SPEEDS).
 SPEED_MAX, N_SPEEDS, MAP_SPEEDS = 400.0, 250, 120
 
 
 def _time(fn: Callable[[], object], repeat: int) -> tuple[float, float]:
-    fn()
-    runs = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        runs.append(time.perf_counter() - t0)
-    return min(runs), float(np.median(runs))
+    fn()  # the first call pays for the imports' lazy set-up (LAPACK workspace, scipy's brentq)
+    return best_and_median(fn, repeat)
 
 
 def main() -> None:

@@ -25,22 +25,14 @@ import subprocess
 import sys
 import tempfile
 import time
-from collections.abc import Callable
 
 import numpy as np
 from scipy.signal import spectrogram as legacy_spectrogram
 
+from timing import best_and_median
+
 FS_SSQ = 1000.0  # [Hz]
 N_SSQ = 4096
-
-
-def _time(fn: Callable[[], object], repeat: int) -> tuple[float, float]:
-    runs = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        runs.append(time.perf_counter() - t0)
-    return min(runs), float(np.median(runs))
 
 
 def _chirp(n: int, fs: float) -> np.ndarray:
@@ -145,18 +137,18 @@ def _rows(repeat: int) -> list[tuple[str, float, float, float | None, str, float
 
     rows: list[tuple[str, float, float, float | None, str, float | None]] = []
     x20k = _chirp(20_000, 10_000.0)
-    best, med = _time(lambda: spectrogram(x20k, 10_000.0, nperseg=256, hop=64), repeat)
-    base, _ = _time(lambda: legacy_spectrogram(x20k, 10_000.0, nperseg=256, noverlap=192), repeat)
+    best, med = best_and_median(lambda: spectrogram(x20k, 10_000.0, nperseg=256, hop=64), repeat)
+    base, _ = best_and_median(lambda: legacy_spectrogram(x20k, 10_000.0, nperseg=256, noverlap=192), repeat)
     rows.append(("spectrogram, 20 000 samples", best, med, 0.020, "legacy scipy spectrogram", base))
 
     x, fs, phi = _runup()
-    best, med = _time(lambda: order_track(x, fs, phi, orders=(1, 2, 3)), repeat)
-    base, _ = _time(lambda: order_track(x, fs, phi, orders=(1, 2, 3), window="hann"), repeat)
+    best, med = best_and_median(lambda: order_track(x, fs, phi, orders=(1, 2, 3)), repeat)
+    base, _ = best_and_median(lambda: order_track(x, fs, phi, orders=(1, 2, 3), window="hann"), repeat)
     rows.append(("order tracking, 2 s run-up (lsq)", best, med, 0.020, "same, windowed DFT", base))
 
     xs = _chirp(N_SSQ, FS_SSQ)
     for transform in ("cwt", "stft"):
-        best, med = _time(lambda t=transform: ssq_ridge(synchrosqueeze(xs, FS_SSQ, transform=t)), repeat)
+        best, med = best_and_median(lambda t=transform: ssq_ridge(synchrosqueeze(xs, FS_SSQ, transform=t)), repeat)
         rows.append((f"ssq_{transform} + fast ridge, 4096", best, med, 0.300, "", None))
 
     serial = _serial_ssq(repeat)
@@ -164,10 +156,12 @@ def _rows(repeat: int) -> list[tuple[str, float, float, float | None, str, float
         rows.append(("ssq_cwt + fast ridge, 4096, SSQ_PARALLEL=0", serial[0], serial[1], 0.300, "", None))
 
     ssq = synchrosqueeze(xs, FS_SSQ)
-    best, med = _time(lambda: ssq_ridge(ssq, method="fast"), repeat)
+    best, med = best_and_median(lambda: ssq_ridge(ssq, method="fast"), repeat)
     shape = f"{ssq.tx.shape[0]}x{ssq.tx.shape[1]}"
     for parallel in (True, False):
-        base, _ = _time(lambda p=parallel: ssq_ridge(ssq, method="ssqueezepy", parallel=p), max(3, repeat // 2))
+        base, _ = best_and_median(
+            lambda p=parallel: ssq_ridge(ssq, method="ssqueezepy", parallel=p), max(3, repeat // 2)
+        )
         label = f"extract_ridges parallel={parallel}"
         rows.append((f"fast ridge, CWT {shape}", best, med, None, label, base))
     return rows
