@@ -246,8 +246,8 @@ def _discard_process_pool(pool: ProcessPoolExecutor) -> None:
 
 
 def warm_process_pool(modules: Sequence[str]) -> None:
-    """Create :func:`process_pool` now, if it does not exist yet, and import ``modules`` in each worker (at the
-    first session: the first requests would otherwise wait a few seconds for fresh interpreters and their
+    """Create :func:`process_pool` now, if it does not exist yet, and import ``modules`` in each worker (when
+    the server starts: the first requests would otherwise wait a few seconds for fresh interpreters and their
     imports). Does nothing once the pool exists."""
     with _POOL_LOCK:
         exists = _PROCESSES is not None

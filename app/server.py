@@ -419,11 +419,6 @@ def _drop_messages_of_closed_connections() -> None:
 WORKER_MODULES = ("app.compute", "app.views.time_response")
 
 
-def _warm_workers(_context: Any) -> None:
-    """At the first session of a process forked by --num-procs: start its compute workers."""
-    limits.warm_process_pool(WORKER_MODULES)
-
-
 def install_session_hooks() -> None:
     """What the --setup run does in each server process."""
     import panel as pn
@@ -432,10 +427,9 @@ def install_session_hooks() -> None:
     _register_extensions()
     _drop_messages_of_closed_connections()
     pn.state.on_session_created(_install_loop_handler)
-    if os.environ.get("ROTORLAB_NUM_PROCS", "1").strip() in ("", "1"):
-        limits.warm_process_pool(WORKER_MODULES)  # one server process: its workers start with it
-    else:  # --num-procs forks the server after this setup; a pool made before would be shared, broken
-        pn.state.on_session_created(_warm_workers)
+    # Each server process starts its own workers: with --num-procs, Panel runs this setup in every process
+    # after the fork (a pool made before it would be shared by the forks, and broken).
+    limits.warm_process_pool(WORKER_MODULES)
     pn.state.on_session_created(_refuse_if_full)
     pn.state.on_session_destroyed(_release_session)
 
