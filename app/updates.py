@@ -25,6 +25,8 @@ from typing import Any, ParamSpec, TypeVar
 
 import panel as pn
 
+from app.limits import apply_to_session, run_within_budget, session_alive
+
 P = ParamSpec("P")
 R = TypeVar("R")
 
@@ -117,6 +119,39 @@ def coalesced(method: Callable[..., None]) -> Callable[..., None]:
     return wrapper
 
 
+def compute_in_worker(
+    doc: Any, fn: Callable[..., Any], args: tuple[Any, ...], show: Callable[[Any], None], current: Callable[[], bool]
+) -> None:
+    """``show(fn(*args))`` for a server session's view: computed in a worker process of app.limits within the
+    session budget, shown on the session's next tick (with its document lock) if ``current()`` still holds
+    (the newest request wins) and the session is alive. An error, the exceeded budget included, reaches
+    ``show`` as the exception (shown in the page, never raised into the event loop).
+
+    Parameters
+    ----------
+    doc : bokeh.document.Document
+        The session's document, captured when the request was made.
+    fn : callable
+        A module-level, picklable computation; ``args`` its picklable arguments.
+    show : callable
+        Draws the result (or the exception).
+    current : callable
+        Whether the request is still the newest of its view (checked when the result is in).
+    """
+
+    async def job() -> None:
+        if not session_alive(doc):  # closed while queued: nothing to compute for
+            return
+        try:
+            result = await run_within_budget(fn, *args, process=True)
+        except Exception as exc:
+            result = exc
+        if current():
+            apply_to_session(doc, show, result)  # dropped if the session was closed meanwhile
+
+    pn.state.execute(job)
+
+
 def busy_capable(component: Any) -> Any:
     """Give ``component`` (a Panel layout or pane) the busy badge's stylesheet and return it."""
     component.stylesheets = [*component.stylesheets, BUSY_STYLESHEET]
@@ -147,11 +182,7 @@ def set_busy(component: Any, busy: bool) -> None:
 def _building_page() -> bool:
     """Whether the current document belongs to a server session whose browser has not connected yet."""
     doc = pn.state.curdoc
-    return bool(
-        doc is not None
-        and getattr(doc, "session_context", None) is not None
-        and not getattr(pn.state, "_connected", {}).get(doc)
-    )
+    return getattr(doc, "session_context", None) is not None and _connected_doc() is None
 
 
 def is_busy(component: Any) -> bool:

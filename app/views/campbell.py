@@ -16,9 +16,8 @@ import panel_material_ui as pmui
 
 from app import compute, plots
 from app.forms import DeLavalForm, RunForm, RunSettings
-from app.limits import apply_to_session, run_within_budget, session_alive
 from app.units import rad_s_to_rpm
-from app.updates import batched, busy_capable, coalesced, set_busy
+from app.updates import batched, busy_capable, coalesced, compute_in_worker, set_busy
 from app.views.status import StatusArea
 from rotorlab.analyses.delaval import DeLavalEigenResult
 from rotorlab.models.delaval import DeLavalRotor
@@ -155,20 +154,7 @@ class StabilityView(pn.viewable.Viewer):
             self._show(compute.stability_map(rotor, run))
             return
         set_busy(self.box, True)
-
-        async def job() -> None:
-            if not session_alive(doc):  # closed while queued: nothing to compute for
-                return
-            try:  # in a worker process of the shared pool, within the server's budget (app.limits)
-                smap: plots.StabilityMap | Exception = await run_within_budget(
-                    compute.stability_map, rotor, run, process=True
-                )
-            except Exception as exc:  # shown, not raised into the event loop
-                smap = exc
-            if generation == self._generation:
-                apply_to_session(doc, self._show, smap)  # dropped if the session was closed meanwhile
-
-        pn.state.execute(job)
+        compute_in_worker(doc, compute.stability_map, (rotor, run), self._show, lambda: generation == self._generation)
 
     @batched
     def _show(self, smap: plots.StabilityMap | Exception) -> None:

@@ -17,9 +17,8 @@ import panel_material_ui as pmui
 
 from app import compute, plots
 from app.forms import DeLavalForm, RunForm, RunSettings
-from app.limits import apply_to_session, run_within_budget, session_alive
 from app.units import m_to_mm, rad_s_to_rpm
-from app.updates import batched, busy_capable, set_busy
+from app.updates import batched, busy_capable, compute_in_worker, set_busy
 from app.views.status import StatusArea
 from rotorlab.analyses.delaval import DeLavalTimeResult
 from rotorlab.models.delaval import DeLavalRotor
@@ -133,19 +132,9 @@ class TimeResponseView(pn.viewable.Viewer):
             self._compute_and_show(rotor, run)
             return
         set_busy(self.box, True)
-
-        async def job() -> None:
-            if not session_alive(doc):  # closed while queued: nothing to compute for
-                return
-            try:
-                # in a worker process of the shared pool, within the server's budget (app.limits)
-                res: TimeResults | Exception = await run_within_budget(time_results, rotor, run, process=True)
-            except Exception as exc:  # shown, not raised into the event loop
-                res = exc
-            if generation == self._generation:
-                apply_to_session(doc, self._show, res, rotor.crack_depth > 0.0)  # dropped for a closed session
-
-        pn.state.execute(job)
+        cracked = rotor.crack_depth > 0.0
+        compute_in_worker(doc, time_results, (rotor, run), lambda res: self._show(res, cracked),
+                          lambda: generation == self._generation)  # fmt: skip
 
     def _compute_and_show(self, rotor: DeLavalRotor, run: RunSettings) -> None:
         try:
