@@ -159,24 +159,24 @@ def session_budget(environ: Mapping[str, str] | None = None) -> float:
     return _float_env(env, BUDGET_ENV, DEFAULT_SESSION_BUDGET, MIN_SESSION_BUDGET, MAX_SESSION_BUDGET, "seconds")
 
 
+def _count_env(environ: Mapping[str, str] | None, name: str, default: int, high: int, unit: str) -> int:
+    """An integer count in [0, ``high``] from the variable ``name`` of ``environ`` (default ``os.environ``)."""
+    env = os.environ if environ is None else environ
+    value = _float_env(env, name, default, 0, high, unit)
+    if value != int(value):
+        raise LimitError(f"{name} must be an integer in [0, {high}], got {env[name]!r}")
+    return int(value)
+
+
 def compute_threads(environ: Mapping[str, str] | None = None) -> int:
     """Size of the shared compute pool [-], from ``ROTORLAB_NUM_THREADS`` (0 or unset: the default 4)."""
-    env = os.environ if environ is None else environ
-    value = _float_env(env, COMPUTE_THREADS_ENV, DEFAULT_COMPUTE_THREADS, 0, 64, "threads")
-    if value != int(value):
-        raise LimitError(f"{COMPUTE_THREADS_ENV} must be an integer in [0, 64], got {env[COMPUTE_THREADS_ENV]!r}")
-    return int(value) or DEFAULT_COMPUTE_THREADS
+    return _count_env(environ, COMPUTE_THREADS_ENV, DEFAULT_COMPUTE_THREADS, 64, "threads") or DEFAULT_COMPUTE_THREADS
 
 
 def compute_processes(environ: Mapping[str, str] | None = None) -> int:
     """Worker processes of :func:`process_pool` [-], from ``ROTORLAB_COMPUTE_PROCESSES`` (unset: the default;
     0: none)."""
-    env = os.environ if environ is None else environ
-    value = _float_env(env, COMPUTE_PROCESSES_ENV, DEFAULT_COMPUTE_PROCESSES, 0, MAX_COMPUTE_PROCESSES, "processes")
-    if value != int(value):
-        raw = env[COMPUTE_PROCESSES_ENV]
-        raise LimitError(f"{COMPUTE_PROCESSES_ENV} must be an integer in [0, {MAX_COMPUTE_PROCESSES}], got {raw!r}")
-    return int(value)
+    return _count_env(environ, COMPUTE_PROCESSES_ENV, DEFAULT_COMPUTE_PROCESSES, MAX_COMPUTE_PROCESSES, "processes")
 
 
 def check_size(name: str, value: int, maximum: int) -> int:
@@ -285,10 +285,7 @@ async def run_within_budget(
     limit = session_budget() if budget is None else budget
     loop = asyncio.get_running_loop()
     pool = process_pool() if process else None
-    if pool is not None:
-        future = loop.run_in_executor(pool, functools.partial(fn, *args, **kwargs))
-    else:
-        future = loop.run_in_executor(compute_pool(), functools.partial(fn, *args, **kwargs))
+    future = loop.run_in_executor(pool or compute_pool(), functools.partial(fn, *args, **kwargs))
     try:
         return await asyncio.wait_for(future, timeout=limit)
     except TimeoutError:
