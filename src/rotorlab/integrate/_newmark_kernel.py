@@ -65,7 +65,7 @@ USE_GYRO, USE_LOCAL, USE_TABLE, USE_BASIS, EVERY, K0, N_TOTAL, UNIT_MASS, TRIG_L
 W_REF, P_NORM = range(2)
 
 
-@njit(cache=True, fastmath={"reassoc", "contract"})
+@njit(cache=True, nogil=True, fastmath={"reassoc", "contract"})
 def _mv(a, x, out):  # type: ignore[no-untyped-def]
     """``out = a @ x``; reassociation lets the row sums vectorise (SIMD), changing only rounding."""
     n, m = a.shape
@@ -76,7 +76,7 @@ def _mv(a, x, out):  # type: ignore[no-untyped-def]
         out[i] = s
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _invert(a, out):  # type: ignore[no-untyped-def]
     """``out = a^-1`` by Gauss-Jordan elimination with partial pivoting (``a`` overwritten).
 
@@ -104,7 +104,7 @@ def _invert(a, out):  # type: ignore[no-untyped-def]
                         out[r, j] -= g * out[col, j]
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _mm(a, b, out, ta, tb):  # type: ignore[no-untyped-def]  # noqa: PLR0913
     """``out = op(a) op(b)``, ``op`` the transpose when ``ta`` / ``tb`` (loops: no temporaries, no copies)."""
     n, m = out.shape
@@ -117,7 +117,7 @@ def _mm(a, b, out, ta, tb):  # type: ignore[no-untyped-def]  # noqa: PLR0913
             out[i, j] = acc
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def refresh(base, gyro_s, lmap, dk, ap, speed, inv, z, s, pm, lp, dk_ref, refs):  # type: ignore[no-untyped-def]  # noqa: PLR0913
     """Reference inverse at (speed, dk) and its derived products, in place."""
     n, p = base.shape[0], lmap.shape[0]
@@ -137,7 +137,7 @@ def refresh(base, gyro_s, lmap, dk, ap, speed, inv, z, s, pm, lp, dk_ref, refs):
     refs[P_NORM] = np.max(np.sum(np.abs(pm), axis=1))
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _pivot(a, b, col):  # type: ignore[no-untyped-def]
     """Swap into row ``col`` the row of largest ``|a[r, col]|``, ``r >= col`` (in ``a`` and ``b``)."""
     piv = col
@@ -150,7 +150,7 @@ def _pivot(a, b, col):  # type: ignore[no-untyped-def]
             b[col, j], b[piv, j] = b[piv, j], b[col, j]
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _solve_small(a, b):  # type: ignore[no-untyped-def]
     """``a^-1 b`` for small square ``a`` by Gaussian elimination with partial pivoting (``a``, ``b`` overwritten).
 
@@ -182,7 +182,7 @@ def _solve_small(a, b):  # type: ignore[no-untyped-def]
             b[col, j] = acc * inv
 
 
-@njit(cache=True, fastmath={"reassoc", "contract"})
+@njit(cache=True, nogil=True, fastmath={"reassoc", "contract"})
 def _capacitance(dk, dk_ref, s, ap, cap, corr):  # type: ignore[no-untyped-def]
     """``corr = (I + ap dD S)^-1 ap dD`` with ``dD = dk - dk_ref`` (p x p, ``cap`` is scratch)."""
     p = dk.shape[0]
@@ -199,7 +199,7 @@ def _capacitance(dk, dk_ref, s, ap, cap, corr):  # type: ignore[no-untyped-def]
     _solve_small(cap, corr)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def table_block(table, wmap, keep, pairs, phi, q_local, out):  # type: ignore[no-untyped-def]  # noqa: PLR0913
     """Local block ``Q(phi)^T D(psi) Q(phi)`` restricted to ``keep`` (see ``system.DirectionTable``), in ``out``.
 
@@ -238,7 +238,7 @@ def table_block(table, wmap, keep, pairs, phi, q_local, out):  # type: ignore[no
             out[ia, ib] = ca * (cb * d_aa + sb * d_ab) + sa * (cb * d_ba + sb * d_bb)
 
 
-@njit(cache=True, fastmath={"reassoc", "contract"})
+@njit(cache=True, nogil=True, fastmath={"reassoc", "contract"})
 def _rhs(mc, ca, ga, f1, f0, fi, dp, x, w, ap, alpha, use_gyro, unit_mass, out):  # type: ignore[no-untyped-def]  # noqa: PLR0913
     """``ap F1 - alpha F0 + alpha f_int + c0 M d_p - ap (C + w G) x`` in one pass over the matrices."""
     n = out.size
@@ -261,7 +261,7 @@ def _rhs(mc, ca, ga, f1, f0, fi, dp, x, w, ap, alpha, use_gyro, unit_mass, out):
         out[i] = s
 
 
-@njit(cache=True, fastmath={"reassoc", "contract"})
+@njit(cache=True, nogil=True, fastmath={"reassoc", "contract"})
 def _correct(y, zt, corr, ly, lu, delta, u, out, wp, wz):  # type: ignore[no-untyped-def]  # noqa: PLR0913
     """``out = y - delta u - Z corr (ly - delta lu)`` (``zt = Z^T`` (p, n); ``wp``, ``wz`` scratch of length p).
 
@@ -280,7 +280,7 @@ def _correct(y, zt, corr, ly, lu, delta, u, out, wp, wz):  # type: ignore[no-unt
             out[i] -= zt[k, i] * c
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _change(a, b):  # type: ignore[no-untyped-def]
     """``(max |a - b|, max |a|)``."""
     ch, top = 0.0, 0.0
@@ -290,7 +290,7 @@ def _change(a, b):  # type: ignore[no-untyped-def]
     return ch, top
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _status(d, cw, tmat, use_basis, limit, scratch):  # type: ignore[no-untyped-def]
     """0 (fine), 1 (a physical coordinate beyond ``limit``) or 3 (non-finite)."""
     bound = 0.0
@@ -308,7 +308,7 @@ def _status(d, cw, tmat, use_basis, limit, scratch):  # type: ignore[no-untyped-
     return 1 if peak > limit else 0
 
 
-@njit(cache=True, fastmath={"reassoc", "contract"})
+@njit(cache=True, nogil=True, fastmath={"reassoc", "contract"})
 def _defect(y, z, corr, ly, pm, lp, delta, rb, use_local, d1, d_new, u, lu, wp, wz):  # type: ignore[no-untyped-def]  # noqa: PLR0913
     """Defect correction of the speed change from the guess ``d1`` (overwritten by the solution); True if
     the remaining error is below rounding within ``_MAX_DEFECT`` sweeps."""
@@ -324,7 +324,7 @@ def _defect(y, z, corr, ly, pm, lp, delta, rb, use_local, d1, d_new, u, lu, wp, 
     return False
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _trig_load(shapes, c, s, speed, acc, feat, out):  # type: ignore[no-untyped-def]  # noqa: PLR0913
     """``out = load_features(angle, speed, acc) @ shapes`` (``system.load_features``; ``c, s`` the cosine and
     sine of the angle, ``feat`` scratch of 7)."""
@@ -337,7 +337,7 @@ def _trig_load(shapes, c, s, speed, acc, feat, out):  # type: ignore[no-untyped-
         out[i] = acc_i
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _trig_block(coef, c, s, cols, out):  # type: ignore[no-untyped-def]
     """``out = sum_k trig_columns(angle)[k] coef[k]`` (``system.trig_columns``, same recurrence; ``c, s`` the
     cosine and sine of the angle, ``cols`` of 7)."""
@@ -354,7 +354,7 @@ def _trig_block(coef, c, s, cols, out):  # type: ignore[no-untyped-def]
             out[a, b] = acc
 
 
-@njit(cache=True, fastmath={"reassoc", "contract"})
+@njit(cache=True, nogil=True, fastmath={"reassoc", "contract"})
 def advance(  # type: ignore[no-untyped-def]  # noqa: PLR0913, PLR0915, C901
     mats,  # (7, n, n): M (unused here), C, G, K, c0 M, ap C, ap G
     base,  # (n, n): c0 M + ap (c1 C + K)

@@ -58,7 +58,7 @@ N_STATE = 14
 ) = range(34)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def crack_lookup(table: FloatArray, alpha: float) -> tuple[float, float, float, float, float, float]:
     """Piecewise-linear periodic interpolation of the crack table (3, n) and its slope at alpha [rad]."""
     n = table.shape[1]
@@ -76,7 +76,7 @@ def crack_lookup(table: FloatArray, alpha: float) -> tuple[float, float, float, 
     return out[0], out[1], out[2], out[3], out[4], out[5]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def crack_forces(p: FloatArray, table: FloatArray, x: float, y: float, theta1: float) -> tuple[float, float, float]:
     """Elastic force (FX, FY) [N] of the drive shaft and the torque -dV/dPhi [N m] it puts on the shaft."""
     k0 = p[P_K1]
@@ -95,7 +95,7 @@ def crack_forces(p: FloatArray, table: FloatArray, x: float, y: float, theta1: f
     return c * fxi - s * feta, s * fxi + c * feta, -dv_dphi
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def joint(theta1: float, beta: float) -> tuple[float, float, float]:
     """Output angle Theta, speed ratio g and dg/dtheta1 of the Hooke's joint."""
     s, c = math.sin(theta1), math.cos(theta1)
@@ -105,7 +105,7 @@ def joint(theta1: float, beta: float) -> tuple[float, float, float]:
     return theta2, cb / den, -cb * sb2 * 2.0 * s * c / (den * den)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def motor_torque(p: FloatArray, t: float, speed: float) -> float:
     """Motor torque: mean + oscillation + speed regulation toward a (ramped) reference [N m]."""
     ramp = p[P_TRAMP]
@@ -113,7 +113,7 @@ def motor_torque(p: FloatArray, t: float, speed: float) -> float:
     return float(p[P_T0] + p[P_TA] * math.sin(p[P_WT] * t) + p[P_KV] * (wref - speed))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _disc_accelerations(
     lateral_mass: float,
     a: float,
@@ -132,7 +132,7 @@ def _disc_accelerations(
     return (rx + a * s * wdot) / lateral_mass, (ry - a * c * wdot) / lateral_mass, wdot
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def rhs(t: float, y: FloatArray, p: FloatArray, table: FloatArray) -> FloatArray:
     """Time derivative of the 14-state vector (equations (E1)-(E7) of rotorlab.models.cardan)."""
     x1, y1, x2, y2, tm, f1, f2 = y[0], y[1], y[2], y[3], y[4], y[5], y[6]
@@ -175,7 +175,7 @@ def rhs(t: float, y: FloatArray, p: FloatArray, table: FloatArray) -> FloatArray
     return out
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def rk4(
     y0: FloatArray,
     p: FloatArray,

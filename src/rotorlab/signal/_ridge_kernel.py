@@ -20,7 +20,7 @@ import numpy.typing as npt
 from numba import njit
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _envelope_step(  # pragma: no cover - compiled
     acc: npt.NDArray[np.float64],
     pos: npt.NDArray[np.float64],
@@ -58,7 +58,7 @@ def _envelope_step(  # pragma: no cover - compiled
         arg[p] = q
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def viterbi_quadratic(  # pragma: no cover - compiled
     cost: npt.NDArray[np.float64], pos: npt.NDArray[np.float64], lam: float
 ) -> npt.NDArray[np.int64]:
