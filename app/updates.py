@@ -19,8 +19,10 @@ With both, a de Laval crack-depth step went from 630 ms to 220 ms (modal / stead
 
 from __future__ import annotations
 
+import asyncio
+import contextlib
 import functools
-from collections.abc import Callable
+from collections.abc import AsyncIterator, Callable
 from typing import Any, ParamSpec, TypeVar
 
 import panel as pn
@@ -119,8 +121,38 @@ def coalesced(method: Callable[..., None]) -> Callable[..., None]:
     return wrapper
 
 
+class Lane:
+    """One view's jobs, one at a time, the newest first: a request made while its view's previous job still
+    computes waits for it, and of the requests that waited only the newest computes (the others are stale).
+
+    A slider drag sends a value at every step. Without a lane each step's job took a compute thread at once
+    and computed in parallel with the steps before it, only to be dropped when it finished, the threads
+    taking the GIL from the event loop's own work. With a lane a view has at most one job computing and one
+    waiting, whatever the number of threads. The load test (benchmarks/bench_load.py, 7 FE sessions, 4
+    threads; release to the last plot of the live views and the run-up) went from p50 1.7 s / p95 2.5 s to
+    0.99 / 1.7 s.
+    """
+
+    def __init__(self) -> None:
+        self._lock: asyncio.Lock | None = None  # made on the session's event loop, at its first use
+
+    @contextlib.asynccontextmanager
+    async def turn(self, current: Callable[[], bool]) -> AsyncIterator[bool]:
+        """Wait for the view's previous job; yields whether this request should compute (``current()``
+        still holds: no newer request was made meanwhile). The next request's turn comes at the exit."""
+        if self._lock is None:
+            self._lock = asyncio.Lock()
+        async with self._lock:
+            yield current()
+
+
 def compute_in_worker(
-    doc: Any, fn: Callable[..., Any], args: tuple[Any, ...], show: Callable[[Any], None], current: Callable[[], bool]
+    doc: Any,
+    fn: Callable[..., Any],
+    args: tuple[Any, ...],
+    show: Callable[[Any], None],
+    current: Callable[[], bool],
+    lane: Lane | None = None,
 ) -> None:
     """``show(fn(*args))`` for a server session's view: computed in a worker process of app.limits within the
     session budget, shown on the session's next tick (with its document lock) if ``current()`` still holds
@@ -136,16 +168,21 @@ def compute_in_worker(
     show : callable
         Draws the result (or the exception).
     current : callable
-        Whether the request is still the newest of its view (checked when the result is in).
+        Whether the request is still the newest of its view (checked before it computes, in its ``lane``,
+        and when the result is in).
+    lane : Lane, optional
+        The view's lane: the request waits for the view's previous job and is skipped if a newer one was made
+        meanwhile. Without one, every request computes.
     """
 
     async def job() -> None:
-        if not session_alive(doc):  # closed while queued: nothing to compute for
-            return
-        try:
-            result = await run_within_budget(fn, *args, process=True)
-        except Exception as exc:
-            result = exc
+        async with lane.turn(current) if lane is not None else contextlib.nullcontext(True) as newest:
+            if not newest or not session_alive(doc):  # superseded, or closed while queued: nobody to show it to
+                return
+            try:
+                result = await run_within_budget(fn, *args, process=True)
+            except Exception as exc:
+                result = exc
         if current():
             apply_to_session(doc, show, result)  # dropped if the session was closed meanwhile
 

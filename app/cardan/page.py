@@ -38,7 +38,7 @@ from app.cardan.forms import (
 from app.common import download_buttons, link_url
 from app.limits import BudgetExceeded, apply_to_session, run_within_budget, session_alive
 from app.units import m_to_mm, rad_s_to_rpm
-from app.updates import batched, busy_capable, set_busy
+from app.updates import Lane, batched, busy_capable, set_busy
 from rotorlab.analyses.cardan import CardanResult
 from rotorlab.elements.fluid import LAMINAR_REYNOLDS_LIMIT
 
@@ -248,6 +248,7 @@ class CardanPage(pn.viewable.Viewer):
         self.preset.param.watch(self._apply_preset, "value")
         self.caption = pn.pane.Markdown("", sizing_mode="stretch_width")
         self._generation = {"live": 0, "squeeze": 0}
+        self._lanes = {"live": Lane(), "squeeze": Lane()}  # a view's jobs one at a time, the newest next
         # hidden by its style, not by `visible`: toggling `visible` makes the browser lay out the whole page
         self.busy = pmui.LinearProgress(variant="indeterminate", sizing_mode="stretch_width",
                                         styles={"visibility": "hidden"})  # fmt: skip
@@ -377,13 +378,14 @@ class CardanPage(pn.viewable.Viewer):
                 await asyncio.sleep(SETTLED_DELAY)
                 if generation != self._generation[which]:
                     return
-            if not session_alive(doc):  # the browser left: nobody would see the result
-                return
-            payload, message = None, ""
-            try:  # in the server's shared compute pool, within its wall-time budget
-                payload = await run_within_budget(fn, settings)
-            except BudgetExceeded as exc:
-                message = str(exc)
+            async with self._lanes[which].turn(lambda: generation == self._generation[which]) as newest:
+                if not newest or not session_alive(doc):  # superseded meanwhile, or the browser left
+                    return
+                payload, message = None, ""
+                try:  # in the server's shared compute pool, within its wall-time budget
+                    payload = await run_within_budget(fn, settings)
+                except BudgetExceeded as exc:
+                    message = str(exc)
             if generation == self._generation[which]:  # dropped if the session was closed meanwhile
                 apply_to_session(doc, finish, payload, message)
 

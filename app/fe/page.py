@@ -14,6 +14,7 @@ readouts: :mod:`app.fe.readouts`.
 from __future__ import annotations
 
 import asyncio
+import collections
 import contextlib
 import warnings
 from collections.abc import AsyncIterator
@@ -46,7 +47,7 @@ from app.fe.state import FIELDS, URL_PREFIX, accept_upload, mirror
 from app.forms import field_names
 from app.limits import MAX_ELEMENTS, MAX_UPLOAD_BYTES, BudgetExceeded, apply_to_session, run_within_budget
 from app.units import rpm_to_rad_s
-from app.updates import batched, busy_capable, set_busy
+from app.updates import Lane, batched, busy_capable, set_busy
 from rotorlab.analyses.stability import StabilityMapResult
 from rotorlab.io import RotorFileError
 
@@ -86,6 +87,8 @@ class FERotorPage(pn.viewable.Viewer):
         self.settled = FERotorForm(**state.values(self.form))
         self.widgets: dict[str, Any] = {name: self._widget(name) for name in field_names(self.form)}
         self._generations: dict[str, int] = {}
+        #: One lane per view (live, runup, stability): its jobs one at a time, the newest request next.
+        self._lanes: collections.defaultdict[str, Lane] = collections.defaultdict(Lane)
         #: The pending live job (done when its result is computed): the run-up and stability jobs wait for it.
         self._live_job: asyncio.Future[None] | None = None
         self._closed = False
@@ -297,14 +300,17 @@ class FERotorPage(pn.viewable.Viewer):
                 for box in boxes:
                     set_busy(box, False)
 
+        def is_newest() -> bool:
+            return not self._closed and generation == self._generations.get(name)
+
         def current(*job_args: Any) -> Any:
             """In the pool: skip a request superseded (or a session closed) while it waited for a thread."""
-            if self._closed or generation != self._generations.get(name):
-                return _STALE
-            return attempt(fn, *job_args)
+            return attempt(fn, *job_args) if is_newest() else _STALE
 
         async def job() -> None:
-            async with self._live_first(name):
+            async with self._live_first(name), self._lanes[name].turn(is_newest) as newest:
+                if not newest:  # a newer request of this view was made while the previous one computed
+                    return
                 try:
                     result = await run_within_budget(current, *args)
                 except BudgetExceeded as exc:

@@ -17,7 +17,7 @@ import panel_material_ui as pmui
 from app import compute, plots
 from app.forms import DeLavalForm, RunForm, RunSettings
 from app.units import rad_s_to_rpm
-from app.updates import batched, busy_capable, coalesced, compute_in_worker, set_busy
+from app.updates import Lane, batched, busy_capable, coalesced, compute_in_worker, set_busy
 from app.views.status import StatusArea
 from rotorlab.analyses.delaval import DeLavalEigenResult
 from rotorlab.models.delaval import DeLavalRotor
@@ -120,6 +120,7 @@ class StabilityView(pn.viewable.Viewer):
         self.rotor, self.run = rotor, run
         self.status = status or StatusArea()
         self._generation = 0
+        self._lane = Lane()  # one map computing at a time, the newest request next
         self._key: tuple[float, float, float] | None = None
         sweep = self.run.current_settings()
         speeds = np.linspace(sweep.speed_min, sweep.speed_max, compute.MAP_SPEEDS)
@@ -154,7 +155,8 @@ class StabilityView(pn.viewable.Viewer):
             self._show(compute.stability_map(rotor, run))
             return
         set_busy(self.box, True)
-        compute_in_worker(doc, compute.stability_map, (rotor, run), self._show, lambda: generation == self._generation)
+        compute_in_worker(doc, compute.stability_map, (rotor, run), self._show, lambda: generation == self._generation,
+                          self._lane)  # fmt: skip
 
     @batched
     def _show(self, smap: plots.StabilityMap | Exception) -> None:

@@ -18,7 +18,7 @@ import panel_material_ui as pmui
 from app import compute, plots
 from app.forms import DeLavalForm, RunForm, RunSettings
 from app.units import m_to_mm, rad_s_to_rpm
-from app.updates import batched, busy_capable, compute_in_worker, set_busy
+from app.updates import Lane, batched, busy_capable, compute_in_worker, set_busy
 from app.views.status import StatusArea
 from rotorlab.analyses.delaval import DeLavalTimeResult
 from rotorlab.models.delaval import DeLavalRotor
@@ -103,6 +103,7 @@ class TimeResponseView(pn.viewable.Viewer):
         self.rotor, self.run = rotor, run
         self.status = status or StatusArea()
         self._generation = 0
+        self._lane = Lane()  # one time response computing at a time, the newest request next
         res = self.results()
         self.orbit_sources = plots.sources(plots.orbit_data(res.response, res.analysis, res.healthy))
         self.orbit = plots.orbit_figure(self.orbit_sources)
@@ -134,7 +135,7 @@ class TimeResponseView(pn.viewable.Viewer):
         set_busy(self.box, True)
         cracked = rotor.crack_depth > 0.0
         compute_in_worker(doc, time_results, (rotor, run), lambda res: self._show(res, cracked),
-                          lambda: generation == self._generation)  # fmt: skip
+                          lambda: generation == self._generation, self._lane)  # fmt: skip
 
     def _compute_and_show(self, rotor: DeLavalRotor, run: RunSettings) -> None:
         try:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import asyncio
 import threading
 
 import panel as pn
@@ -9,6 +10,7 @@ from app.updates import (
     BUSY_PROPERTY,
     BUSY_SELECTOR,
     BUSY_STYLESHEET,
+    Lane,
     batched,
     busy_capable,
     coalesced,
@@ -123,3 +125,32 @@ def test_coalesced_runs_once_per_tick_with_the_newest_state() -> None:
             assert view.drawn == [0, 3, 4]
         finally:
             del pn.state._connected[doc]
+
+
+def test_lane_computes_one_job_at_a_time_and_only_the_newest_of_those_that_waited() -> None:
+    lane, newest, computed = Lane(), [0], []
+    running = {"now": 0, "most": 0}
+
+    async def request(generation: int) -> None:
+        async with lane.turn(lambda: generation == newest[0]) as current:
+            if not current:
+                return
+            running["now"] += 1
+            running["most"] = max(running["most"], running["now"])
+            await asyncio.sleep(0.01)  # the computation, off the loop
+            computed.append(generation)
+            running["now"] -= 1
+
+    async def drag() -> None:
+        jobs = []
+        for generation in range(1, 6):  # five slider steps while the first still computes
+            newest[0] = generation
+            jobs.append(asyncio.create_task(request(generation)))
+            await asyncio.sleep(0)
+        await asyncio.gather(*jobs)
+        newest[0] = 6  # a later step, once the lane is free, computes at once
+        await request(6)
+
+    asyncio.run(drag())
+    assert computed == [1, 5, 6]  # steps 2-4 were superseded while they waited
+    assert running["most"] == 1
