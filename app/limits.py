@@ -94,9 +94,14 @@ MIN_SESSION_BUDGET, MAX_SESSION_BUDGET = 0.5, 600.0
 
 #: Environment variable of the number of compute worker threads shared by all sessions of a process [-].
 COMPUTE_THREADS_ENV = "ROTORLAB_NUM_THREADS"
-#: Default number of compute threads [-]: the numerics release the GIL in LAPACK/numba, so a few threads keep
-#: two cores busy; more would only interleave the same work and delay every request.
-DEFAULT_COMPUTE_THREADS = 4
+#: Default number of compute threads [-]. The numerics release the GIL only inside LAPACK and the numba
+#: kernels; the Python between those calls (FE Campbell tracking, Floquet maps, run-up analysis) holds it, and
+#: every runnable compute thread delays the event loop's own work (a GIL convoy). Measured with
+#: benchmarks/bench_load.py, 7 FE sessions x 40 s (with app.updates.Lane), latency from a release to the last
+#: plot of the live views and the run-up, p50 / p95: 1 thread 0.69 / 1.45 s, 2 threads 0.64 / 1.37 s,
+#: 4 threads 0.99 / 1.70 s. Two let a job overlap another's
+#: LAPACK or kernel time; more only interleave the same work.
+DEFAULT_COMPUTE_THREADS = 2
 #: Environment variable of the number of compute worker processes shared by all sessions of a process [-]
 #: (0: none, ``process=True`` jobs run in the threads).
 COMPUTE_PROCESSES_ENV = "ROTORLAB_COMPUTE_PROCESSES"
@@ -169,7 +174,7 @@ def _count_env(environ: Mapping[str, str] | None, name: str, default: int, high:
 
 
 def compute_threads(environ: Mapping[str, str] | None = None) -> int:
-    """Size of the shared compute pool [-], from ``ROTORLAB_NUM_THREADS`` (0 or unset: the default 4)."""
+    """Size of the shared compute pool [-], from ``ROTORLAB_NUM_THREADS`` (0 or unset: the default, 2)."""
     return _count_env(environ, COMPUTE_THREADS_ENV, DEFAULT_COMPUTE_THREADS, 64, "threads") or DEFAULT_COMPUTE_THREADS
 
 
