@@ -76,7 +76,9 @@ THINK = (2.0, 5.0)
 #: follow the release or run a slower job. Every other figure with plot data is cheap.
 EXPENSIVE = {
     "delaval": r"Stability map|Orbit|Spectrum of the response|Spectrogram",
-    "fe": r"Spectrogram|Full spectrum|Orbit|Polar|Floquet|order|run-up|Run-up|transient",
+    # the run-up's views (waveform, envelope, drive speed, order tracks) follow the release, like its analysis
+    "fe": r"Spectrogram|Full spectrum|Orbit|Polar|Floquet|[Oo]rder|[Rr]un-up|transient|Time waveform|Run envelope"
+    r"|Spin speed of the run",
     "cardan": r"Synchrosqueezed",
 }
 GROUPS = ("cheap", "expensive")
@@ -423,6 +425,11 @@ class LoadResult:
     first: list[float] = field(default_factory=list)
     cheap: list[float] = field(default_factory=list)
     expensive: list[float] = field(default_factory=list)
+    #: The cheap-view latencies again, by model (which page of a mixed class is slow) [s].
+    cheap_by_model: dict[str, list[float]] = field(default_factory=dict)
+    #: (seconds since the load started, cheap-view latency [s]) of every drag: is it the start or all along?
+    timeline: list[tuple[float, float]] = field(default_factory=list)
+    started: float = field(default_factory=time.perf_counter)
     shed: int = 0
     drags: int = 0
     errors: list[str] = field(default_factory=list)
@@ -447,6 +454,8 @@ async def _user(
                 result.errors.append(f"session {index}: no cheap plot update within {UPDATE_TIMEOUT} s")
             else:
                 result.cheap.append(drag.cheap)
+                result.cheap_by_model.setdefault(model, []).append(drag.cheap)
+                result.timeline.append((time.perf_counter() - result.started, drag.cheap))
             if drag.first is not None:
                 result.first.append(drag.first)
             if drag.expensive is not None:
@@ -523,8 +532,10 @@ async def main_async(ns: argparse.Namespace) -> int:
     with Server(env) as server:
         mib = 1024 * 1024
         print(f"server {server.base} (log {server.log_path}); RSS at start {server.rss() / mib:.0f} MiB")
-        warm_errors = await open_close(server, CYCLE_BATCH, models[0])  # imports, JIT and first caches
-        print(f"warm-up: {CYCLE_BATCH} sessions opened and closed, RSS {server.rss() / mib:.0f} MiB")
+        warm_errors: list[str] = []
+        for model in models:  # each page's imports, compiled kernels and first caches, as a served app has them
+            warm_errors += await open_close(server, CYCLE_BATCH, model)  # the first visits of a class
+        print(f"warm-up: {CYCLE_BATCH} sessions of each model opened and closed, RSS {server.rss() / mib:.0f} MiB")
         t0 = time.perf_counter()
         load = await load_phase(server, ns.sessions, ns.duration, models, ns.seed)
         wall = time.perf_counter() - t0
@@ -538,6 +549,15 @@ async def main_async(ns: argparse.Namespace) -> int:
                 f"  {name:18s} p50 {_pct(values, 0.5) * 1e3:6.0f} ms  p95 {_pct(values, 0.95) * 1e3:6.0f} ms  "
                 f"max {max(values, default=float('nan')) * 1e3:6.0f} ms"
             )
+        if len(load.cheap_by_model) > 1:
+            for model, values in sorted(load.cheap_by_model.items()):
+                print(f"  cheap views, {model:7s} p50 {_pct(values, 0.5) * 1e3:6.0f} ms  p95 "
+                      f"{_pct(values, 0.95) * 1e3:6.0f} ms  ({len(values)} drags)")  # fmt: skip
+        if load.timeline:
+            span = max(t for t, _ in load.timeline)
+            windows = [[v for t, v in load.timeline if k * span / 6 <= t <= (k + 1) * span / 6] for k in range(6)]
+            p50s = " ".join(f"{_pct(w, 0.5) * 1e3:.0f}" if w else "-" for w in windows)
+            print(f"  cheap views p50 in sixths of the load [ms]: {p50s}")
         print(f"  expensive views shed (superseded by the next drag): {load.shed} of {load.drags}")
         print(f"  client errors {len(load.errors)}; server RSS peak {peak / mib:.0f} MiB")
         for line in load.errors[:10]:
@@ -574,7 +594,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--cycles", type=int, default=100, help="sessions opened and closed (0-200)")
     parser.add_argument("--models", default="delaval", help="comma list of delaval, fe, cardan (round robin)")
     parser.add_argument("--num-procs", type=int, default=1, help="ROTORLAB_NUM_PROCS of the server")
-    parser.add_argument("--num-threads", type=int, default=4, help="ROTORLAB_NUM_THREADS of the server")
+    parser.add_argument("--num-threads", type=int, default=0, help="ROTORLAB_NUM_THREADS (0: the server's default)")
     parser.add_argument("--seed", type=int, default=9)
     ns = parser.parse_args(argv)
     if not (1 <= ns.sessions <= 50 and 5 <= ns.duration <= 300 and 0 <= ns.cycles <= 200):
