@@ -94,14 +94,16 @@ MIN_SESSION_BUDGET, MAX_SESSION_BUDGET = 0.5, 600.0
 
 #: Environment variable of the number of compute worker threads shared by all sessions of a process [-].
 COMPUTE_THREADS_ENV = "ROTORLAB_NUM_THREADS"
-#: Default number of compute threads [-]. The numerics release the GIL only inside LAPACK and the numba
-#: kernels; the Python between those calls (FE Campbell tracking, Floquet maps, run-up analysis) holds it, and
-#: every runnable compute thread delays the event loop's own work (a GIL convoy). Measured with
-#: benchmarks/bench_load.py, 7 FE sessions x 40 s (with app.updates.Lane), latency from a release to the last
-#: plot of the live views and the run-up, p50 / p95: 1 thread 0.69 / 1.45 s, 2 threads 0.64 / 1.37 s,
-#: 4 threads 0.99 / 1.70 s. Two let a job overlap another's
-#: LAPACK or kernel time; more only interleave the same work.
-DEFAULT_COMPUTE_THREADS = 2
+#: Default number of compute threads [-]: one. The numerics release the GIL only inside LAPACK and the numba
+#: kernels; the Python between those calls (FE Campbell tracking, Floquet maps, run-up analysis, the Cardan
+#: spectra) holds it, and every runnable compute thread takes it from the event loop's own work (a GIL convoy:
+#: every session's slider handling and plot patches wait). Measured with benchmarks/bench_load.py (with
+#: app.updates.Lane), cheap-view latency p50 / p95 of a mixed class (20 sessions: de Laval, FE, Cardan):
+#: 1 thread 0.64 / 2.5 s, 2 threads 2.9 / 4.7 s; 7 FE sessions (release to the last plot of the live views and
+#: the run-up): 1 thread 0.69 / 1.45 s, 2 threads 0.64 / 1.37 s, 4 threads 0.99 / 1.70 s. The price: the FE and
+#: Cardan jobs of all sessions of a process take turns, so one long run-up delays the others' by its length.
+#: More cores are used by more server processes (ROTORLAB_NUM_PROCS) and compute processes, not threads.
+DEFAULT_COMPUTE_THREADS = 1
 #: Environment variable of the number of compute worker processes shared by all sessions of a process [-]
 #: (0: none, ``process=True`` jobs run in the threads).
 COMPUTE_PROCESSES_ENV = "ROTORLAB_COMPUTE_PROCESSES"
@@ -174,7 +176,7 @@ def _count_env(environ: Mapping[str, str] | None, name: str, default: int, high:
 
 
 def compute_threads(environ: Mapping[str, str] | None = None) -> int:
-    """Size of the shared compute pool [-], from ``ROTORLAB_NUM_THREADS`` (0 or unset: the default, 2)."""
+    """Size of the shared compute pool [-], from ``ROTORLAB_NUM_THREADS`` (0 or unset: the default, 1)."""
     return _count_env(environ, COMPUTE_THREADS_ENV, DEFAULT_COMPUTE_THREADS, 64, "threads") or DEFAULT_COMPUTE_THREADS
 
 

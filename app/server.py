@@ -27,7 +27,7 @@ ROTORLAB_ALLOW_WEBSOCKET_ORIGIN
 ROTORLAB_NUM_PROCS
     Server processes, 1-32 (default 1). Each has its own caches and sessions; Tornado does not balance them.
 ROTORLAB_NUM_THREADS
-    Threads of the compute pool of :mod:`app.limits` shared by all sessions of a process, 0-64 (default 2;
+    Threads of the compute pool of :mod:`app.limits` shared by all sessions of a process, 0-64 (default 1;
     0: the default). Panel's callbacks stay on the event loop (see ``DEFAULT_NUM_THREADS``).
 ROTORLAB_COMPUTE_PROCESSES
     Worker processes for the expensive computations, shared by all sessions of a server process, 0-16 (default:
