@@ -152,7 +152,7 @@ def compute_in_worker(
     args: tuple[Any, ...],
     show: Callable[[Any], None],
     current: Callable[[], bool],
-    lane: Lane | None = None,
+    lane: Lane,
 ) -> None:
     """``show(fn(*args))`` for a server session's view: computed in a worker process of app.limits within the
     session budget, shown on the session's next tick (with its document lock) if ``current()`` still holds
@@ -170,13 +170,13 @@ def compute_in_worker(
     current : callable
         Whether the request is still the newest of its view (checked before it computes, in its ``lane``,
         and when the result is in).
-    lane : Lane, optional
+    lane : Lane
         The view's lane: the request waits for the view's previous job and is skipped if a newer one was made
-        meanwhile. Without one, every request computes.
+        meanwhile.
     """
 
     async def job() -> None:
-        async with lane.turn(current) if lane is not None else contextlib.nullcontext(True) as newest:
+        async with lane.turn(current) as newest:
             if not newest or not session_alive(doc):  # superseded, or closed while queued: nobody to show it to
                 return
             try:
