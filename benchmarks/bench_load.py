@@ -423,17 +423,20 @@ class Drag:
 @dataclass
 class LoadResult:
     first: list[float] = field(default_factory=list)
-    cheap: list[float] = field(default_factory=list)
+    #: (model, seconds since the load started, cheap-view latency [s]) of every drag: which page of a mixed
+    #: class is slow, and is it the start or all along?
+    cheap_drags: list[tuple[str, float, float]] = field(default_factory=list)
     expensive: list[float] = field(default_factory=list)
-    #: The cheap-view latencies again, by model (which page of a mixed class is slow) [s].
-    cheap_by_model: dict[str, list[float]] = field(default_factory=dict)
-    #: (seconds since the load started, cheap-view latency [s]) of every drag: is it the start or all along?
-    timeline: list[tuple[float, float]] = field(default_factory=list)
     started: float = field(default_factory=time.perf_counter)
     shed: int = 0
     drags: int = 0
     errors: list[str] = field(default_factory=list)
     rss: list[tuple[float, int]] = field(default_factory=list)
+
+    @property
+    def cheap(self) -> list[float]:
+        """Cheap-view latency of every drag [s]."""
+        return [latency for _, _, latency in self.cheap_drags]
 
 
 async def _user(
@@ -453,9 +456,7 @@ async def _user(
             if drag.cheap is None:
                 result.errors.append(f"session {index}: no cheap plot update within {UPDATE_TIMEOUT} s")
             else:
-                result.cheap.append(drag.cheap)
-                result.cheap_by_model.setdefault(model, []).append(drag.cheap)
-                result.timeline.append((time.perf_counter() - result.started, drag.cheap))
+                result.cheap_drags.append((model, time.perf_counter() - result.started, drag.cheap))
             if drag.first is not None:
                 result.first.append(drag.first)
             if drag.expensive is not None:
@@ -549,13 +550,16 @@ async def main_async(ns: argparse.Namespace) -> int:
                 f"  {name:18s} p50 {_pct(values, 0.5) * 1e3:6.0f} ms  p95 {_pct(values, 0.95) * 1e3:6.0f} ms  "
                 f"max {max(values, default=float('nan')) * 1e3:6.0f} ms"
             )
-        if len(load.cheap_by_model) > 1:
-            for model, values in sorted(load.cheap_by_model.items()):
+        if len(models) > 1:
+            for model in sorted(set(models)):
+                values = [v for m, _, v in load.cheap_drags if m == model]
                 print(f"  cheap views, {model:7s} p50 {_pct(values, 0.5) * 1e3:6.0f} ms  p95 "
                       f"{_pct(values, 0.95) * 1e3:6.0f} ms  ({len(values)} drags)")  # fmt: skip
-        if load.timeline:
-            span = max(t for t, _ in load.timeline)
-            windows = [[v for t, v in load.timeline if k * span / 6 <= t <= (k + 1) * span / 6] for k in range(6)]
+        if load.cheap_drags:
+            span = max(t for _, t, _ in load.cheap_drags)
+            windows: list[list[float]] = [[] for _ in range(6)]
+            for _, t, v in load.cheap_drags:
+                windows[min(5, int(6 * t / span))].append(v)
             p50s = " ".join(f"{_pct(w, 0.5) * 1e3:.0f}" if w else "-" for w in windows)
             print(f"  cheap views p50 in sixths of the load [ms]: {p50s}")
         print(f"  expensive views shed (superseded by the next drag): {load.shed} of {load.drags}")

@@ -363,9 +363,12 @@ class CardanPage(pn.viewable.Viewer):
             return
         self._busy(which, True)
 
+        def newest() -> bool:  # no newer request owns the view
+            return generation == self._generation[which]
+
         @batched  # the views' changes and the indicator's end in one message
         def finish(payload: Any, message: str) -> None:  # on the event loop with the document lock
-            if generation != self._generation[which]:  # a newer request owns the view
+            if not newest():
                 return
             if message:
                 self.problem = message
@@ -376,17 +379,17 @@ class CardanPage(pn.viewable.Viewer):
         async def job() -> None:
             if which == "squeeze":  # debounce: key presses fire value_throttled at every step
                 await asyncio.sleep(SETTLED_DELAY)
-                if generation != self._generation[which]:
+                if not newest():
                     return
-            async with self._lanes[which].turn(lambda: generation == self._generation[which]) as newest:
-                if not newest or not session_alive(doc):  # superseded meanwhile, or the browser left
+            async with self._lanes[which].turn(newest) as current:
+                if not current or not session_alive(doc):  # superseded meanwhile, or the browser left
                     return
                 payload, message = None, ""
                 try:  # in the server's shared compute pool, within its wall-time budget
                     payload = await run_within_budget(fn, settings)
                 except BudgetExceeded as exc:
                     message = str(exc)
-            if generation == self._generation[which]:  # dropped if the session was closed meanwhile
+            if newest():  # dropped if the session was closed meanwhile
                 apply_to_session(doc, finish, payload, message)
 
         pn.state.execute(job)
