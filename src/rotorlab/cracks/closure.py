@@ -141,6 +141,8 @@ def _root(abar: float, a: float, b: float, ga: float, gb: float, p4: float, p5: 
     """Illinois regula falsi for ``g = 0`` on ``[a, b]`` with ``g(a) g(b) < 0``."""
     side = 0
     for _ in range(_ILLINOIS_STEPS):
+        if gb == ga:  # both ends' values underflowed to one subnormal (|P5| ~ 1e-324): no secant, take the middle
+            return 0.5 * (a + b)
         c = (a * gb - b * ga) / (gb - ga)
         gc = _g(abar, c, p4, p5)
         if gc == 0.0 or abs(b - a) < 1e-13:
