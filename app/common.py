@@ -6,6 +6,7 @@
   says which and why. Nothing from the URL is evaluated.
 * :func:`download_buttons` offers the current result as CSV (one table, or a zip of one CSV per table), JSON
   (the parameters and every table) and the parameters as TOML, computed when the button is pressed.
+* :func:`sections` lays out a page's views as collapsible sections of which only the open ones are drawn.
 * :func:`to_toml` writes the nested mappings of a rotor or preset file (the standard library reads TOML but
   does not write it).
 """
@@ -26,6 +27,41 @@ import param
 
 #: A result as tables: table name -> column name (with its unit, e.g. ``"speed [rpm]"``) -> 1-D values.
 Tables = Mapping[str, Mapping[str, Any]]
+
+
+# -- layout --------------------------------------------------------------------------------------------------------
+def sections(*items: tuple[str, Any], open_at_start: Sequence[int] = (0,)) -> pmui.Column:
+    """A page's views as collapsible cards (title, body); a card closed at the start is drawn when first opened.
+
+    A closed card holds an empty column; opening it puts the body in (once: closing it again only hides it),
+    so the browser lays out and draws its plots then, from the data the view holds at that moment. Each card
+    shown at the start costs the browser its layout and first drawing: on this 2-core machine the de Laval page
+    was fully rendered 7.5 s after the request with its four view cards shown, 4.1 s with only the Campbell
+    card open (``benchmarks/bench_app_latency.py``, medians of three warm visits). The column is Bokeh's, not
+    pmui's: in panel-material-ui 0.16 a Bokeh figure put into a pmui column after the page is drawn fails to
+    lay out ("Cannot read properties of undefined (reading 'top_panel')"); so does ``pmui.Accordion(dynamic=
+    True)``, which would otherwise do this.
+    """
+    cards = []
+    for index, (title, body) in enumerate(items):
+        shown = index in open_at_start
+        box = pn.Column(body if shown else None, sizing_mode="stretch_width", margin=0)
+        if not shown:
+            box.clear()
+        card = pmui.Card(box, title=title, collapsible=True, collapsed=not shown, sizing_mode="stretch_width",
+                         margin=(5, 5), title_variant="h6")  # fmt: skip
+        if not shown:
+            card.param.watch(_filler(box, body), "collapsed")
+        cards.append(card)
+    return pmui.Column(*cards, sizing_mode="stretch_width", margin=0)
+
+
+def _filler(box: pn.Column, body: Any) -> Callable[[param.parameterized.Event], None]:
+    def fill(event: param.parameterized.Event) -> None:
+        if not event.new and not box.objects:
+            box.objects = [body]
+
+    return fill
 
 
 # -- URL state ---------------------------------------------------------------------------------------------------

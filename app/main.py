@@ -25,7 +25,7 @@ import param  # noqa: E402
 from panel.util import edit_readonly  # noqa: E402
 from panel_material_ui.template.base import Page  # noqa: E402
 
-from app.common import download_buttons, link_url  # noqa: E402
+from app.common import download_buttons, link_url, sections  # noqa: E402
 from app.forms import field_names  # noqa: E402
 from app.units import m_to_mm, rad_s_to_rpm  # noqa: E402
 from app.views.campbell import CampbellView, StabilityView, eigen_pair  # noqa: E402
@@ -44,13 +44,15 @@ INTRO = (
     "a slider is released."
 )
 ABOUT = """
-**How to use.** Pick a model in the sidebar; move a slider with the mouse, or click its thumb and use the arrow
-keys; the info icon of a control says what it does and its range. Cheap views (eigenvalues, forced response)
-follow a slider while it moves, the time response follows when it is released (busy indicator). *Presets*
-reproduce the paper's figures, with a caption. In a plot: drag to pan, scroll to zoom, click a legend entry to
-hide its curve; the toolbar's save button (the camera of the 3D view) exports a PNG, *Export* downloads the data
-(CSV, JSON) and the inputs (TOML). The address bar holds the model and every control: copy it to share the view.
-A value of a link that is not valid, or a result that could not be computed, is reported above the views.
+**How to use.** Pick a model in the sidebar; open a view's card with the arrow at its right (several can be open; a
+card is drawn when it is first opened, which keeps the first page quick). Move a slider with the mouse, or click
+its thumb and use the arrow keys; the info icon of a control says what it does and its range. Cheap views
+(eigenvalues, forced response) follow a slider while it moves, the time response follows when it is released (busy
+indicator). *Presets* reproduce the paper's figures, with a caption. In a plot: drag to pan, scroll to zoom, click
+a legend entry to hide its curve; the toolbar's save button (the camera of the 3D view) exports a PNG, *Export*
+downloads the data (CSV, JSON) and the inputs (TOML). The address bar holds the model and every control: copy it to
+share the view. A value of a link that is not valid, or a result that could not be computed, is reported above the
+views.
 """
 #: The models a user can pick, in the order shown; the key is also the ``model`` value of the URL query.
 #: A page is added with one entry here and one builder in PAGE_BUILDERS.
@@ -92,10 +94,12 @@ class DeLavalPage:
             self.status,
             pn.pane.Markdown(INTRO, sizing_mode="stretch_width"),
             _card("Presets: the figures of paper 000", presets, self.caption),
-            _card("Eigenvalues and stability (Campbell diagram)", self.campbell),
-            _card("Stability map over speed × crack depth", self.stability),
-            _card("Forced response: unbalance and disc weight", self.forced),
-            _card("Time response at the operating speed: orbit, 3D trajectory, spectrum", self.time),
+            sections(
+                ("Eigenvalues and stability (Campbell diagram)", self.campbell),
+                ("Stability map over speed × crack depth", self.stability),
+                ("Forced response: unbalance and disc weight", self.forced),
+                ("Time response at the operating speed: orbit, 3D trajectory, spectrum", self.time),
+            ),
             _card("Export", pn.pane.Markdown("The plotted data (CSV, one file per table in a zip; JSON with the "
                                              "parameters) and the inputs (TOML)."), exports),
             sizing_mode="stretch_width",
@@ -312,7 +316,7 @@ def create_app() -> Page:
         pn.state.location.sync(switcher.selector, {"value": "model"})
     css = (ASSETS / "css" / "app.css").read_text(encoding="utf-8")
     about = pmui.Card(pn.pane.Markdown(ABOUT, sizing_mode="stretch_width"), title="About / how to use",
-                      collapsed=False, sizing_mode="stretch_width", margin=(5, 5))  # fmt: skip
+                      collapsed=True, sizing_mode="stretch_width", margin=(5, 5))  # fmt: skip
     main = pmui.Column(about, switcher.main, sizing_mode="stretch_width", stylesheets=[css])
     page = Page(
         title=TITLE,

@@ -10,6 +10,8 @@ measures
   indicator, the Bokeh document idle (all views report they finished drawing), and nothing changed for a
   quiet window. The first visit of each model in the server process is *cold* (its page module imported, its
   caches empty); the later visits are reported apart, as *warm*;
+* **open every card**: the pages draw only their first view card at the start; from the clicks that open
+  the others to the page fully rendered again (the presses below are measured with every card open);
 * **slider -> plots updated**: a key press on a slider's thumb (Playwright ``press``: key down, then release)
   until the last data change of the visible plots has been painted, split into the *modal / steady* views
   (eigenvalues, Campbell, forced / Bode response, stability map) and the *transient* views (anything computed
@@ -219,6 +221,24 @@ def first_page(page: Any, url: str) -> float:
     """Seconds from goto to fully rendered (see the module docstring)."""
     start = time.time() * 1e3
     page.goto(url, timeout=PAGE_TIMEOUT * 1e3)
+    return _rendered(page, start, url)
+
+
+def open_cards(page: Any) -> float:
+    """Open every closed card, as a person exploring the page would; seconds until it is fully rendered again.
+
+    The pages draw only their first view card at the start (``app.common.sections``); the slider presses are
+    measured with every card open, as before the cards were drawn lazily.
+    """
+    start = time.time() * 1e3
+    closed = page.locator(".MuiCardHeader-root [aria-label='show more'][aria-expanded='false']")
+    while closed.count():
+        closed.first.click()
+        page.wait_for_timeout(100)  # the click's round trip re-renders the card
+    return _rendered(page, start, "the opened cards")
+
+
+def _rendered(page: Any, start: float, what: str) -> float:
     deadline = time.monotonic() + PAGE_TIMEOUT
     while time.monotonic() < deadline:
         s = _state(page)
@@ -228,7 +248,7 @@ def first_page(page: Any, url: str) -> float:
         if quiet and s["idleAt"] is not None and not s["busy"]:
             return (max(s["last"], s["idleAt"]) - start) / 1e3
         page.wait_for_timeout(100)
-    raise TimeoutError(f"{url} was not fully rendered within {PAGE_TIMEOUT} s")
+    raise TimeoutError(f"{what} was not fully rendered within {PAGE_TIMEOUT} s")
 
 
 def _direction(slider: Any, preferred: str, steps: int) -> str:
@@ -288,6 +308,7 @@ def measure_model(browser: Any, url: str, model: str, reps: int, quiet: float, s
     errors: list[str] = []
     context, page, seconds = _open(browser, url, model, errors)  # the first visit in this server process
     samples.add(model, "first page (cold)", seconds)
+    samples.add(model, "open every card", open_cards(page))
     for label in SLIDERS[model]:
         slider = page.get_by_role("slider", name=label)  # a case-insensitive substring of the label
         if slider.count() != 1:

@@ -345,6 +345,17 @@ class Session:
         self.unacked.add(message.header["msgid"])
         await message.send(self.wrapper)
 
+    def open_cards(self) -> int:
+        """Open every closed card of the page, as a student exploring it would; returns how many.
+
+        The pages draw only their first view card at the start (``app.common.sections``); the server puts a
+        card's views in when the card's ``collapsed`` turns False (sent by ``_document_patched``).
+        """
+        cards = [m for m in self.doc.models if "collapsed" in m.properties() and m.collapsed is True]
+        for card in cards:
+            card.collapsed = False
+        return len(cards)
+
     def slider(self, label: str) -> Any:
         try:
             return self.sliders[label]
@@ -448,6 +459,7 @@ async def _user(
             await session.open()
         finally:
             await opened.wait()  # the fixed time starts when every session is open (or failed to open)
+        session.open_cards()  # all views drawn: the load of the page before its cards were drawn lazily
         await asyncio.sleep(2.0 + rng.random())  # the first page's own computations
         stop = time.perf_counter() + duration
         while time.perf_counter() < stop and not session.closed:
@@ -497,6 +509,7 @@ async def open_close(server: Server, count: int, model: str) -> list[str]:
         session = Session(server.base, model)
         try:
             await session.open()
+            session.open_cards()  # every view's models made and released too
             await asyncio.sleep(1.0)
         except Exception as exc:
             errors.append(f"cycle {i}: {type(exc).__name__}: {exc}")

@@ -35,7 +35,7 @@ from app.cardan.forms import (
     form_values,
     load_figure_presets,
 )
-from app.common import download_buttons, link_url
+from app.common import download_buttons, link_url, sections
 from app.limits import BudgetExceeded, apply_to_session, run_within_budget, session_alive
 from app.units import m_to_mm, rad_s_to_rpm
 from app.updates import Lane, batched, busy_capable, set_busy
@@ -188,8 +188,8 @@ URL_PREFIX = "cd_"
 NO_PRESET = ""
 
 
-def _card(title: str, *body: Any) -> pmui.Card:
-    return pmui.Card(*body, title=title, collapsible=False, sizing_mode="stretch_width", margin=(5, 5))
+def _stack(*objects: Any) -> pmui.Column:
+    return pmui.Column(*objects, sizing_mode="stretch_width")
 
 
 def _clone(parameter: param.Parameter) -> param.Parameter:
@@ -472,25 +472,26 @@ class CardanPage(pn.viewable.Viewer):
             pn.pane.Markdown(INTRO, sizing_mode="stretch_width"),
             self.caption,
             *self._alerts(),
-            _card("Spectrum: compare with the healthy rotor and the other fluid state", compare,
-                  self._plot("spectrum"), pn.pane.Markdown(SPECTRUM_NOTE)),
-            _card("Time waveforms",
-                  pmui.Row(self._plot("lateral"), self._plot("torsion"), sizing_mode="stretch_width"),
-                  pn.pane.Markdown(WAVEFORM_NOTE)),
-            _card("Time-frequency: spectrogram and synchrosqueezing",
-                  pmui.Row(
-                      pmui.Column(self._plot("spectrogram"), pn.pane.Markdown(SPECTROGRAM_NOTE),
-                                  sizing_mode="stretch_width"),
-                      pmui.Column(self._squeeze_box, pn.pane.Markdown(SQUEEZE_NOTE), sizing_mode="stretch_width"),
-                      sizing_mode="stretch_width")),
-            _card("Orbit of the drive disc, with keyphasor marks",
-                  pmui.Row(self._plot("orbit", stretch=False), pn.pane.Markdown(ORBIT_NOTE),
-                           sizing_mode="stretch_width")),
-            _card("Full spectrum and 3D trajectory",
-                  pmui.Row(
-                      pmui.Column(self._plot("full"), pn.pane.Markdown(FULL_NOTE), sizing_mode="stretch_width"),
-                      pmui.Column(self.trajectory, pn.pane.Markdown(TRAJECTORY_NOTE), sizing_mode="stretch_width"),
-                      sizing_mode="stretch_width")),
+            sections(
+                ("Spectrum: compare with the healthy rotor and the other fluid state",
+                 _stack(compare, self._plot("spectrum"), pn.pane.Markdown(SPECTRUM_NOTE))),
+                ("Time waveforms",
+                 _stack(pmui.Row(self._plot("lateral"), self._plot("torsion"), sizing_mode="stretch_width"),
+                        pn.pane.Markdown(WAVEFORM_NOTE))),
+                ("Time-frequency: spectrogram and synchrosqueezing",
+                 pmui.Row(
+                     _stack(self._plot("spectrogram"), pn.pane.Markdown(SPECTROGRAM_NOTE)),
+                     _stack(self._squeeze_box, pn.pane.Markdown(SQUEEZE_NOTE)),
+                     sizing_mode="stretch_width")),
+                ("Orbit of the drive disc, with keyphasor marks",
+                 pmui.Row(self._plot("orbit", stretch=False), pn.pane.Markdown(ORBIT_NOTE),
+                          sizing_mode="stretch_width")),
+                ("Full spectrum and 3D trajectory",
+                 pmui.Row(
+                     _stack(self._plot("full"), pn.pane.Markdown(FULL_NOTE)),
+                     _stack(self.trajectory, pn.pane.Markdown(TRAJECTORY_NOTE)),
+                     sizing_mode="stretch_width")),
+            ),
             sizing_mode="stretch_width",
         )  # fmt: skip
 

@@ -26,7 +26,7 @@ import panel_material_ui as pmui
 import param
 from panel_material_ui.template.base import Page
 
-from app.common import download_buttons, link_url
+from app.common import download_buttons, link_url, sections
 from app.fe import analysis_plots, compute, live, notes, plots, state
 from app.fe import runup_views as rv
 from app.fe.forms import FERotorForm, FESettings, preset_label
@@ -507,17 +507,15 @@ class FERotorPage(pn.viewable.Viewer):
             pn.pane.Markdown(notes.INTRO, sizing_mode="stretch_width"),
             self.caption,
             pn.pane.Markdown(self.form.param.preset.rx.pipe(lambda p: f"**Rotor:** {preset_label(p)}")),
-            _card("Campbell diagram: natural frequencies, critical speeds, stability", campbell),
-            _card("Unbalance response (Bode)", bode),
-            _card("Run-up through the critical speed", self._runup_box),
-            _card("Run-up analysis: spectrogram, order tracking, waterfall, full spectrum, orbit", self._analysis_box),
-            _card("Floquet stability over speed and crack depth", self._stability_box),
+            sections(
+                ("Campbell diagram: natural frequencies, critical speeds, stability", campbell),
+                ("Unbalance response (Bode)", bode),
+                ("Run-up through the critical speed", self._runup_box),
+                ("Run-up analysis: spectrogram, order tracking, waterfall, full spectrum, orbit", self._analysis_box),
+                ("Floquet stability over speed and crack depth", self._stability_box),
+            ),
             sizing_mode="stretch_width",
         )
-
-
-def _card(title: str, body: Any) -> pmui.Card:
-    return pmui.Card(body, title=title, collapsible=False, sizing_mode="stretch_width", margin=(5, 5))
 
 
 def create_fe_app() -> Page:

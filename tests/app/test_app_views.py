@@ -112,19 +112,30 @@ def test_stability_view_moves_its_depth_line_and_computes_the_map_in_line_withou
     np.testing.assert_array_equal(view.sources["depth"].data["stability_depth"], [0.2, 0.2])
 
 
+def _columns_and_models(page: pmui.Page) -> tuple[set[str], list[object]]:
+    root = page.get_root()  # the whole Bokeh model tree, as a served session would get it
+    models = list(root.references())
+    sources = [m for m in models if type(m).__name__ == "ColumnDataSource"]
+    return {name for source in sources for name in source.data}, models
+
+
 def test_create_app_builds_the_page_with_every_view() -> None:
     page = main.create_app()
     assert isinstance(page, pmui.Page)
     labels = {w.label for obj in page.sidebar for w in obj.select(pmui.FloatSlider)}
     assert "crack depth a/D [-]" in labels
-    root = page.get_root()  # the whole Bokeh model tree, as a served session would get it
-    models = list(root.references())
-    sources = [m for m in models if type(m).__name__ == "ColumnDataSource"]
-    columns = {name for source in sources for name in source.data}
+    columns, models = _columns_and_models(page)
+    assert "campbell_frequency" in columns  # the card open at the start...
+    later = {"forced_amplitude", "orbit_x", "spectrum_amplitude", "spectrogram_db", "stability_growth"}
+    assert not later & columns  # ...the closed ones are not drawn yet
+    assert not any(type(m).__name__ == "PlotlyPlot" for m in models)
+    closed = [card for card in page.main[0].select(pmui.Card) if card.collapsed]
+    assert len(closed) >= 4  # About, stability map, forced response, time response
+    for card in closed:
+        card.collapsed = False  # what the card's arrow does in the browser
+    columns, models = _columns_and_models(page)
     # Every view's own column names reach the page, which the browser tests and the benchmark rely on.
-    expected = {"campbell_frequency", "forced_amplitude", "orbit_x", "spectrum_amplitude", "spectrogram_db",
-                "stability_growth"}  # fmt: skip
-    assert expected <= columns
+    assert later | {"campbell_frequency"} <= columns
     assert any(type(m).__name__ == "PlotlyPlot" for m in models)  # the 3D trajectory
     pn.state.reset()
 

@@ -12,6 +12,7 @@ from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
+from _cards import open_cards
 from app.updates import BUSY_SELECTOR
 from playwright.sync_api import Browser, ConsoleMessage, Error, FloatRect, Locator, Page, ViewportSize, expect
 
@@ -40,6 +41,8 @@ CAMPBELL = f"""() => {_MODELS}
 TRAJECTORY_Z = f"""() => {{
     const plot = {_MODELS}.find(m => m.type === 'panel.models.plotly.PlotlyPlot');
     return plot && plot.data_sources.length ? {_FLAT}(plot.data_sources[0].data.z) : [] }}"""
+#: The card of the time response (orbit, 3D trajectory, spectrum): closed at the start.
+TIME_CARD = "Time response at the operating speed"
 #: Ready: the data are in the page and every view has finished drawing (Bokeh's document is idle): a mouse drag
 #: sent while the browser is still busy drawing the first page can be lost.
 READY = f"""() => window.Bokeh && Bokeh.documents.length > 0
@@ -73,6 +76,7 @@ def test_crack_slider_updates_campbell_and_trajectory(
     page.on("pageerror", lambda error: page_errors.append(error))
 
     page.goto(served_app)
+    open_cards(page, TIME_CARD)
     page.wait_for_function(READY, timeout=RENDER_TIMEOUT_MS)
     slider = page.get_by_role("slider", name="crack depth a/D [-]")
     expect(slider).to_have_attribute("aria-valuetext", "0.50", timeout=RENDER_TIMEOUT_MS)
@@ -127,6 +131,7 @@ DRAG_SETTLE_MS = 2000
 
 def test_drag_updates_live_views_and_time_response_on_release(page: Page, served_app: str) -> None:
     page.goto(served_app)
+    open_cards(page, TIME_CARD)
     page.wait_for_function(READY, timeout=RENDER_TIMEOUT_MS)
     slider = page.get_by_role("slider", name="crack depth a/D [-]")
     expect(slider).to_have_attribute("aria-valuetext", "0.50", timeout=RENDER_TIMEOUT_MS)
@@ -160,6 +165,7 @@ MIN_ROTATION = 0.1
 
 def test_rotated_3d_camera_survives_a_data_update(page: Page, served_app: str) -> None:
     page.goto(served_app)
+    open_cards(page, TIME_CARD)
     page.wait_for_function(READY, timeout=RENDER_TIMEOUT_MS)
     plot = page.locator(".js-plotly-plot").first  # Plotly's graph div, inside Panel's shadow root
     plot.scroll_into_view_if_needed()
@@ -194,6 +200,7 @@ def _save_screenshot(browser: Browser, url: str) -> None:
     try:
         page = context.new_page()
         page.goto(url)
+        open_cards(page, TIME_CARD)
         page.wait_for_function(READY, timeout=RENDER_TIMEOUT_MS)
         # Playwright's CSS locators pierce Panel's shadow roots: wait for the drawn 3D scene and no spinner.
         expect(page.locator(".js-plotly-plot .gl-container canvas").first).to_be_visible(timeout=RENDER_TIMEOUT_MS)

@@ -12,6 +12,7 @@ import logging
 from collections.abc import Iterator
 
 import pytest
+from _cards import ALL, open_cards
 from playwright.sync_api import Browser, ConsoleMessage, Error, Page, expect
 
 pytestmark = pytest.mark.ui
@@ -56,6 +57,7 @@ def watched(browser: Browser, served_app: str) -> Iterator[tuple[Page, list[str]
     page.on("console", lambda m: problems.append(f"console: {m.text}") if m.type == "error" else None)
     page.on("pageerror", lambda e: problems.append(f"page: {e}"))
     page.goto(served_app + QUERY)
+    open_cards(page, ALL)
     page.wait_for_function(READY, timeout=TIMEOUT_MS)
     yield page, problems, handler
     context.close()

@@ -9,6 +9,7 @@ import zipfile
 from collections.abc import Iterator
 
 import pytest
+from _cards import open_cards
 from _serving import serve
 from app.updates import BUSY_SELECTOR
 from playwright.sync_api import ConsoleMessage, Error, Page, expect
@@ -80,6 +81,7 @@ def test_url_state_is_applied_and_a_bad_value_shows_the_alert(page: Page, served
     link = "?fe_crack_depth=0.2&fe_support_damping=9999&fe_orbit_filter=2X&fe_acceleration=300"
     page.goto(served_fe + link, timeout=RENDER_TIMEOUT_MS)
     page.wait_for_function(READY, timeout=RENDER_TIMEOUT_MS)
+    open_cards(page, "Run-up analysis")
     depth = page.get_by_role("slider", name="crack depth a/D [-]")
     expect(depth).to_have_attribute("aria-valuetext", re.compile(r"^0\.20?$"), timeout=RENDER_TIMEOUT_MS)
     alert = page.get_by_text("Some values in the link were not valid")
@@ -111,6 +113,7 @@ def test_slider_upload_and_download_on_one_page(page: Page, served_fe: str) -> N
     try:
         page.goto(served_fe, timeout=RENDER_TIMEOUT_MS)
         page.wait_for_function(READY, timeout=RENDER_TIMEOUT_MS)
+        open_cards(page, "Run-up through the critical speed")
         slider = page.get_by_role("slider", name=SLIDER)
         expect(slider).to_have_attribute("aria-valuetext", re.compile(r"^5(\.00?)?$"), timeout=RENDER_TIMEOUT_MS)
         before = page.evaluate(CAMPBELL)
