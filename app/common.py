@@ -25,6 +25,8 @@ import panel as pn
 import panel_material_ui as pmui
 import param
 
+from app.updates import Deferrable
+
 #: A result as tables: table name -> column name (with its unit, e.g. ``"speed [rpm]"``) -> 1-D values.
 Tables = Mapping[str, Mapping[str, Any]]
 
@@ -40,7 +42,8 @@ def sections(*items: tuple[str, Any], open_at_start: Sequence[int] = (0,)) -> pm
     card open (``benchmarks/bench_app_latency.py``, medians of three warm visits). The column is Bokeh's, not
     pmui's: in panel-material-ui 0.16 a Bokeh figure put into a pmui column after the page is drawn fails to
     lay out ("Cannot read properties of undefined (reading 'top_panel')"); so does ``pmui.Accordion(dynamic=
-    True)``, which would otherwise do this.
+    True)``, which would otherwise do this. A body that is an :class:`app.updates.Deferrable` view is held while
+    its card was never opened (it skips its computations) and revealed just before it is put in.
     """
     cards = []
     for index, (title, body) in enumerate(items):
@@ -51,6 +54,8 @@ def sections(*items: tuple[str, Any], open_at_start: Sequence[int] = (0,)) -> pm
         card = pmui.Card(box, title=title, collapsible=True, collapsed=not shown, sizing_mode="stretch_width",
                          margin=(5, 5), title_variant="h6")  # fmt: skip
         if not shown:
+            if isinstance(body, Deferrable):
+                body.hold()  # not drawn: no need to compute it at every change until it is
             card.param.watch(_filler(box, body), "collapsed")
         cards.append(card)
     return pmui.Column(*cards, sizing_mode="stretch_width", margin=0)
@@ -59,6 +64,8 @@ def sections(*items: tuple[str, Any], open_at_start: Sequence[int] = (0,)) -> pm
 def _filler(box: pn.Column, body: Any) -> Callable[[param.parameterized.Event], None]:
     def fill(event: param.parameterized.Event) -> None:
         if not event.new and not box.objects:
+            if isinstance(body, Deferrable):
+                body.reveal()  # its figures catch up with the controls before they are drawn
             box.objects = [body]
 
     return fill

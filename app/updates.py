@@ -15,6 +15,9 @@ Two costs dominated a slider step in the browser (measured with Chromium's profi
 
 With both, a de Laval crack-depth step went from 630 ms to 220 ms (modal / steady views painted) and from
 680 ms to 430 ms (transient views) on this machine.
+
+A view in a card that has not been opened yet (``app.common.sections``) is not drawn; :class:`Deferrable` and
+:func:`deferred_while_hidden` let it skip its updates until then and catch up once when it is revealed.
 """
 
 from __future__ import annotations
@@ -117,6 +120,41 @@ def coalesced(method: Callable[..., None]) -> Callable[..., None]:
             doc.add_next_tick_callback(run)
         except (AttributeError, RuntimeError):  # the session is being destroyed: nothing to update
             setattr(self, flag, False)
+
+    return wrapper
+
+
+class Deferrable:
+    """A view that can be held while it is not drawn: ``hold()`` it, and its :func:`deferred_while_hidden`
+    updates only note that they are due; ``reveal()`` runs the newest one. Not held, it updates as before."""
+
+    _held = False
+    _due = False
+
+    def hold(self) -> None:
+        """Skip updates from now on until :meth:`reveal` (its card is closed and was never opened)."""
+        self._held = True
+
+    def reveal(self) -> None:
+        """Update now if an update was skipped while held, and from now on at every change."""
+        self._held = False
+        if self._due:
+            self._due = False
+            self.catch_up()
+
+    def catch_up(self) -> None:  # pragma: no cover - every Deferrable view names its update
+        raise NotImplementedError
+
+
+def deferred_while_hidden(method: Callable[..., None]) -> Callable[..., None]:
+    """Decorate a :class:`Deferrable` view's update: while the view is held, a call only marks it due."""
+
+    @functools.wraps(method)
+    def wrapper(self: Any, *args: Any, **kwargs: Any) -> None:
+        if self._held:
+            self._due = True
+            return
+        method(self, *args, **kwargs)
 
     return wrapper
 

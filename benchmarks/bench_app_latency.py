@@ -303,12 +303,15 @@ def _open(browser: Any, url: str, model: str, errors: list[str]) -> tuple[Any, A
     return context, page, first_page(page, f"{url}?model={model}")
 
 
-def measure_model(browser: Any, url: str, model: str, reps: int, quiet: float, samples: Samples) -> None:
+def measure_model(
+    browser: Any, url: str, model: str, reps: int, quiet: float, samples: Samples, as_loaded: bool = False
+) -> None:
     """Cold first page and the slider presses, then a second (warm) first page, into ``samples``."""
     errors: list[str] = []
     context, page, seconds = _open(browser, url, model, errors)  # the first visit in this server process
     samples.add(model, "first page (cold)", seconds)
-    samples.add(model, "open every card", open_cards(page))
+    if not as_loaded:
+        samples.add(model, "open every card", open_cards(page))
     for label in SLIDERS[model]:
         slider = page.get_by_role("slider", name=label)  # a case-insensitive substring of the label
         if slider.count() != 1:
@@ -359,6 +362,11 @@ def main() -> None:
     parser.add_argument("--reps", type=int, default=7, help="measured presses per slider (after one warm-up)")
     parser.add_argument("--models", default="delaval,fe,cardan", help="comma-separated model keys")
     parser.add_argument("--quiet", type=float, default=QUIET, help="shortest quiet window after an update [s]")
+    parser.add_argument(
+        "--as-loaded",
+        action="store_true",
+        help="move the sliders with only the cards open at the start (default: every card open)",
+    )
     parser.add_argument("--budget", type=float, default=900.0, help="stop after this many seconds [s]")
     args = parser.parse_args()
     from playwright.sync_api import Error as PlaywrightError
@@ -381,7 +389,7 @@ def main() -> None:
                     continue
                 t0 = time.monotonic()
                 try:
-                    measure_model(browser, url, model, args.reps, args.quiet, samples)
+                    measure_model(browser, url, model, args.reps, args.quiet, samples, args.as_loaded)
                 except (TimeoutError, PlaywrightError) as exc:  # reported; the other models are still measured
                     print(f"  {model}: {exc}", file=sys.stderr, flush=True)
                     continue

@@ -17,7 +17,16 @@ import panel_material_ui as pmui
 from app import compute, plots
 from app.forms import DeLavalForm, RunForm, RunSettings
 from app.units import rad_s_to_rpm
-from app.updates import Lane, batched, busy_capable, coalesced, compute_in_worker, set_busy
+from app.updates import (
+    Deferrable,
+    Lane,
+    batched,
+    busy_capable,
+    coalesced,
+    compute_in_worker,
+    deferred_while_hidden,
+    set_busy,
+)
 from app.views.status import StatusArea
 from rotorlab.analyses.delaval import DeLavalEigenResult
 from rotorlab.models.delaval import DeLavalRotor
@@ -67,7 +76,7 @@ def eigen_pair(rotor: DeLavalRotor, run: RunSettings) -> tuple[DeLavalEigenResul
     return compute.eigen(rotor, run), healthy
 
 
-class CampbellView(pn.viewable.Viewer):
+class CampbellView(pn.viewable.Viewer, Deferrable):
     """Eigenvalues vs speed for the rotor and sweep of two forms; cheap, so it follows every slider step."""
 
     def __init__(self, *, rotor: DeLavalForm, run: RunForm, status: StatusArea | None = None, **params: Any) -> None:
@@ -86,6 +95,7 @@ class CampbellView(pn.viewable.Viewer):
         """The eigenvalue results for the forms' current values (cracked, healthy or None)."""
         return eigen_pair(self.rotor.to_params(), self.run.current_settings())
 
+    @deferred_while_hidden
     @coalesced
     @batched
     def update(self, *_: Any) -> None:
@@ -103,6 +113,9 @@ class CampbellView(pn.viewable.Viewer):
         plots.set_campbell_ranges(self.figure, eig)
         self.text.object = campbell_readout(eig, healthy)
 
+    def catch_up(self) -> None:
+        self.update()
+
     def __panel__(self) -> pn.viewable.Viewable:
         return pmui.Column(
             pn.pane.Bokeh(self.figure, sizing_mode="stretch_width", name="campbell"),
@@ -112,7 +125,7 @@ class CampbellView(pn.viewable.Viewer):
         )
 
 
-class StabilityView(pn.viewable.Viewer):
+class StabilityView(pn.viewable.Viewer, Deferrable):
     """The stability map over speed x crack depth: computed off the event loop, newest request wins."""
 
     def __init__(self, *, rotor: DeLavalForm, run: RunForm, status: StatusArea | None = None, **params: Any) -> None:
@@ -138,6 +151,7 @@ class StabilityView(pn.viewable.Viewer):
         run = self.run.current_settings()
         return (self.rotor.damping_ratio, run.speed_min, run.speed_max)
 
+    @deferred_while_hidden
     @coalesced
     @batched
     def update(self, *_: Any) -> None:
@@ -157,6 +171,9 @@ class StabilityView(pn.viewable.Viewer):
         set_busy(self.box, True)
         compute_in_worker(doc, compute.stability_map, (rotor, run), self._show, lambda: generation == self._generation,
                           self._lane)  # fmt: skip
+
+    def catch_up(self) -> None:
+        self.update()
 
     @batched
     def _show(self, smap: plots.StabilityMap | Exception) -> None:

@@ -9,7 +9,7 @@ import panel_material_ui as pmui
 
 from app import compute, plots
 from app.forms import DeLavalForm, RunForm, RunSettings
-from app.updates import batched, coalesced
+from app.updates import Deferrable, batched, coalesced, deferred_while_hidden
 from app.views.status import StatusArea
 from rotorlab.analyses.delaval import DeLavalForcedResult
 from rotorlab.models.delaval import DeLavalRotor
@@ -32,7 +32,7 @@ def forced_pair(rotor: DeLavalRotor, run: RunSettings) -> tuple[DeLavalForcedRes
     return compute.forced(rotor, run), healthy
 
 
-class ForcedResponseView(pn.viewable.Viewer):
+class ForcedResponseView(pn.viewable.Viewer, Deferrable):
     """Forced-response curves (xi, eta, u) over the sweep; cheap, so it follows every slider step."""
 
     def __init__(self, *, rotor: DeLavalForm, run: RunForm, status: StatusArea | None = None, **params: Any) -> None:
@@ -56,6 +56,7 @@ class ForcedResponseView(pn.viewable.Viewer):
         fr, healthy = self.results()
         return plots.forced_data(fr, component, healthy)
 
+    @deferred_while_hidden
     @coalesced
     @batched
     def update(self, *_: Any) -> None:
@@ -68,6 +69,9 @@ class ForcedResponseView(pn.viewable.Viewer):
         self.status.clear("Forced response")
         for i, src in enumerate(self.sources):
             plots.update(src, plots.forced_data(fr, i, healthy))
+
+    def catch_up(self) -> None:
+        self.update()
 
     def __panel__(self) -> pn.viewable.Viewable:
         row = pmui.Row(*[pn.pane.Bokeh(f, sizing_mode="stretch_width") for f in self.figures],

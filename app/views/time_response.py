@@ -18,7 +18,7 @@ import panel_material_ui as pmui
 from app import compute, plots
 from app.forms import DeLavalForm, RunForm, RunSettings
 from app.units import m_to_mm, rad_s_to_rpm
-from app.updates import Lane, batched, busy_capable, compute_in_worker, set_busy
+from app.updates import Deferrable, Lane, batched, busy_capable, compute_in_worker, deferred_while_hidden, set_busy
 from app.views.status import StatusArea
 from rotorlab.analyses.delaval import DeLavalTimeResult
 from rotorlab.models.delaval import DeLavalRotor
@@ -95,7 +95,7 @@ def time_readout(res: TimeResults) -> str:
     return line
 
 
-class TimeResponseView(pn.viewable.Viewer):
+class TimeResponseView(pn.viewable.Viewer, Deferrable):
     """Orbit, 3D trajectory, spectrum and spectrogram; bound to the *settled* forms, computed off the loop."""
 
     def __init__(self, *, rotor: DeLavalForm, run: RunForm, status: StatusArea | None = None, **params: Any) -> None:
@@ -124,6 +124,7 @@ class TimeResponseView(pn.viewable.Viewer):
         """The time results for the forms' current values."""
         return time_results(self.rotor.to_params(), self.run.current_settings())
 
+    @deferred_while_hidden
     def request(self, *_: Any) -> None:
         """Recompute off the event loop (in-line without a server session); the newest request wins."""
         self._generation += 1
@@ -136,6 +137,9 @@ class TimeResponseView(pn.viewable.Viewer):
         cracked = rotor.crack_depth > 0.0
         compute_in_worker(doc, time_results, (rotor, run), lambda res: self._show(res, cracked),
                           lambda: generation == self._generation, self._lane)  # fmt: skip
+
+    def catch_up(self) -> None:
+        self.request()
 
     def _compute_and_show(self, rotor: DeLavalRotor, run: RunSettings) -> None:
         try:

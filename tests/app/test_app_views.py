@@ -203,3 +203,32 @@ def test_a_result_that_is_not_finite_is_not_plotted_but_reported(monkeypatch: py
     view.request()
     assert status.alert.visible and "not finite" in status.messages["Time response"]
     np.testing.assert_array_equal(view.orbit_sources["steady"].data["orbit_x"], before["orbit_x"])  # kept
+
+
+def test_a_view_in_a_closed_card_waits_until_the_card_is_opened_then_catches_up() -> None:
+    page = main.DeLavalPage()
+    forced, campbell = page.forced, page.campbell
+
+    def shown() -> np.ndarray:  # the forced-response curve the view holds
+        return np.array(forced.sources[0]["unbalance"].data["forced_amplitude"], dtype=float)
+
+    def fresh() -> np.ndarray:  # the curve for the controls' current values
+        return np.array(forced.data(0)["unbalance"]["forced_amplitude"], dtype=float)
+
+    def whirl() -> np.ndarray:
+        return np.nan_to_num(np.array(campbell.sources["whirl"].data["campbell_frequency"], dtype=float))
+
+    forced_before, campbell_before = shown(), whirl()
+    page.controls.rotor.crack_depth = 0.3  # a change while the forced-response card was never opened...
+    after = whirl()
+    assert after.shape != campbell_before.shape or not np.allclose(after, campbell_before)  # ...the open card follows
+    np.testing.assert_array_equal(shown(), forced_before)  # ...this one waits
+    card = next(c for c in page.main.select(pmui.Card) if c.title.startswith("Forced response"))
+    assert card.collapsed and not card.objects[0].objects  # not drawn: its column is empty
+    card.collapsed = False  # opened: the view catches up with the controls, then its plots are put in
+    assert len(card.objects[0].objects) == 1  # the view (as its layout)
+    np.testing.assert_allclose(shown(), fresh())
+    assert not np.allclose(shown(), forced_before)
+    page.controls.rotor.crack_depth = 0.4  # open from now on (closing it only hides it): follows every change
+    np.testing.assert_allclose(shown(), fresh())
+    pn.state.reset()
