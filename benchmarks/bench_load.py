@@ -214,6 +214,8 @@ class Session:
     closed: bool = False
     #: Ids of the client's messages the server has not acknowledged yet (it replies OK to each PATCH-DOC).
     unacked: set[str] = field(default_factory=set)
+    #: When the last PATCH-DOC arrived [s] (perf_counter).
+    last_patch: float = 0.0
     sliders: dict[str, Any] = field(default_factory=dict)
     groups: dict[str, str] = field(default_factory=dict)
 
@@ -299,6 +301,7 @@ class Session:
             while True:
                 message = await self._message()
                 if message.msgtype == "PATCH-DOC":
+                    self.last_patch = time.perf_counter()
                     self._patch(message)
                 elif message.msgtype == "OK":
                     self.unacked.discard(message.header.get("reqid", ""))
@@ -355,6 +358,15 @@ class Session:
         for card in cards:
             card.collapsed = False
         return len(cards)
+
+    async def settle(self, quiet: float = 1.0, timeout: float = 120.0) -> None:
+        """Wait until the server has acknowledged every message and sent nothing for ``quiet`` seconds."""
+        deadline = time.perf_counter() + timeout
+        await asyncio.sleep(quiet)  # the changes just made are still on their way out
+        while time.perf_counter() < deadline and not self.closed:
+            if not self.unacked and time.perf_counter() - self.last_patch > quiet:
+                return
+            await asyncio.sleep(0.05)
 
     def slider(self, label: str) -> Any:
         try:
@@ -457,9 +469,11 @@ async def _user(
     try:
         try:
             await session.open()
+            session.open_cards()  # all views drawn, as the pages were before they drew their cards lazily...
+            await session.settle()  # ...and in place before the fixed time starts, as the first page was
         finally:
-            await opened.wait()  # the fixed time starts when every session is open (or failed to open)
-        session.open_cards()  # all views drawn: the load of the page before its cards were drawn lazily
+            if await opened.wait() == 0:  # the fixed time starts when every session is open (or failed to)
+                result.started = time.perf_counter()
         await asyncio.sleep(2.0 + rng.random())  # the first page's own computations
         stop = time.perf_counter() + duration
         while time.perf_counter() < stop and not session.closed:
@@ -556,7 +570,8 @@ async def main_async(ns: argparse.Namespace) -> int:
         n = len(load.cheap)
         peak = max((r for _, r in load.rss), default=0)
         print(f"\nload: {ns.sessions} sessions ({','.join(models)}) x {ns.duration:.0f} s; {load.drags} drags in "
-              f"{wall:.0f} s (think {THINK[0]:g}-{THINK[1]:g} s)")  # fmt: skip
+              f"{t0 + wall - load.started:.0f} s (think {THINK[0]:g}-{THINK[1]:g} s), after "
+              f"{load.started - t0:.0f} s opening the sessions and their cards")  # fmt: skip
         groups = (("cheap views", load.cheap), ("expensive views", load.expensive), ("first plot data", load.first))
         for name, values in groups:
             print(
