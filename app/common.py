@@ -39,18 +39,18 @@ def sections(*items: tuple[str, Any], open_at_start: Sequence[int] = (0,)) -> pm
     so the browser lays out and draws its plots then, from the data the view holds at that moment. Each card
     shown at the start costs the browser its layout and first drawing: on this 2-core machine the de Laval page
     was fully rendered 7.5 s after the request with its four view cards shown, 4.1 s with only the Campbell
-    card open (``benchmarks/bench_app_latency.py``, medians of three warm visits). The column is Bokeh's, not
+    card open (``benchmarks/bench_app_latency.py``, medians of three warm visits; the README has the latest). The
+    column is Bokeh's, not
     pmui's: in panel-material-ui 0.16 a Bokeh figure put into a pmui column after the page is drawn fails to
     lay out ("Cannot read properties of undefined (reading 'top_panel')"); so does ``pmui.Accordion(dynamic=
     True)``, which would otherwise do this. A body that is an :class:`app.updates.Deferrable` view is held while
-    its card was never opened (it skips its computations) and revealed just before it is put in.
+    its card was never opened (it skips its updates after the page is built; its first result is computed with
+    the page) and revealed just before it is put in.
     """
     cards = []
     for index, (title, body) in enumerate(items):
         shown = index in open_at_start
-        box = pn.Column(body if shown else None, sizing_mode="stretch_width", margin=0)
-        if not shown:
-            box.clear()
+        box = pn.Column(*([body] if shown else []), sizing_mode="stretch_width", margin=0)
         card = pmui.Card(box, title=title, collapsible=True, collapsed=not shown, sizing_mode="stretch_width",
                          margin=(5, 5), title_variant="h6")  # fmt: skip
         if not shown:
@@ -64,9 +64,11 @@ def sections(*items: tuple[str, Any], open_at_start: Sequence[int] = (0,)) -> pm
 def _filler(box: pn.Column, body: Any) -> Callable[[param.parameterized.Event], None]:
     def fill(event: param.parameterized.Event) -> None:
         if not event.new and not box.objects:
-            if isinstance(body, Deferrable):
-                body.reveal()  # its figures catch up with the controls before they are drawn
-            box.objects = [body]
+            try:
+                if isinstance(body, Deferrable):
+                    body.reveal()  # its figures catch up with the controls before they are drawn
+            finally:
+                box.objects = [body]  # drawn even if the catch-up failed (the view reports why)
 
     return fill
 

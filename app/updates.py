@@ -126,7 +126,8 @@ def coalesced(method: Callable[..., None]) -> Callable[..., None]:
 
 class Deferrable:
     """A view that can be held while it is not drawn: ``hold()`` it, and its :func:`deferred_while_hidden`
-    updates only note that they are due; ``reveal()`` runs the newest one. Not held, it updates as before."""
+    updates only note that they are due; ``reveal()`` then runs :meth:`catch_up` once (if one was due). Not
+    held, it updates as before. An error of a held view is reported when it catches up."""
 
     _held = False
     _due = False

@@ -232,9 +232,14 @@ def open_cards(page: Any) -> float:
     """
     start = time.time() * 1e3
     closed = page.locator(".MuiCardHeader-root [aria-label='show more'][aria-expanded='false']")
-    while closed.count():
+    count = closed.count()
+    if count == 0:
+        raise RuntimeError("no closed card to open (has pmui renamed the arrow's label?)")
+    for _ in range(count):
         closed.first.click()
         page.wait_for_timeout(100)  # the click's round trip re-renders the card
+    if closed.count():
+        raise RuntimeError(f"{closed.count()} cards stayed closed")
     return _rendered(page, start, "the opened cards")
 
 

@@ -7,12 +7,13 @@ What it does (loopback only, bounded in count and time, stops by itself):
 
 1. Serves the app through ``app/server.py`` (the one way to serve: same options as the container) in a
    subprocess on a free port of 127.0.0.1, in its own process group, stopped at the end whatever happens.
-2. Opens ``--sessions`` sessions at once and, in each, lets a simulated student work for ``--duration``
-   seconds (the load model below). Per change it records the latency from the release of the slider to the
-   last plot-data patch of each view group: *cheap* views (those that follow every slider step: eigenvalues,
-   forced response, the Cardan live views) and *expensive* ones (those that follow the release,
-   ``value_throttled``, or a slower worker job: stability map, time response, synchrosqueezing, the 3D views,
-   the FE run-up analyses), and to the first patch.
+2. Opens ``--sessions`` sessions at once, opens every card of each page (the pages draw only their first card at
+   the start) and waits until the server has acknowledged that and sent nothing for 1 s; then, in each, lets a
+   simulated student work for ``--duration`` seconds (the load model below). Per change it records the latency from
+   the release of the slider to the last plot-data patch of each view group: *cheap* views (those that follow every
+   slider step: eigenvalues, forced response, the Cardan live views) and *expensive* ones (those that follow the
+   release, ``value_throttled``, or a slower worker job: stability map, time response, synchrosqueezing, the 3D
+   views, the FE run-up analyses), and to the first patch.
 3. Opens and closes ``--cycles`` sessions (10 at a time), waits until the server has destroyed them, and
    compares the server's resident memory with its value before those cycles: within 10 % means no leak.
 4. Prints p50/p95/max latency, updates, errors (client: a failed connection or an update that never came;
@@ -367,6 +368,7 @@ class Session:
             if not self.unacked and time.perf_counter() - self.last_patch > quiet:
                 return
             await asyncio.sleep(0.05)
+        raise TimeoutError(f"the {self.model} page did not settle within {timeout:.0f} s")
 
     def slider(self, label: str) -> Any:
         try:
@@ -469,7 +471,8 @@ async def _user(
     try:
         try:
             await session.open()
-            session.open_cards()  # all views drawn, as the pages were before they drew their cards lazily...
+            if not session.open_cards():  # all views drawn, as before the pages drew their cards lazily...
+                result.errors.append(f"session {index}: no closed card found to open")
             await session.settle()  # ...and in place before the fixed time starts, as the first page was
         finally:
             if await opened.wait() == 0:  # the fixed time starts when every session is open (or failed to)

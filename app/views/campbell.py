@@ -95,10 +95,7 @@ class CampbellView(pn.viewable.Viewer, Deferrable):
         """The eigenvalue results for the forms' current values (cracked, healthy or None)."""
         return eigen_pair(self.rotor.to_params(), self.run.current_settings())
 
-    @deferred_while_hidden
-    @coalesced
-    @batched
-    def update(self, *_: Any) -> None:
+    def _refresh(self, *_: Any) -> None:
         """Recompute and patch the plot data (a message instead if a result is not finite)."""
         try:
             eig, healthy = self.results()
@@ -113,8 +110,10 @@ class CampbellView(pn.viewable.Viewer, Deferrable):
         plots.set_campbell_ranges(self.figure, eig)
         self.text.object = campbell_readout(eig, healthy)
 
+    update = deferred_while_hidden(coalesced(batched(_refresh)))
+
     def catch_up(self) -> None:
-        self.update()
+        self._refresh()  # at once: the plots are drawn right after, they must hold the current state
 
     def __panel__(self) -> pn.viewable.Viewable:
         return pmui.Column(
@@ -151,10 +150,7 @@ class StabilityView(pn.viewable.Viewer, Deferrable):
         run = self.run.current_settings()
         return (self.rotor.damping_ratio, run.speed_min, run.speed_max)
 
-    @deferred_while_hidden
-    @coalesced
-    @batched
-    def update(self, *_: Any) -> None:
+    def _refresh(self, *_: Any) -> None:
         """Move the current-depth line; request a new map if the damping or the speed range changed."""
         depth = {"stability_speed": self.sources["depth"].data["stability_speed"],
                  "stability_depth": np.array([self.rotor.crack_depth] * 2)}  # fmt: skip
@@ -172,8 +168,10 @@ class StabilityView(pn.viewable.Viewer, Deferrable):
         compute_in_worker(doc, compute.stability_map, (rotor, run), self._show, lambda: generation == self._generation,
                           self._lane)  # fmt: skip
 
+    update = deferred_while_hidden(coalesced(batched(_refresh)))
+
     def catch_up(self) -> None:
-        self.update()
+        self._refresh()  # at once: the plots are drawn right after, they must hold the current state
 
     @batched
     def _show(self, smap: plots.StabilityMap | Exception) -> None:

@@ -56,10 +56,7 @@ class ForcedResponseView(pn.viewable.Viewer, Deferrable):
         fr, healthy = self.results()
         return plots.forced_data(fr, component, healthy)
 
-    @deferred_while_hidden
-    @coalesced
-    @batched
-    def update(self, *_: Any) -> None:
+    def _refresh(self, *_: Any) -> None:
         """Recompute and patch the three plots."""
         try:
             fr, healthy = self.results()
@@ -70,8 +67,10 @@ class ForcedResponseView(pn.viewable.Viewer, Deferrable):
         for i, src in enumerate(self.sources):
             plots.update(src, plots.forced_data(fr, i, healthy))
 
+    update = deferred_while_hidden(coalesced(batched(_refresh)))
+
     def catch_up(self) -> None:
-        self.update()
+        self._refresh()  # at once: the plots are drawn right after, they must hold the current result
 
     def __panel__(self) -> pn.viewable.Viewable:
         row = pmui.Row(*[pn.pane.Bokeh(f, sizing_mode="stretch_width") for f in self.figures],

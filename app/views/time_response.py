@@ -139,7 +139,7 @@ class TimeResponseView(pn.viewable.Viewer, Deferrable):
                           lambda: generation == self._generation, self._lane)  # fmt: skip
 
     def catch_up(self) -> None:
-        self.request()
+        self.request()  # in the worker: the card is drawn at once, busy until the result arrives
 
     def _compute_and_show(self, rotor: DeLavalRotor, run: RunSettings) -> None:
         try:

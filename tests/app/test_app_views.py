@@ -232,3 +232,30 @@ def test_a_view_in_a_closed_card_waits_until_the_card_is_opened_then_catches_up(
     page.controls.rotor.crack_depth = 0.4  # open from now on (closing it only hides it): follows every change
     np.testing.assert_allclose(shown(), fresh())
     pn.state.reset()
+
+
+@pytest.mark.parametrize("card_title", ["Stability map", "Time response"])
+def test_the_map_and_time_views_also_wait_in_a_closed_card_and_catch_up_once(card_title: str) -> None:
+    page = main.DeLavalPage()
+    view = page.stability if card_title == "Stability map" else page.time
+
+    def held() -> np.ndarray:  # what the view shows of the crack depth: the map's depth line, or the orbit
+        if view is page.stability:
+            return np.array(page.stability.sources["depth"].data["stability_depth"], dtype=float)
+        return np.array(page.time.orbit_sources["steady"].data["orbit_x"], dtype=float)
+
+    before = held()
+    page.controls.rotor.crack_depth = 0.3
+    page.controls.settle()  # the time response follows the settled forms (a slider's release)
+    np.testing.assert_array_equal(held(), before)  # held while its card was never opened
+    calls: list[int] = []
+    original = view.catch_up
+    view.catch_up = lambda: (calls.append(1), original())[-1]  # type: ignore[method-assign]
+    card = next(c for c in page.main.select(pmui.Card) if c.title.startswith(card_title))
+    card.collapsed = False
+    after = held()
+    assert after.shape != before.shape or not np.allclose(after, before)  # caught up with the new depth
+    card.collapsed = True
+    card.collapsed = False  # closing and opening again: already drawn, nothing to catch up
+    assert calls == [1]
+    pn.state.reset()
