@@ -35,17 +35,16 @@ Tables = Mapping[str, Mapping[str, Any]]
 def sections(*items: tuple[str, Any], open_at_start: Sequence[int] = (0,)) -> pmui.Column:
     """A page's views as collapsible cards (title, body); a card closed at the start is drawn when first opened.
 
-    A closed card holds an empty column; opening it puts the body in (once: closing it again only hides it),
-    so the browser lays out and draws its plots then, from the data the view holds at that moment. Each card
-    shown at the start costs the browser its layout and first drawing: on this 2-core machine the de Laval page
-    was fully rendered 7.5 s after the request with its four view cards shown, 4.1 s with only the Campbell
-    card open (``benchmarks/bench_app_latency.py``, medians of three warm visits; the README has the latest). The
-    column is Bokeh's, not
-    pmui's: in panel-material-ui 0.16 a Bokeh figure put into a pmui column after the page is drawn fails to
-    lay out ("Cannot read properties of undefined (reading 'top_panel')"); so does ``pmui.Accordion(dynamic=
-    True)``, which would otherwise do this. A body that is an :class:`app.updates.Deferrable` view is held while
-    its card was never opened (it skips its updates after the page is built; its first result is computed with
-    the page) and revealed just before it is put in.
+    A closed card holds an empty column; opening it puts the body in (once: closing it again only hides it), so the
+    browser lays out and draws its plots then, from the data the view holds at that moment. Each card shown at the
+    start costs the browser its layout and first drawing: on this 2-core machine the de Laval page was fully
+    rendered 7.5 s after the request with its four view cards shown, 4.1 s with only the Campbell card open
+    (``benchmarks/bench_app_latency.py``, medians of three warm visits; the README has the latest). The column is
+    Bokeh's, not pmui's: in panel-material-ui 0.16 a Bokeh figure put into a pmui column after the page is drawn
+    fails to lay out ("Cannot read properties of undefined (reading 'top_panel')"); so does
+    ``pmui.Accordion(dynamic=True)``, which would otherwise do this. A body that is an
+    :class:`app.updates.Deferrable` view is held while its card was never opened (it skips its updates after the
+    page is built; its first result is computed with the page) and revealed just before it is put in.
     """
     cards = []
     for index, (title, body) in enumerate(items):

@@ -143,8 +143,10 @@ class Deferrable:
             self._due = False
             self.catch_up()
 
-    def catch_up(self) -> None:  # pragma: no cover - every Deferrable view names its update
-        raise NotImplementedError
+    def catch_up(self) -> None:
+        """Bring the view up to date at once (its plots are drawn right after): by default its ``_refresh``,
+        the update without its decorators; a view that computes elsewhere overrides this."""
+        self._refresh()  # type: ignore[attr-defined]
 
 
 def deferred_while_hidden(method: Callable[..., None]) -> Callable[..., None]:

@@ -112,9 +112,6 @@ class CampbellView(pn.viewable.Viewer, Deferrable):
 
     update = deferred_while_hidden(coalesced(batched(_refresh)))
 
-    def catch_up(self) -> None:
-        self._refresh()  # at once: the plots are drawn right after, they must hold the current state
-
     def __panel__(self) -> pn.viewable.Viewable:
         return pmui.Column(
             pn.pane.Bokeh(self.figure, sizing_mode="stretch_width", name="campbell"),
@@ -169,9 +166,6 @@ class StabilityView(pn.viewable.Viewer, Deferrable):
                           self._lane)  # fmt: skip
 
     update = deferred_while_hidden(coalesced(batched(_refresh)))
-
-    def catch_up(self) -> None:
-        self._refresh()  # at once: the plots are drawn right after, they must hold the current state
 
     @batched
     def _show(self, smap: plots.StabilityMap | Exception) -> None:

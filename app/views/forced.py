@@ -69,9 +69,6 @@ class ForcedResponseView(pn.viewable.Viewer, Deferrable):
 
     update = deferred_while_hidden(coalesced(batched(_refresh)))
 
-    def catch_up(self) -> None:
-        self._refresh()  # at once: the plots are drawn right after, they must hold the current result
-
     def __panel__(self) -> pn.viewable.Viewable:
         row = pmui.Row(*[pn.pane.Bokeh(f, sizing_mode="stretch_width") for f in self.figures],
                        sizing_mode="stretch_width", name="forced")  # fmt: skip
