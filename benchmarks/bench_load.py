@@ -219,6 +219,8 @@ class Session:
     last_patch: float = 0.0
     sliders: dict[str, Any] = field(default_factory=dict)
     groups: dict[str, str] = field(default_factory=dict)
+    #: The cards :meth:`open_cards` opened (models of the mirror document).
+    opened: list[Any] = field(default_factory=list)
 
     async def open(self) -> None:
         _register_models()
@@ -358,14 +360,26 @@ class Session:
         cards = [m for m in self.doc.models if "collapsed" in m.properties() and m.collapsed is True]
         for card in cards:
             card.collapsed = False
+        self.opened.extend(cards)
         return len(cards)
 
+    def _cards_filled(self) -> bool:
+        """Whether every card opened by :meth:`open_cards` holds its views in the mirror document (the Bokeh
+        column inside a view's card, empty until the server fills it, has children; a card of text has none)."""
+        return all(getattr(box, "children", True) for card in self.opened for box in card.objects)
+
     async def settle(self, quiet: float = 1.0, timeout: float = 120.0) -> None:
-        """Wait until the server has acknowledged every message and sent nothing for ``quiet`` seconds."""
+        """Wait until the server has put the views into every opened card, acknowledged every message and sent
+        nothing for ``quiet`` seconds.
+
+        The acknowledgement alone does not do: the server replies to a message before Panel's callbacks run
+        (they are scheduled on a later tick), and with 20 sessions opening their cards at once a card's fill
+        could come more than ``quiet`` seconds after it; the load would then start with fills still queued.
+        """
         deadline = time.perf_counter() + timeout
         await asyncio.sleep(quiet)  # the changes just made are still on their way out
         while time.perf_counter() < deadline and not self.closed:
-            if not self.unacked and time.perf_counter() - self.last_patch > quiet:
+            if self._cards_filled() and not self.unacked and time.perf_counter() - self.last_patch > quiet:
                 return
             await asyncio.sleep(0.05)
         raise TimeoutError(f"the {self.model} page did not settle within {timeout:.0f} s")
