@@ -16,6 +16,10 @@ Two costs dominated a slider step in the browser (measured with Chromium's profi
 With both, a de Laval crack-depth step went from 630 ms to 220 ms (modal / steady views painted) and from
 680 ms to 430 ms (transient views) on this machine.
 
+A third cost was a wait on the server: Panel acts on a change sent by the browser only 50 ms after it arrived
+(``Syncable._debounce``), to merge the values of a drag. :func:`coalesced` already merges the updates those
+values cause, so the wait only delayed every step; :func:`prompt` shortens it for the controls.
+
 A view in a card that has not been opened yet (``app.common.sections``) is not drawn; :class:`Deferrable` and
 :func:`deferred_while_hidden` let it skip its updates until then and catch up once when it is revealed.
 """
@@ -25,6 +29,8 @@ from __future__ import annotations
 import asyncio
 import contextlib
 import functools
+import logging
+import weakref
 from collections.abc import AsyncIterator, Callable
 from typing import Any, ParamSpec, TypeVar
 
@@ -32,8 +38,16 @@ import panel as pn
 
 from app.limits import apply_to_session, run_within_budget, session_alive
 
+_log = logging.getLogger(__name__)
+
 P = ParamSpec("P")
 R = TypeVar("R")
+W = TypeVar("W")
+
+#: How long the server waits after a control's change for more changes before it acts on them [ms]. Panel
+#: waits 50 ms; timed with the server's and the browser's clocks (de Laval page, crack-depth key press, only
+#: the Campbell card open), that wait was a third of the 150-190 ms from the key press to the plot painted.
+CONTROL_DEBOUNCE_MS = 5
 
 #: The CSS custom property that marks a busy box ("1") or an idle one ("0").
 BUSY_PROPERTY = "--rotorlab-busy"
@@ -90,17 +104,33 @@ def _connected_doc() -> Any:
     return doc
 
 
+def prompt(widget: W) -> W:
+    """``widget``, its changes acted on :data:`CONTROL_DEBOUNCE_MS` after they arrive instead of Panel's 50 ms.
+
+    The values a slider sends while it is dragged (one per mouse move) are then processed one by one rather
+    than a few at a time; each costs the server only its forms' update, since the views' updates they cause
+    are :func:`coalesced`. (``_debounce`` is Panel 1.8's class attribute for this wait; it is set on the
+    instance.)
+    """
+    widget._debounce = CONTROL_DEBOUNCE_MS  # type: ignore[attr-defined]
+    return widget
+
+
 def coalesced(method: Callable[..., None]) -> Callable[..., None]:
     """Decorate a view's update that reads the current state (and ignores its arguments) so that the calls made
-    before the server gets to it run it once, with the newest state.
+    before the server gets to it run it once, with the newest state, together with the other views' updates.
 
-    In a connected session the update is deferred to the next tick of the event loop; calls arriving until it
-    runs (the intermediate values of a slider drag while the server is busy with other sessions) only find it
-    already scheduled. Alone on the server the next tick comes at once; under load a drag costs one update
-    instead of one per value the browser sent. Without a connected session (tests, notebooks, page
+    In a connected session the update is deferred to the next tick of the event loop, where every coalesced
+    update due in that session runs inside one ``pn.io.hold``: a slider step that changes the Campbell diagram,
+    the forced response and the stability map's depth line reaches the browser as one message, not three.
+    Each message costs the server a pass over all the document's models (Bokeh's ``Serializer`` takes a
+    reference to each) and the browser a patch to apply, so a page with all its cards open paid that several
+    times per step. Calls arriving until the tick runs (the intermediate values of a slider drag while the
+    server is busy with other sessions) only find their update already due: under load a drag costs one
+    update instead of one per value the browser sent. Without a connected session (tests, notebooks, page
     construction) the update runs at once.
     """
-    flag = f"_coalesced_{method.__name__}"
+    name = method.__name__
 
     @functools.wraps(method)
     def wrapper(self: Any, *args: Any, **kwargs: Any) -> None:
@@ -108,20 +138,33 @@ def coalesced(method: Callable[..., None]) -> Callable[..., None]:
         if doc is None:
             method(self, *args, **kwargs)
             return
-        if getattr(self, flag, False):
-            return
-
-        def run() -> None:
-            setattr(self, flag, False)
-            method(self, *args, **kwargs)
-
-        setattr(self, flag, True)
-        try:
-            doc.add_next_tick_callback(run)
-        except (AttributeError, RuntimeError):  # the session is being destroyed: nothing to update
-            setattr(self, flag, False)
+        due = _DUE.get(doc)
+        if due is None:
+            due = _DUE[doc] = {}
+            try:
+                doc.add_next_tick_callback(functools.partial(_run_due, doc))
+            except (AttributeError, RuntimeError):  # the session is being destroyed: nothing to update
+                del _DUE[doc]
+                return
+        due.setdefault((id(self), name), functools.partial(method, self, *args, **kwargs))
 
     return wrapper
+
+
+#: The coalesced updates due at a session's next tick: document -> {(view id, method name): update}.
+_DUE: weakref.WeakKeyDictionary[Any, dict[tuple[int, str], Callable[[], None]]] = weakref.WeakKeyDictionary()
+
+
+def _run_due(doc: Any) -> None:
+    """Run the updates due in ``doc`` in the order they were first requested, their changes held together; one
+    that fails is logged and does not keep the others from running."""
+    due = _DUE.pop(doc, {})
+    with pn.io.hold(doc):
+        for update in due.values():
+            try:
+                update()
+            except Exception:
+                _log.exception("a view's update failed")
 
 
 class Deferrable:

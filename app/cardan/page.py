@@ -38,7 +38,7 @@ from app.cardan.forms import (
 from app.common import download_buttons, link_url, sections
 from app.limits import BudgetExceeded, apply_to_session, run_within_budget, session_alive
 from app.units import m_to_mm, rad_s_to_rpm
-from app.updates import Lane, batched, busy_capable, set_busy
+from app.updates import Lane, batched, busy_capable, prompt, set_busy
 from rotorlab.analyses.cardan import CardanResult
 from rotorlab.elements.fluid import LAMINAR_REYNOLDS_LIMIT
 
@@ -279,6 +279,7 @@ class CardanPage(pn.viewable.Viewer):
             widget = pmui.Select.from_param(parameter, sizing_mode="stretch_width")
         else:
             widget = _WIDGETS[type(parameter)].from_param(parameter, sizing_mode="stretch_width")
+        prompt(widget)
         widget.description = parameter.doc
         event = "value_throttled" if "value_throttled" in widget.param else "value"
 

@@ -47,7 +47,7 @@ from app.fe.state import FIELDS, URL_PREFIX, accept_upload, mirror
 from app.forms import field_names
 from app.limits import MAX_ELEMENTS, MAX_UPLOAD_BYTES, BudgetExceeded, apply_to_session, run_within_budget
 from app.units import rpm_to_rad_s
-from app.updates import Lane, batched, busy_capable, set_busy
+from app.updates import Lane, batched, busy_capable, prompt, set_busy
 from rotorlab.analyses.stability import StabilityMapResult
 from rotorlab.io import RotorFileError
 
@@ -179,7 +179,7 @@ class FERotorPage(pn.viewable.Viewer):
 
     def _widget(self, name: str) -> Any:
         parameter = self.form.param[name]
-        widget = _WIDGETS[type(parameter)].from_param(parameter, sizing_mode="stretch_width")
+        widget = prompt(_WIDGETS[type(parameter)].from_param(parameter, sizing_mode="stretch_width"))
         event = "value_throttled" if "value_throttled" in widget.param else "value"
 
         def settle(change: param.parameterized.Event) -> None:

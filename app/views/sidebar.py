@@ -9,6 +9,7 @@ import panel_material_ui as pmui
 import param
 
 from app.forms import DeLavalForm, RunForm, bounds_text, field_names
+from app.updates import prompt
 
 _WIDGETS: dict[type[param.Parameter[Any]], type[Any]] = {
     param.Number: pmui.FloatSlider,
@@ -47,7 +48,7 @@ class ControlPanel(pn.viewable.Viewer):
     @staticmethod
     def _widget(live: param.Parameterized, settled: param.Parameterized, name: str) -> Any:
         parameter = live.param[name]
-        widget = _WIDGETS[type(parameter)].from_param(parameter, sizing_mode="stretch_width")
+        widget = prompt(_WIDGETS[type(parameter)].from_param(parameter, sizing_mode="stretch_width"))
         widget.description = f"{parameter.doc} {bounds_text(parameter)}".strip()  # tooltip: what it does, range
         event = "value_throttled" if "value_throttled" in widget.param else "value"
 

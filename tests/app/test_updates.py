@@ -6,15 +6,18 @@ import asyncio
 import threading
 
 import panel as pn
+import panel_material_ui as pmui
 from app.updates import (
     BUSY_PROPERTY,
     BUSY_SELECTOR,
     BUSY_STYLESHEET,
+    CONTROL_DEBOUNCE_MS,
     Lane,
     batched,
     busy_capable,
     coalesced,
     is_busy,
+    prompt,
     set_busy,
 )
 from bokeh.document import Document
@@ -95,34 +98,63 @@ def test_batched_holds_a_connected_document_only() -> None:
 
 class _View:
     def __init__(self) -> None:
-        self.state, self.drawn = 0, []
+        self.state, self.drawn, self.held = 0, [], []
 
     @coalesced
     def update(self, *_: object) -> None:
         self.drawn.append(self.state)  # reads the newest state, ignores its arguments
+        self.held.append(pn.state.curdoc.callbacks.hold_value if pn.state.curdoc else None)
 
 
-def test_coalesced_runs_once_per_tick_with_the_newest_state() -> None:
-    view = _View()
+def test_coalesced_runs_once_per_tick_with_the_newest_state_and_the_views_together() -> None:
+    view, other = _View(), _View()
     view.update()  # no session: at once
     assert view.drawn == [0]
+    doc = Document()
+
+    def scheduled(before: set[object]) -> list[object]:
+        return [c for c in doc.session_callbacks if c not in before]
+
+    with set_curdoc(doc):
+        pn.state._connected[doc] = True
+        try:
+            before = set(doc.session_callbacks)
+            for value in (1, 2, 3):  # three slider values before the server gets to the first
+                view.state, other.state = value, -value
+                view.update("event")
+                other.update("event")
+            (tick,) = scheduled(before)  # one tick for both views
+            assert view.drawn == [0] and other.drawn == []  # nothing drawn yet
+            tick.callback()  # the next tick: each view once, with the newest state, inside one hold
+            assert view.drawn == [0, 3] and other.drawn == [-3]
+            assert view.held[-1] is not None and other.held == [view.held[-1]]
+            before = set(doc.session_callbacks)
+            view.state = 4
+            view.update()  # after the tick a new call schedules again
+            (again,) = scheduled(before)
+            again.callback()
+            assert view.drawn == [0, 3, 4] and other.drawn == [-3]
+        finally:
+            del pn.state._connected[doc]
+
+
+def test_a_failing_coalesced_update_does_not_keep_the_others_from_running() -> None:
+    class _Failing(_View):
+        @coalesced
+        def update(self, *_: object) -> None:
+            raise RuntimeError("broken view")
+
+    broken, view = _Failing(), _View()
     doc = Document()
     with set_curdoc(doc):
         pn.state._connected[doc] = True
         try:
-            for value in (1, 2, 3):  # three slider values before the server gets to the first
-                view.state = value
-                view.update("event")
-            callbacks = list(doc.session_callbacks)
-            assert len(callbacks) == 1 and view.drawn == [0]  # one update scheduled, nothing drawn yet
-            callbacks[0].callback()  # the next tick
-            assert view.drawn == [0, 3]
-            view.state = 4
-            view.update()  # after the tick a new call schedules again (the run one removed itself)
-            (again,) = list(doc.session_callbacks)
-            assert again is not callbacks[0]
-            again.callback()
-            assert view.drawn == [0, 3, 4]
+            before = set(doc.session_callbacks)
+            broken.update()
+            view.update()
+            (tick,) = [c for c in doc.session_callbacks if c not in before]
+            tick.callback()  # logs the failure
+            assert view.drawn == [0]
         finally:
             del pn.state._connected[doc]
 
@@ -154,3 +186,40 @@ def test_lane_computes_one_job_at_a_time_and_only_the_newest_of_those_that_waite
     asyncio.run(drag())
     assert computed == [1, 5, 6]  # steps 2-4 were superseded while they waited
     assert running["most"] == 1
+
+
+def test_a_prompt_control_is_acted_on_after_a_few_milliseconds_not_panels_fifty() -> None:
+    # Panel defers a change that arrives from the browser by the component's debounce (50 ms by default); the
+    # controls wait CONTROL_DEBOUNCE_MS. Driven through Panel's own code path, so a Panel that renames or
+    # drops the attribute fails here instead of silently restoring the 50 ms.
+    class _Context:  # what Panel checks for a server session
+        destroyed = False
+
+    context = _Context()
+    waits: dict[str, list[int]] = {}
+    for label, widget in (("plain", pmui.FloatSlider(start=0, end=1, value=0.5)),
+                          ("prompt", prompt(pmui.FloatSlider(start=0, end=1, value=0.5)))):  # fmt: skip
+        doc = Document()
+        model = widget.get_root(doc)
+        doc._session_context = lambda: context  # type: ignore[assignment]  (a weakref-like callable)
+        waits[label] = []
+        doc.add_timeout_callback = lambda _cb, ms, out=waits[label]: out.append(ms)  # type: ignore[method-assign]
+        widget._server_change(doc, model.ref["id"], None, "value", 0.5, 0.6)
+    assert waits == {"plain": [50], "prompt": [CONTROL_DEBOUNCE_MS]}
+
+
+def test_every_slider_of_the_three_pages_is_prompt() -> None:
+    from app.cardan.page import CardanPage
+    from app.fe.page import FERotorPage
+    from app.views.sidebar import ControlPanel
+
+    widgets = {
+        "de Laval": ControlPanel().widgets,
+        "FE": FERotorPage().widgets,
+        "Cardan": CardanPage().widgets,
+    }
+    slow = [
+        (page, name) for page, ws in widgets.items() for name, w in ws.items() if w._debounce != CONTROL_DEBOUNCE_MS
+    ]
+    assert not slow
+    assert all(any("Slider" in type(w).__name__ for w in ws.values()) for ws in widgets.values())
