@@ -41,6 +41,7 @@ This module imports neither panel nor the numerics, so :mod:`app.server` can use
 from __future__ import annotations
 
 import asyncio
+import contextlib
 import functools
 import importlib
 import math
@@ -112,6 +113,11 @@ COMPUTE_PROCESSES_ENV = "ROTORLAB_COMPUTE_PROCESSES"
 DEFAULT_COMPUTE_PROCESSES = max(1, (os.cpu_count() or 2) - 1)
 #: Most worker processes [-] (each holds a copy of the app's imports, ~200 MB).
 MAX_COMPUTE_PROCESSES = 16
+#: Niceness the worker processes add to their scheduling priority [-] (Linux: 0 is the server's own, 19 the
+#: lowest). The event loop serialises every session's live views and must not wait for a core: when the
+#: machine has fewer idle cores than runnable processes (2 cores, the loop, a worker computing stability maps
+#: and the load-test client), the kernel then gives the loop about ten times the worker's share.
+WORKER_NICENESS = 10
 
 #: Most speeds in one sweep (Campbell, eigenvalue, forced or unbalance response) [-]. The pages use 40-400;
 #: 2000 keeps the largest sweep (de Laval eigenvalues, 6x6 per speed) well under a second.
@@ -219,6 +225,12 @@ def compute_pool() -> ThreadPoolExecutor:
 _PROCESSES: ProcessPoolExecutor | None = None
 
 
+def _lower_priority() -> None:
+    """In a new worker process: make way for the server's event loop (:data:`WORKER_NICENESS`)."""
+    with contextlib.suppress(OSError, AttributeError):  # no os.nice on some platforms; nothing to lower then
+        os.nice(WORKER_NICENESS)
+
+
 def _import(modules: Sequence[str]) -> None:
     """In a worker process: import ``modules`` (its first job pays for the imports, not a user's request)."""
     for name in modules:
@@ -230,7 +242,7 @@ def process_pool() -> ProcessPoolExecutor | None:
 
     Workers are *spawned* (a fresh interpreter each, with this process's ``sys.path`` and environment), not
     forked: the server process runs threads (the event loop's, the compute pool's), and a fork copies their
-    locks in whatever state they are.
+    locks in whatever state they are. They run at a lower priority than the server (:data:`WORKER_NICENESS`).
     """
     global _PROCESSES
     with _POOL_LOCK:
@@ -239,7 +251,7 @@ def process_pool() -> ProcessPoolExecutor | None:
             if workers == 0:
                 return None
             context = multiprocessing.get_context("spawn")
-            _PROCESSES = ProcessPoolExecutor(max_workers=workers, mp_context=context)
+            _PROCESSES = ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=_lower_priority)
         return _PROCESSES
 
 
