@@ -82,8 +82,7 @@ KEEP_ALIVE_MS = 20_000
 #: Bokeh's default is 20 MiB.
 WEBSOCKET_MAX_MESSAGE_BYTES = 1024 * 1024
 #: Minimum time between two garbage collections after destroyed sessions [s]: a full collection of the
-#: server's heap blocks the event loop (0.1 s for the app alone, ~1 s with a few pages open), so a class
-#: leaving at once triggers a few, not fifty.
+#: server's heap blocks the event loop for ~0.1 s, so a class leaving at once triggers a few, not fifty.
 GC_INTERVAL = 5.0
 
 #: Environment of the served processes for the numerical libraries: ssqueezepy's parallel kernels
@@ -311,34 +310,23 @@ def _refuse_if_full(session_context: Any) -> None:
     doc.add_next_tick_callback(replace)
 
 
-def _collect(app_context: Any = None) -> None:
-    """A full garbage collection (the pages' param watchers form reference cycles), then a heap trim, once no
-    session of ``app_context`` (a Bokeh ``ApplicationContext``) is left, or being opened, in this process.
-
-    While others are still using the server it is left to Python's own collector: a full collection holds the
-    event loop for as long as it takes to visit every object of every open page (1.1 s with five de Laval
-    sessions on this machine, measured with a ``gc.callbacks`` probe in the load test), and all those sessions'
-    sliders would stall together each time someone closed a tab.
-    """
+def _collect() -> None:
+    """A full garbage collection (the pages' param watchers form reference cycles), then a heap trim."""
     import gc
     import time
 
     _GC_STATE.update(last=time.monotonic(), scheduled=False)
-    if app_context is not None and (list(app_context.sessions) or getattr(app_context, "_pending_sessions", None)):
-        return
     gc.collect()
     _trim_heap()
 
 
 def _release_session(session_context: Any) -> None:
-    """Session-destroyed hook: forget the session here and collect its garbage (at most every GC_INTERVAL,
-    and only when it was the last session: see :func:`_collect`).
+    """Session-destroyed hook: forget the session here and collect its garbage (at most every GC_INTERVAL).
 
     Panel itself destroys the document, its models, callbacks and location; what remains of a session are
     the app's objects, freed by the cyclic collector. A collection is scheduled rather than run each time so
     that a class leaving at once costs a few collections, not fifty.
     """
-    import functools
     import time
 
     from tornado.ioloop import IOLoop
@@ -348,8 +336,7 @@ def _release_session(session_context: Any) -> None:
         return
     _GC_STATE["scheduled"] = True
     wait = max(0.0, GC_INTERVAL - (time.monotonic() - _GC_STATE["last"]))
-    app_context = getattr(getattr(session_context, "server_context", None), "application_context", None)
-    IOLoop.current().call_later(wait, functools.partial(_collect, app_context))
+    IOLoop.current().call_later(wait, _collect)
 
 
 def _trim_heap() -> None:

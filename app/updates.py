@@ -30,7 +30,6 @@ import asyncio
 import contextlib
 import functools
 import logging
-import weakref
 from collections.abc import AsyncIterator, Callable
 from typing import Any, ParamSpec, TypeVar
 
@@ -107,10 +106,12 @@ def _connected_doc() -> Any:
 def prompt(widget: W) -> W:
     """``widget``, its changes acted on :data:`CONTROL_DEBOUNCE_MS` after they arrive instead of Panel's 50 ms.
 
-    The values a slider sends while it is dragged (one per mouse move) are then processed one by one rather
-    than a few at a time; each costs the server only its forms' update, since the views' updates they cause
-    are :func:`coalesced`. (``_debounce`` is Panel 1.8's class attribute for this wait; it is set on the
-    instance.)
+    A key press or a click on the track sends one value, which no longer waits. The values a slider sends while
+    it is dragged (one per mouse move) are processed one by one rather than those of 50 ms together; on an idle
+    server each then updates the views (one eigen-analysis and forced response for the de Laval page, ~20 ms),
+    on a busy one the updates they cause are merged by :func:`coalesced`. (``_debounce`` is Panel 1.9's class
+    attribute for this wait; it is set on the instance, and ``tests/app/test_updates.py`` checks that Panel
+    still reads it.)
     """
     widget._debounce = CONTROL_DEBOUNCE_MS  # type: ignore[attr-defined]
     return widget
@@ -130,7 +131,6 @@ def coalesced(method: Callable[..., None]) -> Callable[..., None]:
     update instead of one per value the browser sent. Without a connected session (tests, notebooks, page
     construction) the update runs at once.
     """
-    name = method.__name__
 
     @functools.wraps(method)
     def wrapper(self: Any, *args: Any, **kwargs: Any) -> None:
@@ -138,27 +138,31 @@ def coalesced(method: Callable[..., None]) -> Callable[..., None]:
         if doc is None:
             method(self, *args, **kwargs)
             return
-        due = _DUE.get(doc)
+        due: dict[tuple[int, Any], Callable[[], None]] | None = getattr(doc, _DUE, None)
         if due is None:
-            due = _DUE[doc] = {}
+            due = {}
             try:
                 doc.add_next_tick_callback(functools.partial(_run_due, doc))
             except (AttributeError, RuntimeError):  # the session is being destroyed: nothing to update
-                del _DUE[doc]
                 return
-        due.setdefault((id(self), name), functools.partial(method, self, *args, **kwargs))
+            setattr(doc, _DUE, due)
+        due.setdefault((id(self), method), functools.partial(method, self, *args, **kwargs))
 
     return wrapper
 
 
-#: The coalesced updates due at a session's next tick: document -> {(view id, method name): update}.
-_DUE: weakref.WeakKeyDictionary[Any, dict[tuple[int, str], Callable[[], None]]] = weakref.WeakKeyDictionary()
+#: Attribute of a session's document holding its coalesced updates due at the next tick, {(view id, method):
+#: update}. Kept on the document, not in a module-level map, so that a session destroyed before its tick takes
+#: them with it. Updates are requested and run on the server's event loop (the server runs no Panel threads:
+#: ``app/server.py``), so the map needs no lock.
+_DUE = "_rotorlab_due"
 
 
 def _run_due(doc: Any) -> None:
     """Run the updates due in ``doc`` in the order they were first requested, their changes held together; one
-    that fails is logged and does not keep the others from running."""
-    due = _DUE.pop(doc, {})
+    that fails is logged and does not keep the others from running. An update requested meanwhile (by one of
+    them) is due at the following tick."""
+    due = doc.__dict__.pop(_DUE, {})
     with pn.io.hold(doc):
         for update in due.values():
             try:

@@ -365,7 +365,8 @@ class Session:
 
     def _cards_filled(self) -> bool:
         """Whether every card opened by :meth:`open_cards` holds its views in the mirror document (the Bokeh
-        column inside a view's card, empty until the server fills it, has children; a card of text has none)."""
+        column that ``app.common.sections`` puts in a view's card, empty until the server fills it, has children;
+        the About card, made elsewhere, holds its text directly)."""
         return all(getattr(box, "children", True) for card in self.opened for box in card.objects)
 
     async def settle(self, quiet: float = 1.0, timeout: float = 120.0) -> None:

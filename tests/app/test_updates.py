@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import asyncio
+import logging
 import threading
 
 import panel as pn
 import panel_material_ui as pmui
+import pytest
 from app.updates import (
     BUSY_PROPERTY,
     BUSY_SELECTOR,
@@ -125,9 +127,13 @@ def test_coalesced_runs_once_per_tick_with_the_newest_state_and_the_views_togeth
                 other.update("event")
             (tick,) = scheduled(before)  # one tick for both views
             assert view.drawn == [0] and other.drawn == []  # nothing drawn yet
+            holds: list[object] = []
+            original_hold = doc.hold
+            doc.hold = lambda *a, **k: (holds.append(a), original_hold(*a, **k))[1]  # type: ignore[method-assign]
             tick.callback()  # the next tick: each view once, with the newest state, inside one hold
             assert view.drawn == [0, 3] and other.drawn == [-3]
-            assert view.held[-1] is not None and other.held == [view.held[-1]]
+            assert len(holds) == 1 and view.held[-1] is not None and other.held == [view.held[-1]]
+            doc.hold = original_hold  # type: ignore[method-assign]
             before = set(doc.session_callbacks)
             view.state = 4
             view.update()  # after the tick a new call schedules again
@@ -138,7 +144,7 @@ def test_coalesced_runs_once_per_tick_with_the_newest_state_and_the_views_togeth
             del pn.state._connected[doc]
 
 
-def test_a_failing_coalesced_update_does_not_keep_the_others_from_running() -> None:
+def test_a_failing_coalesced_update_does_not_keep_the_others_from_running(caplog: pytest.LogCaptureFixture) -> None:
     class _Failing(_View):
         @coalesced
         def update(self, *_: object) -> None:
@@ -153,8 +159,11 @@ def test_a_failing_coalesced_update_does_not_keep_the_others_from_running() -> N
             broken.update()
             view.update()
             (tick,) = [c for c in doc.session_callbacks if c not in before]
-            tick.callback()  # logs the failure
+            with caplog.at_level(logging.ERROR, logger="app.updates"):
+                tick.callback()
             assert view.drawn == [0]
+            assert "a view's update failed" in caplog.text and "broken view" in caplog.text
+            assert "_rotorlab_due" not in vars(doc)  # nothing left due
         finally:
             del pn.state._connected[doc]
 

@@ -184,31 +184,6 @@ def test_worker_processes_run_at_a_lower_priority_than_the_server() -> None:
     assert worker == min(19, os.nice(0) + limits.WORKER_NICENESS)
 
 
-class _Sessions:
-    """What server._collect looks at: a Bokeh ApplicationContext's sessions and the ones being opened."""
-
-    def __init__(self, sessions: list[object], pending: dict[str, object]) -> None:
-        self.sessions, self._pending_sessions = sessions, pending
-
-
-@pytest.mark.parametrize(
-    ("sessions", "pending", "collected"),
-    [([], {}, True), ([object()], {}, False), ([], {"id": object()}, False)],
-    ids=["last session gone", "others still open", "one being opened"],
-)
-def test_a_full_collection_only_when_the_last_session_has_gone(
-    monkeypatch: pytest.MonkeyPatch, sessions: list[object], pending: dict[str, object], collected: bool
-) -> None:
-    import gc
-
-    calls: list[int] = []
-    monkeypatch.setattr(gc, "collect", lambda *a: calls.append(1) or 0)
-    monkeypatch.setattr(server, "_trim_heap", lambda: None)
-    server._collect(_Sessions(sessions, pending))
-    assert bool(calls) is collected  # a full collection would stall every open page's sliders together
-    assert server._GC_STATE["scheduled"] is False
-
-
 def test_served_processes_use_serial_ssqueezepy_kernels() -> None:
     # whatever the caller's environment says: parallel kernels fight the other sessions for both cores
     child = server.server_environment(server.config_from_env({}), {"SSQ_PARALLEL": "1", "HOME": "/h"})
