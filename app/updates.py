@@ -17,8 +17,8 @@ With both, a de Laval crack-depth step went from 630 ms to 220 ms (modal / stead
 680 ms to 430 ms (transient views) on this machine.
 
 A third cost was a wait on the server: Panel acts on a change sent by the browser only 50 ms after it arrived
-(``Syncable._debounce``), to merge the values of a drag. :func:`coalesced` already merges the updates those
-values cause, so the wait only delayed every step; :func:`prompt` shortens it for the controls.
+(``Syncable._debounce``), to merge the values of a drag. :func:`prompt` shortens it for the controls; a drag
+then costs an idle server one update per value it sends, while on a busy server :func:`coalesced` merges them.
 
 A view in a card that has not been opened yet (``app.common.sections``) is not drawn; :class:`Deferrable` and
 :func:`deferred_while_hidden` let it skip its updates until then and catch up once when it is revealed.
