@@ -117,6 +117,13 @@ def prompt(widget: W) -> W:
     return widget
 
 
+#: Attribute of a session's document holding its coalesced updates due at the next tick, {(view id, method):
+#: update}. Kept on the document, not in a module-level map, so that a session destroyed before its tick takes
+#: them with it. Updates are requested and run on the server's event loop (the server runs no Panel threads:
+#: ``app/server.py``), so the map needs no lock.
+_DUE = "_rotorlab_due"
+
+
 def coalesced(method: Callable[..., None]) -> Callable[..., None]:
     """Decorate a view's update that reads the current state (and ignores its arguments) so that the calls made
     before the server gets to it run it once, with the newest state, together with the other views' updates.
@@ -149,13 +156,6 @@ def coalesced(method: Callable[..., None]) -> Callable[..., None]:
         due.setdefault((id(self), method), functools.partial(method, self, *args, **kwargs))
 
     return wrapper
-
-
-#: Attribute of a session's document holding its coalesced updates due at the next tick, {(view id, method):
-#: update}. Kept on the document, not in a module-level map, so that a session destroyed before its tick takes
-#: them with it. Updates are requested and run on the server's event loop (the server runs no Panel threads:
-#: ``app/server.py``), so the map needs no lock.
-_DUE = "_rotorlab_due"
 
 
 def _run_due(doc: Any) -> None:

@@ -8,12 +8,12 @@ What it does (loopback only, bounded in count and time, stops by itself):
 1. Serves the app through ``app/server.py`` (the one way to serve: same options as the container) in a
    subprocess on a free port of 127.0.0.1, in its own process group, stopped at the end whatever happens.
 2. Opens ``--sessions`` sessions at once, opens every card of each page (the pages draw only their first card at
-   the start) and waits until the server has acknowledged that and sent nothing for 1 s; then, in each, lets a
-   simulated student work for ``--duration`` seconds (the load model below). Per change it records the latency from
-   the release of the slider to the last plot-data patch of each view group: *cheap* views (those that follow every
-   slider step: eigenvalues, forced response, the Cardan live views) and *expensive* ones (those that follow the
-   release, ``value_throttled``, or a slower worker job: stability map, time response, synchrosqueezing, the 3D
-   views, the FE run-up analyses), and to the first patch.
+   the start) and waits until the server has put their views in, acknowledged that and sent nothing for 1 s;
+   then, in each, lets a simulated student work for ``--duration`` seconds (the load model below). Per change it
+   records the latency from the release of the slider to the last plot-data patch of each view group: *cheap*
+   views (those that follow every slider step: eigenvalues, forced response, the Cardan live views) and
+   *expensive* ones (those that follow the release, ``value_throttled``, or a slower worker job: stability map,
+   time response, synchrosqueezing, the 3D views, the FE run-up analyses), and to the first patch.
 3. Opens and closes ``--cycles`` sessions (10 at a time), waits until the server has destroyed them, and
    compares the server's resident memory with its value before those cycles: within 10 % means no leak.
 4. Prints p50/p95/max latency, updates, errors (client: a failed connection or an update that never came;
