@@ -55,8 +55,9 @@ from pathlib import Path  # noqa: E402
 from typing import Any  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
-if str(ROOT) not in sys.path:  # the app package (app.updates names the busy indicator)
-    sys.path.insert(0, str(ROOT))
+for _path in (ROOT, ROOT / "tests" / "ui"):  # the app package (app.updates names the busy indicator); the
+    if str(_path) not in sys.path:  # browser tests' way of opening the cards
+        sys.path.insert(0, str(_path))
 APP = ROOT / "app" / "main.py"
 CHROMIUM = "/usr/bin/chromium"
 CHROMIUM_ARGS = [
@@ -230,16 +231,10 @@ def open_cards(page: Any) -> float:
     The pages draw only their first view card at the start (``app.common.sections``); the slider presses are
     measured with every card open, as before the cards were drawn lazily.
     """
+    from _cards import open_every_card  # tests/ui: clicked bottom-up, a lost click repeated
+
     start = time.time() * 1e3
-    closed = page.locator(".MuiCardHeader-root [aria-label='show more'][aria-expanded='false']")
-    count = closed.count()
-    if count == 0:
-        raise RuntimeError("no closed card to open (has pmui renamed the arrow's label?)")
-    for _ in range(count):
-        closed.first.click()
-        page.wait_for_timeout(100)  # the click's round trip re-renders the card
-    if closed.count():
-        raise RuntimeError(f"{closed.count()} cards stayed closed")
+    open_every_card(page)
     return _rendered(page, start, "the opened cards")
 
 
