@@ -41,7 +41,6 @@ This module imports neither panel nor the numerics, so :mod:`app.server` can use
 from __future__ import annotations
 
 import asyncio
-import contextlib
 import functools
 import importlib
 import math
@@ -113,11 +112,6 @@ COMPUTE_PROCESSES_ENV = "ROTORLAB_COMPUTE_PROCESSES"
 DEFAULT_COMPUTE_PROCESSES = max(1, (os.cpu_count() or 2) - 1)
 #: Most worker processes [-] (each holds a copy of the app's imports, ~200 MB).
 MAX_COMPUTE_PROCESSES = 16
-#: Niceness the worker processes add to their scheduling priority [-] (Linux: 0 is the server's own, 19 the
-#: lowest). The event loop serialises every session's live views and must not wait for a core: when the
-#: machine has fewer idle cores than runnable processes (2 cores, the loop, a worker computing stability maps
-#: and the load-test client), the kernel then gives the loop about ten times the worker's share.
-WORKER_NICENESS = 10
 
 #: Most speeds in one sweep (Campbell, eigenvalue, forced or unbalance response) [-]. The pages use 40-400;
 #: 2000 keeps the largest sweep (de Laval eigenvalues, 6x6 per speed) well under a second.
@@ -225,12 +219,6 @@ def compute_pool() -> ThreadPoolExecutor:
 _PROCESSES: ProcessPoolExecutor | None = None
 
 
-def _lower_priority() -> None:
-    """In a new worker process: make way for the server's event loop (:data:`WORKER_NICENESS`)."""
-    with contextlib.suppress(OSError, AttributeError):  # no os.nice on some platforms; nothing to lower then
-        os.nice(WORKER_NICENESS)
-
-
 def _import(modules: Sequence[str]) -> None:
     """In a worker process: import ``modules`` (its first job pays for the imports, not a user's request)."""
     for name in modules:
@@ -242,7 +230,10 @@ def process_pool() -> ProcessPoolExecutor | None:
 
     Workers are *spawned* (a fresh interpreter each, with this process's ``sys.path`` and environment), not
     forked: the server process runs threads (the event loop's, the compute pool's), and a fork copies their
-    locks in whatever state they are. They run at a lower priority than the server (:data:`WORKER_NICENESS`).
+    locks in whatever state they are. They run at the server's own priority: at niceness +10 they got about a
+    tenth of a core wherever other work shared the machine (with three busy processes on this 2-core machine,
+    ``tests/ui/test_ui_delaval_features.py`` passed in 34-48 s at the same priority and timed out waiting for
+    the time response at +10, twice), and the load test was no faster with it.
     """
     global _PROCESSES
     with _POOL_LOCK:
@@ -251,7 +242,7 @@ def process_pool() -> ProcessPoolExecutor | None:
             if workers == 0:
                 return None
             context = multiprocessing.get_context("spawn")
-            _PROCESSES = ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=_lower_priority)
+            _PROCESSES = ProcessPoolExecutor(max_workers=workers, mp_context=context)
         return _PROCESSES
 
 

@@ -176,14 +176,6 @@ def test_run_within_budget_in_a_worker_process() -> None:
     assert "compute process stopped" in died
 
 
-def test_worker_processes_run_at_a_lower_priority_than_the_server() -> None:
-    async def scenario() -> int:
-        return await limits.run_within_budget(os.nice, 0, process=True, budget=60.0)  # os.nice(0): the niceness
-
-    worker = _in_thread(scenario())
-    assert worker == min(19, os.nice(0) + limits.WORKER_NICENESS)
-
-
 def test_served_processes_use_serial_ssqueezepy_kernels() -> None:
     # whatever the caller's environment says: parallel kernels fight the other sessions for both cores
     child = server.server_environment(server.config_from_env({}), {"SSQ_PARALLEL": "1", "HOME": "/h"})
