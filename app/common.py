@@ -6,6 +6,8 @@
   says which and why. Nothing from the URL is evaluated.
 * :func:`download_buttons` offers the current result as CSV (one table, or a zip of one CSV per table), JSON
   (the parameters and every table) and the parameters as TOML, computed when the button is pressed.
+* :func:`control` makes the widget of a form field: a slider, switch or selector that acts promptly and copies
+  its released value into the settled form of the expensive views.
 * :func:`sections` lays out a page's views as collapsible sections of which only the open ones are drawn.
 * :func:`to_toml` writes the nested mappings of a rotor or preset file (the standard library reads TOML but
   does not write it).
@@ -25,10 +27,49 @@ import panel as pn
 import panel_material_ui as pmui
 import param
 
-from app.updates import Deferrable
+from app.forms import bounds_text
+from app.updates import Deferrable, prompt
 
 #: A result as tables: table name -> column name (with its unit, e.g. ``"speed [rpm]"``) -> 1-D values.
 Tables = Mapping[str, Mapping[str, Any]]
+
+
+# -- controls ----------------------------------------------------------------------------------------------------
+#: The widget of each kind of form field; a field takes the entry of the nearest class in its type's MRO (an
+#: Integer is a Number, but gets an integer slider).
+WIDGETS: dict[type[param.Parameter[Any]], type[Any]] = {
+    param.Number: pmui.FloatSlider,
+    param.Integer: pmui.IntSlider,
+    param.Range: pmui.EditableRangeSlider,
+    param.Boolean: pmui.Switch,
+    param.Selector: pmui.Select,
+}
+
+
+def control(live: param.Parameterized, name: str, settled: param.Parameterized, kind: type[Any] | None = None) -> Any:
+    """The widget of field ``name`` of the form ``live``; its released value also sets that field of ``settled``.
+
+    ``live`` follows every value a slider sends while it is dragged (the cheap views); ``settled`` follows the
+    release (``value_throttled``; every change for a widget without one, a switch or a selector) and drives
+    the expensive views. ``kind`` overrides the widget class of :data:`WIDGETS`. The widget is
+    :func:`app.updates.prompt` (acted on after 5 ms, not Panel's 50 ms); its tooltip says what the field does
+    and its range.
+    """
+    parameter = live.param[name]
+    if kind is None:
+        kind = next(WIDGETS[cls] for cls in type(parameter).__mro__ if cls in WIDGETS)
+    widget = prompt(kind.from_param(parameter, sizing_mode="stretch_width"))
+    widget.description = f"{parameter.doc or ''} {bounds_text(parameter)}".strip()
+    event = "value_throttled" if "value_throttled" in widget.param else "value"
+
+    discrete = isinstance(widget, pmui.DiscreteSlider)
+
+    def settle(change: param.parameterized.Event) -> None:
+        # a DiscreteSlider's value_throttled is the option's *index*: its value is the option
+        setattr(settled, name, widget.value if discrete else change.new)
+
+    widget.param.watch(settle, event)
+    return widget
 
 
 # -- layout --------------------------------------------------------------------------------------------------------

@@ -35,10 +35,10 @@ from app.cardan.forms import (
     form_values,
     load_figure_presets,
 )
-from app.common import download_buttons, link_url, sections
+from app.common import control, download_buttons, link_url, sections
 from app.limits import BudgetExceeded, apply_to_session, run_within_budget, session_alive
 from app.units import m_to_mm, rad_s_to_rpm
-from app.updates import Lane, batched, busy_capable, prompt, set_busy
+from app.updates import Lane, batched, busy_capable, set_busy
 from rotorlab.analyses.cardan import CardanResult
 from rotorlab.elements.fluid import LAMINAR_REYNOLDS_LIMIT
 
@@ -99,11 +99,6 @@ added mass and damping shrink and shift the orbit.
 
 #: Height kept for the synchrosqueezed view while it is computed [px] (its readout and plot).
 SQUEEZE_MIN_HEIGHT = plots.PLOT_HEIGHT + 120
-
-_WIDGETS: dict[type[param.Parameter[Any]], type[Any]] = {
-    param.Number: pmui.FloatSlider,
-    param.Boolean: pmui.Switch,
-}
 
 
 def reynolds_readout(result: CardanResult) -> tuple[str, str]:
@@ -237,7 +232,10 @@ class CardanPage(pn.viewable.Viewer):
         #: Settled form: follows a slider when it is released (synchrosqueezing).
         self.settled = CardanForm()
         self.presets: dict[str, FigurePreset] = load_figure_presets()
-        self.widgets = {name: self._widget(name) for name in FORM_FIELDS}
+        self.widgets = {
+            name: control(self.form, name, self.settled, pmui.DiscreteSlider if name == "viscosity" else None)
+            for name in FORM_FIELDS
+        }
         self.preset = pmui.Select(
             label="paper 002 figure",
             options={"(none: set by the controls)": NO_PRESET, **{p.title: k for k, p in self.presets.items()}},
@@ -270,25 +268,6 @@ class CardanPage(pn.viewable.Viewer):
             warnings.filterwarnings("ignore", "Both 'variant' and 'button_style'", PendingDeprecationWarning)
             self.downloads = download_buttons("cardan", self.tables, self.parameters)
         self.sidebar = pmui.Column(*self._sidebar_items(), sizing_mode="stretch_width")
-
-    def _widget(self, name: str) -> Any:
-        parameter = self.form.param[name]
-        if name == "viscosity":
-            widget: Any = pmui.DiscreteSlider.from_param(parameter, sizing_mode="stretch_width")
-        elif isinstance(parameter, param.Selector):
-            widget = pmui.Select.from_param(parameter, sizing_mode="stretch_width")
-        else:
-            widget = _WIDGETS[type(parameter)].from_param(parameter, sizing_mode="stretch_width")
-        prompt(widget)
-        widget.description = parameter.doc
-        event = "value_throttled" if "value_throttled" in widget.param else "value"
-
-        def settle(change: param.parameterized.Event) -> None:
-            # the widget's value, not change.new: DiscreteSlider's value_throttled is the option *index*
-            setattr(self.settled, name, widget.value)
-
-        widget.param.watch(settle, event)
-        return widget
 
     def _sidebar_items(self) -> list[Any]:
         w = self.widgets

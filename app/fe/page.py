@@ -26,7 +26,7 @@ import panel_material_ui as pmui
 import param
 from panel_material_ui.template.base import Page
 
-from app.common import download_buttons, link_url, sections
+from app.common import control, download_buttons, link_url, sections
 from app.fe import analysis_plots, compute, live, notes, plots, state
 from app.fe import runup_views as rv
 from app.fe.forms import FERotorForm, FESettings, preset_label
@@ -47,7 +47,7 @@ from app.fe.state import FIELDS, URL_PREFIX, accept_upload, mirror
 from app.forms import field_names
 from app.limits import MAX_ELEMENTS, MAX_UPLOAD_BYTES, BudgetExceeded, apply_to_session, run_within_budget
 from app.units import rpm_to_rad_s
-from app.updates import Lane, batched, busy_capable, prompt, set_busy
+from app.updates import Lane, batched, busy_capable, set_busy
 from rotorlab.analyses.stability import StabilityMapResult
 from rotorlab.io import RotorFileError
 
@@ -65,12 +65,6 @@ NO_FIGURE = ""
 LIVE_FIRST_WAIT = 0.5
 #: What a pooled job returns when a newer request (e.g. the next URL field applied) made it obsolete.
 _STALE = object()
-_WIDGETS: dict[type[param.Parameter[Any]], type[Any]] = {
-    param.Number: pmui.FloatSlider,
-    param.Selector: pmui.Select,
-    param.Boolean: pmui.Switch,
-    param.Integer: pmui.IntSlider,
-}
 
 
 class FERotorPage(pn.viewable.Viewer):
@@ -85,7 +79,7 @@ class FERotorPage(pn.viewable.Viewer):
         self.form = FERotorForm()
         #: Settled form: follows a slider when it is released (the run-up and its analysis).
         self.settled = FERotorForm(**state.values(self.form))
-        self.widgets: dict[str, Any] = {name: self._widget(name) for name in field_names(self.form)}
+        self.widgets: dict[str, Any] = {name: control(self.form, name, self.settled) for name in field_names(self.form)}
         self._generations: dict[str, int] = {}
         #: One lane per view (live, runup, stability): its jobs one at a time, the newest request next.
         self._lanes: collections.defaultdict[str, Lane] = collections.defaultdict(Lane)
@@ -176,17 +170,6 @@ class FERotorPage(pn.viewable.Viewer):
         self._generations.clear()
         with param.discard_events(self):  # nothing is drawn any more: only the memory is given back
             self.param.update(runup=None, stability=None)
-
-    def _widget(self, name: str) -> Any:
-        parameter = self.form.param[name]
-        widget = prompt(_WIDGETS[type(parameter)].from_param(parameter, sizing_mode="stretch_width"))
-        event = "value_throttled" if "value_throttled" in widget.param else "value"
-
-        def settle(change: param.parameterized.Event) -> None:
-            setattr(self.settled, name, change.new)
-
-        widget.param.watch(settle, event)
-        return widget
 
     def settle(self) -> None:
         """Copy the live values into the settled form (e.g. after a programmatic change)."""

@@ -8,14 +8,8 @@ import panel as pn
 import panel_material_ui as pmui
 import param
 
-from app.forms import DeLavalForm, RunForm, bounds_text, field_names
-from app.updates import prompt
-
-_WIDGETS: dict[type[param.Parameter[Any]], type[Any]] = {
-    param.Number: pmui.FloatSlider,
-    param.Range: pmui.EditableRangeSlider,
-    param.Boolean: pmui.Switch,
-}
+from app.common import control
+from app.forms import DeLavalForm, RunForm, field_names
 
 
 class ControlPanel(pn.viewable.Viewer):
@@ -43,20 +37,7 @@ class ControlPanel(pn.viewable.Viewer):
         self.widgets: dict[str, Any] = {}
         for live, settled in ((self.rotor, self.settled_rotor), (self.run, self.settled_run)):
             for name in field_names(live):
-                self.widgets[name] = self._widget(live, settled, name)
-
-    @staticmethod
-    def _widget(live: param.Parameterized, settled: param.Parameterized, name: str) -> Any:
-        parameter = live.param[name]
-        widget = prompt(_WIDGETS[type(parameter)].from_param(parameter, sizing_mode="stretch_width"))
-        widget.description = f"{parameter.doc} {bounds_text(parameter)}".strip()  # tooltip: what it does, range
-        event = "value_throttled" if "value_throttled" in widget.param else "value"
-
-        def settle(change: param.parameterized.Event) -> None:
-            setattr(settled, name, change.new)
-
-        widget.param.watch(settle, event)
-        return widget
+                self.widgets[name] = control(live, name, settled)
 
     def settle(self) -> None:
         """Copy the live values into the settled forms (e.g. after a programmatic change)."""

@@ -1,4 +1,4 @@
-"""app.common: URL values validated one by one, CSV/JSON/TOML payloads that read back to what was written."""
+"""app.common: URL values validated one by one, CSV/JSON/TOML payloads that read back, controls that fit their field."""
 
 import csv
 import io
@@ -7,9 +7,11 @@ import tomllib
 import zipfile
 
 import numpy as np
+import panel_material_ui as pmui
 import param
 import pytest
-from app.common import apply_query, csv_payload, tables_to_csv, to_json, to_toml
+from app.common import apply_query, control, csv_payload, tables_to_csv, to_json, to_toml
+from app.updates import CONTROL_DEBOUNCE_MS
 
 
 class _Form(param.Parameterized):
@@ -108,3 +110,51 @@ def test_download_buttons_serve_the_current_payloads() -> None:
     assert csv_button.callback().getvalue().decode().splitlines() == ["x [m]", "0.4"]
     assert json.loads(json_button.callback().getvalue())["parameters"] == {"depth": 0.4}
     assert tomllib.loads(toml_button.callback().getvalue().decode()) == {"depth": 0.4}
+
+
+class _Fields(param.Parameterized):
+    depth = param.Number(0.2, bounds=(0.0, 0.5), doc="Crack depth a/D.")
+    modes = param.Integer(4, bounds=(1, 12), doc="Modes kept.")
+    span = param.Range((100.0, 900.0), bounds=(0.0, 3000.0), doc="Speed range [rpm].")
+    gravity = param.Boolean(True, doc="Gravity on.")
+    drive = param.Selector(default="speed", objects=["speed", "torque"], doc="Drive.")
+
+
+@pytest.mark.parametrize(
+    ("name", "kind", "released"),
+    [
+        ("depth", pmui.FloatSlider, 0.35),
+        ("modes", pmui.IntSlider, 7),
+        ("span", pmui.EditableRangeSlider, (200.0, 800.0)),
+        ("gravity", pmui.Switch, False),
+        ("drive", pmui.Select, "torque"),
+    ],
+)
+def test_control_fits_the_field_and_settles_on_release(name: str, kind: type, released: object) -> None:
+    live, settled = _Fields(), _Fields()
+    widget = control(live, name, settled)
+    assert type(widget) is kind  # an Integer is a Number, but gets the integer slider (nearest in the MRO)
+    assert widget._debounce == CONTROL_DEBOUNCE_MS  # acted on promptly
+    assert widget.description.startswith(live.param[name].doc)  # tooltip: what it does...
+    assert ("Range" in widget.description) is (name in ("depth", "modes", "span"))  # ...and, if numeric, its range
+    before = getattr(settled, name)
+    widget.value = released
+    assert getattr(live, name) == released
+    if "value_throttled" in widget.param:  # a slider: a drag moves only the live form...
+        assert getattr(settled, name) == before
+        with param.edit_constant(widget):  # as Panel sets it from the browser (constant on some sliders)
+            widget.value_throttled = released  # ...its release the settled one too
+    assert getattr(settled, name) == released
+
+
+def test_control_kind_override_settles_the_value_not_the_index() -> None:
+    class Fluid(param.Parameterized):
+        viscosity = param.Selector(default=1e-3, objects=[0.0, 1e-3, 1e-2], doc="Viscosity [Pa s].")
+
+    live, settled = Fluid(), Fluid()
+    widget = control(live, "viscosity", settled, pmui.DiscreteSlider)
+    assert isinstance(widget, pmui.DiscreteSlider)
+    widget.value = 1e-2
+    with param.edit_constant(widget):
+        widget.value_throttled = 2  # DiscreteSlider sends the option's index on release
+    assert settled.viscosity == 1e-2

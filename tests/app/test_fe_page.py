@@ -172,7 +172,8 @@ def test_page_sliders_drive_live_and_settled_forms() -> None:
     page = FERotorPage()
     slider = page.widgets["log_support_stiffness"]
     assert slider.label == "support stiffness log₁₀(k / 1 N/m) [-]"
-    assert slider.description == page.form.param.log_support_stiffness.doc  # tooltip
+    assert slider.description.startswith(page.form.param.log_support_stiffness.doc)  # tooltip: what it does...
+    assert "Range 4–10." in slider.description  # ...and its range
     before = page.runup
     slider.value = 6.0  # a drag in progress: the live form follows, the run-up waits
     assert page.form.settings.support_stiffness == pytest.approx(1.0e6)
