@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import asyncio
 import contextlib
+import dataclasses
 import functools
 import logging
 from collections.abc import AsyncIterator, Callable
@@ -117,27 +118,70 @@ def prompt(widget: W) -> W:
     return widget
 
 
-#: Attribute of a session's document holding its coalesced updates due at the next tick, {(view id, method):
-#: update}. Kept on the document, not in a module-level map, so that a session destroyed before its tick takes
-#: them with it. Updates are requested and run on the server's event loop (the server runs no Panel threads:
-#: ``app/server.py``), so the map needs no lock.
+#: Attributes of a session's document: its coalesced updates due at the next round, {(view id, method):
+#: :class:`_Update`}, and whether a round is computing. Kept on the document, not in a module-level map, so that
+#: a session destroyed meanwhile takes them with it. Updates are requested, snapshotted and shown on the
+#: server's event loop (the server runs no Panel threads: ``app/server.py``), so they need no lock; only the
+#: offloaded computations run in the compute thread, on snapshots.
 _DUE = "_rotorlab_due"
+_COMPUTING = "_rotorlab_computing"
+#: The rounds computing (a task is only weakly referenced by the event loop).
+_ROUNDS: set[asyncio.Task[None]] = set()
+
+
+@dataclasses.dataclass(frozen=True, slots=True)
+class _Update:
+    """A due update: ``run()`` on the event loop, or, offloaded, ``show(compute())`` with ``compute =
+    prepare()`` taken on the event loop when its round starts and computed in the compute thread."""
+
+    run: Callable[[], None]
+    prepare: Callable[[], Callable[[], Any]] | None = None
+    show: Callable[[Any], None] | None = None
+
+
+def offloaded(prepare: Callable[[Any], Callable[[], Any]], show: Callable[[Any, Any], None]) -> Callable[[Any], None]:
+    """A view's update in two parts, for :func:`coalesced`: ``prepare(view)`` snapshots the view's state on
+    the event loop and returns the computation (thread-safe, on that snapshot only); ``show(view, outcome)``
+    draws its result, or the exception it raised. Called directly (no session: tests, catch-up, the page's
+    construction) it computes at once, here."""
+
+    def update(self: Any, *_: Any) -> None:
+        show(self, _outcome(prepare(self)))
+
+    update.offload = (prepare, show)  # type: ignore[attr-defined]
+    return update
+
+
+def _outcome(compute: Callable[[], Any]) -> Any:
+    """``compute()``, or the exception it raised."""
+    try:
+        return compute()
+    except Exception as exc:
+        return exc
 
 
 def coalesced(method: Callable[..., None]) -> Callable[..., None]:
     """Decorate a view's update that reads the current state (and ignores its arguments) so that the calls made
     before the server gets to it run it once, with the newest state, together with the other views' updates.
 
-    In a connected session the update is deferred to the next tick of the event loop, where every coalesced
-    update due in that session runs inside one ``pn.io.hold``: a slider step that changes the Campbell diagram,
-    the forced response and the stability map's depth line reaches the browser as one message, not three.
-    Each message costs the server a pass over all the document's models (Bokeh's ``Serializer`` takes a
-    reference to each) and the browser a patch to apply, so a page with all its cards open paid that several
-    times per step. Calls arriving until the tick runs (the intermediate values of a slider drag while the
-    server is busy with other sessions) only find their update already due: under load a drag costs one
-    update instead of one per value the browser sent. Without a connected session (tests, notebooks, page
+    In a connected session the update is deferred to the session's next *round*: every coalesced update due in
+    the session runs in it, inside one ``pn.io.hold``, so a slider step that changes the Campbell diagram, the
+    forced response and the stability map's depth line reaches the browser as one message, not three. Each
+    message costs the server a pass over all the document's models (Bokeh's ``Serializer`` takes a reference to
+    each) and the browser a patch to apply, so a page with all its cards open paid that several times per step.
+
+    An :func:`offloaded` update (``method`` or, through :func:`batched`, the function it wraps) computes off
+    the event loop: the round snapshots each one's state on the loop, computes them all in one job of the
+    compute thread (:func:`app.limits.run_within_budget`), then shows them and runs the others on the loop.
+    The eigen-analyses and forced responses of the de Laval page were 45 % of the event loop's time under the
+    load test; most of it is LAPACK, which runs without the GIL, so the loop serves other sessions meanwhile.
+    A session has one round at a time: calls arriving while its round computes (the next values of a drag)
+    only find their update due for the next round, which starts, with the newest state, when this one has
+    been shown. So under load a drag costs one update per round, not one per value the browser sent, and a
+    stale result never replaces a newer one. Without a connected session (tests, notebooks, page
     construction) the update runs at once.
     """
+    offload = getattr(getattr(method, "__wrapped__", method), "offload", None)
 
     @functools.wraps(method)
     def wrapper(self: Any, *args: Any, **kwargs: Any) -> None:
@@ -145,30 +189,81 @@ def coalesced(method: Callable[..., None]) -> Callable[..., None]:
         if doc is None:
             method(self, *args, **kwargs)
             return
-        due: dict[tuple[int, Any], Callable[[], None]] | None = getattr(doc, _DUE, None)
+        due: dict[tuple[int, Any], _Update] | None = getattr(doc, _DUE, None)
         if due is None:
             due = {}
-            try:
-                doc.add_next_tick_callback(functools.partial(_run_due, doc))
-            except (AttributeError, RuntimeError):  # the session is being destroyed: nothing to update
-                return
+            if not getattr(doc, _COMPUTING, False):  # else the round computing starts the next one
+                try:
+                    doc.add_next_tick_callback(functools.partial(_run_due, doc))
+                except (AttributeError, RuntimeError):  # the session is being destroyed: nothing to update
+                    return
             setattr(doc, _DUE, due)
-        due.setdefault((id(self), method), functools.partial(method, self, *args, **kwargs))
+        if (id(self), method) not in due:
+            run = functools.partial(method, self, *args, **kwargs)
+            if offload is None:
+                due[(id(self), method)] = _Update(run)
+            else:
+                prepare, show = offload
+                due[(id(self), method)] = _Update(run, functools.partial(prepare, self), functools.partial(show, self))
 
     return wrapper
 
 
 def _run_due(doc: Any) -> None:
-    """Run the updates due in ``doc`` in the order they were first requested, their changes held together; one
-    that fails is logged and does not keep the others from running. An update requested meanwhile (by one of
-    them) is due at the following tick."""
-    due = doc.__dict__.pop(_DUE, {})
-    with pn.io.hold(doc):
-        for update in due.values():
+    """Start a round of the updates due in ``doc``: the offloaded ones compute in the compute thread (one job),
+    then :func:`_show_round` shows everything on the session's next tick; without any, it shows at once."""
+    if getattr(doc, _COMPUTING, False):
+        return  # the round computing starts the next one when it is shown
+    due: dict[tuple[int, Any], _Update] = doc.__dict__.pop(_DUE, {})
+    jobs = {}
+    for key, update in due.items():
+        if update.prepare is not None:
             try:
-                update()
+                jobs[key] = update.prepare()
+            except Exception as exc:
+                jobs[key] = functools.partial(_raise, exc)
+    if not jobs or not session_alive(doc):
+        _show_round(doc, due, {key: _outcome(job) for key, job in jobs.items()})
+        return
+    setattr(doc, _COMPUTING, True)
+
+    async def compute() -> None:
+        try:
+            outcomes = await run_within_budget(_compute_all, jobs)
+        except Exception as exc:  # over budget: every view of the round says so
+            outcomes = dict.fromkeys(jobs, exc)
+        apply_to_session(doc, _show_round, doc, due, outcomes)  # dropped if the session was closed meanwhile
+
+    task = asyncio.get_running_loop().create_task(compute())
+    _ROUNDS.add(task)
+    task.add_done_callback(_ROUNDS.discard)
+
+
+def _raise(exc: Exception) -> None:
+    raise exc
+
+
+def _compute_all(jobs: dict[Any, Callable[[], Any]]) -> dict[Any, Any]:
+    """In the compute thread: each job's result or exception."""
+    return {key: _outcome(job) for key, job in jobs.items()}
+
+
+def _show_round(doc: Any, due: dict[tuple[int, Any], _Update], outcomes: dict[Any, Any]) -> None:
+    """Show a round (outcomes of the offloaded updates, the others run now) in the order the updates were first
+    requested, their changes held together; one that fails is logged and does not keep the others from
+    running. Then start the next round if updates came due meanwhile."""
+    doc.__dict__.pop(_COMPUTING, None)
+    with pn.io.hold(doc):
+        for key, update in due.items():
+            try:
+                if key in outcomes and update.show is not None:
+                    update.show(outcomes[key])
+                else:
+                    update.run()
             except Exception:
                 _log.exception("a view's update failed")
+    if getattr(doc, _DUE, None):
+        _run_due(doc)
 
 
 class Deferrable:

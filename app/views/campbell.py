@@ -1,13 +1,15 @@
 """The Campbell-type eigenvalue diagram (paper 000, Figure 4) and the stability map over speed x crack depth.
 
-Both follow the *live* forms. The diagram is recomputed on the event loop (one eigen-analysis, ~20 ms) and
-patched into its Bokeh sources; the map (one eigen-analysis per depth, ~1 s, depending only on the damping
-and the speed range) is computed off the event loop, the newest request winning, while the current-depth
-line on it moves at once.
+Both follow the *live* forms. The diagram is recomputed off the event loop (one eigen-analysis, ~15 ms, in the
+compute thread: ``app.updates.offloaded``) and patched into its Bokeh sources; the map (one eigen-analysis per
+depth, ~1 s, depending only on the damping and the speed range) is computed in a worker process, the newest
+request winning, while the current-depth line on it moves at once.
 """
 
 from __future__ import annotations
 
+import functools
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -25,6 +27,7 @@ from app.updates import (
     coalesced,
     compute_in_worker,
     deferred_while_hidden,
+    offloaded,
     set_busy,
 )
 from app.views.status import StatusArea
@@ -70,7 +73,11 @@ def campbell_readout(eig: DeLavalEigenResult, healthy: DeLavalEigenResult | None
     return line
 
 
-def eigen_pair(rotor: DeLavalRotor, run: RunSettings) -> tuple[DeLavalEigenResult, DeLavalEigenResult | None]:
+#: The eigenvalues of a rotor and of its healthy reference (None when not compared).
+EigenPair = tuple[DeLavalEigenResult, DeLavalEigenResult | None]
+
+
+def eigen_pair(rotor: DeLavalRotor, run: RunSettings) -> EigenPair:
     """The eigenvalues of ``rotor`` and, when ``run.compare`` and cracked, of the healthy rotor (cached)."""
     healthy = compute.eigen(compute.healthy(rotor), run) if run.compare and rotor.crack_depth > 0.0 else None
     return compute.eigen(rotor, run), healthy
@@ -91,17 +98,20 @@ class CampbellView(pn.viewable.Viewer, Deferrable):
         rotor.param.watch(self.update, "rotor")
         run.param.watch(self.update, "settings")
 
-    def results(self) -> tuple[DeLavalEigenResult, DeLavalEigenResult | None]:
+    def results(self) -> EigenPair:
         """The eigenvalue results for the forms' current values (cracked, healthy or None)."""
         return eigen_pair(self.rotor.to_params(), self.run.current_settings())
 
-    def _refresh(self, *_: Any) -> None:
-        """Recompute and patch the plot data (a message instead if a result is not finite)."""
-        try:
-            eig, healthy = self.results()
-        except Exception as exc:  # a model the numerics refuse: say so, keep the last plot
-            self.status.report("Campbell diagram", f"not computed: {exc}")
+    def _prepare(self) -> Callable[[], EigenPair]:
+        """The eigen-analyses of the forms' current values, to compute off the event loop."""
+        return functools.partial(eigen_pair, self.rotor.to_params(), self.run.current_settings())
+
+    def _show(self, outcome: EigenPair | Exception) -> None:
+        """Patch the plot data (a message instead if the computation failed or a result is not finite)."""
+        if isinstance(outcome, Exception):  # a model the numerics refuse: say so, keep the last plot
+            self.status.report("Campbell diagram", f"not computed: {outcome}")
             return
+        eig, healthy = outcome
         if not plots.finite(eig.rotating, eig.growth_rates):
             self.status.report("Campbell diagram", "the eigenvalues are not finite; the last valid plot is kept")
             return
@@ -110,6 +120,8 @@ class CampbellView(pn.viewable.Viewer, Deferrable):
         plots.set_campbell_ranges(self.figure, eig)
         self.text.object = campbell_readout(eig, healthy)
 
+    #: Recompute and patch (here, at once; in a session, :func:`app.updates.coalesced` computes it off the loop).
+    _refresh = offloaded(_prepare, _show)
     update = deferred_while_hidden(coalesced(batched(_refresh)))
 
     def __panel__(self) -> pn.viewable.Viewable:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import functools
+from collections.abc import Callable
 from typing import Any
 
 import panel as pn
@@ -9,7 +11,7 @@ import panel_material_ui as pmui
 
 from app import compute, plots
 from app.forms import DeLavalForm, RunForm, RunSettings
-from app.updates import Deferrable, batched, coalesced, deferred_while_hidden
+from app.updates import Deferrable, batched, coalesced, deferred_while_hidden, offloaded
 from app.views.status import StatusArea
 from rotorlab.analyses.delaval import DeLavalForcedResult
 from rotorlab.models.delaval import DeLavalRotor
@@ -26,7 +28,11 @@ axial motion are signatures of the crack. Log scale; undamped resonances are unb
 """
 
 
-def forced_pair(rotor: DeLavalRotor, run: RunSettings) -> tuple[DeLavalForcedResult, DeLavalForcedResult | None]:
+#: The forced response of a rotor and of its healthy reference (None when not compared).
+ForcedPair = tuple[DeLavalForcedResult, DeLavalForcedResult | None]
+
+
+def forced_pair(rotor: DeLavalRotor, run: RunSettings) -> ForcedPair:
     """The forced response of ``rotor`` and, when ``run.compare`` and cracked, of the healthy rotor (cached)."""
     healthy = compute.forced(compute.healthy(rotor), run) if run.compare and rotor.crack_depth > 0.0 else None
     return compute.forced(rotor, run), healthy
@@ -47,7 +53,7 @@ class ForcedResponseView(pn.viewable.Viewer, Deferrable):
         rotor.param.watch(self.update, "rotor")
         run.param.watch(self.update, "settings")
 
-    def results(self) -> tuple[DeLavalForcedResult, DeLavalForcedResult | None]:
+    def results(self) -> ForcedPair:
         """The forced-response results for the forms' current values (cracked, healthy or None)."""
         return forced_pair(self.rotor.to_params(), self.run.current_settings())
 
@@ -56,17 +62,22 @@ class ForcedResponseView(pn.viewable.Viewer, Deferrable):
         fr, healthy = self.results()
         return plots.forced_data(fr, component, healthy)
 
-    def _refresh(self, *_: Any) -> None:
-        """Recompute and patch the three plots."""
-        try:
-            fr, healthy = self.results()
-        except Exception as exc:
-            self.status.report("Forced response", f"not computed: {exc}")
+    def _prepare(self) -> Callable[[], ForcedPair]:
+        """The forced responses of the forms' current values, to compute off the event loop."""
+        return functools.partial(forced_pair, self.rotor.to_params(), self.run.current_settings())
+
+    def _show(self, outcome: ForcedPair | Exception) -> None:
+        """Patch the three plots (a message instead if the computation failed)."""
+        if isinstance(outcome, Exception):
+            self.status.report("Forced response", f"not computed: {outcome}")
             return
+        fr, healthy = outcome
         self.status.clear("Forced response")
         for i, src in enumerate(self.sources):
             plots.update(src, plots.forced_data(fr, i, healthy))
 
+    #: Recompute and patch (here, at once; in a session, :func:`app.updates.coalesced` computes it off the loop).
+    _refresh = offloaded(_prepare, _show)
     update = deferred_while_hidden(coalesced(batched(_refresh)))
 
     def __panel__(self) -> pn.viewable.Viewable:

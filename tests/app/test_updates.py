@@ -5,6 +5,7 @@ from __future__ import annotations
 import asyncio
 import logging
 import threading
+from collections.abc import Callable
 
 import panel as pn
 import panel_material_ui as pmui
@@ -19,11 +20,14 @@ from app.updates import (
     busy_capable,
     coalesced,
     is_busy,
+    offloaded,
     prompt,
     set_busy,
 )
 from bokeh.document import Document
 from panel.io.state import set_curdoc
+
+from app import updates
 
 
 def test_busy_badge_is_a_style_not_a_class_or_visibility() -> None:
@@ -164,6 +168,87 @@ def test_a_failing_coalesced_update_does_not_keep_the_others_from_running(caplog
             assert view.drawn == [0]
             assert "a view's update failed" in caplog.text and "broken view" in caplog.text
             assert "_rotorlab_due" not in vars(doc)  # nothing left due
+        finally:
+            del pn.state._connected[doc]
+
+
+class _Context:  # what session_alive looks at: a server session's context (BokehSessionContext), not destroyed
+    destroyed = False
+
+
+class _Offloaded:
+    """A view whose update computes off the event loop: ``prepare`` snapshots ``state``, ``show`` draws."""
+
+    def __init__(self, fail: bool = False) -> None:
+        self.state, self.fail = 0, fail
+        self.computed: list[tuple[int, str]] = []
+        self.shown: list[object] = []
+        self.held: list[object] = []
+
+    def _prepare(self) -> Callable[[], int]:
+        state = self.state  # the snapshot, taken on the event loop
+
+        def compute() -> int:
+            self.computed.append((state, threading.current_thread().name))
+            if self.fail:
+                raise ValueError("no such rotor")
+            return 10 * state
+
+        return compute
+
+    def _show(self, outcome: object) -> None:
+        self.shown.append(outcome if not isinstance(outcome, Exception) else f"error: {outcome}")
+        self.held.append(pn.state.curdoc.callbacks.hold_value if pn.state.curdoc else None)
+
+    _refresh = offloaded(_prepare, _show)
+    update = coalesced(batched(_refresh))
+
+
+def test_offloaded_updates_compute_in_the_compute_thread_one_round_at_a_time_with_the_newest_state() -> None:
+    view, failing, plain = _Offloaded(), _Offloaded(fail=True), _View()
+    view.update()  # no session: computed and shown at once, here
+    assert view.shown == [0] and view.computed == [(0, threading.current_thread().name)]
+    doc = Document()
+    doc._session_context = lambda: _Context()  # type: ignore[assignment]
+
+    def ticks(before: set[object]) -> list[object]:  # (not Panel's own, which releases a hold)
+        return [c for c in doc.session_callbacks if c not in before and "_unhold" not in repr(c.callback)]
+
+    async def session() -> None:
+        before = set(doc.session_callbacks)
+        for value in (1, 2):  # two slider values before the server gets to the first
+            view.state = plain.state = value
+            view.update()
+            failing.update()
+            plain.update()
+        (tick,) = ticks(before)
+        tick.callback()  # the round starts: snapshots taken, computing in the compute thread
+        assert view.shown == [0] and plain.drawn == []  # nothing shown while it computes
+        view.state = plain.state = 3  # the next value of the drag arrives meanwhile...
+        before = set(doc.session_callbacks)
+        view.update()
+        plain.update()
+        assert ticks(before) == []  # ...and waits for the round computing: no second round at once
+        await asyncio.gather(*updates._ROUNDS)
+        (shown,) = ticks(before)  # the round's results, shown on the session's next tick
+        before = set(doc.session_callbacks)
+        shown.callback()
+        # the offloaded view shows its snapshot's state, a plain one reads the state when the round is shown
+        assert view.shown == [0, 20] and plain.drawn == [3]
+        assert failing.shown == ["error: no such rotor"]  # its error is shown, never raised
+        assert len(set(map(id, view.held[1:] + failing.held + plain.held))) == 1 and view.held[-1] is not None
+        assert view.computed[1][1].startswith("rotorlab-compute")  # computed off the event loop
+        await asyncio.gather(*updates._ROUNDS)  # the next round started when that one was shown
+        (again,) = ticks(before)
+        again.callback()
+        assert view.shown == [0, 20, 30] and plain.drawn == [3, 3]
+        assert [state for state, _ in view.computed] == [0, 2, 3]  # value 1 never computed
+        assert "_rotorlab_due" not in vars(doc) and "_rotorlab_computing" not in vars(doc)
+
+    with set_curdoc(doc):
+        pn.state._connected[doc] = True
+        try:
+            asyncio.run(session())
         finally:
             del pn.state._connected[doc]
 
