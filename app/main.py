@@ -106,9 +106,14 @@ class DeLavalPage:
         )  # fmt: skip
 
     def _link_url(self) -> pmui.Alert:
-        """Every field of both live forms in the URL query; the settled forms follow the validated values."""
-        alerts = [link_url(form, field_names(form)) for form in (self.controls.rotor, self.controls.run)]
-        self.controls.settle()
+        """Every field of both settled forms in the URL query; the live forms take the validated values.
+
+        Settled: a slider's value reaches the link when it is released, not at every step of a drag (rewriting
+        the query string was 9 % of the event loop's time in the load test, ``benchmarks/bench_load.py``).
+        """
+        controls = self.controls
+        alerts = [link_url(form, field_names(form)) for form in (controls.settled_rotor, controls.settled_run)]
+        controls.follow_settled()
         alert = alerts[0]
         alert.severity = "warning"  # pmui's Alert shows `severity` (default "success", a green tick)
         problems = [a.object for a in alerts if a.visible]

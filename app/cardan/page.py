@@ -203,12 +203,16 @@ CardanURLState = type(
 )
 
 
-def _mirror(form: CardanForm) -> param.Parameterized:
-    """A CardanURLState kept equal to ``form`` in both directions."""
+def _mirror(form: CardanForm, *followers: CardanForm) -> param.Parameterized:
+    """A CardanURLState kept equal to ``form`` in both directions; a value set in the state (from the link)
+    also goes to each of ``followers``. The page mirrors its settled form, followed by the live one: a
+    slider's value reaches the link when it is released, not at every step of a drag."""
     state = CardanURLState(**{URL_PREFIX + n: getattr(form, n) for n in FORM_FIELDS})
 
     def to_form(*events: param.parameterized.Event) -> None:
-        form.param.update(**{e.name[len(URL_PREFIX) :]: e.new for e in events})
+        values = {e.name[len(URL_PREFIX) :]: e.new for e in events}
+        for target in (form, *followers):
+            target.param.update(**values)
 
     def to_state(*events: param.parameterized.Event) -> None:
         state.param.update(**{URL_PREFIX + e.name: e.new for e in events})
@@ -261,7 +265,7 @@ class CardanPage(pn.viewable.Viewer):
         self.form.param.watch(self._request_live, "settings")
         self.settled.param.watch(self._request_squeeze, "settings")
         self._squeeze_box = busy_capable(pn.Column(sizing_mode="stretch_width", min_height=SQUEEZE_MIN_HEIGHT))
-        self.url_state = _mirror(self.form)
+        self.url_state = _mirror(self.settled, self.form)
         self.url_alert = link_url(self.url_state, [URL_PREFIX + n for n in FORM_FIELDS])
         self.settle()
         with warnings.catch_warnings():  # app.common passes variant= to pmui.FileDownload (reported to the lead)

@@ -130,7 +130,7 @@ class FERotorPage(pn.viewable.Viewer):
         )  # fmt: skip
         self.upload.param.watch(self._uploaded, "value")
         self.upload_alert = Notice("The rotor file was not accepted", "error")
-        self.url_alert = link_url(mirror(self.form), [URL_PREFIX + n for n in FIELDS])
+        self.url_alert = link_url(mirror(self.settled, self.form), [URL_PREFIX + n for n in FIELDS])
         self.settle()
         self.sidebar = pn.Column(
             pmui.Typography("FE rotor (paper 001)", variant="subtitle2"),

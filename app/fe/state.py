@@ -46,12 +46,19 @@ FIELDS = tuple(field_names(FERotorForm))
 FEURLState = type("FEURLState", (param.Parameterized,), {URL_PREFIX + n: _clone(FERotorForm.param[n]) for n in FIELDS})
 
 
-def mirror(form: FERotorForm) -> param.Parameterized:
-    """An FEURLState kept equal to ``form`` both ways (an uploaded preset is not a URL value: it stays out)."""
+def mirror(form: FERotorForm, *followers: FERotorForm) -> param.Parameterized:
+    """An FEURLState kept equal to ``form`` both ways (an uploaded preset is not a URL value: it stays out);
+    a value set in the state (from the link) also goes to each of ``followers``.
+
+    The page mirrors its settled form, followed by the live one: a slider's value reaches the link when it
+    is released, not at every step of a drag.
+    """
     state = FEURLState()
 
     def to_form(*events: param.parameterized.Event) -> None:
-        form.param.update(**{e.name[len(URL_PREFIX) :]: e.new for e in events})
+        values = {e.name[len(URL_PREFIX) :]: e.new for e in events}
+        for target in (form, *followers):
+            target.param.update(**values)
 
     def to_state(*events: param.parameterized.Event) -> None:
         for e in events:

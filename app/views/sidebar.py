@@ -44,6 +44,11 @@ class ControlPanel(pn.viewable.Viewer):
         self.settled_rotor.param.update(**_values(self.rotor))
         self.settled_run.param.update(**_values(self.run))
 
+    def follow_settled(self) -> None:
+        """Copy the settled values into the live forms (after the link's values were applied to them)."""
+        self.rotor.param.update(**_values(self.settled_rotor))
+        self.run.param.update(**_values(self.settled_run))
+
     def __panel__(self) -> pn.viewable.Viewable:
         rotor = [self.widgets[n] for n in field_names(self.rotor)]
         run = [self.widgets[n] for n in field_names(self.run)]

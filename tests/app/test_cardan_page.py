@@ -323,7 +323,11 @@ def test_url_state_is_prefixed_and_validated() -> None:
     assert page.form.speed == 1200.0 and page.views.settings.speed == pytest.approx(1200 * math.pi / 30)
     assert len(problems) == 1 and "cd_viscosity" in problems[0]  # 7 Pa s is not on the slider
     assert page.form.viscosity == 0.5
-    page.form.depth_ratio = 0.45
+    assert page.settled.speed == 1200.0  # the link's values go to both forms
+    before = page.url_state.cd_depth_ratio
+    page.form.depth_ratio = 0.45  # a drag's step: the link does not follow...
+    assert page.url_state.cd_depth_ratio == before
+    page.settled.depth_ratio = 0.45  # ...its release does
     assert page.url_state.cd_depth_ratio == 0.45
 
 

@@ -96,10 +96,15 @@ def test_exports_hold_the_plotted_data() -> None:
 
 def test_url_fields_are_prefixed_and_validated() -> None:
     page = FERotorPage()
-    state = _mirror(page.form)
+    state = _mirror(page.settled, page.form)  # as the page links them
     problems = apply_query(state, [URL_PREFIX + n for n in FIELDS],
                            {"fe_crack_depth": "0.25", "fe_support_damping": "9999", "fe_drive": "torque"})  # fmt: skip
     assert page.form.crack_depth == 0.25 and page.form.drive == "torque"
+    assert page.settled.crack_depth == 0.25 and page.settled.drive == "torque"  # both forms take the link's values
+    page.form.crack_depth = 0.3  # a drag's step: the link does not follow...
+    assert state.fe_crack_depth == 0.25
+    page.settled.crack_depth = 0.3  # ...its release does
+    assert state.fe_crack_depth == 0.3
     assert len(problems) == 1 and "fe_support_damping" in problems[0]
     assert page.form.support_damping == 20.0
     assert all(n.startswith(URL_PREFIX) for n in state.param if n != "name")

@@ -149,13 +149,16 @@ def test_drag_updates_live_views_and_time_response_on_release(page: Page, served
     )  # the eigenvalues follow the drag (bound to value)...
     page.wait_for_timeout(DRAG_SETTLE_MS)
     assert page.evaluate(TRAJECTORY_Z) == trajectory_before  # ...the time integration does not yet
+    assert "crack_depth" not in page.url  # nor the link (the defaults' bare URL): it holds the settled values
     page.mouse.up()
     page.wait_for_function(
         f"before => JSON.stringify(({TRAJECTORY_Z})()) !== JSON.stringify(before)",
         arg=trajectory_before,
         timeout=RENDER_TIMEOUT_MS,
     )  # released (value_throttled): now it does
-    assert slider.get_attribute("aria-valuetext") != "0.50"
+    released = slider.get_attribute("aria-valuetext")
+    assert released != "0.50"
+    page.wait_for_url(f"**crack_depth={float(released):g}**", timeout=RENDER_TIMEOUT_MS)  # the link, too
 
 
 _EYE = "gd => gd._fullLayout.scene.camera.eye"
