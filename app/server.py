@@ -84,6 +84,9 @@ WEBSOCKET_MAX_MESSAGE_BYTES = 1024 * 1024
 #: Minimum time between two garbage collections after destroyed sessions [s]: a full collection of the
 #: server's heap blocks the event loop for ~0.1 s, so a class leaving at once triggers a few, not fifty.
 GC_INTERVAL = 5.0
+#: Frozen objects below which a doubling does not call for a collection [-] (the imported modules alone are
+#: ~250 000; each open de Laval page adds ~45 000).
+FROZEN_FLOOR = 500_000
 
 #: Environment of the served processes for the numerical libraries: ssqueezepy's parallel kernels
 #: (``SSQ_PARALLEL``, numba ``prange`` over every core) compete for both cores with the other sessions' work;
@@ -270,7 +273,7 @@ def main(argv: Sequence[str] | None = None, environ: Mapping[str, str] | None = 
 #: Ids of this process's sessions that were shown the "full" notice (they do not count as live).
 _REFUSED: set[str] = set()
 #: Monotonic time of the last garbage collection after a destroyed session [s], and whether one is scheduled.
-_GC_STATE: dict[str, Any] = {"last": 0.0, "scheduled": False}
+_GC_STATE: dict[str, Any] = {"last": 0.0, "scheduled": False, "frozen": 0}
 
 
 def _register_extensions() -> None:
@@ -310,14 +313,46 @@ def _refuse_if_full(session_context: Any) -> None:
     doc.add_next_tick_callback(replace)
 
 
+def _freeze_survivors(phase: str, info: dict[str, Any]) -> None:
+    """``gc.callbacks`` hook: after a full collection, move what survived it to the permanent generation.
+
+    Python's full collections visit every tracked object. With 20 de Laval pages open that was ~1.1 million
+    objects, 0.6-1.0 s during which the event loop served nobody, every 10-15 s under the load test
+    (``benchmarks/bench_load.py``; a ``gc.callbacks`` probe in the server). Nearly all of them are the open
+    pages' models and the imported modules, which live until their session closes. Frozen, they are not
+    visited again: the full collections under the same load took 3-45 ms, and the frozen count stayed flat
+    (1.49 million over the 60 s), so little of what was frozen became garbage while its page was open.
+    What a closed session leaves is collected by :func:`_collect`, which unfreezes first.
+    """
+    import gc
+
+    if phase == "stop" and info.get("generation") == 2:
+        gc.freeze()
+
+
 def _collect() -> None:
-    """A full garbage collection (the pages' param watchers form reference cycles), then a heap trim."""
+    """A collection of everything, the frozen survivors included (the pages' param watchers form reference
+    cycles, and a closed page's objects were frozen with the open ones: :func:`_freeze_survivors`), then a heap
+    trim. The survivors are frozen again by the collection's own callback."""
     import gc
     import time
 
-    _GC_STATE.update(last=time.monotonic(), scheduled=False)
+    _GC_STATE.update(last=time.monotonic(), scheduled=False, frozen=0)
+    gc.unfreeze()
     gc.collect()
+    _GC_STATE["frozen"] = gc.get_freeze_count()
     _trim_heap()
+
+
+def _collect_if_frozen_garbage_may_have_grown(_session_context: Any) -> None:
+    """Session-created hook: a full collection (:func:`_collect`, at most every GC_INTERVAL) if the frozen
+    objects have doubled since the last one. Objects frozen while alive that became garbage while their
+    session stayed open are freed only by a collection after unfreezing; sessions closing schedule one, and
+    this bounds what a server whose sessions never close could keep."""
+    import gc
+
+    if gc.get_freeze_count() > 2 * max(_GC_STATE.get("frozen", 0), FROZEN_FLOOR):
+        _schedule_collection()
 
 
 def _release_session(session_context: Any) -> None:
@@ -327,11 +362,17 @@ def _release_session(session_context: Any) -> None:
     the app's objects, freed by the cyclic collector. A collection is scheduled rather than run each time so
     that a class leaving at once costs a few collections, not fifty.
     """
+    _REFUSED.discard(session_context.id)
+    _schedule_collection()
+
+
+def _schedule_collection() -> None:
+    """Run :func:`_collect` on the event loop, GC_INTERVAL after the last one at the earliest (once if asked
+    again meanwhile)."""
     import time
 
     from tornado.ioloop import IOLoop
 
-    _REFUSED.discard(session_context.id)
     if _GC_STATE["scheduled"]:
         return
     _GC_STATE["scheduled"] = True
@@ -431,7 +472,12 @@ def install_session_hooks() -> None:
     # after the fork (a pool made before it would be shared by the forks, and broken).
     limits.warm_process_pool(WORKER_MODULES)
     pn.state.on_session_created(_refuse_if_full)
+    pn.state.on_session_created(_collect_if_frozen_garbage_may_have_grown)
     pn.state.on_session_destroyed(_release_session)
+    import gc
+
+    if _freeze_survivors not in gc.callbacks:  # full collections visit only what is new since the last one
+        gc.callbacks.append(_freeze_survivors)
 
 
 if __name__ == "__main__":

@@ -262,3 +262,53 @@ def test_visitors_beyond_max_sessions_get_a_notice(served: Any) -> None:
     assert "The laboratory is full: this server takes 1 people at a time" in second_text
     assert "crack" not in second_text.lower()  # none of the app's widgets or notes: the page was replaced
     assert not [line for line in running.errors() if "full" in line]
+
+
+class _Page:
+    """A stand-in for an open page's objects: a reference cycle, freed only by the cyclic collector."""
+
+    def __init__(self) -> None:
+        self.me = self
+
+
+def test_full_collections_freeze_their_survivors_and_a_closed_page_is_still_collected(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    import gc
+    import weakref
+
+    monkeypatch.setattr(server, "_trim_heap", lambda: None)
+    gc.callbacks.append(server._freeze_survivors)  # as install_session_hooks does (the list gc itself holds)
+    try:
+        page = _Page()
+        alive = weakref.ref(page)
+        gc.collect(1)  # a young collection freezes nothing
+        assert gc.get_freeze_count() == 0
+        gc.collect()  # a full one: the open page survives it and is frozen with the rest
+        frozen = gc.get_freeze_count()
+        assert frozen > 0
+        gc.collect()  # the next full collection no longer visits it
+        assert gc.get_freeze_count() >= frozen
+        del page  # the session closes: its page is garbage, but frozen
+        gc.collect()
+        assert alive() is not None  # a plain collection cannot free it...
+        server._collect()  # ...the one after destroyed sessions unfreezes first
+        assert alive() is None
+        assert gc.get_freeze_count() > 0 and server._GC_STATE["frozen"] == gc.get_freeze_count()  # again frozen
+    finally:
+        gc.callbacks.remove(server._freeze_survivors)
+        gc.unfreeze()
+
+
+def test_a_collection_is_scheduled_when_the_frozen_objects_have_doubled(monkeypatch: pytest.MonkeyPatch) -> None:
+    import gc
+
+    scheduled: list[int] = []
+    monkeypatch.setattr(server, "_schedule_collection", lambda: scheduled.append(1))
+    monkeypatch.setitem(server._GC_STATE, "frozen", server.FROZEN_FLOOR)
+    monkeypatch.setattr(gc, "get_freeze_count", lambda: 2 * server.FROZEN_FLOOR)
+    server._collect_if_frozen_garbage_may_have_grown(None)
+    assert scheduled == []  # twice is not yet more than twice
+    monkeypatch.setattr(gc, "get_freeze_count", lambda: 2 * server.FROZEN_FLOOR + 1)
+    server._collect_if_frozen_garbage_may_have_grown(None)
+    assert scheduled == [1]
