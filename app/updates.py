@@ -215,6 +215,8 @@ def _run_due(doc: Any) -> None:
     if getattr(doc, _COMPUTING, False):
         return  # the round computing starts the next one when it is shown
     due: dict[tuple[int, Any], _Update] = doc.__dict__.pop(_DUE, {})
+    if not due:  # already run by the round before (its tick was scheduled while that one was shown)
+        return
     jobs = {}
     for key, update in due.items():
         if update.prepare is not None:
@@ -232,6 +234,9 @@ def _run_due(doc: Any) -> None:
             outcomes = await run_within_budget(_compute_all, jobs)
         except Exception as exc:  # over budget: every view of the round says so
             outcomes = dict.fromkeys(jobs, exc)
+        except BaseException:  # cancelled (the server stops): the session's next change starts a round again
+            doc.__dict__.pop(_COMPUTING, None)
+            raise
         apply_to_session(doc, _show_round, doc, due, outcomes)  # dropped if the session was closed meanwhile
 
     task = asyncio.get_running_loop().create_task(compute())
