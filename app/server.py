@@ -337,7 +337,7 @@ def _collect() -> None:
     import gc
     import time
 
-    _GC_STATE.update(last=time.monotonic(), scheduled=False, frozen=0)
+    _GC_STATE.update(last=time.monotonic(), scheduled=False)
     gc.unfreeze()
     gc.collect()
     _GC_STATE["frozen"] = gc.get_freeze_count()

@@ -100,7 +100,7 @@ class CampbellView(pn.viewable.Viewer, Deferrable):
 
     def results(self) -> EigenPair:
         """The eigenvalue results for the forms' current values (cracked, healthy or None)."""
-        return eigen_pair(self.rotor.to_params(), self.run.current_settings())
+        return self._prepare()()
 
     def _prepare(self) -> Callable[[], EigenPair]:
         """The eigen-analyses of the forms' current values, to compute off the event loop."""

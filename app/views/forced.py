@@ -55,7 +55,7 @@ class ForcedResponseView(pn.viewable.Viewer, Deferrable):
 
     def results(self) -> ForcedPair:
         """The forced-response results for the forms' current values (cracked, healthy or None)."""
-        return forced_pair(self.rotor.to_params(), self.run.current_settings())
+        return self._prepare()()
 
     def data(self, component: int) -> plots.Data:
         """The plotted columns of one coordinate (0 = xi, 1 = eta, 2 = u) for the current values."""
