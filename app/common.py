@@ -15,6 +15,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import io
 import json
 import math
@@ -172,6 +173,44 @@ def apply_query(form: param.Parameterized, fields: Sequence[str], query: Mapping
             label = parameter.label or name
             problems.append(f"`{name}={raw[:40]}` ignored ({label}): {str(exc)[:160]}")
     return problems
+
+
+def mirror(
+    state_type: type[param.Parameterized],
+    prefix: str,
+    fields: Sequence[str],
+    form: param.Parameterized,
+    *followers: param.Parameterized,
+) -> param.Parameterized:
+    """A new ``state_type`` (a page's URL fields: each of ``fields`` of ``form`` under ``prefix``) kept equal to
+    ``form`` both ways; a value set in the state (from the link) also goes to each of ``followers``.
+
+    A page mirrors its settled form, followed by the live one: a slider's value reaches the link when it is
+    released, not at every step of a drag. A value of ``form`` the state refuses (the FE page's uploaded rotor,
+    whose preset key is not shareable by link) stays out of it.
+    """
+    state = state_type()
+
+    def to_form(*events: param.parameterized.Event) -> None:
+        values = {e.name[len(prefix) :]: e.new for e in events}
+        for target in (form, *followers):
+            target.param.update(**values)
+
+    def put(values: dict[str, Any]) -> None:
+        try:
+            state.param.update(**values)  # one change of the link for a preset's many fields
+        except ValueError:
+            for name, value in values.items():
+                with contextlib.suppress(ValueError):
+                    setattr(state, name, value)
+
+    def to_state(*events: param.parameterized.Event) -> None:
+        put({prefix + e.name: e.new for e in events})
+
+    put({prefix + n: getattr(form, n) for n in fields})
+    state.param.watch(to_form, [prefix + n for n in fields])
+    form.param.watch(to_state, list(fields))
+    return state
 
 
 def link_url(form: param.Parameterized, fields: Sequence[str]) -> pmui.Alert:

@@ -35,7 +35,7 @@ from app.cardan.forms import (
     form_values,
     load_figure_presets,
 )
-from app.common import control, download_buttons, link_url, sections
+from app.common import control, download_buttons, link_url, mirror, sections
 from app.limits import BudgetExceeded, apply_to_session, run_within_budget, session_alive
 from app.units import m_to_mm, rad_s_to_rpm
 from app.updates import Lane, batched, busy_capable, set_busy
@@ -204,22 +204,9 @@ CardanURLState = type(
 
 
 def _mirror(form: CardanForm, *followers: CardanForm) -> param.Parameterized:
-    """A CardanURLState kept equal to ``form`` in both directions; a value set in the state (from the link)
-    also goes to each of ``followers``. The page mirrors its settled form, followed by the live one: a
-    slider's value reaches the link when it is released, not at every step of a drag."""
-    state = CardanURLState(**{URL_PREFIX + n: getattr(form, n) for n in FORM_FIELDS})
-
-    def to_form(*events: param.parameterized.Event) -> None:
-        values = {e.name[len(URL_PREFIX) :]: e.new for e in events}
-        for target in (form, *followers):
-            target.param.update(**values)
-
-    def to_state(*events: param.parameterized.Event) -> None:
-        state.param.update(**{URL_PREFIX + e.name: e.new for e in events})
-
-    state.param.watch(to_form, [URL_PREFIX + n for n in FORM_FIELDS])
-    form.param.watch(to_state, list(FORM_FIELDS))
-    return state
+    """A CardanURLState kept equal to ``form`` both ways, its link values also set in ``followers``
+    (:func:`app.common.mirror`)."""
+    return mirror(CardanURLState, URL_PREFIX, FORM_FIELDS, form, *followers)
 
 
 class CardanPage(pn.viewable.Viewer):

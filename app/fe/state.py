@@ -7,12 +7,12 @@ before it becomes a preset. The tables are the plotted data (display units in th
 
 from __future__ import annotations
 
-import contextlib
 from typing import Any
 
 import numpy as np
 import param
 
+from app import common
 from app.fe import compute, plots
 from app.fe.forms import FERotorForm, FESettings, register_upload, rotor_data
 from app.fe.readouts import RunUpViews
@@ -47,30 +47,9 @@ FEURLState = type("FEURLState", (param.Parameterized,), {URL_PREFIX + n: _clone(
 
 
 def mirror(form: FERotorForm, *followers: FERotorForm) -> param.Parameterized:
-    """An FEURLState kept equal to ``form`` both ways (an uploaded preset is not a URL value: it stays out);
-    a value set in the state (from the link) also goes to each of ``followers``.
-
-    The page mirrors its settled form, followed by the live one: a slider's value reaches the link when it
-    is released, not at every step of a drag.
-    """
-    state = FEURLState()
-
-    def to_form(*events: param.parameterized.Event) -> None:
-        values = {e.name[len(URL_PREFIX) :]: e.new for e in events}
-        for target in (form, *followers):
-            target.param.update(**values)
-
-    def to_state(*events: param.parameterized.Event) -> None:
-        for e in events:
-            with contextlib.suppress(ValueError):  # an upload's key: not shareable by link
-                setattr(state, URL_PREFIX + e.name, e.new)
-
-    for name in FIELDS:
-        with contextlib.suppress(ValueError):
-            setattr(state, URL_PREFIX + name, getattr(form, name))
-    state.param.watch(to_form, [URL_PREFIX + n for n in FIELDS])
-    form.param.watch(to_state, list(FIELDS))
-    return state
+    """An FEURLState kept equal to ``form`` both ways, its link values also set in ``followers``
+    (:func:`app.common.mirror`; an uploaded preset is not a URL value: it stays out)."""
+    return common.mirror(FEURLState, URL_PREFIX, FIELDS, form, *followers)
 
 
 def accept_upload(filename: str, raw: bytes) -> str:
