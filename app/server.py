@@ -81,8 +81,9 @@ KEEP_ALIVE_MS = 20_000
 #: base64-encoded (4/3) in one message, so this is the upload limit of app.limits with margin for the framing.
 #: Bokeh's default is 20 MiB.
 WEBSOCKET_MAX_MESSAGE_BYTES = 1024 * 1024
-#: Minimum time between two garbage collections after destroyed sessions [s]: a full collection of the
-#: server's heap blocks the event loop for ~0.1 s, so a class leaving at once triggers a few, not fifty.
+#: Minimum time between two garbage collections after destroyed sessions [s]: one visits every open page (0.6-1.0
+#: s with 20 de Laval pages open, during which the event loop serves nobody), so a class leaving at once
+#: triggers a few, not fifty.
 GC_INTERVAL = 5.0
 #: Frozen objects below which a doubling does not call for a collection [-] (the imported modules alone are
 #: ~250 000; each open de Laval page adds ~45 000).
@@ -272,7 +273,8 @@ def main(argv: Sequence[str] | None = None, environ: Mapping[str, str] | None = 
 # ------------------------------------------------------------------------- inside the server (--setup)
 #: Ids of this process's sessions that were shown the "full" notice (they do not count as live).
 _REFUSED: set[str] = set()
-#: Monotonic time of the last garbage collection after a destroyed session [s], and whether one is scheduled.
+#: Monotonic time of the last garbage collection after a destroyed session [s], whether one is scheduled, and the
+#: objects it left frozen [-].
 _GC_STATE: dict[str, Any] = {"last": 0.0, "scheduled": False, "frozen": 0}
 
 
@@ -351,7 +353,7 @@ def _collect_if_frozen_garbage_may_have_grown(_session_context: Any) -> None:
     this bounds what a server whose sessions never close could keep."""
     import gc
 
-    if gc.get_freeze_count() > 2 * max(_GC_STATE.get("frozen", 0), FROZEN_FLOOR):
+    if gc.get_freeze_count() > 2 * max(_GC_STATE["frozen"], FROZEN_FLOOR):
         _schedule_collection()
 
 

@@ -131,10 +131,10 @@ _ROUNDS: set[asyncio.Task[None]] = set()
 
 @dataclasses.dataclass(frozen=True, slots=True)
 class _Update:
-    """A due update: ``run()`` on the event loop, or, offloaded, ``show(compute())`` with ``compute =
-    prepare()`` taken on the event loop when its round starts and computed in the compute thread."""
+    """A due update: a plain one is ``run`` on the event loop; an offloaded one is ``prepare``d there when its
+    round starts (its snapshot and computation), computed in the compute thread, and its outcome ``show``n."""
 
-    run: Callable[[], None]
+    run: Callable[[], None] | None = None
     prepare: Callable[[], Callable[[], Any]] | None = None
     show: Callable[[Any], None] | None = None
 
@@ -181,7 +181,7 @@ def coalesced(method: Callable[..., None]) -> Callable[..., None]:
     stale result never replaces a newer one. Without a connected session (tests, notebooks, page
     construction) the update runs at once.
     """
-    offload = getattr(getattr(method, "__wrapped__", method), "offload", None)
+    offload = getattr(method, "offload", None)  # functools.wraps (batched) copies it from the wrapped function
 
     @functools.wraps(method)
     def wrapper(self: Any, *args: Any, **kwargs: Any) -> None:
@@ -199,12 +199,13 @@ def coalesced(method: Callable[..., None]) -> Callable[..., None]:
                     return
             setattr(doc, _DUE, due)
         if (id(self), method) not in due:
-            run = functools.partial(method, self, *args, **kwargs)
             if offload is None:
-                due[(id(self), method)] = _Update(run)
+                due[(id(self), method)] = _Update(run=functools.partial(method, self, *args, **kwargs))
             else:
                 prepare, show = offload
-                due[(id(self), method)] = _Update(run, functools.partial(prepare, self), functools.partial(show, self))
+                due[(id(self), method)] = _Update(
+                    prepare=functools.partial(prepare, self), show=functools.partial(show, self)
+                )
 
     return wrapper
 
@@ -217,35 +218,32 @@ def _run_due(doc: Any) -> None:
     due: dict[tuple[int, Any], _Update] = doc.__dict__.pop(_DUE, {})
     if not due:  # already run by the round before (its tick was scheduled while that one was shown)
         return
-    jobs = {}
+    jobs, outcomes = {}, {}
     for key, update in due.items():
         if update.prepare is not None:
             try:
                 jobs[key] = update.prepare()
-            except Exception as exc:
-                jobs[key] = functools.partial(_raise, exc)
+            except Exception as exc:  # no snapshot to compute: the view shows why
+                outcomes[key] = exc
     if not jobs or not session_alive(doc):
-        _show_round(doc, due, {key: _outcome(job) for key, job in jobs.items()})
+        _show_round(doc, due, {**outcomes, **_compute_all(jobs)})
         return
     setattr(doc, _COMPUTING, True)
 
     async def compute() -> None:
         try:
-            outcomes = await run_within_budget(_compute_all, jobs)
+            computed = await run_within_budget(_compute_all, jobs)
         except Exception as exc:  # over budget: every view of the round says so
-            outcomes = dict.fromkeys(jobs, exc)
+            computed = dict.fromkeys(jobs, exc)
         except BaseException:  # cancelled (the server stops): the session's next change starts a round again
             doc.__dict__.pop(_COMPUTING, None)
             raise
-        apply_to_session(doc, _show_round, doc, due, outcomes)  # dropped if the session was closed meanwhile
+        # dropped if the session was closed meanwhile
+        apply_to_session(doc, _show_round, doc, due, {**outcomes, **computed})
 
     task = asyncio.get_running_loop().create_task(compute())
     _ROUNDS.add(task)
     task.add_done_callback(_ROUNDS.discard)
-
-
-def _raise(exc: Exception) -> None:
-    raise exc
 
 
 def _compute_all(jobs: dict[Any, Callable[[], Any]]) -> dict[Any, Any]:
@@ -261,9 +259,9 @@ def _show_round(doc: Any, due: dict[tuple[int, Any], _Update], outcomes: dict[An
     with pn.io.hold(doc):
         for key, update in due.items():
             try:
-                if key in outcomes and update.show is not None:
+                if update.show is not None:  # offloaded: every one has its outcome
                     update.show(outcomes[key])
-                else:
+                elif update.run is not None:
                     update.run()
             except Exception:
                 _log.exception("a view's update failed")

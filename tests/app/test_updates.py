@@ -30,6 +30,10 @@ from panel.io.state import set_curdoc
 from app import updates
 
 
+class _Context:  # what set_busy, session_alive and Panel look at: a server session's context, not destroyed
+    destroyed = False
+
+
 def test_busy_badge_is_a_style_not_a_class_or_visibility() -> None:
     box = busy_capable(pn.Column(pn.pane.Markdown("x"), styles={"background": "white"}))
     assert BUSY_STYLESHEET in box.stylesheets
@@ -58,9 +62,6 @@ def test_set_busy_sends_nothing_when_unchanged() -> None:
 def test_no_busy_badge_while_a_server_page_is_built() -> None:
     # A box made busy before the browser connected stayed busy in the browser although its job finished; the
     # first results of a page fill in without a badge, later requests show it.
-    class _Context:  # what set_busy looks at: a server session's context (BokehSessionContext), not destroyed
-        destroyed = False
-
     box = busy_capable(pn.Column())
     doc = Document()
     context = _Context()
@@ -170,10 +171,6 @@ def test_a_failing_coalesced_update_does_not_keep_the_others_from_running(caplog
             assert "_rotorlab_due" not in vars(doc)  # nothing left due
         finally:
             del pn.state._connected[doc]
-
-
-class _Context:  # what session_alive looks at: a server session's context (BokehSessionContext), not destroyed
-    destroyed = False
 
 
 class _Offloaded:
@@ -286,9 +283,6 @@ def test_a_prompt_control_is_acted_on_after_a_few_milliseconds_not_panels_fifty(
     # Panel defers a change that arrives from the browser by the component's debounce (50 ms by default); the
     # controls wait CONTROL_DEBOUNCE_MS. Driven through Panel's own code path, so a Panel that renames or
     # drops the attribute fails here instead of silently restoring the 50 ms.
-    class _Context:  # what Panel checks for a server session
-        destroyed = False
-
     context = _Context()
     waits: dict[str, list[int]] = {}
     for label, widget in (("plain", pmui.FloatSlider(start=0, end=1, value=0.5)),
