@@ -567,27 +567,43 @@ def sources(data: Data, prefix: str | None = None) -> dict[str, ColumnDataSource
 
 
 def update(src: dict[str, ColumnDataSource], data: Data) -> None:
-    """Assign new data to the existing sources whose data changed (one patch each; the figures are kept, an
-    unchanged source sends nothing)."""
+    """Assign new data to the existing sources whose data changed (the figures are kept).
+
+    An unchanged source sends nothing, and a source whose columns keep their names and lengths sends only the
+    columns that changed (Bokeh's ``ColumnDataChanged`` event with those columns): a Campbell diagram's speed
+    axis, order lines and healthy-rotor curves stay put while the crack-depth slider moves, so its patch carries
+    the cracked curves alone. A slider step of the de Laval page sent ~50 binary buffers of 2-12 kB, each its
+    own websocket frame and socket write (a quarter of the event loop's time in the load test).
+    """
     for name, columns in data.items():
-        if not same_columns(src[name].data, columns):
-            src[name].data = dict(columns)
+        source = src[name]
+        old = source.data
+        changed = {key: value for key, value in columns.items() if key not in old or not _same(old[key], value)}
+        if not changed and set(old) == set(columns):
+            continue
+        if set(old) == set(columns) and all(_length(old[key]) == _length(value) for key, value in changed.items()):
+            source.data.update(changed)  # one event naming only these columns
+        else:
+            source.data = dict(columns)
 
 
 def same_columns(old: Mapping[str, Any], new: Columns) -> bool:
     """Whether two sets of columns hold the same values (NaN equal to NaN; image columns are lists of arrays)."""
-    if set(old) != set(new):
-        return False
-    for key, b in new.items():
-        a = old[key]
-        if isinstance(b, list) and b and isinstance(b[0], np.ndarray):  # an image column: a list of 2-D arrays
-            if not isinstance(a, list) or len(a) != len(b):
-                return False
-            if not all(np.array_equal(np.asarray(u), v, equal_nan=True) for u, v in zip(a, b, strict=True)):
-                return False
-        elif not np.array_equal(np.asarray(a), np.asarray(b), equal_nan=_numeric(b)):
+    return set(old) == set(new) and all(_same(old[key], b) for key, b in new.items())
+
+
+def _same(a: Any, b: Any) -> bool:
+    """Whether two columns hold the same values (NaN equal to NaN; an image column is a list of 2-D arrays)."""
+    if isinstance(b, list) and b and isinstance(b[0], np.ndarray):
+        if not isinstance(a, list) or len(a) != len(b):
             return False
-    return True
+        return all(np.array_equal(np.asarray(u), v, equal_nan=True) for u, v in zip(a, b, strict=True))
+    return bool(np.array_equal(np.asarray(a), np.asarray(b), equal_nan=_numeric(b)))
+
+
+def _length(column: Any) -> int:
+    """Rows of a column (Bokeh requires every column of a source to have as many)."""
+    return len(column)
 
 
 def _numeric(values: Any) -> bool:

@@ -5,6 +5,8 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from bokeh.document import Document
+from bokeh.document.events import ColumnDataChangedEvent
 from bokeh.models import SaveTool
 
 from app import compute, plots
@@ -205,3 +207,22 @@ def test_finite_refuses_nan_and_inf() -> None:
     assert plots.finite(np.ones(3), np.array([1 + 2j]))
     assert not plots.finite(np.array([1.0, np.nan]))
     assert not plots.finite(np.array([np.inf]))
+
+
+def test_update_sends_only_the_columns_that_changed() -> None:
+    src = plots.sources({"curve": {"x": np.arange(3.0), "y": np.zeros(3), "z": np.array([1.0, np.nan, 2.0])}})
+    doc = Document()
+    doc.add_root(src["curve"])
+    events: list[object] = []
+    doc.on_change(events.append)
+    plots.update(src, {"curve": {"x": np.arange(3.0), "y": np.zeros(3), "z": np.array([1.0, np.nan, 2.0])}})
+    assert events == []  # the same values (NaN equal to NaN): nothing sent
+    plots.update(src, {"curve": {"x": np.arange(3.0), "y": np.ones(3), "z": np.array([1.0, np.nan, 2.0])}})
+    (event,) = events
+    assert isinstance(event, ColumnDataChangedEvent) and event.cols == ["y"]  # only y travels
+    np.testing.assert_array_equal(src["curve"].data["y"], np.ones(3))
+    events.clear()
+    plots.update(src, {"curve": {"x": np.arange(4.0), "y": np.ones(4), "z": np.zeros(4)}})  # new lengths: all
+    (event,) = events
+    assert isinstance(event, ColumnDataChangedEvent) and sorted(event.cols or src["curve"].data) == ["x", "y", "z"]
+    assert {k: len(v) for k, v in src["curve"].data.items()} == {"x": 4, "y": 4, "z": 4}
