@@ -80,7 +80,7 @@ class DeLavalPage:
         settled = {"rotor": controls.settled_rotor, "run": controls.settled_run, "status": self.status}
         self.url_alert = self._link_url()
         self.campbell = CampbellView(**live)
-        self.stability = StabilityView(**live)
+        self.stability = StabilityView(**live, settled_rotor=controls.settled_rotor, settled_run=controls.settled_run)
         self.forced = ForcedResponseView(**live)
         self.time = TimeResponseView(**settled)
         self.caption = pn.pane.Markdown("", sizing_mode="stretch_width", name="preset caption")

@@ -134,16 +134,32 @@ class CampbellView(pn.viewable.Viewer, Deferrable):
 
 
 class StabilityView(pn.viewable.Viewer, Deferrable):
-    """The stability map over speed x crack depth: computed off the event loop, newest request wins."""
+    """The stability map over speed x crack depth: computed off the event loop, newest request wins.
 
-    def __init__(self, *, rotor: DeLavalForm, run: RunForm, status: StatusArea | None = None, **params: Any) -> None:
+    The line of the current crack depth follows the live forms (``rotor``, ``run``: every slider step); the map
+    itself depends on the damping and the speed range only and follows the settled forms (``settled_rotor``,
+    ``settled_run``: on release, as the other expensive views), which default to the live ones. A damping drag
+    then asks for one map, not one per step (each is ~0.3 s of a worker process's time).
+    """
+
+    def __init__(
+        self,
+        *,
+        rotor: DeLavalForm,
+        run: RunForm,
+        settled_rotor: DeLavalForm | None = None,
+        settled_run: RunForm | None = None,
+        status: StatusArea | None = None,
+        **params: Any,
+    ) -> None:
         super().__init__(**params)
         self.rotor, self.run = rotor, run
+        self.map_rotor, self.map_run = settled_rotor or rotor, settled_run or run
         self.status = status or StatusArea()
         self._generation = 0
         self._lane = Lane()  # one map computing at a time, the newest request next
         self._key: tuple[float, float, float] | None = None
-        sweep = self.run.current_settings()
+        sweep = self.map_run.current_settings()
         speeds = np.linspace(sweep.speed_min, sweep.speed_max, compute.MAP_SPEEDS)
         growth = np.zeros((compute.MAP_DEPTHS.size, speeds.size))
         blank = plots.StabilityMap(speeds=speeds, depths=compute.MAP_DEPTHS, growth=growth)
@@ -151,16 +167,18 @@ class StabilityView(pn.viewable.Viewer, Deferrable):
         self.figure = plots.stability_figure(self.sources)
         self.box = busy_capable(pn.Column(pn.pane.Bokeh(self.figure, sizing_mode="stretch_width", name="stability"),
                                           sizing_mode="stretch_width"))  # fmt: skip
-        rotor.param.watch(self.update, "rotor")
-        run.param.watch(self.update, "settings")
+        for form in {id(f): f for f in (rotor, self.map_rotor)}.values():
+            form.param.watch(self.update, "rotor")
+        for form in {id(f): f for f in (run, self.map_run)}.values():
+            form.param.watch(self.update, "settings")
         self.update()
 
     def _map_key(self) -> tuple[float, float, float]:
-        run = self.run.current_settings()
-        return (self.rotor.damping_ratio, run.speed_min, run.speed_max)
+        run = self.map_run.current_settings()
+        return (self.map_rotor.damping_ratio, run.speed_min, run.speed_max)
 
     def _refresh(self, *_: Any) -> None:
-        """Move the current-depth line; request a new map if the damping or the speed range changed."""
+        """Move the current-depth line; request a new map if the settled damping or speed range changed."""
         depth = {"stability_speed": self.sources["depth"].data["stability_speed"],
                  "stability_depth": np.array([self.rotor.crack_depth] * 2)}  # fmt: skip
         self.sources["depth"].data = depth
@@ -168,7 +186,7 @@ class StabilityView(pn.viewable.Viewer, Deferrable):
             return
         self._key = self._map_key()
         self._generation += 1
-        generation, rotor, run = self._generation, self.rotor.to_params(), self.run.current_settings()
+        generation, rotor, run = self._generation, self.map_rotor.to_params(), self.map_run.current_settings()
         doc = pn.state.curdoc
         if doc is None or doc.session_context is None:  # no server session (tests): compute here
             self._show(compute.stability_map(rotor, run))

@@ -112,6 +112,19 @@ def test_stability_view_moves_its_depth_line_and_computes_the_map_in_line_withou
     np.testing.assert_array_equal(view.sources["depth"].data["stability_depth"], [0.2, 0.2])
 
 
+def test_stability_map_follows_the_settled_forms_and_its_depth_line_the_live_ones() -> None:
+    live, settled, run = DeLavalForm(damping_ratio=0.0), DeLavalForm(damping_ratio=0.0), RunForm()
+    view = StabilityView(rotor=live, run=run, settled_rotor=settled, settled_run=run)
+    (undamped,) = view.sources["map"].data["stability_growth"]
+    live.param.update(damping_ratio=0.05, crack_depth=0.3)  # a drag step: the line moves, the map stays
+    np.testing.assert_array_equal(view.sources["depth"].data["stability_depth"], [0.3, 0.3])
+    np.testing.assert_array_equal(view.sources["map"].data["stability_growth"][0], undamped)
+    settled.param.update(damping_ratio=0.05, crack_depth=0.3)  # the release: a new map, damped
+    (damped,) = view.sources["map"].data["stability_growth"]
+    assert (damped < undamped).all()  # external damping lowers every growth rate
+    np.testing.assert_array_equal(view.sources["depth"].data["stability_depth"], [0.3, 0.3])
+
+
 def _columns_and_models(page: pmui.Page) -> tuple[set[str], list[object]]:
     root = page.get_root()  # the whole Bokeh model tree, as a served session would get it
     models = list(root.references())
