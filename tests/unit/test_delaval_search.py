@@ -1,6 +1,7 @@
 """Where the de Laval analyses look for bands and line crossings: checked against closed forms and brute force.
 
-The band search uses a coarse grid plus a dense grid across the gap between the principal critical speeds, and the
+The band search uses a coarse grid plus a window across the gap between the principal critical speeds (whose local
+maxima of the growth it refines, so a band narrower than the window's spacing is still found), and the
 line crossings a coarse grid plus windows around the roots of the crossing cubic (rotorlab.analyses.delaval,
 _band_grid and _crossing_grid). These tests check them against independent references: the exact undamped band
 edges (the principal critical speeds, Tondl), and a brute-force scan of the eigenvalue signs on a grid ten to a
@@ -11,8 +12,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from scipy.optimize import brentq
 
 from rotorlab.analyses.delaval import (
+    BAND_GAP_POINTS,
     UNSTABLE_RELATIVE_GROWTH,
     _growth,
     _line_matrices,
@@ -51,6 +54,29 @@ def test_damped_band_matches_a_brute_force_scan(depth: float, damping: float) ->
     spacing = dense[1] - dense[0]  # the scan knows each edge to one of its steps
     assert abs(lo - unstable[0]) <= spacing and abs(hi - unstable[-1]) <= spacing
     assert w1 <= lo < hi <= w2  # external damping narrows the band from inside
+
+
+@pytest.mark.parametrize("depth", [0.1, 0.3, 0.5])
+def test_a_band_about_to_close_is_found_though_narrower_than_the_search_grid(depth: float) -> None:
+    # The damping that just suppresses the band (its growth's maximum over the gap is zero), from a brute-force
+    # scan of the gap; a millionth below it, the band is ~1e-3 of the gap wide, ten times narrower than the
+    # spacing of the search's gap window (BAND_GAP_POINTS), and a hundred times wider than the scan's.
+    w1, w2 = principal_critical_speeds(DeLavalRotor(crack_depth=depth))
+    dense = np.linspace(w1, w2, 20_001)
+
+    def top(zeta: float) -> float:
+        return float(_growth(DeLavalRotor(crack_depth=depth, damping_ratio=zeta), dense).max())
+
+    closing = brentq(top, 1e-8, 0.05, xtol=1e-15)
+    rotor = DeLavalRotor(crack_depth=depth, damping_ratio=closing * (1.0 - 1e-6))
+    unstable = dense[_growth(rotor, dense) > 0.0]
+    spacing = dense[1] - dense[0]
+    assert unstable.size >= 2 and unstable[-1] - unstable[0] < (w2 - w1) / (10 * (BAND_GAP_POINTS - 1))
+    ((lo, hi),) = run_delaval_eigen(rotor, np.linspace(0.0, 400.0, 50)).bands
+    assert abs(lo - unstable[0]) <= spacing and abs(hi - unstable[-1]) <= spacing
+    # just above that damping there is none
+    suppressed = DeLavalRotor(crack_depth=depth, damping_ratio=closing * (1.0 + 1e-6))
+    assert run_delaval_eigen(suppressed, np.linspace(0.0, 400.0, 50)).bands == ()
 
 
 def _sign_change_cells(rotor: DeLavalRotor, order: float, grid: np.ndarray) -> list[tuple[int, int]]:

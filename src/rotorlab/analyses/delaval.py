@@ -26,7 +26,7 @@ import numpy as np
 import numpy.typing as npt
 import scipy.linalg
 from scipy.integrate import solve_ivp
-from scipy.optimize import brentq
+from scipy.optimize import brentq, minimize_scalar
 
 from rotorlab.models.delaval import DeLavalRotor
 
@@ -38,13 +38,24 @@ ComplexArray = npt.NDArray[np.complex128]
 #: threshold moves each edge inwards by (1e-7 |lambda|)^2 / (w2 - w1): 4e-10 relative at a/D = 0.5, 3e-7 at
 #: a/D = 0.02 (tests/unit/test_delaval_search.py).
 UNSTABLE_RELATIVE_GROWTH = 1e-7
-#: Half-width of the local refinement grids around the predicted axial-bending resonances [-, relative], and
+#: Half-width of the local search windows around the predicted axial-bending resonances [-, relative], and
 #: their points [-].
-AXIAL_SEARCH_HALF_WIDTH, AXIAL_SEARCH_POINTS = 0.05, 500
+AXIAL_SEARCH_HALF_WIDTH, AXIAL_SEARCH_POINTS = 0.05, 129
 #: Points of the coarse uniform grid of the band search, and across the gap between the two principal critical
-#: speeds (plus the same again over that gap widened by BAND_MARGIN on each side) [-]: a band as narrow as 1/256
-#: of the gap is found, whatever the depth (the gap closes like the crack's stiffness loss).
-BAND_COARSE_POINTS, BAND_GAP_POINTS, BAND_MARGIN = 401, 257, 0.05
+#: speeds (plus the same again over that gap widened by BAND_MARGIN on each side) [-]. In these windows a band
+#: narrower than their spacing is still found: every local maximum of the growth rate on a window's grid that is
+#: not unstable is refined by a bounded scalar maximization (see _band_grid, _peaks).
+BAND_COARSE_POINTS, BAND_GAP_POINTS, BAND_MARGIN = 401, 65, 0.05
+#: Absolute tolerance of that maximization, relative to the speed [-]: the growth is flat (quadratic) at its
+#: maximum, so the maximum's value is found to ~(1e-9)^2 relative of its curvature scale.
+PEAK_XTOL = 1e-9
+#: Local maxima refined per window, the highest first [-]: the growth is smooth, with one or two maxima in a
+#: window (the band's hump, a branch crossing), so this only bounds the cost of an unforeseen wiggly case.
+PEAKS_PER_WINDOW = 4
+#: Round-off of a growth rate, relative to the largest |eigenvalue| [-]: the 6x6 eigenproblem's ~1e-13, with a
+#: margin. Undamped, the growth minus the threshold is flat within it, and its wiggles are not refined; the hump
+#: of a band about to close rises above its neighbours by ~1e-3 of its height (a 65-point gap window).
+GROWTH_ROUND_OFF = 1e-11
 #: Line-crossing search: points of the coarse grid over the range, and of the window around each root of the
 #: crossing cubic, whose half-width (relative) is CROSSING_WINDOW (see _crossing_grid) [-].
 CROSSING_COARSE_POINTS, CROSSING_WINDOW_POINTS, CROSSING_WINDOW = 201, 41, 1e-3
@@ -157,36 +168,80 @@ def _runs(flags: npt.NDArray[np.bool_]) -> list[tuple[int, int]]:
     return [(int(i), int(j) - 1) for i, j in zip(change[::2], change[1::2], strict=True)]
 
 
-def _band_grid(rotor: DeLavalRotor, lo: float, hi: float) -> FloatArray:
-    """Where to look for unstable bands: a coarse uniform grid, dense where the bands of this model can open.
+def _band_grid(rotor: DeLavalRotor, lo: float, hi: float) -> tuple[FloatArray, list[FloatArray]]:
+    """Where to look for unstable bands: a coarse uniform grid, and windows where the bands of this model open.
 
     The instability of the second kind lies between the two principal critical speeds (its exact undamped
-    edges; external damping narrows it from inside), so a grid spanning that gap resolves the band at any crack
-    depth, however narrow the gap; the combination resonances with the axial mode (``axial -+ bending`` and
-    half the axial frequency) get dense windows of their own. About 900 eigen-analyses over the default range
-    (a uniform 2001-point grid before, which missed the band of shallow cracks when it was narrower than its
-    spacing); the live Campbell diagram and each row of the stability map pay for them.
+    edges; external damping narrows it from inside), so one window spans that gap (and one the gap widened by
+    BAND_MARGIN), at any crack depth however narrow the gap; the combination resonances with the axial mode
+    (``axial -+ bending`` and half the axial frequency) get windows of their own.
+
+    Returns
+    -------
+    grid : ndarray
+        Every speed of the search, ascending and unique [rad/s]: about 530 over the default range.
+    windows : list of ndarray
+        The speeds of each window (within ``[lo, hi]``), whose local maxima :func:`_peaks` refines [rad/s].
     """
-    grid = [np.linspace(lo, hi, BAND_COARSE_POINTS)]
     w1, w2 = principal_critical_speeds(rotor)
-    windows = [(w1, w2, BAND_GAP_POINTS), (w1 * (1 - BAND_MARGIN), w2 * (1 + BAND_MARGIN), BAND_GAP_POINTS)]
+    spans = [(w1, w2, BAND_GAP_POINTS), (w1 * (1 - BAND_MARGIN), w2 * (1 + BAND_MARGIN), BAND_GAP_POINTS)]
     axial = longitudinal_frequency(rotor)
-    for wb in (w1, w2):
-        for centre in (axial - wb, axial + wb, 0.5 * axial):
-            half = AXIAL_SEARCH_HALF_WIDTH * centre
-            windows.append((centre - half, centre + half, AXIAL_SEARCH_POINTS))
-    for a, b, n in windows:
+    for centre in sorted({axial - w1, axial + w1, axial - w2, axial + w2, 0.5 * axial}):
+        half = AXIAL_SEARCH_HALF_WIDTH * centre
+        spans.append((centre - half, centre + half, AXIAL_SEARCH_POINTS))
+    windows = []
+    for a, b, n in spans:
         a, b = max(lo, a), min(hi, b)
         if b > a:
-            grid.append(np.linspace(a, b, n))
-    return np.unique(np.concatenate(grid))
+            windows.append(np.linspace(a, b, n))
+    return np.unique(np.concatenate([np.linspace(lo, hi, BAND_COARSE_POINTS), *windows])), windows
+
+
+def _peaks(
+    rotor: DeLavalRotor, windows: list[FloatArray], grid: FloatArray, growth: FloatArray
+) -> list[tuple[float, float]]:
+    """Unstable speeds that the grid steps over: the local maxima of the growth within each window, refined.
+
+    A band that has nearly closed (a damping just below the one that suppresses it, or a shallow crack's narrow
+    combination resonance) can be narrower than a window's spacing: then none of its grid points is unstable,
+    but the growth has a local maximum on the grid next to it. The PEAKS_PER_WINDOW highest local maxima of
+    each window that are not unstable (and rise above round-off) are refined by a bounded maximization between
+    their neighbours.
+
+    Returns
+    -------
+    list of (float, float)
+        The unstable maxima found: speed [rad/s] and growth above the threshold [1/s] (> 0).
+    """
+    found = []
+    noise = GROWTH_ROUND_OFF * (longitudinal_frequency(rotor) + float(grid[-1]))  # ~ the largest |eigenvalue|
+    for window in windows:
+        inside = np.flatnonzero((grid >= window[0]) & (grid <= window[-1]))
+        g = growth[inside]
+        mid, left, right = g[1:-1], g[:-2], g[2:]
+        rises = mid - np.minimum(left, right) > noise  # not a wiggle of round-off on a flat stretch
+        maxima = np.flatnonzero((mid > left) & (mid >= right) & (mid <= 0.0) & rises) + 1
+        for k in maxima[np.argsort(g[maxima])[::-1][:PEAKS_PER_WINDOW]]:
+            a, b = float(grid[inside[k - 1]]), float(grid[inside[k + 1]])
+            best = minimize_scalar(
+                lambda w: -_growth1(rotor, w), bounds=(a, b), method="bounded", options={"xatol": PEAK_XTOL * b}
+            )
+            if -best.fun > 0.0:
+                found.append((float(best.x), float(-best.fun)))
+    return found
 
 
 def _bands(rotor: DeLavalRotor, lo: float, hi: float) -> tuple[tuple[float, float], ...]:
-    grid = _band_grid(rotor, lo, hi)
-    flags = _growth(rotor, grid) > 0.0
+    grid, windows = _band_grid(rotor, lo, hi)
+    growth = _growth(rotor, grid)
+    peaks = _peaks(rotor, windows, grid, growth)
+    if peaks:
+        speeds, values = zip(*peaks, strict=True)
+        grid, growth = np.concatenate([grid, speeds]), np.concatenate([growth, values])
+        order = np.argsort(grid, kind="stable")
+        grid, growth = grid[order], growth[order]
     bands = []
-    for i, j in _runs(flags):
+    for i, j in _runs(growth > 0.0):
         left = lo if i == 0 else _bisect(lambda w: _growth1(rotor, w), grid[i - 1], grid[i])
         right = hi if j == grid.size - 1 else _bisect(lambda w: _growth1(rotor, w), grid[j], grid[j + 1])
         bands.append((left, right))
