@@ -17,6 +17,12 @@ threads than the pool holds, whatever the number of sessions):
   the loop wait for the lock (measured in the load test: the loop ran a 50 ms timer 5-6 times a second
   instead of 20, with the main thread only ~60 % busy), and every slider of every session waited with it.
   Worker processes take the expensive jobs of all sessions off the lock; their results come back pickled.
+* the live process: ``run_within_budget(..., live=True)`` runs the cheap, frequent computations of the views
+  that follow every slider step (:func:`app.updates.offloaded`: de Laval eigenvalues and forced responses) in
+  one more worker process of their own (:func:`live_pool`), so that they neither wait for the interpreter lock
+  nor queue behind another session's run-up in the expensive pool. In the compute thread they spent half their
+  wall time waiting for the lock (load test: 37 ms per round for 20 ms of CPU), and that thread was busy two
+  thirds of the time.
 
 Typical use in a page (the generation counter keeps the newest request)::
 
@@ -74,6 +80,7 @@ __all__ = [
     "compute_pool",
     "compute_processes",
     "compute_threads",
+    "live_pool",
     "process_pool",
     "run_within_budget",
     "session_alive",
@@ -217,12 +224,17 @@ def compute_pool() -> ThreadPoolExecutor:
 
 
 _PROCESSES: ProcessPoolExecutor | None = None
+_LIVE: ProcessPoolExecutor | None = None
 
 
 def _import(modules: Sequence[str]) -> None:
     """In a worker process: import ``modules`` (its first job pays for the imports, not a user's request)."""
     for name in modules:
         importlib.import_module(name)
+
+
+def _spawned(workers: int) -> ProcessPoolExecutor:
+    return ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"))
 
 
 def process_pool() -> ProcessPoolExecutor | None:
@@ -241,34 +253,61 @@ def process_pool() -> ProcessPoolExecutor | None:
             workers = compute_processes()
             if workers == 0:
                 return None
-            context = multiprocessing.get_context("spawn")
-            _PROCESSES = ProcessPoolExecutor(max_workers=workers, mp_context=context)
+            _PROCESSES = _spawned(workers)
         return _PROCESSES
+
+
+def live_pool() -> ProcessPoolExecutor | None:
+    """The process-wide live worker (one spawned process, created on first use; None when
+    :func:`compute_processes` is 0, and the live jobs run in the compute threads).
+
+    One process, not one per core: a round of a session's live views is a few tens of milliseconds, and the
+    rounds of all sessions take turns in it, as they did in the compute thread, but without the lock.
+    """
+    global _LIVE
+    with _POOL_LOCK:
+        if _LIVE is None:
+            if compute_processes() == 0:
+                return None
+            _LIVE = _spawned(1)
+        return _LIVE
 
 
 def _discard_process_pool(pool: ProcessPoolExecutor) -> None:
     """Forget a broken pool (a worker died, e.g. killed for memory); the next job starts a new one."""
-    global _PROCESSES
+    global _PROCESSES, _LIVE
     with _POOL_LOCK:
         if _PROCESSES is pool:
             _PROCESSES = None
+        if _LIVE is pool:
+            _LIVE = None
     pool.shutdown(wait=False, cancel_futures=True)
 
 
-def warm_process_pool(modules: Sequence[str]) -> None:
-    """Create :func:`process_pool` now, if it does not exist yet, and import ``modules`` in each worker (when
-    the server starts: the first requests would otherwise wait a few seconds for fresh interpreters and their
-    imports). Does nothing once the pool exists."""
+def warm_process_pool(modules: Sequence[str], live_modules: Sequence[str] = ()) -> None:
+    """Create :func:`process_pool` and :func:`live_pool` now, if they do not exist yet, and import ``modules``
+    in each worker and ``live_modules`` in the live one (when the server starts: the first requests would
+    otherwise wait a few seconds for fresh interpreters and their imports). Does nothing for a pool that
+    exists."""
     with _POOL_LOCK:
-        exists = _PROCESSES is not None
+        exists, live_exists = _PROCESSES is not None, _LIVE is not None
     pool = None if exists else process_pool()
     if pool is not None:
         for _ in range(compute_processes()):
             pool.submit(_import, tuple(modules))
+    live = None if live_exists else live_pool()
+    if live is not None:
+        live.submit(_import, tuple(live_modules))
 
 
 async def run_within_budget(
-    fn: Callable[..., T], /, *args: Any, budget: float | None = None, process: bool = False, **kwargs: Any
+    fn: Callable[..., T],
+    /,
+    *args: Any,
+    budget: float | None = None,
+    process: bool = False,
+    live: bool = False,
+    **kwargs: Any,
 ) -> T:
     """``fn(*args, **kwargs)`` in the shared compute pool, awaited for at most ``budget`` seconds.
 
@@ -284,6 +323,9 @@ async def run_within_budget(
         Run it in a worker process of :func:`process_pool` (threads if that pool has no workers). ``fn`` must
         then be a module-level function and its arguments and result picklable; caches such as ``pn.cache``
         are those of the worker that runs it.
+    live : bool
+        Run it in the live process (:func:`live_pool`; threads if there is none), with the same conditions as
+        ``process``: for the cheap computations that follow every slider step.
 
     Raises
     ------
@@ -294,7 +336,7 @@ async def run_within_budget(
     """
     limit = session_budget() if budget is None else budget
     loop = asyncio.get_running_loop()
-    pool = process_pool() if process else None
+    pool = live_pool() if live else process_pool() if process else None
     future = loop.run_in_executor(pool or compute_pool(), functools.partial(fn, *args, **kwargs))
     try:
         return await asyncio.wait_for(future, timeout=limit)

@@ -31,7 +31,8 @@ ROTORLAB_NUM_THREADS
     0: the default). Panel's callbacks stay on the event loop (see ``DEFAULT_NUM_THREADS``).
 ROTORLAB_COMPUTE_PROCESSES
     Worker processes for the expensive computations, shared by all sessions of a server process, 0-16 (default:
-    the number of cores minus one, at least 1; 0: they run in the threads). See :func:`app.limits.process_pool`.
+    the number of cores minus one, at least 1), plus one live process for the views that follow every slider
+    step; 0: all of it runs in the threads. See :func:`app.limits.process_pool` and :func:`app.limits.live_pool`.
 ROTORLAB_SESSION_BUDGET
     Wall-time budget of one computation [s], 0.5-600 (default 20), see :func:`app.limits.session_budget`.
 ROTORLAB_MAX_SESSIONS
@@ -460,6 +461,8 @@ def _drop_messages_of_closed_connections() -> None:
 
 #: Modules the compute worker processes import before their first job (app.limits.warm_process_pool).
 WORKER_MODULES = ("app.compute", "app.views.time_response")
+#: Modules the live process imports before its first job: those of the views that follow every slider step.
+LIVE_MODULES = ("app.views.campbell", "app.views.forced")
 
 
 def install_session_hooks() -> None:
@@ -472,7 +475,7 @@ def install_session_hooks() -> None:
     pn.state.on_session_created(_install_loop_handler)
     # Each server process starts its own workers: with --num-procs, Panel runs this setup in every process
     # after the fork (a pool made before it would be shared by the forks, and broken).
-    limits.warm_process_pool(WORKER_MODULES)
+    limits.warm_process_pool(WORKER_MODULES, LIVE_MODULES)
     pn.state.on_session_created(_refuse_if_full)
     pn.state.on_session_created(_collect_if_frozen_garbage_may_have_grown)
     pn.state.on_session_destroyed(_release_session)

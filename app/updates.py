@@ -122,7 +122,7 @@ def prompt(widget: W) -> W:
 #: :class:`_Update`}, and whether a round is computing. Kept on the document, not in a module-level map, so that
 #: a session destroyed meanwhile takes them with it. Updates are requested, snapshotted and shown on the
 #: server's event loop (the server runs no Panel threads: ``app/server.py``), so they need no lock; only the
-#: offloaded computations run in the compute thread, on snapshots.
+#: offloaded computations run elsewhere (the live process), on snapshots.
 _DUE = "_rotorlab_due"
 _COMPUTING = "_rotorlab_computing"
 #: The rounds computing (a task is only weakly referenced by the event loop).
@@ -132,7 +132,7 @@ _ROUNDS: set[asyncio.Task[None]] = set()
 @dataclasses.dataclass(frozen=True, slots=True)
 class _Update:
     """A due update: a plain one is ``run`` on the event loop; an offloaded one is ``prepare``d there when its
-    round starts (its snapshot and computation), computed in the compute thread, and its outcome ``show``n."""
+    round starts (its snapshot and computation), computed in the live process, and its outcome ``show``n."""
 
     run: Callable[[], None] | None = None
     prepare: Callable[[], Callable[[], Any]] | None = None
@@ -141,7 +141,8 @@ class _Update:
 
 def offloaded(prepare: Callable[[Any], Callable[[], Any]], show: Callable[[Any, Any], None]) -> Callable[[Any], None]:
     """A view's update in two parts, for :func:`coalesced`: ``prepare(view)`` snapshots the view's state on
-    the event loop and returns the computation (thread-safe, on that snapshot only); ``show(view, outcome)``
+    the event loop and returns the computation (on that snapshot only, picklable: it may run in the live
+    process); ``show(view, outcome)``
     draws its result, or the exception it raised. Called directly (no session: tests, catch-up, the page's
     construction) it computes at once, here."""
 
@@ -172,9 +173,11 @@ def coalesced(method: Callable[..., None]) -> Callable[..., None]:
 
     An :func:`offloaded` update (``method`` or, through :func:`batched`, the function it wraps) computes off
     the event loop: the round snapshots each one's state on the loop, computes them all in one job of the
-    compute thread (:func:`app.limits.run_within_budget`), then shows them and runs the others on the loop.
-    The eigen-analyses and forced responses of the de Laval page were 45 % of the event loop's time under the
-    load test; most of it is LAPACK, which runs without the GIL, so the loop serves other sessions meanwhile.
+    live process (:func:`app.limits.run_within_budget` with ``live=True``; the compute thread if the server
+    has no worker processes), then shows them and runs the others on the loop. The eigen-analyses and forced
+    responses of the de Laval page were 45 % of the event loop's time under the load test; in the live process
+    they take none of it, nor its interpreter lock. A snapshot (``prepare``'s result) must therefore be
+    picklable: a module-level function with its arguments, e.g. a ``functools.partial``.
     A session has one round at a time: calls arriving while its round computes (the next values of a drag)
     only find their update due for the next round, which starts, with the newest state, when this one has
     been shown. So under load a drag costs one update per round, not one per value the browser sent, and a
@@ -211,7 +214,7 @@ def coalesced(method: Callable[..., None]) -> Callable[..., None]:
 
 
 def _run_due(doc: Any) -> None:
-    """Start a round of the updates due in ``doc``: the offloaded ones compute in the compute thread (one job),
+    """Start a round of the updates due in ``doc``: the offloaded ones compute in the live process (one job),
     then :func:`_show_round` shows everything on the session's next tick; without any, it shows at once."""
     if getattr(doc, _COMPUTING, False):
         return  # the round computing starts the next one when it is shown
@@ -226,13 +229,15 @@ def _run_due(doc: Any) -> None:
             except Exception as exc:  # no snapshot to compute: the view shows why
                 outcomes[key] = exc
     if not jobs or not session_alive(doc):
-        _show_round(doc, due, {**outcomes, **_compute_all(jobs)})
+        _show_round(doc, due, {**outcomes, **dict(zip(jobs, _compute_all(list(jobs.values())), strict=True))})
         return
     setattr(doc, _COMPUTING, True)
 
     async def compute() -> None:
         try:
-            computed = await run_within_budget(_compute_all, jobs)
+            keys = list(jobs)  # the jobs travel to the live process, the keys (views) stay here
+            computed = dict(zip(keys, await run_within_budget(_compute_all, [jobs[k] for k in keys], live=True),
+                                strict=True))  # fmt: skip
         except Exception as exc:  # over budget: every view of the round says so
             computed = dict.fromkeys(jobs, exc)
         except BaseException:  # cancelled (the server stops): the session's next change starts a round again
@@ -246,9 +251,9 @@ def _run_due(doc: Any) -> None:
     task.add_done_callback(_ROUNDS.discard)
 
 
-def _compute_all(jobs: dict[Any, Callable[[], Any]]) -> dict[Any, Any]:
-    """In the compute thread: each job's result or exception."""
-    return {key: _outcome(job) for key, job in jobs.items()}
+def _compute_all(jobs: list[Callable[[], Any]]) -> list[Any]:
+    """In the live process (or the compute thread): each job's result or exception, in order."""
+    return [_outcome(job) for job in jobs]
 
 
 def _show_round(doc: Any, due: dict[tuple[int, Any], _Update], outcomes: dict[Any, Any]) -> None:

@@ -377,7 +377,7 @@ def main() -> None:
     import app.limits
     import app.server
 
-    app.limits.warm_process_pool(app.server.WORKER_MODULES)  # as app/server.py does when it starts
+    app.limits.warm_process_pool(app.server.WORKER_MODULES, app.server.LIVE_MODULES)  # as app/server.py does
     print(f"server ready after {time.monotonic() - started:.1f} s at {url}", flush=True)
     samples = Samples()
     try:

@@ -1,9 +1,9 @@
 """The Campbell-type eigenvalue diagram (paper 000, Figure 4) and the stability map over speed x crack depth.
 
-Both follow the *live* forms. The diagram is recomputed off the event loop (one eigen-analysis, ~15 ms, in the
-compute thread: ``app.updates.offloaded``) and patched into its Bokeh sources; the map (one eigen-analysis per
-depth, ~1 s, depending only on the damping and the speed range) is computed in a worker process, the newest
-request winning, while the current-depth line on it moves at once.
+The diagram follows the *live* forms: it is recomputed off the event loop (one eigen-analysis, ~8 ms, in the
+live process: ``app.updates.offloaded``) and patched into its Bokeh sources. The map (one eigen-analysis per
+depth, ~0.1 s, depending only on the damping and the speed range) follows the settled forms and is computed in
+a worker process, the newest request winning, while the current-depth line on it follows the live crack depth.
 """
 
 from __future__ import annotations

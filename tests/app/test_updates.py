@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import asyncio
+import functools
 import logging
+import os
 import threading
 from collections.abc import Callable
 
@@ -27,7 +29,7 @@ from app.updates import (
 from bokeh.document import Document
 from panel.io.state import set_curdoc
 
-from app import updates
+from app import limits, updates
 
 
 class _Context:  # what set_busy, session_alive and Panel look at: a server session's context, not destroyed
@@ -201,7 +203,13 @@ class _Offloaded:
     update = coalesced(batched(_refresh))
 
 
-def test_offloaded_updates_compute_in_the_compute_thread_one_round_at_a_time_with_the_newest_state() -> None:
+def test_offloaded_updates_compute_in_the_compute_thread_one_round_at_a_time_with_the_newest_state(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    # Without worker processes the live jobs run in the compute thread, where this test can watch them (its
+    # jobs are closures over the test's views, which a process could not receive).
+    monkeypatch.setenv(limits.COMPUTE_PROCESSES_ENV, "0")
+    monkeypatch.setattr(limits, "_LIVE", None)
     view, failing, plain = _Offloaded(), _Offloaded(fail=True), _View()
     view.update()  # no session: computed and shown at once, here
     assert view.shown == [0] and view.computed == [(0, threading.current_thread().name)]
@@ -248,6 +256,49 @@ def test_offloaded_updates_compute_in_the_compute_thread_one_round_at_a_time_wit
             asyncio.run(session())
         finally:
             del pn.state._connected[doc]
+
+
+class _Squared:
+    """An offloaded view whose snapshot is picklable, as the served views' are: ``pow(state, 2)``, or, with
+    ``where``, the process id of whatever computes it."""
+
+    def __init__(self, where: bool = False) -> None:
+        self.state, self.where, self.shown = 3, where, []  # type: ignore[var-annotated]
+
+    def _prepare(self) -> Callable[[], int]:
+        return functools.partial(os.getpid) if self.where else functools.partial(pow, self.state, 2)
+
+    def _show(self, outcome: object) -> None:
+        self.shown.append(outcome)
+
+    update = coalesced(offloaded(_prepare, _show))
+
+
+def test_offloaded_updates_of_a_session_compute_in_the_live_process() -> None:
+    value, where = _Squared(), _Squared(where=True)
+    doc = Document()
+    doc._session_context = lambda: _Context()  # type: ignore[assignment]
+
+    async def session() -> None:
+        before = set(doc.session_callbacks)
+        value.update()
+        where.update()
+        (tick,) = [c for c in doc.session_callbacks if c not in before]
+        before = set(doc.session_callbacks)
+        tick.callback()
+        await asyncio.gather(*updates._ROUNDS)
+        (shown,) = [c for c in doc.session_callbacks if c not in before]
+        shown.callback()
+
+    with set_curdoc(doc):
+        pn.state._connected[doc] = True
+        try:
+            asyncio.run(session())
+        finally:
+            del pn.state._connected[doc]
+    assert value.shown == [9]
+    (pid,) = where.shown
+    assert pid != os.getpid() and limits.live_pool() is not None  # neither the server process nor its threads
 
 
 def test_lane_computes_one_job_at_a_time_and_only_the_newest_of_those_that_waited() -> None:

@@ -152,28 +152,42 @@ def test_compute_processes_setting() -> None:
         server.config_from_env({limits.COMPUTE_PROCESSES_ENV: "many"})  # refused at start, not at the first job
 
 
-def test_run_within_budget_in_a_worker_process() -> None:
+@pytest.mark.parametrize("where", ["process", "live"])
+def test_run_within_budget_in_a_worker_process(where: str) -> None:
     import time
 
+    pool = {where: True}  # the expensive jobs' pool, or the live process of the views that follow every step
+
     async def scenario() -> tuple[int, str, str, int]:
-        worker = await limits.run_within_budget(os.getpid, process=True, budget=60.0)
+        worker = await limits.run_within_budget(os.getpid, budget=60.0, **pool)
         try:
-            await limits.run_within_budget(time.sleep, 2.0, process=True, budget=0.2)
+            await limits.run_within_budget(time.sleep, 2.0, budget=0.2, **pool)
             over = ""
         except limits.BudgetExceeded as exc:
             over = str(exc)
         try:  # a worker that dies (e.g. killed for memory): an error for this request, a new pool for the next
-            await limits.run_within_budget(os._exit, 3, process=True, budget=60.0)
+            await limits.run_within_budget(os._exit, 3, budget=60.0, **pool)
             died = ""
         except RuntimeError as exc:
             died = str(exc)
-        again = await limits.run_within_budget(os.getpid, process=True, budget=60.0)
+        again = await limits.run_within_budget(os.getpid, budget=60.0, **pool)
         return worker, over, died, again
 
     worker, over, died, again = _in_thread(scenario())
     assert worker != os.getpid() and again not in (worker, os.getpid())
     assert "longer than the server's budget of 0.2 s" in over
     assert "compute process stopped" in died
+
+
+def test_the_live_process_is_not_the_expensive_pool() -> None:
+    async def scenario() -> tuple[int, int]:
+        live = await limits.run_within_budget(os.getpid, live=True, budget=60.0)
+        expensive = await limits.run_within_budget(os.getpid, process=True, budget=60.0)
+        return live, expensive
+
+    live, expensive = _in_thread(scenario())
+    assert len({live, expensive, os.getpid()}) == 3
+    assert limits.live_pool() is not limits.process_pool()
 
 
 def test_served_processes_use_serial_ssqueezepy_kernels() -> None:
