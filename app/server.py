@@ -462,7 +462,7 @@ def _drop_messages_of_closed_connections() -> None:
 #: Modules the compute worker processes import before their first job (app.limits.warm_process_pool).
 WORKER_MODULES = ("app.compute", "app.views.time_response")
 #: Modules the live process imports before its first job: those of the views that follow every slider step.
-LIVE_MODULES = ("app.views.campbell", "app.views.forced")
+LIVE_MODULES = ("app.views.campbell", "app.views.forced", "app.fe.live", "app.cardan.page")
 
 
 def install_session_hooks() -> None:

@@ -357,7 +357,7 @@ class CardanPage(pn.viewable.Viewer):
                     return
                 payload, message = None, ""
                 try:  # in the server's shared compute pool, within its wall-time budget
-                    payload = await run_within_budget(fn, settings)
+                    payload = await run_within_budget(fn, settings, live=which == "live")
                 except BudgetExceeded as exc:
                     message = str(exc)
             if newest():  # dropped if the session was closed meanwhile

@@ -294,8 +294,10 @@ class FERotorPage(pn.viewable.Viewer):
             async with self._live_first(name), self._lanes[name].turn(is_newest) as newest:
                 if not newest:  # a newer request of this view was made while the previous one computed
                     return
-                try:
-                    result = await run_within_budget(current, *args)
+                try:  # the live views in the live process (superseded requests were skipped by the lane)
+                    live_job = name == "live"
+                    result = await (run_within_budget(attempt, fn, *args, live=True) if live_job
+                                    else run_within_budget(current, *args))  # fmt: skip
                 except BudgetExceeded as exc:
                     result = exc
             if result is _STALE:
