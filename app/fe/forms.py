@@ -13,6 +13,7 @@ import hashlib
 import json
 import math
 import tomllib
+from collections.abc import Callable
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
@@ -167,11 +168,31 @@ def register_upload(filename: str, data: dict[str, Any]) -> str:
     """Keep an uploaded (already validated) rotor file and return its preset key."""
     digest = hashlib.sha256(json.dumps(data, sort_keys=True, default=str).encode()).hexdigest()[:12]
     key = UPLOAD_PREFIX + digest
+    _keep(key, filename, data)
+    return key
+
+
+def _keep(key: str, filename: str, data: dict[str, Any]) -> None:
     _UPLOADS.pop(key, None)
     _UPLOADS[key] = (filename, copy.deepcopy(data))
     while len(_UPLOADS) > MAX_UPLOADS:
         _UPLOADS.pop(next(iter(_UPLOADS)))
-    return key
+
+
+def upload_entry(preset: str) -> tuple[str, str, dict[str, Any]] | None:
+    """What another process needs to know the upload ``preset``: (key, file name, rotor file); None for a
+    bundled preset. The uploads are kept per process, and the live views compute in the live process."""
+    if preset not in _UPLOADS:
+        return None
+    filename, data = _UPLOADS[preset]
+    return preset, filename, data
+
+
+def with_upload(entry: tuple[str, str, dict[str, Any]] | None, fn: Callable[..., Any], *args: Any) -> Any:
+    """``fn(*args)`` once the upload ``entry`` (:func:`upload_entry`; None: none) is known in this process too."""
+    if entry is not None and entry[0] not in _UPLOADS:
+        _keep(*entry)
+    return fn(*args)
 
 
 def known_preset(preset: str) -> bool:

@@ -16,6 +16,7 @@ from __future__ import annotations
 import asyncio
 import collections
 import contextlib
+import functools
 import warnings
 from collections.abc import AsyncIterator
 from pathlib import Path
@@ -29,7 +30,7 @@ from panel_material_ui.template.base import Page
 from app.common import control, download_buttons, link_url, sections
 from app.fe import analysis_plots, compute, live, notes, plots, state
 from app.fe import runup_views as rv
-from app.fe.forms import FERotorForm, FESettings, preset_label
+from app.fe.forms import FERotorForm, FESettings, preset_label, upload_entry, with_upload
 from app.fe.presets import figure_presets
 from app.fe.readouts import (
     Notice,
@@ -333,8 +334,10 @@ class FERotorPage(pn.viewable.Viewer):
         self._set(self.stability_text, stability_readout(self.stability))
 
     def _request_live(self, *_: Any) -> None:
-        args = (self.form.current(), self.form.compare, self.form.mode_number, self.form.mode_speed)
-        self._job("live", (), live.live_results, args, self._show_live)
+        settings = self.form.current()
+        args = (settings, self.form.compare, self.form.mode_number, self.form.mode_speed)
+        job = functools.partial(with_upload, upload_entry(settings.preset), live.live_results)  # picklable
+        self._job("live", (), job, args, self._show_live)
 
     def _request_runup(self, *_: Any) -> None:
         settings, compare = self.settled.current(), self.settled.compare

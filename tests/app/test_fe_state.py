@@ -2,8 +2,10 @@
 caption, a rotor-file upload drives the views (a bad one names the key), exports hold the plotted data, and the
 URL fields are validated by the form's bounds."""
 
+import asyncio
 import io
 import json
+import threading
 import tomllib
 import zipfile
 
@@ -11,11 +13,12 @@ import numpy as np
 import pytest
 from app.common import apply_query, csv_payload, to_toml
 from app.fe import compute
-from app.fe.forms import PRESET_DIR
+from app.fe.forms import PRESET_DIR, preset_label, upload_entry, with_upload
 from app.fe.page import FIELDS, URL_PREFIX, FERotorPage, _mirror, accept_upload
 from app.fe.presets import figure_presets
 from app.units import rad_s_to_rpm
 
+from app import limits
 from rotorlab.io import RotorFileError, load_rotor
 
 GOOD = (PRESET_DIR / "two_disk_rotor.toml").read_bytes()
@@ -73,6 +76,26 @@ def test_good_upload_becomes_the_rotor_and_bad_ones_name_the_key() -> None:
         accept_upload("x.toml", b"[shaft\nlength = 1")
     with pytest.raises(ValueError, match="at most 65,536"):
         accept_upload("big.toml", b"#" * 70_000)
+
+
+def test_an_upload_reaches_the_live_process_with_its_job() -> None:
+    # The uploads are kept per process (app.fe.forms._UPLOADS) and the live views compute in the live process,
+    # a spawned interpreter that has never seen the upload: the job carries it (with_upload).
+    page = FERotorPage()
+    page.upload.filename, page.upload.value = "mine.toml", GOOD
+    key = page.form.preset
+    entry = upload_entry(key)
+    assert entry is not None and entry[:2] == (key, "mine.toml") and upload_entry("two_disk_rotor") is None
+    got: list[str] = []
+
+    def run() -> None:  # an event loop of its own, as the server's (pytest may have one running)
+        job = limits.run_within_budget(with_upload, entry, preset_label, key, live=True, budget=120.0)
+        got.append(asyncio.run(job))
+
+    thread = threading.Thread(target=run)
+    thread.start()
+    thread.join()
+    assert got == ["uploaded file mine.toml"]
 
 
 def test_exports_hold_the_plotted_data() -> None:
