@@ -18,9 +18,10 @@ threads than the pool holds, whatever the number of sessions):
   instead of 20, with the main thread only ~60 % busy), and every slider of every session waited with it.
   Worker processes take the expensive jobs of all sessions off the lock; their results come back pickled.
 * the live process: ``run_within_budget(..., live=True)`` runs the cheap, frequent computations of the views
-  that follow every slider step (:func:`app.updates.offloaded`: de Laval eigenvalues and forced responses) in
-  one more worker process of their own (:func:`live_pool`), so that they neither wait for the interpreter lock
-  nor queue behind another session's run-up in the expensive pool. In the compute thread they spent half their
+  that follow every slider step (the de Laval eigenvalues and forced responses through
+  :func:`app.updates.offloaded`, the FE and Cardan live views) in one more worker process of their own
+  (:func:`live_pool`), so that they neither wait for the interpreter lock nor queue behind another session's
+  run-up. In the compute thread they spent half their
   wall time waiting for the lock (load test: 37 ms per round for 20 ms of CPU), and that thread was busy two
   thirds of the time.
 

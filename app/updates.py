@@ -141,10 +141,9 @@ class _Update:
 
 def offloaded(prepare: Callable[[Any], Callable[[], Any]], show: Callable[[Any, Any], None]) -> Callable[[Any], None]:
     """A view's update in two parts, for :func:`coalesced`: ``prepare(view)`` snapshots the view's state on
-    the event loop and returns the computation (on that snapshot only, picklable: it may run in the live
-    process); ``show(view, outcome)``
-    draws its result, or the exception it raised. Called directly (no session: tests, catch-up, the page's
-    construction) it computes at once, here."""
+    the event loop and returns the computation (on that snapshot only, and picklable: it runs in the live
+    process); ``show(view, outcome)`` draws its result, or the exception it raised. Called directly (no
+    session: tests, catch-up, the page's construction) it computes at once, here."""
 
     def update(self: Any, *_: Any) -> None:
         show(self, _outcome(prepare(self)))

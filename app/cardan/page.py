@@ -356,7 +356,7 @@ class CardanPage(pn.viewable.Viewer):
                 if not current or not session_alive(doc):  # superseded meanwhile, or the browser left
                     return
                 payload, message = None, ""
-                try:  # in the server's shared compute pool, within its wall-time budget
+                try:  # the live views in the live process, the rest in the compute pool, within the budget
                     payload = await run_within_budget(fn, settings, live=which == "live")
                 except BudgetExceeded as exc:
                     message = str(exc)

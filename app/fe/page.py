@@ -263,7 +263,8 @@ class FERotorPage(pn.viewable.Viewer):
         self._set(self.mode_pane, live.mode_view(result))
 
     def _job(self, name: str, boxes: tuple[Any, ...], fn: Any, args: tuple[Any, ...], done: Any) -> None:
-        """``done(fn(*args))`` in the shared compute pool within the session budget in a server session (busy
+        """``done(fn(*args))`` in the shared compute pool (the "live" job: in the live process, so ``fn`` and
+        ``args`` must then be picklable) within the session budget in a server session (busy
         ``boxes``, newest request wins, dropped once the session is closed), at once otherwise (tests,
         notebooks); an error or the exceeded budget reaches ``done`` as an exception (shown as a message)."""
         self._generations[name] = generation = self._generations.get(name, 0) + 1

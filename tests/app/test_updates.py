@@ -3,11 +3,12 @@
 from __future__ import annotations
 
 import asyncio
+import contextlib
 import functools
 import logging
 import os
 import threading
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 
 import panel as pn
 import panel_material_ui as pmui
@@ -34,6 +35,17 @@ from app import limits, updates
 
 class _Context:  # what set_busy, session_alive and Panel look at: a server session's context, not destroyed
     destroyed = False
+
+
+@contextlib.contextmanager
+def _connected(doc: Document) -> Iterator[None]:
+    """``doc`` as Panel's current document, marked as a session whose browser is connected."""
+    with set_curdoc(doc):
+        pn.state._connected[doc] = True
+        try:
+            yield
+        finally:
+            del pn.state._connected[doc]
 
 
 def test_busy_badge_is_a_style_not_a_class_or_visibility() -> None:
@@ -124,31 +136,27 @@ def test_coalesced_runs_once_per_tick_with_the_newest_state_and_the_views_togeth
     def scheduled(before: set[object]) -> list[object]:
         return [c for c in doc.session_callbacks if c not in before]
 
-    with set_curdoc(doc):
-        pn.state._connected[doc] = True
-        try:
-            before = set(doc.session_callbacks)
-            for value in (1, 2, 3):  # three slider values before the server gets to the first
-                view.state, other.state = value, -value
-                view.update("event")
-                other.update("event")
-            (tick,) = scheduled(before)  # one tick for both views
-            assert view.drawn == [0] and other.drawn == []  # nothing drawn yet
-            holds: list[object] = []
-            original_hold = doc.hold
-            doc.hold = lambda *a, **k: (holds.append(a), original_hold(*a, **k))[1]  # type: ignore[method-assign]
-            tick.callback()  # the next tick: each view once, with the newest state, inside one hold
-            assert view.drawn == [0, 3] and other.drawn == [-3]
-            assert len(holds) == 1 and view.held[-1] is not None and other.held == [view.held[-1]]
-            doc.hold = original_hold  # type: ignore[method-assign]
-            before = set(doc.session_callbacks)
-            view.state = 4
-            view.update()  # after the tick a new call schedules again
-            (again,) = scheduled(before)
-            again.callback()
-            assert view.drawn == [0, 3, 4] and other.drawn == [-3]
-        finally:
-            del pn.state._connected[doc]
+    with _connected(doc):
+        before = set(doc.session_callbacks)
+        for value in (1, 2, 3):  # three slider values before the server gets to the first
+            view.state, other.state = value, -value
+            view.update("event")
+            other.update("event")
+        (tick,) = scheduled(before)  # one tick for both views
+        assert view.drawn == [0] and other.drawn == []  # nothing drawn yet
+        holds: list[object] = []
+        original_hold = doc.hold
+        doc.hold = lambda *a, **k: (holds.append(a), original_hold(*a, **k))[1]  # type: ignore[method-assign]
+        tick.callback()  # the next tick: each view once, with the newest state, inside one hold
+        assert view.drawn == [0, 3] and other.drawn == [-3]
+        assert len(holds) == 1 and view.held[-1] is not None and other.held == [view.held[-1]]
+        doc.hold = original_hold  # type: ignore[method-assign]
+        before = set(doc.session_callbacks)
+        view.state = 4
+        view.update()  # after the tick a new call schedules again
+        (again,) = scheduled(before)
+        again.callback()
+        assert view.drawn == [0, 3, 4] and other.drawn == [-3]
 
 
 def test_a_failing_coalesced_update_does_not_keep_the_others_from_running(caplog: pytest.LogCaptureFixture) -> None:
@@ -159,20 +167,16 @@ def test_a_failing_coalesced_update_does_not_keep_the_others_from_running(caplog
 
     broken, view = _Failing(), _View()
     doc = Document()
-    with set_curdoc(doc):
-        pn.state._connected[doc] = True
-        try:
-            before = set(doc.session_callbacks)
-            broken.update()
-            view.update()
-            (tick,) = [c for c in doc.session_callbacks if c not in before]
-            with caplog.at_level(logging.ERROR, logger="app.updates"):
-                tick.callback()
-            assert view.drawn == [0]
-            assert "a view's update failed" in caplog.text and "broken view" in caplog.text
-            assert "_rotorlab_due" not in vars(doc)  # nothing left due
-        finally:
-            del pn.state._connected[doc]
+    with _connected(doc):
+        before = set(doc.session_callbacks)
+        broken.update()
+        view.update()
+        (tick,) = [c for c in doc.session_callbacks if c not in before]
+        with caplog.at_level(logging.ERROR, logger="app.updates"):
+            tick.callback()
+        assert view.drawn == [0]
+        assert "a view's update failed" in caplog.text and "broken view" in caplog.text
+        assert "_rotorlab_due" not in vars(doc)  # nothing left due
 
 
 class _Offloaded:
@@ -250,12 +254,8 @@ def test_offloaded_updates_compute_in_the_compute_thread_one_round_at_a_time_wit
         assert [state for state, _ in view.computed] == [0, 2, 3]  # value 1 never computed
         assert "_rotorlab_due" not in vars(doc) and "_rotorlab_computing" not in vars(doc)
 
-    with set_curdoc(doc):
-        pn.state._connected[doc] = True
-        try:
-            asyncio.run(session())
-        finally:
-            del pn.state._connected[doc]
+    with _connected(doc):
+        asyncio.run(session())
 
 
 class _Squared:
@@ -290,12 +290,8 @@ def test_offloaded_updates_of_a_session_compute_in_the_live_process() -> None:
         (shown,) = [c for c in doc.session_callbacks if c not in before]
         shown.callback()
 
-    with set_curdoc(doc):
-        pn.state._connected[doc] = True
-        try:
-            asyncio.run(session())
-        finally:
-            del pn.state._connected[doc]
+    with _connected(doc):
+        asyncio.run(session())
     assert value.shown == [9]
     (pid,) = where.shown
     assert pid != os.getpid() and limits.live_pool() is not None  # neither the server process nor its threads
