@@ -111,6 +111,8 @@ COMPUTE_THREADS_ENV = "ROTORLAB_NUM_THREADS"
 #: the run-up): 1 thread 0.69 / 1.45 s, 2 threads 0.64 / 1.37 s, 4 threads 0.99 / 1.70 s. The price: the FE and
 #: Cardan jobs of all sessions of a process take turns, so one long run-up delays the others' by its length.
 #: More cores are used by more server processes (ROTORLAB_NUM_PROCS) and compute processes, not threads.
+#: With worker processes (the default) the pages send every job to a process (the live one or the pool), and the
+#: threads only serve ``ROTORLAB_COMPUTE_PROCESSES=0`` and jobs that cannot be pickled.
 DEFAULT_COMPUTE_THREADS = 1
 #: Environment variable of the number of compute worker processes shared by all sessions of a process [-]
 #: (0: none, ``process=True`` jobs run in the threads).

@@ -356,8 +356,8 @@ class CardanPage(pn.viewable.Viewer):
                 if not current or not session_alive(doc):  # superseded meanwhile, or the browser left
                     return
                 payload, message = None, ""
-                try:  # the live views in the live process, the rest in the compute pool, within the budget
-                    payload = await run_within_budget(fn, settings, live=which == "live")
+                try:  # the live views in the live process, the synchrosqueezing in the worker pool
+                    payload = await run_within_budget(fn, settings, live=which == "live", process=which != "live")
                 except BudgetExceeded as exc:
                     message = str(exc)
             if newest():  # dropped if the session was closed meanwhile

@@ -64,8 +64,6 @@ NO_FIGURE = ""
 #: Longest wait of a run-up or stability job for the live job of the same change [s] (that job takes
 #: 40-100 ms; a slow one must not hold the run-up back much longer).
 LIVE_FIRST_WAIT = 0.5
-#: What a pooled job returns when a newer request (e.g. the next URL field applied) made it obsolete.
-_STALE = object()
 
 
 class FERotorPage(pn.viewable.Viewer):
@@ -263,10 +261,13 @@ class FERotorPage(pn.viewable.Viewer):
         self._set(self.mode_pane, live.mode_view(result))
 
     def _job(self, name: str, boxes: tuple[Any, ...], fn: Any, args: tuple[Any, ...], done: Any) -> None:
-        """``done(fn(*args))`` in the shared compute pool (the "live" job: in the live process, so ``fn`` and
-        ``args`` must then be picklable) within the session budget in a server session (busy
-        ``boxes``, newest request wins, dropped once the session is closed), at once otherwise (tests,
-        notebooks); an error or the exceeded budget reaches ``done`` as an exception (shown as a message)."""
+        """``done(fn(*args))`` in a server session: the "live" job in the live process, the others in the
+        worker pool (so ``fn`` and ``args`` must be picklable; an uploaded rotor travels with ``with_upload``),
+        within the session budget (busy ``boxes``, newest request wins, dropped once the session is closed); at
+        once otherwise (tests, notebooks). An error or the exceeded budget reaches ``done`` as an exception
+        (shown as a message). In the compute thread, where the run-ups and the stability map ran before, their
+        Python held the interpreter lock the event loop needed (mixed-class load test: p95 1.06-1.70 s with them
+        there, 0.85 s in the worker pool)."""
         self._generations[name] = generation = self._generations.get(name, 0) + 1
         doc = pn.state.curdoc
         if doc is None or doc.session_context is None:
@@ -288,22 +289,15 @@ class FERotorPage(pn.viewable.Viewer):
         def is_newest() -> bool:
             return not self._closed and generation == self._generations.get(name)
 
-        def current(*job_args: Any) -> Any:
-            """In the pool: skip a request superseded (or a session closed) while it waited for a thread."""
-            return attempt(fn, *job_args) if is_newest() else _STALE
-
         async def job() -> None:
             async with self._live_first(name), self._lanes[name].turn(is_newest) as newest:
                 if not newest:  # a newer request of this view was made while the previous one computed
                     return
-                try:  # the live views in the live process (superseded requests were skipped by the lane)
-                    live_job = name == "live"
-                    result = await (run_within_budget(attempt, fn, *args, live=True) if live_job
-                                    else run_within_budget(current, *args))  # fmt: skip
+                where = {"live": True} if name == "live" else {"process": True}
+                try:
+                    result = await run_within_budget(attempt, fn, *args, **where)
                 except BudgetExceeded as exc:
                     result = exc
-            if result is _STALE:
-                return
             apply_to_session(doc, finish, result)  # dropped if the session was closed meanwhile
 
         pn.state.execute(job)
@@ -311,7 +305,7 @@ class FERotorPage(pn.viewable.Viewer):
     @contextlib.asynccontextmanager
     async def _live_first(self, name: str) -> AsyncIterator[None]:
         """Order the pooled jobs of one change: the cheap live job computes first. A run-up started beside it
-        (one key press starts both) takes the cores and the GIL from it; so the other jobs wait until the
+        (one key press starts both) takes the cores from it; so the other jobs wait until the
         pending live job has its result, at most ``LIVE_FIRST_WAIT``."""
         if name != "live":
             pending = self._live_job
@@ -342,7 +336,8 @@ class FERotorPage(pn.viewable.Viewer):
 
     def _request_runup(self, *_: Any) -> None:
         settings, compare = self.settled.current(), self.settled.compare
-        self._job("runup", (self._runup_box, self._analysis_box), runups, (settings, compare), self._show)
+        job = functools.partial(with_upload, upload_entry(settings.preset), runups)  # picklable
+        self._job("runup", (self._runup_box, self._analysis_box), job, (settings, compare), self._show)
 
     def _request_stability(self, *_: Any) -> None:
         """Recompute the stability map when its inputs changed (not the crack depth or the drive) and the
@@ -354,7 +349,8 @@ class FERotorPage(pn.viewable.Viewer):
                 self.stability = (self.stability[0], settings)  # move the current-depth line
             return
         self._stability_inputs = inputs
-        self._job("stability", (self._stability_box,), stability_job, (settings,), self._show_stability)
+        job = functools.partial(with_upload, upload_entry(settings.preset), stability_job)  # picklable
+        self._job("stability", (self._stability_box,), job, (settings,), self._show_stability)
 
     # -- exports: the plotted data as tables, the inputs as a rotor file with the form values (app.fe.state) ----
 
