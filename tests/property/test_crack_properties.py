@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from rotorlab.cracks import models as cm
@@ -93,6 +93,7 @@ def test_section_monotone_in_depth(mu1: float, mu2: float) -> None:
 
 @settings(max_examples=25, deadline=None)
 @given(mu=st.floats(0.0, 1.6), angle=angles)
+@example(mu=1e-8, angle=0.0)  # the shallow crack of the round-off comment below
 def test_weight_dominated_section_bounded_and_periodic(mu: float, angle: float) -> None:
     """Open section (rotated) <= breathing section <= intact circle, as area-moment tensors."""
     m = cm.weight_dominated_section(angle, mu, 1.0)
@@ -103,6 +104,10 @@ def test_weight_dominated_section_bounded_and_periodic(mu: float, angle: float) 
     opened = rot @ np.diag([sec.second_moment_parallel, sec.second_moment_normal]) @ rot.T
     assert _min_eig(np.eye(2) * math.pi / 4 - tensor) >= -1e-12
     assert _min_eig(tensor - opened) >= -1e-12
-    assert sec.area * (1 - 1e-14) <= m.area <= math.pi * (1 + 1e-14)
+    # Two routes to the area (the open section's closed form; the breathing section's summed moments): for a
+    # shallow crack the removed segment is below round-off, and the summed route is up to ~160 ulp of pi off
+    # (1.2e-14 relative at mu = 1e-8, found by hypothesis; at most 7e-14 on a scan of mu = 1e-14..0.1 and 13
+    # angles), so 1e-12: still a millionth of the area a crack of mu = 1e-4 removes.
+    assert sec.area * (1 - 1e-12) <= m.area <= math.pi * (1 + 1e-12)
     again = cm.weight_dominated_section(angle + 2 * math.pi, mu, 1.0)
     assert abs(again.i_xx - m.i_xx) < 1e-12 and abs(again.i_xy - m.i_xy) < 1e-12
