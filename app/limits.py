@@ -112,7 +112,7 @@ COMPUTE_THREADS_ENV = "ROTORLAB_NUM_THREADS"
 #: Cardan jobs of all sessions of a process take turns, so one long run-up delays the others' by its length.
 #: More cores are used by more server processes (ROTORLAB_NUM_PROCS) and compute processes, not threads.
 #: With worker processes (the default) the pages send every job to a process (the live one or the pool), and the
-#: threads only serve ``ROTORLAB_COMPUTE_PROCESSES=0`` and jobs that cannot be pickled.
+#: threads only serve ``ROTORLAB_COMPUTE_PROCESSES=0``.
 DEFAULT_COMPUTE_THREADS = 1
 #: Environment variable of the number of compute worker processes shared by all sessions of a process [-]
 #: (0: none, ``process=True`` jobs run in the threads).

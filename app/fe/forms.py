@@ -15,7 +15,7 @@ import math
 import tomllib
 from collections.abc import Callable
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import lru_cache, partial
 from pathlib import Path
 from typing import Any
 
@@ -193,6 +193,11 @@ def with_upload(entry: tuple[str, str, dict[str, Any]] | None, fn: Callable[...,
     if entry is not None and entry[0] not in _UPLOADS:
         _keep(*entry)
     return fn(*args)
+
+
+def portable(preset: str, fn: Callable[..., Any]) -> Callable[..., Any]:
+    """``fn`` as a job for a worker process: picklable, and carrying the upload ``preset`` if it is one."""
+    return partial(with_upload, upload_entry(preset), fn)
 
 
 def known_preset(preset: str) -> bool:

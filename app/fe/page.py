@@ -16,7 +16,6 @@ from __future__ import annotations
 import asyncio
 import collections
 import contextlib
-import functools
 import warnings
 from collections.abc import AsyncIterator
 from pathlib import Path
@@ -30,7 +29,7 @@ from panel_material_ui.template.base import Page
 from app.common import control, download_buttons, link_url, sections
 from app.fe import analysis_plots, compute, live, notes, plots, state
 from app.fe import runup_views as rv
-from app.fe.forms import FERotorForm, FESettings, preset_label, upload_entry, with_upload
+from app.fe.forms import FERotorForm, FESettings, portable, preset_label
 from app.fe.presets import figure_presets
 from app.fe.readouts import (
     Notice,
@@ -331,12 +330,12 @@ class FERotorPage(pn.viewable.Viewer):
     def _request_live(self, *_: Any) -> None:
         settings = self.form.current()
         args = (settings, self.form.compare, self.form.mode_number, self.form.mode_speed)
-        job = functools.partial(with_upload, upload_entry(settings.preset), live.live_results)  # picklable
+        job = portable(settings.preset, live.live_results)
         self._job("live", (), job, args, self._show_live)
 
     def _request_runup(self, *_: Any) -> None:
         settings, compare = self.settled.current(), self.settled.compare
-        job = functools.partial(with_upload, upload_entry(settings.preset), runups)  # picklable
+        job = portable(settings.preset, runups)
         self._job("runup", (self._runup_box, self._analysis_box), job, (settings, compare), self._show)
 
     def _request_stability(self, *_: Any) -> None:
@@ -349,7 +348,7 @@ class FERotorPage(pn.viewable.Viewer):
                 self.stability = (self.stability[0], settings)  # move the current-depth line
             return
         self._stability_inputs = inputs
-        job = functools.partial(with_upload, upload_entry(settings.preset), stability_job)  # picklable
+        job = portable(settings.preset, stability_job)
         self._job("stability", (self._stability_box,), job, (settings,), self._show_stability)
 
     # -- exports: the plotted data as tables, the inputs as a rotor file with the form values (app.fe.state) ----
