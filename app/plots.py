@@ -15,7 +15,6 @@ about 1 ms.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -579,17 +578,13 @@ def update(src: dict[str, ColumnDataSource], data: Data) -> None:
         source = src[name]
         old = source.data
         changed = {key: value for key, value in columns.items() if key not in old or not _same(old[key], value)}
-        if not changed and set(old) == set(columns):
+        same_names = set(old) == set(columns)
+        if same_names and not changed:
             continue
-        if set(old) == set(columns) and all(_length(old[key]) == _length(value) for key, value in changed.items()):
-            source.data.update(changed)  # one event naming only these columns
+        if same_names and all(len(old[key]) == len(value) for key, value in changed.items()):
+            source.data.update(changed)  # one event naming only these columns (Bokeh: all of one length)
         else:
             source.data = dict(columns)
-
-
-def same_columns(old: Mapping[str, Any], new: Columns) -> bool:
-    """Whether two sets of columns hold the same values (NaN equal to NaN; image columns are lists of arrays)."""
-    return set(old) == set(new) and all(_same(old[key], b) for key, b in new.items())
 
 
 def _same(a: Any, b: Any) -> bool:
@@ -599,11 +594,6 @@ def _same(a: Any, b: Any) -> bool:
             return False
         return all(np.array_equal(np.asarray(u), v, equal_nan=True) for u, v in zip(a, b, strict=True))
     return bool(np.array_equal(np.asarray(a), np.asarray(b), equal_nan=_numeric(b)))
-
-
-def _length(column: Any) -> int:
-    """Rows of a column (Bokeh requires every column of a source to have as many)."""
-    return len(column)
 
 
 def _numeric(values: Any) -> bool:
