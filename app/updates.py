@@ -31,6 +31,7 @@ import contextlib
 import dataclasses
 import functools
 import logging
+import math
 from collections.abc import AsyncIterator, Callable
 from typing import Any, ParamSpec, TypeVar
 
@@ -309,6 +310,30 @@ def deferred_while_hidden(method: Callable[..., None]) -> Callable[..., None]:
         method(self, *args, **kwargs)
 
     return wrapper
+
+
+class Burst:
+    """Tells a request that follows a quiet time from one within a burst of requests.
+
+    Key presses on a slider set its ``value_throttled`` (a release) at every step, so a held arrow key sends
+    a release every few tens of milliseconds. A view that computes on release should start at once for a
+    single press or a released drag, and skip the middle of a burst.
+
+    Parameters
+    ----------
+    quiet : float
+        Shortest gap after the previous request [s] for a request to count as the first of its burst.
+    """
+
+    def __init__(self, quiet: float) -> None:
+        self.quiet = quiet
+        self._last = -math.inf
+
+    def within(self, now: float) -> bool:
+        """Whether a request at ``now`` [s] (any monotonic clock) follows the previous one by less than
+        :attr:`quiet`. Notes ``now`` as the previous request."""
+        last, self._last = self._last, now
+        return now - last < self.quiet
 
 
 class Lane:

@@ -38,7 +38,7 @@ from app.cardan.forms import (
 from app.common import control, download_buttons, link_url, mirror, sections
 from app.limits import BudgetExceeded, apply_to_session, run_within_budget, session_alive
 from app.units import m_to_mm, rad_s_to_rpm
-from app.updates import Lane, batched, busy_capable, set_busy
+from app.updates import Burst, Lane, batched, busy_capable, set_busy
 from rotorlab.analyses.cardan import CardanResult
 from rotorlab.elements.fluid import LAMINAR_REYNOLDS_LIMIT
 
@@ -175,8 +175,12 @@ def squeeze_readout(sq: compute.SqueezeAnalysis) -> str:
     )
 
 
-#: Wait before the settled views (synchrosqueezing, 3D) start [s]: a burst of key presses sets the settled form
-#: at every press; only its last value is computed, and the live views meanwhile have the machine to themselves.
+#: Quiet time that ends a burst of settled requests [s]. A burst of key presses sets the settled form at every
+#: press. A request that follows the last one by at least this much starts the settled views
+#: (synchrosqueezing, 3D) at once: a single press or a released drag. A request within a burst waits this long
+#: and is computed only if no newer one came meanwhile: a burst computes its first value and its last, and the
+#: live views have the machine to themselves in between. (Waiting before every request cost each single press
+#: these 0.3 s: the transient views' update took a median 462 ms, `benchmarks/bench_app_latency.py`.)
 SETTLED_DELAY = 0.3
 #: URL query prefix of this page's fields: several pages share one document (``crack``, ``speed`` elsewhere).
 URL_PREFIX = "cd_"
@@ -237,6 +241,7 @@ class CardanPage(pn.viewable.Viewer):
         self.preset.param.watch(self._apply_preset, "value")
         self.caption = pn.pane.Markdown("", sizing_mode="stretch_width")
         self._generation = {"live": 0, "squeeze": 0}
+        self._settled_burst = Burst(SETTLED_DELAY)  # tells a single press from a burst of them
         self._lanes = {"live": Lane(), "squeeze": Lane()}  # a view's jobs one at a time, the newest next
         # hidden by its style, not by `visible`: toggling `visible` makes the browser lay out the whole page
         self.busy = pmui.LinearProgress(variant="indeterminate", sizing_mode="stretch_width",
@@ -348,7 +353,7 @@ class CardanPage(pn.viewable.Viewer):
             self._busy(which, False)
 
         async def job() -> None:
-            if which == "squeeze":  # debounce: key presses fire value_throttled at every step
+            if which == "squeeze" and self._settled_burst.within(asyncio.get_running_loop().time()):
                 await asyncio.sleep(SETTLED_DELAY)
                 if not newest():
                     return

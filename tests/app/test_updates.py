@@ -18,6 +18,7 @@ from app.updates import (
     BUSY_SELECTOR,
     BUSY_STYLESHEET,
     CONTROL_DEBOUNCE_MS,
+    Burst,
     Lane,
     batched,
     busy_capable,
@@ -324,6 +325,15 @@ def test_lane_computes_one_job_at_a_time_and_only_the_newest_of_those_that_waite
     asyncio.run(drag())
     assert computed == [1, 5, 6]  # steps 2-4 were superseded while they waited
     assert running["most"] == 1
+
+
+def test_a_burst_is_told_from_single_requests() -> None:
+    # A single press, a released drag or the first press of a held key starts at once (within: False); the
+    # presses that follow it within the quiet time are a burst (True), and a request after a quiet time is a
+    # single one again, however long the burst was.
+    burst = Burst(0.3)
+    times = [10.0, 10.05, 10.1, 10.35, 10.6, 11.0, 11.5, 11.79, 12.1]
+    assert [burst.within(t) for t in times] == [False, True, True, True, True, False, False, True, False]
 
 
 def test_a_prompt_control_is_acted_on_after_a_few_milliseconds_not_panels_fifty() -> None:
