@@ -48,6 +48,7 @@ This module imports neither panel nor the numerics, so :mod:`app.server` can use
 from __future__ import annotations
 
 import asyncio
+import contextlib
 import functools
 import importlib
 import math
@@ -236,8 +237,40 @@ def _import(modules: Sequence[str]) -> None:
         importlib.import_module(name)
 
 
+#: Capacity asked for the pipe that brings a pool's results back [bytes] (Linux caps it for unprivileged users
+#: at /proc/sys/fs/pipe-max-size, 1 MiB by default).
+RESULT_PIPE_BYTES = 1 << 20
+
+
 def _spawned(workers: int) -> ProcessPoolExecutor:
-    return ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"))
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"))
+    widen_result_pipe(pool)
+    return pool
+
+
+def widen_result_pipe(pool: ProcessPoolExecutor, size: int = RESULT_PIPE_BYTES) -> int:
+    """Give the pipe that carries ``pool``'s pickled results ``size`` bytes of capacity, if the system allows
+    and it has less.
+
+    The server reads a result in a thread of its own, one ``os.read`` per pipe-full, and takes the interpreter
+    lock back after each. While the event loop's Python holds the lock, each of those waits up to the switch
+    interval (5 ms). With Linux's default 64 KiB pipe, an FE run-up (8.4 MB pickled) took 626 ms to arrive
+    with a busy thread in the server, against 36 ms without; with 1 MiB it took 87 ms (1 MB: 98 ms -> 27 ms).
+
+    Returns the pipe's capacity afterwards [bytes], or 0 where it cannot be read (no ``F_SETPIPE_SZ``, another
+    kind of queue): the pool then works as it is.
+    """
+    reader = getattr(getattr(pool, "_result_queue", None), "_reader", None)  # CPython's SimpleQueue of a pipe
+    try:
+        import fcntl
+
+        fd = reader.fileno()  # type: ignore[union-attr]
+        if fcntl.fcntl(fd, fcntl.F_GETPIPE_SZ) < size:  # never narrowed
+            with contextlib.suppress(OSError):  # over the system's limit for this user: keep what it has
+                fcntl.fcntl(fd, fcntl.F_SETPIPE_SZ, size)
+        return int(fcntl.fcntl(fd, fcntl.F_GETPIPE_SZ))
+    except (ImportError, AttributeError, OSError, ValueError):
+        return 0
 
 
 def process_pool() -> ProcessPoolExecutor | None:

@@ -190,6 +190,24 @@ def test_the_live_process_is_not_the_expensive_pool() -> None:
     assert limits.live_pool() is not limits.process_pool()
 
 
+@pytest.mark.skipif(sys.platform != "linux", reason="F_SETPIPE_SZ is Linux's")
+def test_the_pools_results_come_back_through_a_widened_pipe() -> None:
+    # 64 KiB pipes made an 8.4 MB run-up take 626 ms to arrive while a thread of the server held the
+    # interpreter lock (36 ms otherwise): one os.read, and one wait for the lock, per pipe-full.
+    allowed = int(Path("/proc/sys/fs/pipe-max-size").read_text())
+    for pool in (limits.process_pool(), limits.live_pool()):
+        assert pool is not None
+        assert limits.widen_result_pipe(pool, 4096) >= min(limits.RESULT_PIPE_BYTES, allowed)  # never narrowed
+    big = _in_thread(limits.run_within_budget(_ramp, 3_000_000 // 8, process=True, budget=60.0))
+    assert big.shape == (375_000,) and big[0] == 0.0 and big[-1] == 374_999.0
+
+
+def _ramp(n: int) -> Any:
+    import numpy as np
+
+    return np.arange(n, dtype=float)
+
+
 def test_served_processes_use_serial_ssqueezepy_kernels() -> None:
     # whatever the caller's environment says: parallel kernels fight the other sessions for both cores
     child = server.server_environment(server.config_from_env({}), {"SSQ_PARALLEL": "1", "HOME": "/h"})
