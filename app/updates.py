@@ -105,6 +105,22 @@ def _connected_doc() -> Any:
     return doc
 
 
+def in_next_message(fn: Callable[..., Any], /, *args: Any) -> None:
+    """``fn(*args)`` on the next tick of the current session, if its browser has connected, else at once.
+
+    For a view slow to convert and to draw, a Plotly figure: Panel converts and validates the figure on the
+    event loop (about 40 ms a step under load, py-spy) and the browser redraws it in WebGL. Called inside an
+    update, it lets that update's other changes reach the browser first, as their own message, and the browser
+    draws them while the server converts the figure. Calls keep their order, so the newest figure is the last
+    one set. Dropped if the session is closed before the tick (:func:`app.limits.apply_to_session`).
+    """
+    doc = _connected_doc()
+    if doc is None:
+        fn(*args)
+    else:
+        apply_to_session(doc, fn, *args)
+
+
 def prompt(widget: W) -> W:
     """``widget``, its changes acted on :data:`CONTROL_DEBOUNCE_MS` after they arrive instead of Panel's 50 ms.
 

@@ -38,7 +38,7 @@ from app.cardan.forms import (
 from app.common import control, download_buttons, link_url, mirror, sections
 from app.limits import BudgetExceeded, apply_to_session, run_within_budget, session_alive
 from app.units import m_to_mm, rad_s_to_rpm
-from app.updates import Burst, Lane, batched, busy_capable, set_busy
+from app.updates import Burst, Lane, batched, busy_capable, in_next_message, set_busy
 from rotorlab.analyses.cardan import CardanResult
 from rotorlab.elements.fluid import LAMINAR_REYNOLDS_LIMIT
 
@@ -311,7 +311,7 @@ class CardanPage(pn.viewable.Viewer):
         for name, columns in data.items():
             self.sources[name].data = columns
         if which == "squeeze":
-            self.trajectory.object = payload[3]
+            in_next_message(setattr, self.trajectory, "object", payload[3])  # after the 2D views' message
             self.squeezed = result
             return
         spectrum = self.figures["spectrum"]

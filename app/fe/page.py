@@ -45,16 +45,9 @@ from app.fe.readouts import (
 )
 from app.fe.state import FIELDS, URL_PREFIX, accept_upload, mirror
 from app.forms import field_names
-from app.limits import (
-    MAX_ELEMENTS,
-    MAX_UPLOAD_BYTES,
-    BudgetExceeded,
-    apply_to_session,
-    run_within_budget,
-    session_alive,
-)
+from app.limits import MAX_ELEMENTS, MAX_UPLOAD_BYTES, BudgetExceeded, apply_to_session, run_within_budget
 from app.units import rpm_to_rad_s
-from app.updates import Lane, batched, busy_capable, set_busy
+from app.updates import Lane, batched, busy_capable, in_next_message, set_busy
 from rotorlab.analyses.stability import StabilityMapResult
 from rotorlab.io import RotorFileError
 
@@ -251,11 +244,7 @@ class FERotorPage(pn.viewable.Viewer):
 
     def _show_live(self, result: live.LiveResults | Exception) -> None:
         """Patch the live views' sources (a message instead, the last plots kept, for an error or NaN/inf).
-
-        In a server session the 3D mode shape follows on the next tick: Panel converts and validates its Plotly
-        figure on the event loop (40 ms a step under load, py-spy), and the browser redraws it in WebGL. The
-        Campbell and Bode patch goes out first, and the browser can draw it meanwhile.
-        """
+        The 3D mode shape follows in a message of its own (``in_next_message``)."""
         if not isinstance(result, Exception) and not live.finite(result):
             result = ValueError("the results hold non-finite values (NaN or inf); the last valid plots are kept")
         if isinstance(result, Exception):
@@ -269,11 +258,7 @@ class FERotorPage(pn.viewable.Viewer):
         live.update(self.bode_sources, live.bode_data(result.unbalance, result.node))
         self.bode_figures[0].title.text = live.bode_title(result.unbalance, result.node)
         self.campbell_text.object = campbell_readout(result.campbell, result.healthy)
-        figure, doc = live.mode_view(result), pn.state.curdoc
-        if session_alive(doc):  # in a message of its own, on the next tick (see the docstring)
-            apply_to_session(doc, self._set, self.mode_pane, figure)
-        else:
-            self._set(self.mode_pane, figure)
+        in_next_message(self._set, self.mode_pane, live.mode_view(result))
 
     def _job(self, name: str, boxes: tuple[Any, ...], fn: Any, args: tuple[Any, ...], done: Any) -> None:
         """``done(fn(*args))`` in a server session: the "live" job in the live process, the others in the
@@ -431,8 +416,8 @@ class FERotorPage(pn.viewable.Viewer):
         rv.set_level_range(self.runup_figures, rv.spectrogram_level_range(views.analysis))
         self._set(self.runup_text, runup_readout(views.run, views.healthy))
         self._set(self.drive_text, drive_readout(views))
-        self._set(self.shaft_pane, plots.shaft_figure(views.run, views.healthy))
-        self._set(self.waterfall_pane, analysis_plots.waterfall_figure(views.analysis))
+        in_next_message(self._set, self.shaft_pane, plots.shaft_figure(views.run, views.healthy))
+        in_next_message(self._set, self.waterfall_pane, analysis_plots.waterfall_figure(views.analysis))
 
     @batched
     def _draw_orbit(self, *_: Any) -> None:

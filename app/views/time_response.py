@@ -18,7 +18,16 @@ import panel_material_ui as pmui
 from app import compute, plots
 from app.forms import DeLavalForm, RunForm, RunSettings
 from app.units import m_to_mm, rad_s_to_rpm
-from app.updates import Deferrable, Lane, batched, busy_capable, compute_in_worker, deferred_while_hidden, set_busy
+from app.updates import (
+    Deferrable,
+    Lane,
+    batched,
+    busy_capable,
+    compute_in_worker,
+    deferred_while_hidden,
+    in_next_message,
+    set_busy,
+)
 from app.views.status import StatusArea
 from rotorlab.analyses.delaval import DeLavalTimeResult
 from rotorlab.models.delaval import DeLavalRotor
@@ -164,7 +173,7 @@ class TimeResponseView(pn.viewable.Viewer, Deferrable):
         plots.set_orbit_ranges(self.orbit, orbit)
         plots.update(self.spectrum_sources, plots.spectrum_data(res.analysis, res.healthy_analysis, cracked=cracked))
         plots.update(self.spectrogram_sources, plots.spectrogram_data(res.analysis))
-        self.trajectory.object = plots.trajectory_figure(tr)
+        in_next_message(setattr, self.trajectory, "object", plots.trajectory_figure(tr))  # the 2D views first
         self.text.object = time_readout(res)
 
     def __panel__(self) -> pn.viewable.Viewable:

@@ -204,7 +204,11 @@ def test_in_a_session_the_2d_live_views_are_sent_before_the_3d_mode_shape() -> N
     result = live.live_results(settings, True, 1, page.form.mode_speed)
     before = page.mode_pane.object
     with set_curdoc(doc):
-        page._show_live(result)
+        pn.state._connected[doc] = True  # as Panel marks a session whose browser sent "document ready"
+        try:
+            page._show_live(result)
+        finally:
+            del pn.state._connected[doc]
     critical = live.campbell_data(result.campbell, result.healthy)["critical"]["fe_campbell_critical_speed"]
     np.testing.assert_array_equal(page.campbell_sources["critical"].data["fe_campbell_critical_speed"], critical)
     assert page.mode_pane.object is before and len(later) == 1

@@ -23,6 +23,7 @@ from app.updates import (
     batched,
     busy_capable,
     coalesced,
+    in_next_message,
     is_busy,
     offloaded,
     prompt,
@@ -325,6 +326,24 @@ def test_lane_computes_one_job_at_a_time_and_only_the_newest_of_those_that_waite
     asyncio.run(drag())
     assert computed == [1, 5, 6]  # steps 2-4 were superseded while they waited
     assert running["most"] == 1
+
+
+def test_in_next_message_defers_to_the_next_tick_of_a_connected_session_only() -> None:
+    done: list[int] = []
+    in_next_message(done.append, 1)  # no session (tests, notebooks): at once
+    assert done == [1]
+    doc, ticks = Document(), []
+    doc._session_context = lambda: _Context()  # type: ignore[assignment]  (a weakref-like callable)
+    doc.add_next_tick_callback = ticks.append  # type: ignore[method-assign]
+    with set_curdoc(doc):
+        in_next_message(done.append, 2)  # the page is being built: its browser has not connected
+        with _connected(doc):
+            in_next_message(done.append, 3)
+            in_next_message(done.append, 4)
+    assert done == [1, 2] and len(ticks) == 2
+    for tick in ticks:  # in the order they were asked for: the newest figure is set last
+        tick()
+    assert done == [1, 2, 3, 4]
 
 
 def test_a_burst_is_told_from_single_requests() -> None:
