@@ -235,10 +235,12 @@ def open_cards(page: Any) -> float:
 
     start = time.time() * 1e3
     open_every_card(page)
-    return _rendered(page, start, "the opened cards")
+    # the clicks' end is the floor: opened cards whose plots bring no new data (their sources already in the
+    # page) change no checksum, and the last change seen would be the first page's (a negative time)
+    return _rendered(page, start, "the opened cards", not_before=time.time() * 1e3)
 
 
-def _rendered(page: Any, start: float, what: str) -> float:
+def _rendered(page: Any, start: float, what: str, not_before: float = 0.0) -> float:
     deadline = time.monotonic() + PAGE_TIMEOUT
     while time.monotonic() < deadline:
         s = _state(page)
@@ -246,7 +248,7 @@ def _rendered(page: Any, start: float, what: str) -> float:
             raise RuntimeError(f"probe: {s['error']}")
         quiet = s["last"] > 0 and s["now"] - s["last"] > FIRST_QUIET * 1e3
         if quiet and s["idleAt"] is not None and not s["busy"]:
-            return (max(s["last"], s["idleAt"]) - start) / 1e3
+            return (max(s["last"], s["idleAt"], not_before) - start) / 1e3
         page.wait_for_timeout(100)
     raise TimeoutError(f"{what} was not fully rendered within {PAGE_TIMEOUT} s")
 
