@@ -465,12 +465,31 @@ WORKER_MODULES = ("app.compute", "app.views.time_response")
 LIVE_MODULES = ("app.views.campbell", "app.views.forced", "app.fe.live", "app.cardan.page")
 
 
+#: Modules the server process imports at start, before it serves: the pages' own. Imported by the first visit
+#: instead (app/main.py imports the de Laval page's; the FE, Cardan and study pages' builders import theirs),
+#: they held that visit's event loop 1.5 s (py-spy of a cold first page: scipy.signal, panel_material_ui, the
+#: views), and the first visit after a start took 5.2-6.1 s against 3.3-3.7 s for the later ones.
+SERVER_MODULES = (
+    "app.common", "app.views.campbell", "app.views.forced", "app.views.time_response", "app.views.sidebar",
+    "app.views.status", "app.views.presets", "app.fe.page", "app.cardan.page", "app.study.page",
+)  # fmt: skip
+
+
+def warm_server_process() -> None:
+    """Import :data:`SERVER_MODULES` in this process (a module already imported costs nothing)."""
+    import importlib
+
+    for name in SERVER_MODULES:
+        importlib.import_module(name)
+
+
 def install_session_hooks() -> None:
     """What the --setup run does in each server process."""
     import panel as pn
 
     os.environ.update(SERIAL_KERNELS)  # also when started as `panel serve --setup app/server.py` by hand
     _register_extensions()
+    warm_server_process()
     _drop_messages_of_closed_connections()
     pn.state.on_session_created(_install_loop_handler)
     # Each server process starts its own workers: with --num-procs, Panel runs this setup in every process

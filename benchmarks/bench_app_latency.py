@@ -379,7 +379,8 @@ def main() -> None:
     import app.limits
     import app.server
 
-    app.limits.warm_process_pool(app.server.WORKER_MODULES, app.server.LIVE_MODULES)  # as app/server.py does
+    app.limits.warm_process_pool(app.server.WORKER_MODULES, app.server.LIVE_MODULES)  # as app/server.py does,
+    app.server.warm_server_process()  # and the pages' modules imported before serving
     print(f"server ready after {time.monotonic() - started:.1f} s at {url}", flush=True)
     samples = Samples()
     try:
