@@ -190,6 +190,24 @@ def test_the_live_process_is_not_the_expensive_pool() -> None:
     assert limits.live_pool() is not limits.process_pool()
 
 
+def test_the_server_imports_every_page_module_before_it_serves() -> None:
+    # app/main.py's page builders import their page's module on first use; the server imports them at start
+    # (a cold first visit otherwise paid 1.5 s of imports on the event loop), so a new page must be listed.
+    import ast
+
+    tree = ast.parse((Path(server.__file__).parent / "main.py").read_text())
+    lazy = {
+        node.module
+        for fn in ast.walk(tree)
+        if isinstance(fn, ast.FunctionDef) and fn.name.startswith("_build_")
+        for node in ast.walk(fn)
+        if isinstance(node, ast.ImportFrom) and node.module and node.module.startswith("app.")
+    }
+    assert lazy and lazy <= set(server.SERVER_MODULES), lazy - set(server.SERVER_MODULES)
+    server.warm_server_process()
+    assert all(name in sys.modules for name in server.SERVER_MODULES)
+
+
 @pytest.mark.skipif(sys.platform != "linux", reason="F_SETPIPE_SZ is Linux's")
 def test_the_pools_results_come_back_through_a_widened_pipe() -> None:
     # 64 KiB pipes made an 8.4 MB run-up take 626 ms to arrive while a thread of the server held the
