@@ -32,6 +32,7 @@ import dataclasses
 import functools
 import logging
 import math
+import time
 from collections.abc import AsyncIterator, Callable
 from typing import Any, ParamSpec, TypeVar
 
@@ -142,6 +143,15 @@ def prompt(widget: W) -> W:
 #: offloaded computations run elsewhere (the live process), on snapshots.
 _DUE = "_rotorlab_due"
 _COMPUTING = "_rotorlab_computing"
+#: Attributes of a session's document: a future resolved when the computing round has been shown, and the
+#: time.monotonic() at which the last round was shown [s] (see :func:`compute_in_worker`).
+_ROUND_DONE = "_rotorlab_round_done"
+_SHOWN_AT = "_rotorlab_shown_at"
+#: A worker's result is shown at least this long after the session's last live round [s], and waits at most
+#: ROUND_WAIT [s] for a round still computing: the browser then draws the cheap views of a step in a frame
+#: of their own, before the expensive ones.
+CHEAP_FIRST_DELAY = 0.03
+ROUND_WAIT = 0.5
 #: The rounds computing (a task is only weakly referenced by the event loop).
 _ROUNDS: set[asyncio.Task[None]] = set()
 
@@ -248,6 +258,7 @@ def _run_due(doc: Any) -> None:
         _show_round(doc, due, {**outcomes, **dict(zip(jobs, _compute_all(list(jobs.values())), strict=True))})
         return
     setattr(doc, _COMPUTING, True)
+    setattr(doc, _ROUND_DONE, asyncio.get_running_loop().create_future())
 
     async def compute() -> None:
         try:
@@ -258,6 +269,7 @@ def _run_due(doc: Any) -> None:
             computed = dict.fromkeys(jobs, exc)
         except BaseException:  # cancelled (the server stops): the session's next change starts a round again
             doc.__dict__.pop(_COMPUTING, None)
+            _round_done(doc)
             raise
         # dropped if the session was closed meanwhile
         apply_to_session(doc, _show_round, doc, due, {**outcomes, **computed})
@@ -286,8 +298,29 @@ def _show_round(doc: Any, due: dict[tuple[int, Any], _Update], outcomes: dict[An
                     update.run()
             except Exception:
                 _log.exception("a view's update failed")
+    setattr(doc, _SHOWN_AT, time.monotonic())
+    _round_done(doc)
     if getattr(doc, _DUE, None):
         _run_due(doc)
+
+
+def _round_done(doc: Any) -> None:
+    """Resolve the future of the round that was computing in ``doc`` (if any)."""
+    done = doc.__dict__.pop(_ROUND_DONE, None)
+    if done is not None and not done.done():
+        done.set_result(None)
+
+
+async def _cheap_views_first(doc: Any) -> None:
+    """Wait until the live round computing in ``doc`` (if any) has been shown, at most :data:`ROUND_WAIT`, and
+    until :data:`CHEAP_FIRST_DELAY` after the last round was shown."""
+    done = getattr(doc, _ROUND_DONE, None)
+    if done is not None and not done.done():
+        with contextlib.suppress(asyncio.TimeoutError):
+            await asyncio.wait_for(asyncio.shield(done), ROUND_WAIT)
+    wait = getattr(doc, _SHOWN_AT, -math.inf) + CHEAP_FIRST_DELAY - time.monotonic()
+    if wait > 0:
+        await asyncio.sleep(wait)
 
 
 class Deferrable:
@@ -390,6 +423,13 @@ def compute_in_worker(
     (the newest request wins) and the session is alive. An error, the exceeded budget included, reaches
     ``show`` as the exception (shown in the page, never raised into the event loop).
 
+    The cheap views first: a result is not shown before the session's live round then computing (the
+    :func:`coalesced` views of the same step) has been shown, nor until :data:`CHEAP_FIRST_DELAY` after it.
+    The browser then draws them in a frame of their own. When both arrived together it drew them in one
+    frame: with every card of the de Laval page open, a step painted the Campbell diagram after 292-346 ms
+    (4 runs of ``benchmarks/bench_app_latency.py --reps 5 --models delaval``), 196-226 ms with the wait; the
+    time response 293-341 ms, then 351-363 ms.
+
     Parameters
     ----------
     doc : bokeh.document.Document
@@ -414,6 +454,8 @@ def compute_in_worker(
                 result = await run_within_budget(fn, *args, process=True)
             except Exception as exc:
                 result = exc
+        if current():
+            await _cheap_views_first(doc)
         if current():
             apply_to_session(doc, show, result)  # dropped if the session was closed meanwhile
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import asyncio
 import contextlib
 import functools
+import inspect
 import logging
 import os
 import threading
@@ -23,6 +24,7 @@ from app.updates import (
     batched,
     busy_capable,
     coalesced,
+    compute_in_worker,
     in_next_message,
     is_busy,
     offloaded,
@@ -297,6 +299,47 @@ def test_offloaded_updates_of_a_session_compute_in_the_live_process() -> None:
     assert value.shown == [9]
     (pid,) = where.shown
     assert pid != os.getpid() and limits.live_pool() is not None  # neither the server process nor its threads
+
+
+def test_a_workers_result_is_shown_after_the_live_round_computing_and_a_moment_later(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    # The browser draws a step's cheap views (the live round) in a frame of their own, then the expensive ones:
+    # with both in the page at once it drew them in one frame, the cheap ones as late as the others.
+    monkeypatch.setattr(updates, "ROUND_WAIT", 30.0)  # long waits, so that the test does not race the clock
+    monkeypatch.setattr(updates, "CHEAP_FIRST_DELAY", 0.5)
+    doc, shown = Document(), []
+    doc._session_context = lambda: _Context()  # type: ignore[assignment]
+
+    async def session() -> None:
+        await limits.run_within_budget(pow, 2, 2, process=True)  # the worker pool started
+        setattr(doc, updates._COMPUTING, True)  # a live round computing, as _run_due marks it
+        setattr(doc, updates._ROUND_DONE, asyncio.get_running_loop().create_future())
+        before = set(doc.session_callbacks)
+        compute_in_worker(doc, pow, (3, 2), shown.append, lambda: True, Lane())
+        (start,) = [c for c in doc.session_callbacks if c not in before]  # Panel schedules the job on a tick
+        job = start.callback()
+        task = asyncio.ensure_future(job) if inspect.isawaitable(job) else None
+        before = set(doc.session_callbacks)
+        await asyncio.sleep(1.0)  # the worker answered long ago (its result: 9)
+        assert set(doc.session_callbacks) == before  # held while the round computes
+        updates._show_round(doc, {}, {})  # the round is shown
+        before |= set(doc.session_callbacks)  # (Panel's release of the round's hold)
+        await asyncio.sleep(0.1)
+        assert set(doc.session_callbacks) == before  # and a moment after it
+        for _ in range(100):
+            await asyncio.sleep(0.05)
+            new = [c for c in doc.session_callbacks if c not in before]
+            if new:
+                break
+        (tick,) = new
+        tick.callback()
+        if task is not None:
+            await task
+
+    with _connected(doc):
+        asyncio.run(session())
+    assert shown == [9]
 
 
 def test_lane_computes_one_job_at_a_time_and_only_the_newest_of_those_that_waited() -> None:
