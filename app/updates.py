@@ -112,14 +112,31 @@ def in_next_message(fn: Callable[..., Any], /, *args: Any) -> None:
     For a view slow to convert and to draw, a Plotly figure: Panel converts and validates the figure on the
     event loop (about 40 ms a step under load, py-spy) and the browser redraws it in WebGL. Called inside an
     update, it lets that update's other changes reach the browser first, as their own message, and the browser
-    draws them while the server converts the figure. Calls keep their order, so the newest figure is the last
-    one set. Dropped if the session is closed before the tick (:func:`app.limits.apply_to_session`).
+    draws them while the server converts the figure. The calls made before that tick run together in it, in
+    their order (the newest figure is the last one set), their changes held as one message: each message
+    costs the server a pass over the document's models. Dropped if the session is closed before the tick
+    (:func:`app.limits.apply_to_session`).
     """
     doc = _connected_doc()
     if doc is None:
         fn(*args)
-    else:
-        apply_to_session(doc, fn, *args)
+        return
+    waiting: list[tuple[Callable[..., Any], tuple[Any, ...]]] | None = getattr(doc, _NEXT_MESSAGE, None)
+    if waiting is not None:  # a tick is scheduled: join its message
+        waiting.append((fn, args))
+        return
+    setattr(doc, _NEXT_MESSAGE, [(fn, args)])
+
+    def run() -> None:
+        with pn.io.hold(doc):
+            for later, later_args in doc.__dict__.pop(_NEXT_MESSAGE, []):
+                try:
+                    later(*later_args)
+                except Exception:  # one view that fails to draw does not keep the others from it
+                    _log.exception("a view's update failed")
+
+    if not apply_to_session(doc, run):
+        doc.__dict__.pop(_NEXT_MESSAGE, None)
 
 
 def prompt(widget: W) -> W:
@@ -143,6 +160,8 @@ def prompt(widget: W) -> W:
 #: offloaded computations run elsewhere (the live process), on snapshots.
 _DUE = "_rotorlab_due"
 _COMPUTING = "_rotorlab_computing"
+#: Attribute of a session's document: the calls of :func:`in_next_message` waiting for their tick.
+_NEXT_MESSAGE = "_rotorlab_next_message"
 #: Attributes of a session's document: a future resolved when the computing round has been shown, and the
 #: time.monotonic() at which the last round was shown [s] (see :func:`compute_in_worker`).
 _ROUND_DONE = "_rotorlab_round_done"

@@ -383,10 +383,15 @@ def test_in_next_message_defers_to_the_next_tick_of_a_connected_session_only() -
         with _connected(doc):
             in_next_message(done.append, 3)
             in_next_message(done.append, 4)
-    assert done == [1, 2] and len(ticks) == 2
-    for tick in ticks:  # in the order they were asked for: the newest figure is set last
-        tick()
+    assert done == [1, 2] and len(ticks) == 1  # one tick, one message for both
+    ticks[0]()  # in the order they were asked for: the newest figure is set last
     assert done == [1, 2, 3, 4]
+    scheduled = len(ticks)
+    with set_curdoc(doc), _connected(doc):
+        in_next_message(done.append, 5)  # a call after that tick: a tick of its own
+    assert len(ticks) == scheduled + 1 and done == [1, 2, 3, 4]
+    ticks[-1]()
+    assert done == [1, 2, 3, 4, 5]
 
 
 def test_a_burst_is_told_from_single_requests() -> None:
