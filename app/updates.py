@@ -154,7 +154,8 @@ def prompt(widget: W) -> W:
 
 
 #: Attributes of a session's document: its coalesced updates due at the next round, {(view id, method):
-#: :class:`_Update`}, and whether a round is computing. Kept on the document, not in a module-level map, so that
+#: :class:`_Update`}, and the round computing (a future, resolved once it has been shown). Kept on the
+#: document, not in a module-level map, so that
 #: a session destroyed meanwhile takes them with it. Updates are requested, snapshotted and shown on the
 #: server's event loop (the server runs no Panel threads: ``app/server.py``), so they need no lock; only the
 #: offloaded computations run elsewhere (the live process), on snapshots.
@@ -162,9 +163,8 @@ _DUE = "_rotorlab_due"
 _COMPUTING = "_rotorlab_computing"
 #: Attribute of a session's document: the calls of :func:`in_next_message` waiting for their tick.
 _NEXT_MESSAGE = "_rotorlab_next_message"
-#: Attributes of a session's document: a future resolved when the computing round has been shown, and the
-#: time.monotonic() at which the last round was shown [s] (see :func:`compute_in_worker`).
-_ROUND_DONE = "_rotorlab_round_done"
+#: Attribute of a session's document: the time.monotonic() at which its last round was shown [s] (see
+#: :func:`compute_in_worker`).
 _SHOWN_AT = "_rotorlab_shown_at"
 #: A worker's result is shown at least this long after the session's last live round [s], and waits at most
 #: ROUND_WAIT [s] for a round still computing: the browser then draws the cheap views of a step in a frame
@@ -276,8 +276,7 @@ def _run_due(doc: Any) -> None:
     if not jobs or not session_alive(doc):
         _show_round(doc, due, {**outcomes, **dict(zip(jobs, _compute_all(list(jobs.values())), strict=True))})
         return
-    setattr(doc, _COMPUTING, True)
-    setattr(doc, _ROUND_DONE, asyncio.get_running_loop().create_future())
+    setattr(doc, _COMPUTING, asyncio.get_running_loop().create_future())
 
     async def compute() -> None:
         try:
@@ -287,8 +286,7 @@ def _run_due(doc: Any) -> None:
         except Exception as exc:  # over budget: every view of the round says so
             computed = dict.fromkeys(jobs, exc)
         except BaseException:  # cancelled (the server stops): the session's next change starts a round again
-            doc.__dict__.pop(_COMPUTING, None)
-            _round_done(doc)
+            _round_done(doc.__dict__.pop(_COMPUTING, None))
             raise
         # dropped if the session was closed meanwhile
         apply_to_session(doc, _show_round, doc, due, {**outcomes, **computed})
@@ -307,7 +305,7 @@ def _show_round(doc: Any, due: dict[tuple[int, Any], _Update], outcomes: dict[An
     """Show a round (outcomes of the offloaded updates, the others run now) in the order the updates were first
     requested, their changes held together; one that fails is logged and does not keep the others from
     running. Then start the next round if updates came due meanwhile."""
-    doc.__dict__.pop(_COMPUTING, None)
+    computing = doc.__dict__.pop(_COMPUTING, None)
     with pn.io.hold(doc):
         for key, update in due.items():
             try:
@@ -318,25 +316,24 @@ def _show_round(doc: Any, due: dict[tuple[int, Any], _Update], outcomes: dict[An
             except Exception:
                 _log.exception("a view's update failed")
     setattr(doc, _SHOWN_AT, time.monotonic())
-    _round_done(doc)
+    _round_done(computing)
     if getattr(doc, _DUE, None):
         _run_due(doc)
 
 
-def _round_done(doc: Any) -> None:
-    """Resolve the future of the round that was computing in ``doc`` (if any)."""
-    done = doc.__dict__.pop(_ROUND_DONE, None)
-    if done is not None and not done.done():
-        done.set_result(None)
+def _round_done(computing: asyncio.Future[None] | None) -> None:
+    """Resolve the future of a round that was computing (if any)."""
+    if computing is not None and not computing.done():
+        computing.set_result(None)
 
 
 async def _cheap_views_first(doc: Any) -> None:
     """Wait until the live round computing in ``doc`` (if any) has been shown, at most :data:`ROUND_WAIT`, and
     until :data:`CHEAP_FIRST_DELAY` after the last round was shown."""
-    done = getattr(doc, _ROUND_DONE, None)
-    if done is not None and not done.done():
+    computing = getattr(doc, _COMPUTING, None)
+    if computing is not None and not computing.done():
         with contextlib.suppress(asyncio.TimeoutError):
-            await asyncio.wait_for(asyncio.shield(done), ROUND_WAIT)
+            await asyncio.wait_for(asyncio.shield(computing), ROUND_WAIT)
     wait = getattr(doc, _SHOWN_AT, -math.inf) + CHEAP_FIRST_DELAY - time.monotonic()
     if wait > 0:
         await asyncio.sleep(wait)

@@ -313,8 +313,7 @@ def test_a_workers_result_is_shown_after_the_live_round_computing_and_a_moment_l
 
     async def session() -> None:
         await limits.run_within_budget(pow, 2, 2, process=True)  # the worker pool started
-        setattr(doc, updates._COMPUTING, True)  # a live round computing, as _run_due marks it
-        setattr(doc, updates._ROUND_DONE, asyncio.get_running_loop().create_future())
+        setattr(doc, updates._COMPUTING, asyncio.get_running_loop().create_future())  # a live round computing
         before = set(doc.session_callbacks)
         compute_in_worker(doc, pow, (3, 2), shown.append, lambda: True, Lane())
         (start,) = [c for c in doc.session_callbacks if c not in before]  # Panel schedules the job on a tick
