@@ -1,7 +1,7 @@
 """Property tests (hypothesis) of rotorlab.signal: Parseval, linearity, shift and reversal invariances."""
 
 import numpy as np
-from hypothesis import assume, given, settings
+from hypothesis import assume, example, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
@@ -81,6 +81,7 @@ def test_order_tracking_is_linear(a1: float, a2: float, c: float, speed_hz: floa
     energy=arrays(np.float64, st.tuples(st.integers(2, 25), st.integers(1, 30)), elements=st.floats(1e-6, 1.0)),
     lam=st.floats(0.0, 50.0),
 )
+@example(energy=np.ones((5, 2)), lam=5e-324)  # the smallest penalty: once a division by zero in the kernel
 def test_fast_ridge_is_time_reversal_consistent(energy: np.ndarray, lam: float) -> None:
     # the objective is symmetric in time, so the optimal cost of the reversed problem is the same
     freq = np.arange(1.0, energy.shape[0] + 1.0)

@@ -36,10 +36,12 @@ def _envelope_step(  # pragma: no cover - compiled
     z[0] = -np.inf
     z[1] = np.inf
     for q in range(1, n):
-        hq = acc[q] + lam * pos[q] * pos[q]
         while True:
             r = v[k]
-            s = (hq - (acc[r] + lam * pos[r] * pos[r])) / (2.0 * lam * (pos[q] - pos[r]))
+            # where parabola q meets parabola r: (pos_q + pos_r) / 2 + (acc_q - acc_r) / (2 lam (pos_q - pos_r)),
+            # with the difference divided by lam first: a penalty so small that 2 lam (pos_q - pos_r) underflows
+            # to 0 (5e-324, found by hypothesis) gives +-inf (one parabola below the other everywhere), not 0/0
+            s = 0.5 * (pos[q] + pos[r]) + ((acc[q] - acc[r]) / lam) / (2.0 * (pos[q] - pos[r]))
             if k > 0 and s <= z[k]:  # z[0] = -inf, so the search stops at k = 0
                 k -= 1
             else:
