@@ -7,14 +7,13 @@ import math
 import numpy as np
 import panel as pn
 import pytest
+from _sessions import connected, session_document
 from app.fe import compute, live, plots
 from app.fe import runup_views as rv
 from app.fe.forms import FERotorForm, FESettings, preset_supports, rotor_data
 from app.fe.page import FERotorPage, campbell_readout, create_fe_app, runup_readout, runups
 from app.plots import MAX_TRACE_POINTS
 from app.units import rad_s_to_rpm, rpm_to_rad_s
-from bokeh.document import Document
-from panel.io.state import set_curdoc
 
 from rotorlab.io import load_rotor
 
@@ -189,26 +188,17 @@ def test_page_sliders_drive_live_and_settled_forms() -> None:
     assert page.sidebar.objects and create_fe_app().title.startswith("rotorlab")
 
 
-class _Session:  # a server session's context, as session_alive sees it
-    destroyed = False
-
-
 def test_in_a_session_the_2d_live_views_are_sent_before_the_3d_mode_shape() -> None:
     # The Campbell and Bode sources are patched in the live result's own message; the Plotly mode shape follows
     # on the next tick (its conversion would otherwise hold that message back), and with the newest result.
     page = FERotorPage()
-    doc, later = Document(), []
-    doc._session_context = lambda: _Session()  # type: ignore[assignment]  (a weakref-like callable)
+    doc, later = session_document(), []
     doc.add_next_tick_callback = later.append  # type: ignore[method-assign]
     settings = dataclasses.replace(page.form.settings, crack_depth=0.4)
     result = live.live_results(settings, True, 1, page.form.mode_speed)
     before = page.mode_pane.object
-    with set_curdoc(doc):
-        pn.state._connected[doc] = True  # as Panel marks a session whose browser sent "document ready"
-        try:
-            page._show_live(result)
-        finally:
-            del pn.state._connected[doc]
+    with connected(doc):
+        page._show_live(result)
     critical = live.campbell_data(result.campbell, result.healthy)["critical"]["fe_campbell_critical_speed"]
     np.testing.assert_array_equal(page.campbell_sources["critical"].data["fe_campbell_critical_speed"], critical)
     assert page.mode_pane.object is before and len(later) == 1

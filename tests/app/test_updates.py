@@ -3,17 +3,17 @@
 from __future__ import annotations
 
 import asyncio
-import contextlib
 import functools
 import inspect
 import logging
 import os
 import threading
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 
 import panel as pn
 import panel_material_ui as pmui
 import pytest
+from _sessions import SessionContext, connected, session_document
 from app.updates import (
     BUSY_PROPERTY,
     BUSY_SELECTOR,
@@ -35,21 +35,6 @@ from bokeh.document import Document
 from panel.io.state import set_curdoc
 
 from app import limits, updates
-
-
-class _Context:  # what set_busy, session_alive and Panel look at: a server session's context, not destroyed
-    destroyed = False
-
-
-@contextlib.contextmanager
-def _connected(doc: Document) -> Iterator[None]:
-    """``doc`` as Panel's current document, marked as a session whose browser is connected."""
-    with set_curdoc(doc):
-        pn.state._connected[doc] = True
-        try:
-            yield
-        finally:
-            del pn.state._connected[doc]
 
 
 def test_busy_badge_is_a_style_not_a_class_or_visibility() -> None:
@@ -81,9 +66,7 @@ def test_no_busy_badge_while_a_server_page_is_built() -> None:
     # A box made busy before the browser connected stayed busy in the browser although its job finished; the
     # first results of a page fill in without a badge, later requests show it.
     box = busy_capable(pn.Column())
-    doc = Document()
-    context = _Context()
-    doc._session_context = lambda: context  # type: ignore[assignment]  (Bokeh stores a weakref-like callable)
+    doc = session_document()
     with set_curdoc(doc):
         set_busy(box, True)  # the page is being built: its browser has not connected
         assert not is_busy(box)
@@ -140,7 +123,7 @@ def test_coalesced_runs_once_per_tick_with_the_newest_state_and_the_views_togeth
     def scheduled(before: set[object]) -> list[object]:
         return [c for c in doc.session_callbacks if c not in before]
 
-    with _connected(doc):
+    with connected(doc):
         before = set(doc.session_callbacks)
         for value in (1, 2, 3):  # three slider values before the server gets to the first
             view.state, other.state = value, -value
@@ -171,7 +154,7 @@ def test_a_failing_coalesced_update_does_not_keep_the_others_from_running(caplog
 
     broken, view = _Failing(), _View()
     doc = Document()
-    with _connected(doc):
+    with connected(doc):
         before = set(doc.session_callbacks)
         broken.update()
         view.update()
@@ -221,8 +204,7 @@ def test_offloaded_updates_compute_in_the_compute_thread_one_round_at_a_time_wit
     view, failing, plain = _Offloaded(), _Offloaded(fail=True), _View()
     view.update()  # no session: computed and shown at once, here
     assert view.shown == [0] and view.computed == [(0, threading.current_thread().name)]
-    doc = Document()
-    doc._session_context = lambda: _Context()  # type: ignore[assignment]
+    doc = session_document()
 
     def ticks(before: set[object]) -> list[object]:  # (not Panel's own, which releases a hold)
         return [c for c in doc.session_callbacks if c not in before and "_unhold" not in repr(c.callback)]
@@ -258,7 +240,7 @@ def test_offloaded_updates_compute_in_the_compute_thread_one_round_at_a_time_wit
         assert [state for state, _ in view.computed] == [0, 2, 3]  # value 1 never computed
         assert "_rotorlab_due" not in vars(doc) and "_rotorlab_computing" not in vars(doc)
 
-    with _connected(doc):
+    with connected(doc):
         asyncio.run(session())
 
 
@@ -280,8 +262,7 @@ class _Squared:
 
 def test_offloaded_updates_of_a_session_compute_in_the_live_process() -> None:
     value, where = _Squared(), _Squared(where=True)
-    doc = Document()
-    doc._session_context = lambda: _Context()  # type: ignore[assignment]
+    doc = session_document()
 
     async def session() -> None:
         before = set(doc.session_callbacks)
@@ -294,7 +275,7 @@ def test_offloaded_updates_of_a_session_compute_in_the_live_process() -> None:
         (shown,) = [c for c in doc.session_callbacks if c not in before]
         shown.callback()
 
-    with _connected(doc):
+    with connected(doc):
         asyncio.run(session())
     assert value.shown == [9]
     (pid,) = where.shown
@@ -308,8 +289,7 @@ def test_a_workers_result_is_shown_after_the_live_round_computing_and_a_moment_l
     # with both in the page at once it drew them in one frame, the cheap ones as late as the others.
     monkeypatch.setattr(updates, "ROUND_WAIT", 30.0)  # long waits, so that the test does not race the clock
     monkeypatch.setattr(updates, "CHEAP_FIRST_DELAY", 0.5)
-    doc, shown = Document(), []
-    doc._session_context = lambda: _Context()  # type: ignore[assignment]
+    doc, shown = session_document(), []
 
     async def session() -> None:
         await limits.run_within_budget(pow, 2, 2, process=True)  # the worker pool started
@@ -336,7 +316,7 @@ def test_a_workers_result_is_shown_after_the_live_round_computing_and_a_moment_l
         if task is not None:
             await task
 
-    with _connected(doc):
+    with connected(doc):
         asyncio.run(session())
     assert shown == [9]
 
@@ -374,19 +354,18 @@ def test_in_next_message_defers_to_the_next_tick_of_a_connected_session_only() -
     done: list[int] = []
     in_next_message(done.append, 1)  # no session (tests, notebooks): at once
     assert done == [1]
-    doc, ticks = Document(), []
-    doc._session_context = lambda: _Context()  # type: ignore[assignment]  (a weakref-like callable)
+    doc, ticks = session_document(), []
     doc.add_next_tick_callback = ticks.append  # type: ignore[method-assign]
     with set_curdoc(doc):
         in_next_message(done.append, 2)  # the page is being built: its browser has not connected
-        with _connected(doc):
+        with connected(doc):
             in_next_message(done.append, 3)
             in_next_message(done.append, 4)
     assert done == [1, 2] and len(ticks) == 1  # one tick, one message for both
     ticks[0]()  # in the order they were asked for: the newest figure is set last
     assert done == [1, 2, 3, 4]
     scheduled = len(ticks)
-    with set_curdoc(doc), _connected(doc):
+    with set_curdoc(doc), connected(doc):
         in_next_message(done.append, 5)  # a call after that tick: a tick of its own
     assert len(ticks) == scheduled + 1 and done == [1, 2, 3, 4]
     ticks[-1]()
@@ -406,7 +385,7 @@ def test_a_prompt_control_is_acted_on_after_a_few_milliseconds_not_panels_fifty(
     # Panel defers a change that arrives from the browser by the component's debounce (50 ms by default); the
     # controls wait CONTROL_DEBOUNCE_MS. Driven through Panel's own code path, so a Panel that renames or
     # drops the attribute fails here instead of silently restoring the 50 ms.
-    context = _Context()
+    context = SessionContext()
     waits: dict[str, list[int]] = {}
     for label, widget in (("plain", pmui.FloatSlider(start=0, end=1, value=0.5)),
                           ("prompt", prompt(pmui.FloatSlider(start=0, end=1, value=0.5)))):  # fmt: skip
