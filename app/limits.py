@@ -254,8 +254,9 @@ def widen_result_pipe(pool: ProcessPoolExecutor, size: int = RESULT_PIPE_BYTES) 
 
     The server reads a result in a thread of its own, one ``os.read`` per pipe-full, and takes the interpreter
     lock back after each. While the event loop's Python holds the lock, each of those waits up to the switch
-    interval (5 ms). With Linux's default 64 KiB pipe, an FE run-up (8.4 MB pickled) took 626 ms to arrive
-    with a busy thread in the server, against 36 ms without; with 1 MiB it took 87 ms (1 MB: 98 ms -> 27 ms).
+    interval (5 ms). With Linux's default 64 KiB pipe, an FE run-up (8.4 MB pickled) took 627 ms to arrive
+    with a busy thread in the server, against 33 ms without; with 1 MiB it took 81 ms (1 MB: 85 ms -> 22 ms;
+    ``benchmarks/bench_pipe.py``).
 
     Returns the pipe's capacity afterwards [bytes], or 0 where it cannot be read (no ``F_SETPIPE_SZ``, another
     kind of queue): the pool then works as it is.

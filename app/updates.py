@@ -130,10 +130,7 @@ def in_next_message(fn: Callable[..., Any], /, *args: Any) -> None:
     def run() -> None:
         with pn.io.hold(doc):
             for later, later_args in doc.__dict__.pop(_NEXT_MESSAGE, []):
-                try:
-                    later(*later_args)
-                except Exception:  # one view that fails to draw does not keep the others from it
-                    _log.exception("a view's update failed")
+                _logged(later, *later_args)
 
     if not apply_to_session(doc, run):
         doc.__dict__.pop(_NEXT_MESSAGE, None)
@@ -155,10 +152,10 @@ def prompt(widget: W) -> W:
 
 #: Attributes of a session's document: its coalesced updates due at the next round, {(view id, method):
 #: :class:`_Update`}, and the round computing (a future, resolved once it has been shown). Kept on the
-#: document, not in a module-level map, so that
-#: a session destroyed meanwhile takes them with it. Updates are requested, snapshotted and shown on the
-#: server's event loop (the server runs no Panel threads: ``app/server.py``), so they need no lock; only the
-#: offloaded computations run elsewhere (the live process), on snapshots.
+#: document, not in a module-level map, so that a session destroyed meanwhile takes them with it. Updates are
+#: requested, snapshotted and shown on the server's event loop (the server runs no Panel threads:
+#: ``app/server.py``), so they need no lock; only the offloaded computations run elsewhere (the live process),
+#: on snapshots.
 _DUE = "_rotorlab_due"
 _COMPUTING = "_rotorlab_computing"
 #: Attribute of a session's document: the calls of :func:`in_next_message` waiting for their tick.
@@ -280,8 +277,8 @@ def _run_due(doc: Any) -> None:
 
     async def compute() -> None:
         try:
-            keys = list(jobs)  # the jobs travel to the live process, the keys (views) stay here
-            computed = dict(zip(keys, await run_within_budget(_compute_all, [jobs[k] for k in keys], live=True),
+            # the jobs travel to the live process, their keys (views) stay here
+            computed = dict(zip(jobs, await run_within_budget(_compute_all, list(jobs.values()), live=True),
                                 strict=True))  # fmt: skip
         except Exception as exc:  # over budget: every view of the round says so
             computed = dict.fromkeys(jobs, exc)
@@ -308,17 +305,22 @@ def _show_round(doc: Any, due: dict[tuple[int, Any], _Update], outcomes: dict[An
     computing = doc.__dict__.pop(_COMPUTING, None)
     with pn.io.hold(doc):
         for key, update in due.items():
-            try:
-                if update.show is not None:  # offloaded: every one has its outcome
-                    update.show(outcomes[key])
-                elif update.run is not None:
-                    update.run()
-            except Exception:
-                _log.exception("a view's update failed")
+            if update.show is not None:  # offloaded: every one has its outcome
+                _logged(update.show, outcomes[key])
+            elif update.run is not None:
+                _logged(update.run)
     setattr(doc, _SHOWN_AT, time.monotonic())
     _round_done(computing)
     if getattr(doc, _DUE, None):
         _run_due(doc)
+
+
+def _logged(fn: Callable[..., Any], /, *args: Any) -> None:
+    """``fn(*args)``; an exception is logged, so that one view that fails to draw keeps no other from it."""
+    try:
+        fn(*args)
+    except Exception:
+        _log.exception("a view's update failed")
 
 
 def _round_done(computing: asyncio.Future[None] | None) -> None:
