@@ -14,8 +14,9 @@ measures
   the others to the page fully rendered again (the presses below are measured with every card open);
 * **slider -> plots updated**: a key press on a slider's thumb (Playwright ``press``: key down, then release)
   until the last data change of the visible plots has been painted, split into the *modal / steady* views
-  (eigenvalues, Campbell, forced / Bode response, stability map) and the *transient* views (anything computed
-  from a time integration: waveforms, spectra, spectrograms, orbits, run-ups, 3D trajectories). Every press
+  (eigenvalues, Campbell, forced / Bode response), the *stability maps* (speed x crack depth, in rows of their
+  own) and the *transient* views (the rest, computed from a time integration: waveforms, spectra, spectrograms,
+  orbits, run-ups, 3D trajectories). Every press
   moves the slider one step further in the same direction, so every value is new (no cache hit).
 
 How a change is seen: an init script polls, once per animation frame, a checksum (length, finite sum, ends)
@@ -82,8 +83,10 @@ SLIDERS: dict[str, list[str]] = {
 }
 #: Column-name prefixes of the data sources of the modal / steady-state views (all other plots are transient).
 STEADY_PREFIXES = ("campbell_", "forced_", "fe_campbell_", "fe_bode_")
-#: Column-name prefixes of the stability maps (speed x depth: one eigen-analysis per depth, reported apart).
-MAP_PREFIXES = ("stability_",)
+#: Column-name prefixes of the stability maps (speed x depth; reported apart): the de Laval map (one
+#: eigen-analysis per depth) and the FE rotor's Floquet map (one monodromy matrix per speed and depth). The FE
+#: map's columns also start with ``fe_``: until 2026-12-17 they were counted as transient.
+MAP_PREFIXES = ("stability_", "fe_stab_")
 #: Longest wait for a page or an update [s], and the quiet windows [s]: an update is over when nothing has
 #: changed for QUIET (at least; see --quiet), the first page when nothing has changed for FIRST_QUIET.
 PAGE_TIMEOUT, UPDATE_TIMEOUT = 120.0, 60.0
@@ -107,12 +110,23 @@ PROBE = r"""
     }
     return acc;
   };
+  // A column's checksum, kept per array: BokehJS replaces a changed column with the array decoded from the
+  // message (ColumnDataChanged and the Plotly pane's sources; the app neither patches nor streams), so an array
+  // seen before holds what it held. Summing every column each frame took 4-8 % of the page's main thread.
+  const sums = new WeakMap();
+  const columnSig = (v) => {
+    const cacheable = v !== null && typeof v === 'object';
+    let text = cacheable ? sums.get(v) : undefined;
+    if (text === undefined) {
+      const acc = sumOf(v, {s: 0, n: 0, t: 0});
+      text = acc.n + ':' + acc.s.toPrecision(12) + ':' + acc.t;
+      if (cacheable) sums.set(v, text);
+    }
+    return text;
+  };
   const sig = (m) => {
     const parts = [];
-    for (const [k, v] of Object.entries(m.data)) {
-      const acc = sumOf(v, {s: 0, n: 0, t: 0});
-      parts.push(k + ':' + acc.n + ':' + acc.s.toPrecision(12) + ':' + acc.t);
-    }
+    for (const [k, v] of Object.entries(m.data)) parts.push(k + ':' + columnSig(v));
     return parts.join('|');
   };
   const groupOf = (m, plotly) => {
@@ -131,8 +145,13 @@ PROBE = r"""
         const doc = Bokeh.documents[0];
         const t = now();
         const plotly = new Set();
+        const sources = [];
         let busy = false;
-        for (const m of doc.all_models) {
+        // BokehJS's all_models builds a new Set of every model at each call (thousands with every card open):
+        // its Map's values are read instead where it has one
+        const models = doc._all_models instanceof Map ? doc._all_models.values() : doc.all_models;
+        for (const m of models) {
+          if (m.type === 'ColumnDataSource') sources.push(m);
           if (m.type === 'panel.models.plotly.PlotlyPlot') for (const s of m.data_sources) plotly.add(s.id);
           const css = m.css_classes;
           if (css && css.includes && css.includes('pn-loading')) busy = true;
@@ -140,13 +159,12 @@ PROBE = r"""
           if (st && (st instanceof Map ? st.get(BUSY_PROP) : st[BUSY_PROP]) === '1') busy = true;
         }
         let changed = false;
-        for (const m of doc.all_models) {
-          if (m.type !== 'ColumnDataSource') continue;
-          const g = groupOf(m, plotly);
-          if (g === null) continue;
+        for (const m of sources) {
           const s = sig(m);
-          if (seen.get(m.id) !== s) {
-            seen.set(m.id, s);
+          if (seen.get(m.id) === s) continue;
+          seen.set(m.id, s);
+          const g = groupOf(m, plotly);
+          if (g !== null) {
             changed = true;
             P.seen[m.id] = t;  // the frame in which the new data were found (arrived, not yet drawn)
             requestAnimationFrame(() => {
