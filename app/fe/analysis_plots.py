@@ -33,19 +33,28 @@ def top_frequency(an: RunUpAnalysis) -> float:
 
 
 def waterfall_figure(an: RunUpAnalysis) -> dict[str, Any]:
-    """Plotly figure (dict): amplitude spectra of X [mm] vs frequency [Hz], one line per speed [rpm]."""
+    """Plotly figure (dict): amplitude spectra of X [mm] vs frequency [Hz], one line per speed [rpm].
+
+    The spectra are one trace, each line ended by a gap (None), as the mode shape's node orbits: a WebGL scene
+    draws every trace as an object of its own, and the browser redrew this scene at every run-up, in software
+    on this 2-core machine (``benchmarks/bench_app_latency.py``), with 24 traces for the spectra before.
+    """
     wf = an.waterfall
     band = np.asarray(wf.frequency <= top_frequency(an))
     freq = np.asarray(wf.frequency[band])
-    traces: list[dict[str, Any]] = []
-    for k, speed in enumerate(rad_s_to_rpm(np.asarray(wf.speed))):
-        traces.append({
-            "type": "scatter3d", "mode": "lines", "name": f"{speed:,.0f} rpm", "showlegend": False,
-            "x": freq.tolist(), "y": [float(speed)] * freq.size, "z": m_to_mm(wf.amplitude[k, band]).tolist(),
-            "line": {"color": "#1f77b4", "width": 3},
-            "hovertemplate": "f %{x:.1f} Hz<br>Ω %{y:,.0f} rpm<br>|X| %{z:.4f} mm<extra></extra>",
-        })  # fmt: skip
     speeds = rad_s_to_rpm(np.asarray(wf.speed))
+    xs: list[float | None] = []
+    ys: list[float | None] = []
+    zs: list[float | None] = []
+    for k, speed in enumerate(speeds):
+        xs += [*freq.tolist(), None]
+        ys += [*[float(speed)] * freq.size, None]
+        zs += [*m_to_mm(wf.amplitude[k, band]).tolist(), None]
+    traces: list[dict[str, Any]] = [{
+        "type": "scatter3d", "mode": "lines", "name": f"spectra at {speeds.size} speeds", "showlegend": False,
+        "x": xs, "y": ys, "z": zs, "connectgaps": False, "line": {"color": "#1f77b4", "width": 3},
+        "hovertemplate": "f %{x:.1f} Hz<br>Ω %{y:,.0f} rpm<br>|X| %{z:.4f} mm<extra></extra>",
+    }]  # fmt: skip
     for order in ORDERS:
         traces.append({
             "type": "scatter3d", "mode": "lines", "name": f"{order:g}X", "x": (order * speeds / 60.0).tolist(),

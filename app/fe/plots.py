@@ -139,16 +139,22 @@ def mode_figure(modal: ModalResult, index: int) -> dict[str, Any]:
     scale = max(float(np.max(np.abs(ux))), float(np.max(np.abs(uy))), 1e-300)
     ux, uy = ux / scale, uy / scale
     z = m_to_mm(np.asarray(modal.node_positions, dtype=float))
-    traces: list[dict[str, Any]] = []
-    for k in range(MODE_PHASES):
+    # the shape at ωt = 0 (drawn thick), then the other phases as one trace, each line ended by a gap (None), as
+    # the node orbits below: a WebGL scene draws each trace as an object of its own (9 traces before, 3 now)
+    later: dict[str, list[float | None]] = {"x": [], "y": [], "z": []}
+    for k in range(1, MODE_PHASES):
         turn = np.exp(2j * math.pi * k / MODE_PHASES)
-        traces.append({
-            "type": "scatter3d", "mode": "lines+markers", "name": f"ωt = {360 * k // MODE_PHASES}°",
-            "showlegend": k == 0, "legendgroup": "phases", "x": z.tolist(), "y": np.real(uy * turn).tolist(),
-            "z": np.real(ux * turn).tolist(),
-            "line": {"color": "#1f77b4" if k else "#d62728", "width": 2 if k else 5},
-            "marker": {"size": 2}, "hoverinfo": "skip",
-        })  # fmt: skip
+        later["x"] += [*z.tolist(), None]
+        later["y"] += [*np.real(uy * turn).tolist(), None]
+        later["z"] += [*np.real(ux * turn).tolist(), None]
+    phase = {"type": "scatter3d", "mode": "lines+markers", "legendgroup": "phases", "marker": {"size": 2},
+             "hoverinfo": "skip"}  # fmt: skip
+    traces: list[dict[str, Any]] = [
+        {**phase, "name": "ωt = 0°", "x": z.tolist(), "y": np.real(uy).tolist(), "z": np.real(ux).tolist(),
+         "line": {"color": "#d62728", "width": 5}},
+        {**phase, "name": f"ωt = {360 // MODE_PHASES}° … {360 * (MODE_PHASES - 1) // MODE_PHASES}°",
+         "showlegend": False, **later, "connectgaps": False, "line": {"color": "#1f77b4", "width": 2}},
+    ]  # fmt: skip
     theta = np.exp(2j * math.pi * np.linspace(0.0, 1.0, MODE_ORBIT_POINTS))
     xs, ys, zs = [], [], []
     for j in range(z.size):

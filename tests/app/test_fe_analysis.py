@@ -82,7 +82,14 @@ def test_spectrogram_and_order_plots_hold_the_analysis(cracked) -> None:  # type
     re, im = shown["polar 1X"]["fe_polar_re"], shown["polar 1X"]["fe_polar_im"]
     np.testing.assert_allclose(re + 1j * im, 1e3 * an.orders.phasor[:, cols[1.0]], rtol=CONVERSION_RTOL)
     figure = analysis_plots.waterfall_figure(an)
-    assert len(figure["data"]) == analysis.WATERFALL_SPECTRA + 3 and figure["layout"]["uirevision"]
+    assert len(figure["data"]) == 1 + 3 and figure["layout"]["uirevision"]  # the spectra, then 1X, 2X, 3X
+    spectra = figure["data"][0]
+    assert spectra["z"].count(None) == analysis.WATERFALL_SPECTRA  # one line per speed, each ended by a gap
+    lines = np.split(np.asarray(spectra["z"]), np.flatnonzero(np.equal(spectra["z"], None)) + 1)[:-1]
+    band = an.waterfall.frequency <= analysis_plots.top_frequency(an)
+    np.testing.assert_allclose(np.asarray(lines[5][:-1], dtype=float), 1e3 * an.waterfall.amplitude[5, band],
+                               rtol=CONVERSION_RTOL)  # fmt: skip
+    np.testing.assert_allclose(spectra["y"][: band.sum()], rad_s_to_rpm(an.waterfall.speed[0]), rtol=CONVERSION_RTOL)
 
 
 @pytest.mark.parametrize("which", list(ORBIT_FILTERS))

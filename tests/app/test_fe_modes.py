@@ -23,7 +23,14 @@ def test_mode_figure_draws_the_computed_shape_at_eight_phases() -> None:
     shape = np.asarray(modal.mode_shapes[1])
     scale = max(np.abs(shape[0::6]).max(), np.abs(shape[1::6]).max())
     np.testing.assert_allclose(figure["data"][0]["z"], np.real(shape[0::6]) / scale, rtol=1e-12, atol=1e-15)
-    assert len(figure["data"]) == plots.MODE_PHASES + 1 and figure["layout"]["uirevision"]
+    # the other phases: one trace of MODE_PHASES - 1 lines, each ended by a gap; then the node orbits
+    later = figure["data"][1]
+    assert len(figure["data"]) == 3 and figure["layout"]["uirevision"]
+    assert later["z"].count(None) == plots.MODE_PHASES - 1 and later["z"][-1] is None
+    n = shape[0::6].size
+    turn = np.exp(2j * math.pi * 3 / plots.MODE_PHASES)  # the third of them: wt = 3 x 45 deg
+    np.testing.assert_allclose(later["z"][2 * (n + 1):3 * (n + 1) - 1], np.real(shape[0::6] * turn) / scale,
+                               rtol=1e-12, atol=1e-15)  # fmt: skip
     assert plots.mode_label(modal, 1) in figure["layout"]["title"]["text"]
 
 
