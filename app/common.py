@@ -114,6 +114,38 @@ def _filler(box: pn.Column, body: Any) -> Callable[[param.parameterized.Event], 
     return fill
 
 
+# -- 3-D figures ---------------------------------------------------------------------------------------------------
+#: What every Plotly figure of the app asks of its layout: no side margins (the 3-D scene fills its pane) and the
+#: legend inside the scene, at its top left.
+PLOTLY_LAYOUT: dict[str, dict[str, Any]] = {
+    "margin": {"l": 0, "r": 0, "t": 40, "b": 0},
+    "legend": {"x": 0.0, "y": 1.0, "xanchor": "left"},
+}
+_KEEP_PLOTLY_LAYOUT = """
+const layout = source.layout || {};
+const margin = layout.margin || {};
+const legend = layout.legend || {};
+const kept = (part, want) => Object.entries(want).every(([key, value]) => part[key] === value);
+if (!kept(margin, wanted.margin) || !kept(legend, wanted.legend)) {
+  source.layout = {...layout, margin: {...margin, ...wanted.margin}, legend: {...legend, ...wanted.legend}};
+}
+"""
+
+
+def plotly_pane(figure: Any, **kwargs: Any) -> pn.pane.Plotly:
+    """A Plotly pane whose figures keep :data:`PLOTLY_LAYOUT`'s margins and legend position.
+
+    panel-material-ui 0.16 themes a Plotly model in the browser by merging its own layout over the figure's
+    (``apply_plotly_theme``: margins of 64 px, the legend outside the plot at x = 1.02), when the page is drawn
+    and whenever the model is put into a layout, e.g. when its card is opened. The legend outside then took its
+    width from the plot area: in a 414 px pane the FE rotor's deflected shaft was drawn 122 px wide, its mode
+    shape 247 px. A JavaScript callback on the model's ``layout`` puts the app's values back after each change.
+    """
+    pane = pn.pane.Plotly(figure, **kwargs)
+    pane.jscallback(args={"wanted": PLOTLY_LAYOUT}, layout=_KEEP_PLOTLY_LAYOUT)
+    return pane
+
+
 # -- URL state ---------------------------------------------------------------------------------------------------
 def _parse_scalar(parameter: param.Parameter, raw: str) -> Any:
     """``raw`` as a Boolean, Integer or Number value; raises ValueError if it is not one."""

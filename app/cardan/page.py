@@ -35,7 +35,7 @@ from app.cardan.forms import (
     form_values,
     load_figure_presets,
 )
-from app.common import control, download_buttons, link_url, mirror, sections
+from app.common import control, download_buttons, link_url, mirror, plotly_pane, sections
 from app.limits import BudgetExceeded, apply_to_session, run_within_budget, session_alive
 from app.units import m_to_mm, rad_s_to_rpm
 from app.updates import Burst, Lane, batched, busy_capable, in_next_message, set_busy
@@ -248,7 +248,7 @@ class CardanPage(pn.viewable.Viewer):
                                         styles={"visibility": "hidden"})  # fmt: skip
         first = _live_job(self.form.settings)
         squeezed = _squeeze_job(self.settled.settings)
-        self.trajectory = pn.pane.Plotly(squeezed[3], sizing_mode="stretch_width", config={"displaylogo": False})
+        self.trajectory = plotly_pane(squeezed[3], sizing_mode="stretch_width", config={"displaylogo": False})
         #: The figures' data sources, by name (plots.live_data / plots.squeeze_data); updates replace their data.
         self.sources = plots.empty_sources({**first[1], **squeezed[1]})
         self.figures = self._figures()

@@ -26,7 +26,7 @@ import panel_material_ui as pmui
 import param
 from panel_material_ui.template.base import Page
 
-from app.common import control, download_buttons, link_url, sections
+from app.common import control, download_buttons, link_url, plotly_pane, sections
 from app.fe import analysis_plots, compute, live, notes, plots, state
 from app.fe import runup_views as rv
 from app.fe.forms import FERotorForm, FESettings, portable, preset_label
@@ -91,7 +91,7 @@ class FERotorPage(pn.viewable.Viewer):
         self.bode_sources = live.sources(live.bode_data(first.unbalance, first.node))
         self.bode_figures = live.bode_figures(self.bode_sources)
         self.campbell_text = pn.pane.Markdown("", sizing_mode="stretch_width")
-        self.mode_pane = pn.pane.Plotly(live.mode_view(first), sizing_mode="stretch_width", name="fe_mode")
+        self.mode_pane = plotly_pane(live.mode_view(first), sizing_mode="stretch_width", name="fe_mode")
         self._show_live(first)
         self.form.param.watch(self._request_live, ["settings", "compare", "mode_number", "mode_speed"])
         self.runup_alert = Notice("The run-up could not be shown", "error")
@@ -395,8 +395,8 @@ class FERotorPage(pn.viewable.Viewer):
         self.runup_figures = rv.figures(self.runup_sources)
         self.runup_text = pn.pane.Markdown("", sizing_mode="stretch_width")
         self.drive_text = pn.pane.Markdown("", sizing_mode="stretch_width")
-        self.shaft_pane = pn.pane.Plotly(None, sizing_mode="stretch_width", name="fe_shaft")
-        self.waterfall_pane = pn.pane.Plotly(None, sizing_mode="stretch_width", name="fe_waterfall")
+        self.shaft_pane = plotly_pane(None, sizing_mode="stretch_width", name="fe_shaft")
+        self.waterfall_pane = plotly_pane(None, sizing_mode="stretch_width", name="fe_waterfall")
         self._draw_runup()
 
     @staticmethod

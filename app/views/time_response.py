@@ -16,6 +16,7 @@ import panel as pn
 import panel_material_ui as pmui
 
 from app import compute, plots
+from app.common import plotly_pane
 from app.forms import DeLavalForm, RunForm, RunSettings
 from app.units import m_to_mm, rad_s_to_rpm
 from app.updates import (
@@ -122,8 +123,8 @@ class TimeResponseView(pn.viewable.Viewer, Deferrable):
         self.spectrum = plots.spectrum_figure(self.spectrum_sources)
         self.spectrogram_sources = plots.sources(plots.spectrogram_data(res.analysis))
         self.spectrogram = plots.spectrogram_figure(self.spectrogram_sources)
-        self.trajectory = pn.pane.Plotly(plots.trajectory_figure(res.response), sizing_mode="stretch_width",
-                                         name="trajectory", config={"displaylogo": False})  # fmt: skip
+        self.trajectory = plotly_pane(plots.trajectory_figure(res.response), sizing_mode="stretch_width",
+                                      name="trajectory", config={"displaylogo": False})  # fmt: skip
         self.text = pn.pane.Markdown(time_readout(res), sizing_mode="stretch_width")
         self.box = busy_capable(pn.Column(sizing_mode="stretch_width"))
         rotor.param.watch(self.request, "rotor")
