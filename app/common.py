@@ -132,8 +132,16 @@ if (!kept(margin, wanted.margin) || !kept(legend, wanted.legend)) {
 """
 
 
+#: The configuration of every Plotly pane: no Plotly logo, and the 3-D scenes drawn at one pixel per CSS pixel.
+#: Plotly draws WebGL at ``plotGlPixelRatio`` = 2 whatever the screen (4 pixels per CSS pixel on a projector or
+#: an ordinary monitor); at 1 a high-density screen shows the scene a little softer, and every display draws a
+#: quarter of the pixels at each update and each frame of a rotation.
+PLOTLY_CONFIG: dict[str, Any] = {"displaylogo": False, "plotGlPixelRatio": 1}
+
+
 def plotly_pane(figure: Any, **kwargs: Any) -> pn.pane.Plotly:
-    """A Plotly pane whose figures keep :data:`PLOTLY_LAYOUT`'s margins and legend position.
+    """A Plotly pane (configured with :data:`PLOTLY_CONFIG`) whose figures keep :data:`PLOTLY_LAYOUT`'s margins
+    and legend position.
 
     panel-material-ui 0.16 themes a Plotly model in the browser by merging its own layout over the figure's
     (``apply_plotly_theme``: margins of 64 px, the legend outside the plot at x = 1.02), when the page is drawn
@@ -141,7 +149,7 @@ def plotly_pane(figure: Any, **kwargs: Any) -> pn.pane.Plotly:
     width from the plot area: in a 414 px pane the FE rotor's deflected shaft was drawn 122 px wide, its mode
     shape 247 px. A JavaScript callback on the model's ``layout`` puts the app's values back after each change.
     """
-    pane = pn.pane.Plotly(figure, **kwargs)
+    pane = pn.pane.Plotly(figure, **{**kwargs, "config": {**PLOTLY_CONFIG, **kwargs.get("config", {})}})
     pane.jscallback(args={"wanted": PLOTLY_LAYOUT}, layout=_KEEP_PLOTLY_LAYOUT)
     return pane
 

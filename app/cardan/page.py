@@ -248,7 +248,7 @@ class CardanPage(pn.viewable.Viewer):
                                         styles={"visibility": "hidden"})  # fmt: skip
         first = _live_job(self.form.settings)
         squeezed = _squeeze_job(self.settled.settings)
-        self.trajectory = plotly_pane(squeezed[3], sizing_mode="stretch_width", config={"displaylogo": False})
+        self.trajectory = plotly_pane(squeezed[3], sizing_mode="stretch_width")
         #: The figures' data sources, by name (plots.live_data / plots.squeeze_data); updates replace their data.
         self.sources = plots.empty_sources({**first[1], **squeezed[1]})
         self.figures = self._figures()

@@ -124,7 +124,7 @@ class TimeResponseView(pn.viewable.Viewer, Deferrable):
         self.spectrogram_sources = plots.sources(plots.spectrogram_data(res.analysis))
         self.spectrogram = plots.spectrogram_figure(self.spectrogram_sources)
         self.trajectory = plotly_pane(plots.trajectory_figure(res.response), sizing_mode="stretch_width",
-                                      name="trajectory", config={"displaylogo": False})  # fmt: skip
+                                      name="trajectory")  # fmt: skip
         self.text = pn.pane.Markdown(time_readout(res), sizing_mode="stretch_width")
         self.box = busy_capable(pn.Column(sizing_mode="stretch_width"))
         rotor.param.watch(self.request, "rotor")

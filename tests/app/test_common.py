@@ -10,7 +10,7 @@ import numpy as np
 import panel_material_ui as pmui
 import param
 import pytest
-from app.common import apply_query, control, csv_payload, tables_to_csv, to_json, to_toml
+from app.common import PLOTLY_LAYOUT, apply_query, control, csv_payload, plotly_pane, tables_to_csv, to_json, to_toml
 from app.updates import CONTROL_DEBOUNCE_MS
 
 
@@ -158,3 +158,13 @@ def test_control_kind_override_settles_the_value_not_the_index() -> None:
     with param.edit_constant(widget):
         widget.value_throttled = 2  # DiscreteSlider sends the option's index on release
     assert settled.viscosity == 1e-2
+
+
+def test_a_plotly_pane_draws_3d_at_css_resolution_and_restores_its_layout_in_the_browser() -> None:
+    """The configuration (a caller's keys added) and the browser-side callback on the model's layout, which the
+    browser test tests/ui/test_ui_models.py::test_the_fe_3d_figures_keep_their_layout_under_the_theme runs."""
+    pane = plotly_pane({"data": [], "layout": {}}, config={"scrollZoom": True})
+    assert pane.config == {"displaylogo": False, "plotGlPixelRatio": 1, "scrollZoom": True}
+    model = pane.get_root()
+    (callback,) = model.js_property_callbacks["change:layout"]
+    assert callback.args["wanted"] == PLOTLY_LAYOUT and "source.layout =" in callback.code
