@@ -148,8 +148,13 @@ def plotly_pane(figure: Any, **kwargs: Any) -> pn.pane.Plotly:
     and whenever the model is put into a layout, e.g. when its card is opened. The legend outside then took its
     width from the plot area: in a 414 px pane the FE rotor's deflected shaft was drawn 122 px wide, its mode
     shape 247 px. A JavaScript callback on the model's ``layout`` puts the app's values back after each change.
+    The pane has no side margins (default ``margin=(5, 0)``): Panel draws the figure as wide as the pane's box with
+    its margins, so that the figure's last 20 px were hidden.
     """
-    pane = pn.pane.Plotly(figure, **{**kwargs, "config": {**PLOTLY_CONFIG, **kwargs.get("config", {})}})
+    # no side margins: Panel 1.9 sizes the figure to the pane's box, margins included, so that its right 20 px
+    # (two default margins) were cut off
+    config = {**PLOTLY_CONFIG, **kwargs.pop("config", {})}
+    pane = pn.pane.Plotly(figure, **{"margin": (5, 0), **kwargs, "config": config})
     pane.jscallback(args={"wanted": PLOTLY_LAYOUT}, layout=_KEEP_PLOTLY_LAYOUT)
     return pane
 

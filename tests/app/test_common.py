@@ -165,6 +165,7 @@ def test_a_plotly_pane_draws_3d_at_css_resolution_and_restores_its_layout_in_the
     browser test tests/ui/test_ui_models.py::test_the_fe_3d_figures_keep_their_layout_under_the_theme runs."""
     pane = plotly_pane({"data": [], "layout": {}}, config={"scrollZoom": True})
     assert pane.config == {"displaylogo": False, "plotGlPixelRatio": 1, "scrollZoom": True}
+    assert pane.margin == (5, 0)  # Panel sizes the figure to the box with its margins
     model = pane.get_root()
     (callback,) = model.js_property_callbacks["change:layout"]
     assert callback.args["wanted"] == PLOTLY_LAYOUT and "source.layout =" in callback.code

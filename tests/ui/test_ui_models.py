@@ -10,14 +10,17 @@ pytestmark = pytest.mark.ui
 #: Longest wait for a page's first render [ms]: the FE page's first run-up takes a few seconds on 2 shared cores.
 RENDER_TIMEOUT_MS = 90_000
 _MODELS = "[...Bokeh.documents[0].all_models]"
-#: Every drawn Plotly figure: its plot area as a share of its width, and its legend's x (Plotly's _fullLayout).
+#: Every drawn Plotly figure: its plot area as a share of its width, its legend's x (Plotly's _fullLayout), and
+#: its width as a share of the element it is drawn in (more than 1: the right of the figure is hidden).
 PLOTLY_AREAS = """() => {
   const out = [];
   const walk = (root) => {
     for (const el of root.querySelectorAll('*')) {
       if (el.shadowRoot) walk(el.shadowRoot);
       const full = el.classList.contains('js-plotly-plot') ? el._fullLayout : null;
-      if (full && full._size) out.push([full._size.w / full.width, full.legend ? full.legend.x : 0]);
+      if (full && full._size) {
+        out.push([full._size.w / full.width, full.legend ? full.legend.x : 0, full.width / el.clientWidth]);
+      }
     }
   };
   walk(document);
@@ -75,7 +78,8 @@ def test_url_query_opens_a_model_directly(page: Page, served_app: str) -> None:
 def test_the_fe_3d_figures_keep_their_layout_under_the_theme(page: Page, served_app: str) -> None:
     """The material theme merges its Plotly layout over each figure's in the browser (margins of 64 px, the
     legend outside at the right); app.common.plotly_pane puts the figure's own back. Without it the deflected
-    shaft's scene was 28 % of its figure's width, the mode shape's 57 %."""
+    shaft's scene was 28 % of its figure's width, the mode shape's 57 %; and each figure was 20 px wider than
+    its element (Panel sizes it to the pane's box with its margins)."""
     console, errors = _watch(page)
     page.goto(f"{served_app}?model=fe&fe_crack_depth=0.2")
     page.wait_for_function(_has_source("fe_campbell_frequency"), timeout=RENDER_TIMEOUT_MS)
@@ -84,5 +88,5 @@ def test_the_fe_3d_figures_keep_their_layout_under_the_theme(page: Page, served_
     page.wait_for_function(f"() => ({PLOTLY_AREAS})().length >= 3", timeout=RENDER_TIMEOUT_MS)
     page.wait_for_timeout(500)  # the theme is applied after the figure is drawn (a React effect)
     areas = page.evaluate(PLOTLY_AREAS)
-    assert all(share > 0.95 and x == 0 for share, x in areas), areas
+    assert all(share > 0.95 and x == 0 and overflow <= 1.0 for share, x, overflow in areas), areas
     _assert_clean(page, console, errors)
