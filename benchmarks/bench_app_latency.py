@@ -112,7 +112,8 @@ PROBE = r"""
   };
   // A column's checksum, kept per array: BokehJS replaces a changed column with the array decoded from the
   // message (ColumnDataChanged and the Plotly pane's sources; the app neither patches nor streams), so an array
-  // seen before holds what it held. Summing every column each frame took 4-8 % of the page's main thread.
+  // seen before holds what it held. Summing every column at each frame, the probe's JavaScript was 390 ms of a
+  // JS profile of two FE steps (a tenth of the page's busy main thread), 254-268 ms with this cache.
   const sums = new WeakMap();
   const columnSig = (v) => {
     const cacheable = v !== null && typeof v === 'object';
