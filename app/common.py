@@ -27,6 +27,7 @@ import numpy as np
 import panel as pn
 import panel_material_ui as pmui
 import param
+from bokeh.models import CustomJS
 
 from app.forms import bounds_text
 from app.updates import Deferrable, prompt
@@ -122,12 +123,12 @@ PLOTLY_LAYOUT: dict[str, dict[str, Any]] = {
     "legend": {"x": 0.0, "y": 1.0, "xanchor": "left"},
 }
 _KEEP_PLOTLY_LAYOUT = """
-const layout = source.layout || {};
+const layout = cb_obj.layout || {};
 const margin = layout.margin || {};
 const legend = layout.legend || {};
 const kept = (part, want) => Object.entries(want).every(([key, value]) => part[key] === value);
 if (!kept(margin, wanted.margin) || !kept(legend, wanted.legend)) {
-  source.layout = {...layout, margin: {...margin, ...wanted.margin}, legend: {...legend, ...wanted.legend}};
+  cb_obj.layout = {...layout, margin: {...margin, ...wanted.margin}, legend: {...legend, ...wanted.legend}};
 }
 """
 
@@ -137,6 +138,20 @@ if (!kept(margin, wanted.margin) || !kept(legend, wanted.legend)) {
 #: an ordinary monitor); at 1 a high-density screen shows the scene a little softer, and every display draws a
 #: quarter of the pixels at each update and each frame of a rotation.
 PLOTLY_CONFIG: dict[str, Any] = {"displaylogo": False, "plotGlPixelRatio": 1}
+
+
+class _KeptLayoutPlotly(pn.pane.Plotly):
+    """A Plotly pane whose Bokeh model carries :data:`_KEEP_PLOTLY_LAYOUT` as a callback on its ``layout``.
+
+    The callback is put on the model directly: with ``pane.jscallback`` (Panel's link machinery, set up again for
+    every session's model) the load test's cheap-view p95 rose from 0.78 to 1.02-1.03 s
+    (``benchmarks/bench_load.py``, 20 de Laval sessions).
+    """
+
+    def _get_model(self, doc: Any, root: Any = None, parent: Any = None, comm: Any = None) -> Any:
+        model = super()._get_model(doc, root, parent, comm)
+        model.js_on_change("layout", CustomJS(args={"wanted": PLOTLY_LAYOUT}, code=_KEEP_PLOTLY_LAYOUT))
+        return model
 
 
 def plotly_pane(figure: Any, **kwargs: Any) -> pn.pane.Plotly:
@@ -154,9 +169,7 @@ def plotly_pane(figure: Any, **kwargs: Any) -> pn.pane.Plotly:
     # no side margins: Panel 1.9 sizes the figure to the pane's box, margins included, so that its right 20 px
     # (two default margins) were cut off
     config = {**PLOTLY_CONFIG, **kwargs.pop("config", {})}
-    pane = pn.pane.Plotly(figure, **{"margin": (5, 0), **kwargs, "config": config})
-    pane.jscallback(args={"wanted": PLOTLY_LAYOUT}, layout=_KEEP_PLOTLY_LAYOUT)
-    return pane
+    return _KeptLayoutPlotly(figure, **{"margin": (5, 0), **kwargs, "config": config})
 
 
 # -- URL state ---------------------------------------------------------------------------------------------------

@@ -168,4 +168,4 @@ def test_a_plotly_pane_draws_3d_at_css_resolution_and_restores_its_layout_in_the
     assert pane.margin == (5, 0)  # Panel sizes the figure to the box with its margins
     model = pane.get_root()
     (callback,) = model.js_property_callbacks["change:layout"]
-    assert callback.args["wanted"] == PLOTLY_LAYOUT and "source.layout =" in callback.code
+    assert callback.args["wanted"] == PLOTLY_LAYOUT and "cb_obj.layout =" in callback.code
