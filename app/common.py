@@ -166,8 +166,6 @@ def plotly_pane(figure: Any, **kwargs: Any) -> pn.pane.Plotly:
     The pane has no side margins (default ``margin=(5, 0)``): Panel draws the figure as wide as the pane's box with
     its margins, so that the figure's last 20 px were hidden.
     """
-    # no side margins: Panel 1.9 sizes the figure to the pane's box, margins included, so that its right 20 px
-    # (two default margins) were cut off
     config = {**PLOTLY_CONFIG, **kwargs.pop("config", {})}
     return _KeptLayoutPlotly(figure, **{"margin": (5, 0), **kwargs, "config": config})
 
