@@ -8,7 +8,8 @@
   (the parameters and every table) and the parameters as TOML, computed when the button is pressed.
 * :func:`control` makes the widget of a form field: a slider, switch or selector that acts promptly and copies
   its released value into the settled form of the expensive views.
-* :func:`sections` lays out a page's views as collapsible sections of which only the open ones are drawn.
+* :func:`sections` lays out a page's views as collapsible sections; only the open ones are drawn, and a view
+  is updated only while it is on the screen.
 * :func:`to_toml` writes the nested mappings of a rotor or preset file (the standard library reads TOML but
   does not write it).
 """
@@ -28,9 +29,10 @@ import panel as pn
 import panel_material_ui as pmui
 import param
 from bokeh.models import CustomJS
+from panel.custom import JSComponent
 
 from app.forms import bounds_text
-from app.updates import Deferrable, prompt
+from app.updates import Deferrable, batched, prompt
 
 #: A result as tables: table name -> column name (with its unit, e.g. ``"speed [rpm]"``) -> 1-D values.
 Tables = Mapping[str, Mapping[str, Any]]
@@ -75,44 +77,137 @@ def control(live: param.Parameterized, name: str, settled: param.Parameterized, 
 
 
 # -- layout --------------------------------------------------------------------------------------------------------
-def sections(*items: tuple[str, Any], open_at_start: Sequence[int] = (0,)) -> pmui.Column:
-    """A page's views as collapsible cards (title, body); a card closed at the start is drawn when first opened.
+class InView(JSComponent):
+    """Reports whether the layout it is a child of is on the screen (``in_view``), as the browser sees it.
 
-    A closed card holds an empty column; opening it puts the body in (once: closing it again only hides it), so the
-    browser lays out and draws its plots then, from the data the view holds at that moment. Each card shown at the
-    start costs the browser its layout and first drawing: on this 2-core machine the de Laval page was fully
-    rendered 7.5 s after the request with its four view cards shown, 4.1 s with only the Campbell card open
-    (``benchmarks/bench_app_latency.py``, medians of three warm visits; the README has the latest). The column is
-    Bokeh's, not pmui's: in panel-material-ui 0.16 a Bokeh figure put into a pmui column after the page is drawn
-    fails to lay out ("Cannot read properties of undefined (reading 'top_panel')"); so does
-    ``pmui.Accordion(dynamic=True)``, which would otherwise do this. A body that is an
-    :class:`app.updates.Deferrable` view is held while its card was never opened (it skips its updates after the
-    page is built; its first result is computed with the page) and revealed just before it is put in.
+    Put in a Bokeh layout (a ``pn.Column``), it draws nothing; in the browser an ``IntersectionObserver`` watches
+    that layout's element against the viewport and sets ``in_view`` when the layout comes into view or leaves it
+    (and once when it is first drawn). A collapsed card's body has no area, so it is not in view.
+    """
+
+    in_view = param.Boolean(default=True, doc="Whether any part of the parent layout is inside the viewport.")
+
+    _esm = """
+export function render({ model, el }) {
+  el.style.display = "none";
+  let observer = null, removed = false;
+  const watch = () => {
+    if (removed) return;
+    // el is in this component's shadow root, whose host is in the parent layout's: that layout's element
+    let host = el, levels = 0;
+    for (; levels < 2 && host.getRootNode().host; levels++) host = host.getRootNode().host;
+    if (levels < 2 || !host.isConnected) {  // not in the page yet: look again at the next frame
+      requestAnimationFrame(watch);
+      return;
+    }
+    observer = new IntersectionObserver((entries) => {
+      const entry = entries[entries.length - 1];
+      if (!entry.target.isConnected) return;  // a layout drawn anew: its new probe reports
+      if (model.in_view !== entry.isIntersecting) model.in_view = entry.isIntersecting;
+    });
+    observer.observe(host);
+  };
+  watch();
+  model.on("remove", () => { removed = true; if (observer) observer.disconnect(); });
+}
+"""
+
+
+class Gate(pn.viewable.Viewer, Deferrable):
+    """A card's body whose drawing its page defers while the card is closed or off the screen.
+
+    For a page whose views are drawn by the page itself (the FE rotor's run-up, drawn into two cards from one
+    result): pass the gate to :func:`sections` as the card's body and draw through :meth:`draw`. While the gate is
+    held, a drawing is kept (the newest per key) and done once when the card is shown again. The results are
+    still computed (exports read them): only what the browser would draw and nobody would see is deferred.
+    """
+
+    def __init__(self, body: Any, **params: Any) -> None:
+        super().__init__(**params)
+        self.body = body
+        self._pending: dict[str, Callable[[], None]] = {}
+
+    @property
+    def held(self) -> bool:
+        """Whether the card is closed or off the screen."""
+        return self._held
+
+    def draw(self, key: str, fn: Callable[[], None]) -> None:
+        """``fn()`` now, or (held) when the card is shown, replacing a drawing of the same ``key`` kept before."""
+        if self._held:
+            self._pending[key] = fn
+            self._due = True
+            return
+        self._pending.pop(key, None)
+        fn()
+
+    def discard(self, key: str) -> None:
+        """Forget the drawing of ``key`` kept while held (another gate's catch-up has drawn it)."""
+        self._pending.pop(key, None)
+
+    def catch_up(self) -> None:
+        pending, self._pending = self._pending, {}
+        for fn in pending.values():
+            fn()
+
+    def __panel__(self) -> pn.viewable.Viewable:
+        return self.body
+
+
+def sections(*items: tuple[str, Any], open_at_start: Sequence[int] = (0,)) -> pmui.Column:
+    """A page's views as collapsible cards (title, body); a view is drawn and updated only where a person can see it.
+
+    * A card closed at the start holds an empty column; opening it puts the body in (once: closing it again only
+      hides it), so the browser lays out and draws its plots then, from the data the view holds at that moment.
+      Each card shown at the start costs the browser its layout and first drawing: on this 2-core machine the
+      de Laval page was fully rendered 7.5 s after the request with its four view cards shown, 4.1 s with only
+      the Campbell card open (``benchmarks/bench_app_latency.py``, medians of three warm visits).
+    * A body that is an :class:`app.updates.Deferrable` view is held while its card is closed or scrolled out of
+      the browser's viewport (an :class:`InView` in the card's column reports it): it skips its updates, and
+      catches up once when it is shown again. A slider step then costs the browser the drawing of the views on
+      the screen only, not of every open card's (the README's latency table has the numbers).
+
+    The column is Bokeh's, not pmui's: in panel-material-ui 0.16 a Bokeh figure put into a pmui column after the
+    page is drawn fails to lay out ("Cannot read properties of undefined (reading 'top_panel')"); so does
+    ``pmui.Accordion(dynamic=True)``, which would otherwise do this.
     """
     cards = []
     for index, (title, body) in enumerate(items):
         shown = index in open_at_start
-        box = pn.Column(*([body] if shown else []), sizing_mode="stretch_width", margin=0)
+        probe = InView(height=0, width=0, margin=0, sizing_mode="fixed")
+        box = pn.Column(probe, *([body] if shown else []), sizing_mode="stretch_width", margin=0)
         card = pmui.Card(box, title=title, collapsible=True, collapsed=not shown, sizing_mode="stretch_width",
                          margin=(5, 5), title_variant="h6")  # fmt: skip
-        if not shown:
-            if isinstance(body, Deferrable):
-                body.hold()  # not drawn: no need to compute it at every change until it is
-            card.param.watch(_filler(box, body), "collapsed")
+        if isinstance(body, Deferrable) and not shown:
+            body.hold()  # not drawn: no need to compute it at every change until it is
+        follow = _follower(card, box, probe, body)
+        card.param.watch(follow, "collapsed")
+        probe.param.watch(follow, "in_view")
         cards.append(card)
     return pmui.Column(*cards, sizing_mode="stretch_width", margin=0)
 
 
-def _filler(box: pn.Column, body: Any) -> Callable[[param.parameterized.Event], None]:
-    def fill(event: param.parameterized.Event) -> None:
-        if not event.new and not box.objects:
-            try:
-                if isinstance(body, Deferrable):
-                    body.reveal()  # its figures catch up with the controls before they are drawn
-            finally:
-                box.objects = [body]  # drawn even if the catch-up failed (the view reports why)
+def _follower(card: pmui.Card, box: pn.Column, probe: InView, body: Any) -> Callable[[param.parameterized.Event], None]:
+    """The watcher of a card's ``collapsed`` and its probe's ``in_view``: fills the box when the card is first
+    opened, holds a :class:`app.updates.Deferrable` body while it is hidden and reveals it when it is shown."""
 
-    return fill
+    def follow(event: param.parameterized.Event) -> None:
+        if event.name == "collapsed" and not event.new:
+            probe.in_view = True  # its header was just clicked, so the card is on the screen
+        if not isinstance(body, Deferrable):
+            if not card.collapsed and len(box.objects) == 1:
+                box.objects = [probe, body]
+            return
+        if card.collapsed or not probe.in_view:
+            body.hold()
+            return
+        try:
+            batched(body.reveal)()  # its figures catch up with the controls (in one message) before they are drawn
+        finally:
+            if len(box.objects) == 1:
+                box.objects = [probe, body]  # drawn even if the catch-up failed (the view reports why)
+
+    return follow
 
 
 # -- 3-D figures ---------------------------------------------------------------------------------------------------

@@ -20,8 +20,8 @@ A third cost was a wait on the server: Panel acts on a change sent by the browse
 (``Syncable._debounce``), to merge the values of a drag. :func:`prompt` shortens it for the controls; a drag
 then costs an idle server one update per value it sends, while on a busy server :func:`coalesced` merges them.
 
-A view in a card that has not been opened yet (``app.common.sections``) is not drawn; :class:`Deferrable` and
-:func:`deferred_while_hidden` let it skip its updates until then and catch up once when it is revealed.
+A view in a card that is closed or scrolled off the screen (``app.common.sections``) is not seen; :class:`Deferrable`
+and :func:`deferred_while_hidden` let it skip its updates until it is shown and catch up once when it is revealed.
 """
 
 from __future__ import annotations
@@ -350,7 +350,7 @@ class Deferrable:
     _due = False
 
     def hold(self) -> None:
-        """Skip updates from now on until :meth:`reveal` (its card is closed and was never opened)."""
+        """Skip updates from now on until :meth:`reveal` (its card is closed or off the screen)."""
         self._held = True
 
     def reveal(self) -> None:

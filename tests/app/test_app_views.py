@@ -4,6 +4,7 @@ import numpy as np
 import panel as pn
 import panel_material_ui as pmui
 import pytest
+from app.common import InView
 from app.forms import DeLavalForm, RunForm, field_names
 from app.views.campbell import CampbellView, StabilityView, campbell_readout
 from app.views.forced import ForcedResponseView
@@ -237,13 +238,49 @@ def test_a_view_in_a_closed_card_waits_until_the_card_is_opened_then_catches_up(
     assert after.shape != campbell_before.shape or not np.allclose(after, campbell_before)  # ...the open card follows
     np.testing.assert_array_equal(shown(), forced_before)  # ...this one waits
     card = next(c for c in page.main.select(pmui.Card) if c.title.startswith("Forced response"))
-    assert card.collapsed and not card.objects[0].objects  # not drawn: its column is empty
+    assert card.collapsed and len(card.objects[0].objects) == 1  # not drawn: its column holds only the probe
+    assert isinstance(card.objects[0].objects[0], InView)
     card.collapsed = False  # opened: the view catches up with the controls, then its plots are put in
-    assert len(card.objects[0].objects) == 1  # the view (as its layout)
+    assert len(card.objects[0].objects) == 2  # the probe and the view (as its layout)
     np.testing.assert_allclose(shown(), fresh())
     assert not np.allclose(shown(), forced_before)
-    page.controls.rotor.crack_depth = 0.4  # open from now on (closing it only hides it): follows every change
+    page.controls.rotor.crack_depth = 0.4  # open and on the screen: follows every change
     np.testing.assert_allclose(shown(), fresh())
+    pn.state.reset()
+
+
+def test_a_view_scrolled_out_of_view_or_closed_again_waits_and_catches_up_once_when_shown() -> None:
+    page = main.DeLavalPage()
+    forced = page.forced
+    card = next(c for c in page.main.select(pmui.Card) if c.title.startswith("Forced response"))
+    probe = card.objects[0].objects[0]
+    card.collapsed = False
+
+    def shown() -> np.ndarray:
+        return np.array(forced.sources[0]["unbalance"].data["forced_amplitude"], dtype=float)
+
+    def fresh() -> np.ndarray:
+        return np.array(forced.data(0)["unbalance"]["forced_amplitude"], dtype=float)
+
+    calls: list[int] = []
+    original = forced.catch_up
+    forced.catch_up = lambda: (calls.append(1), original())[-1]  # type: ignore[method-assign]
+    # the browser reports the card's column out of the viewport and back in; the card is closed and opened
+    for target, name, hidden in ((probe, "in_view", False), (card, "collapsed", True)):
+        calls.clear()
+        setattr(target, name, hidden)
+        before = shown()
+        page.controls.rotor.crack_depth = 0.45 if page.controls.rotor.crack_depth != 0.45 else 0.35
+        np.testing.assert_array_equal(shown(), before)  # held: not recomputed, not sent to the browser
+        page.controls.rotor.crack_depth += 0.02  # a second change while hidden: still one catch-up
+        setattr(target, name, not hidden)
+        assert calls == [1]
+        np.testing.assert_allclose(shown(), fresh())
+        assert not np.allclose(shown(), before)
+    calls.clear()
+    probe.in_view = False
+    probe.in_view = True  # shown again with nothing due: no work
+    assert calls == []
     pn.state.reset()
 
 

@@ -1,7 +1,8 @@
 """Opening a page's view cards as a person does: the arrow ("show more") in the card's header.
 
 The pages draw only their first view card at the start (``app.common.sections``); a test that reads another
-view's data opens its card first. ``ALL`` opens every card of the page that is closed.
+view's data opens its card first. ``ALL`` opens every card of the page that is closed. A view is updated only
+while its card is on the screen: :func:`show_card` scrolls to it.
 ``benchmarks/bench_app_latency.py`` opens the cards with :func:`open_every_card` too.
 """
 
@@ -65,3 +66,14 @@ def open_cards(page: Page, *titles: str) -> None:
         if button.get_attribute("aria-expanded") == "false":
             button.click()
             expect(button).to_have_attribute("aria-expanded", "true", timeout=CLICK_TIMEOUT_MS)
+
+
+def show_card(page: Page, title: str) -> None:
+    """Scroll the card whose header holds ``title`` to the top of the page's view, as a person does to look at it.
+
+    A view is updated only while its card is on the screen (``app.common.sections``): a test that reads the data
+    of a view after a change shows its card first, and the view catches up then.
+    """
+    header = page.locator(".MuiCardHeader-root").filter(has_text=title).first
+    header.wait_for(timeout=HEADER_TIMEOUT_MS)
+    header.evaluate("el => el.scrollIntoView({block: 'start'})")

@@ -12,7 +12,7 @@ from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
-from _cards import open_cards
+from _cards import open_cards, show_card
 from app.updates import BUSY_SELECTOR
 from playwright.sync_api import Browser, ConsoleMessage, Error, FloatRect, Locator, Page, ViewportSize, expect
 
@@ -49,6 +49,13 @@ READY = f"""() => window.Bokeh && Bokeh.documents.length > 0
     && ({CAMPBELL})().length >= 3 && ({TRAJECTORY_Z})().length > 100 && Bokeh.documents[0].is_idle"""
 
 
+#: How long a view below the screen is watched for an update that should not come [ms]: a time response of a
+#: view on the screen reaches the page 0.2-0.7 s after the Campbell diagram here (benchmarks/bench_app_latency.py).
+HELD_WATCH_MS = 2_000
+#: The issue's laptop and projector size [CSS px].
+LAPTOP: ViewportSize = {"width": 1280, "height": 720}
+
+
 class _Errors(logging.Handler):
     def __init__(self) -> None:
         super().__init__(level=logging.ERROR)
@@ -83,14 +90,21 @@ def test_crack_slider_updates_campbell_and_trajectory(
     campbell_before = page.evaluate(CAMPBELL)
     trajectory_before = page.evaluate(TRAJECTORY_Z)
 
+    # the issue's laptop screen, scrolled to the top: the Campbell card is on it, the time response's card below
+    page.set_viewport_size(LAPTOP)
+    show_card(page, "About")
     slider.focus()
     slider.press("ArrowLeft")  # one step (0.01); a/D = 0.5 is the top of the range
     expect(slider).to_have_attribute("aria-valuetext", "0.49", timeout=RENDER_TIMEOUT_MS)
-    page.wait_for_function(
+    page.wait_for_function(  # the Campbell card is on the screen: it follows the slider
         f"before => JSON.stringify(({CAMPBELL})()) !== JSON.stringify(before)",
         arg=campbell_before,
         timeout=RENDER_TIMEOUT_MS,
     )
+    # the time response's card is below the screen: its view waits until a person scrolls to it, then catches up
+    page.wait_for_timeout(HELD_WATCH_MS)
+    assert page.evaluate(TRAJECTORY_Z) == trajectory_before
+    show_card(page, TIME_CARD)
     page.wait_for_function(
         f"before => JSON.stringify(({TRAJECTORY_Z})()) !== JSON.stringify(before)",
         arg=trajectory_before,

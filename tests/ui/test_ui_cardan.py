@@ -89,7 +89,7 @@ def test_link_slider_preset_and_download(page: Page, cardan_url: str, server_err
     speed = page.get_by_role("slider", name="motor speed Ω [rpm]")
     expect(speed).to_have_attribute("aria-valuenow", "1200", timeout=RENDER_TIMEOUT_MS)
     expect(page.get_by_text("cd_viscosity=7").first).to_be_visible(timeout=RENDER_TIMEOUT_MS)
-    expect(page.get_by_text("Against the healthy rotor").first).to_be_visible()  # the crack is on
+    expect(page.get_by_text("Against the healthy rotor").first).to_be_visible(timeout=RENDER_TIMEOUT_MS)  # crack on
     expect(page.get_by_text("IF-oscillation index R =").first).to_be_visible()
 
     slider = page.get_by_role("slider", name="viscosity μ [Pa s]")

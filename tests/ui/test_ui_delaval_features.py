@@ -12,7 +12,7 @@ import logging
 from collections.abc import Iterator
 
 import pytest
-from _cards import ALL, open_cards
+from _cards import ALL, open_cards, show_card
 from playwright.sync_api import Browser, ConsoleMessage, Error, Page, expect
 
 pytestmark = pytest.mark.ui
@@ -93,7 +93,9 @@ def test_healthy_preset_shows_its_caption_and_drops_the_axial_line(watched: tupl
     page.get_by_role("button", name="Healthy shaft").click()
     expect(page.get_by_text("Reference: the uncracked shaft.", exact=False)).to_be_visible(timeout=TIMEOUT_MS)
     expect(page.get_by_role("slider", name="crack depth a/D [-]")).to_have_attribute("aria-valuetext", "0")
-    # no crack: no axial line, and no healthy overlay (the rotor is the healthy one)
+    # no crack: no axial line, and no healthy overlay (the rotor is the healthy one); the spectrum is drawn when
+    # its card is on the screen
+    show_card(page, "Time response")
     page.wait_for_function(
         f"n => ({_column('spectrum_amplitude')})().filter(s => s.length).length < n", arg=before, timeout=TIMEOUT_MS
     )
