@@ -16,6 +16,7 @@ from __future__ import annotations
 import asyncio
 import collections
 import contextlib
+import functools
 import warnings
 from collections.abc import AsyncIterator
 from pathlib import Path
@@ -26,7 +27,7 @@ import panel_material_ui as pmui
 import param
 from panel_material_ui.template.base import Page
 
-from app.common import control, download_buttons, link_url, plotly_pane, sections
+from app.common import Gate, control, download_buttons, link_url, plotly_pane, sections
 from app.fe import analysis_plots, compute, live, notes, plots, state
 from app.fe import runup_views as rv
 from app.fe.forms import FERotorForm, FESettings, portable, preset_label
@@ -84,6 +85,8 @@ class FERotorPage(pn.viewable.Viewer):
         #: The pending live job (done when its result is computed): the run-up and stability jobs wait for it.
         self._live_job: asyncio.Future[None] | None = None
         self._closed = False
+        #: The view cards' bodies (set in __panel__): each card's drawing waits while it is closed or off the screen.
+        self.gates = {name: Gate(None) for name in ("campbell", "bode", "runup", "analysis", "stability")}
         self.live_alert = Notice("The Campbell diagram, Bode plots and mode shape were not updated", "error")
         first = live.live_results(self.form.current(), self.form.compare, self.form.mode_number, self.form.mode_speed)
         self.campbell_sources = live.sources(live.campbell_data(first.campbell, first.healthy))
@@ -253,12 +256,19 @@ class FERotorPage(pn.viewable.Viewer):
             return
         if self.live_alert.visible:
             self.live_alert.visible = False
+        self.gates["campbell"].draw("campbell", functools.partial(self._draw_campbell, result))
+        self.gates["bode"].draw("bode", functools.partial(self._draw_bode, result))
+        self.gates["runup"].draw("mode", functools.partial(in_next_message, self._set, self.mode_pane,
+                                                           live.mode_view(result)))  # fmt: skip
+
+    def _draw_campbell(self, result: live.LiveResults) -> None:
         live.update(self.campbell_sources, live.campbell_data(result.campbell, result.healthy))
         live.set_campbell_ranges(self.campbell_figure, result.campbell)
+        self.campbell_text.object = campbell_readout(result.campbell, result.healthy)
+
+    def _draw_bode(self, result: live.LiveResults) -> None:
         live.update(self.bode_sources, live.bode_data(result.unbalance, result.node))
         self.bode_figures[0].title.text = live.bode_title(result.unbalance, result.node)
-        self.campbell_text.object = campbell_readout(result.campbell, result.healthy)
-        in_next_message(self._set, self.mode_pane, live.mode_view(result))
 
     def _job(self, name: str, boxes: tuple[Any, ...], fn: Any, args: tuple[Any, ...], done: Any) -> None:
         """``done(fn(*args))`` in a server session: the "live" job in the live process, the others in the
@@ -320,8 +330,11 @@ class FERotorPage(pn.viewable.Viewer):
             if not mine.done():
                 mine.set_result(None)
 
-    @batched
     def _draw_stability(self, *_: Any) -> None:
+        self.gates["stability"].draw("map", self._draw_stability_now)
+
+    @batched
+    def _draw_stability_now(self) -> None:
         """Draw ``self.stability`` (a new map, or the current depth's line moved: a crack-depth step sends only
         the line's position and the readout)."""
         sm, depth = (None, 0.0) if self.stability is None else (self.stability[0], self.stability[1].crack_depth)
@@ -405,9 +418,21 @@ class FERotorPage(pn.viewable.Viewer):
         if pane.object != value:
             pane.object = value
 
-    @batched
     def _draw_runup(self, *_: Any) -> None:
-        """Draw ``self.runup`` into the run-up and analysis views (new source data, titles, readouts)."""
+        """Draw ``self.runup`` (now if the run-up or the analysis card is shown, else when one of them is)."""
+        gates = (self.gates["runup"], self.gates["analysis"])
+        if all(gate.held for gate in gates):
+            for gate in gates:
+                gate.draw("runup", self._draw_runup_now)
+            return
+        self._draw_runup_now()
+
+    @batched
+    def _draw_runup_now(self) -> None:
+        """Draw ``self.runup`` into the run-up and analysis views (new source data, titles, readouts): their figures
+        share the data sources."""
+        for gate in (self.gates["runup"], self.gates["analysis"]):
+            gate.discard("runup")
         views = self.runup
         if views is None:
             return
@@ -461,6 +486,11 @@ class FERotorPage(pn.viewable.Viewer):
             pmui.Row(pn.pane.Markdown(notes.FULL, **side), pn.pane.Markdown(notes.ORBIT, **side), **side),
         ]
 
+    def _gate(self, name: str, body: Any) -> Gate:
+        gate = self.gates[name]
+        gate.body = body
+        return gate
+
     def __panel__(self) -> pn.viewable.Viewable:
         campbell = pmui.Column(
             self.live_alert.box,
@@ -493,11 +523,14 @@ class FERotorPage(pn.viewable.Viewer):
             self.caption,
             pn.pane.Markdown(self.form.param.preset.rx.pipe(lambda p: f"**Rotor:** {preset_label(p)}")),
             sections(
-                ("Campbell diagram: natural frequencies, critical speeds, stability", campbell),
-                ("Unbalance response (Bode)", bode),
-                ("Run-up through the critical speed", self._runup_box),
-                ("Run-up analysis: spectrogram, order tracking, waterfall, full spectrum, orbit", self._analysis_box),
-                ("Floquet stability over speed and crack depth", self._stability_box),
+                ("Campbell diagram: natural frequencies, critical speeds, stability", self._gate("campbell", campbell)),
+                ("Unbalance response (Bode)", self._gate("bode", bode)),
+                ("Run-up through the critical speed", self._gate("runup", self._runup_box)),
+                (
+                    "Run-up analysis: spectrogram, order tracking, waterfall, full spectrum, orbit",
+                    self._gate("analysis", self._analysis_box),
+                ),
+                ("Floquet stability over speed and crack depth", self._gate("stability", self._stability_box)),
             ),
             sizing_mode="stretch_width",
         )

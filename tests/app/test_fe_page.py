@@ -6,8 +6,10 @@ import math
 
 import numpy as np
 import panel as pn
+import panel_material_ui as pmui
 import pytest
 from _sessions import connected, session_document
+from app.common import InView
 from app.fe import compute, live, plots
 from app.fe import runup_views as rv
 from app.fe.forms import FERotorForm, FESettings, preset_supports, rotor_data
@@ -221,3 +223,43 @@ def test_every_preset_runs_cracked_through_the_page(preset: str) -> None:
     assert "**Critical speeds [rpm]:** 1X: " in page.campbell_text.object
     speed, amp = (page.bode_sources["amplitude"].data[k] for k in ("fe_bode_speed", "fe_bode_x"))
     assert speed.size == compute.N_BODE_SPEEDS and np.isfinite(amp).all()
+
+
+def test_cards_off_the_screen_are_drawn_once_when_shown_and_their_results_are_still_computed() -> None:
+    page = FERotorPage()
+    cards = {card.title.split(" ")[0] + card.title.split(" ")[1]: card for card in page.__panel__().select(pmui.Card)}
+    runup, analysis, campbell = cards["Run-upthrough"], cards["Run-upanalysis:"], cards["Campbelldiagram:"]
+    runup.collapsed = analysis.collapsed = False  # opened: drawn, and on the screen
+    envelope = page.runup_sources["envelope"]
+
+    def probe(card: pmui.Card) -> InView:
+        found = card.objects[0].objects[0]
+        assert isinstance(found, InView)
+        return found
+
+    def columns(data: dict[str, object]) -> np.ndarray:
+        return np.concatenate([np.asarray(v, dtype=float).ravel() for v in data.values()])
+
+    def drawn() -> np.ndarray:
+        return columns(envelope.data).copy()
+
+    def critical() -> np.ndarray:
+        return np.array(page.campbell_sources["critical"].data["fe_campbell_critical_speed"], dtype=float).copy()
+
+    before, before_critical = drawn(), critical()
+    probe(runup).in_view = False  # scrolled off the screen: the analysis card alone still draws the shared data
+    page.form.crack_depth = page.settled.crack_depth = 0.35
+    after = drawn()
+    assert after.shape != before.shape or not np.allclose(after, before)
+    probe(analysis).in_view = probe(campbell).in_view = False  # now neither run-up card, nor the Campbell diagram
+    computed = page.runup
+    page.form.crack_depth = page.settled.crack_depth = 0.1
+    assert page.runup is not computed  # computed (the exports read it), not drawn
+    np.testing.assert_array_equal(drawn(), after)
+    np.testing.assert_array_equal(critical(), critical_held := critical())
+    probe(analysis).in_view = True  # shown again: drawn once, with the newest run-up
+    np.testing.assert_allclose(drawn(), columns(page._runup_columns(page.runup)["envelope"]))
+    np.testing.assert_array_equal(critical(), critical_held)  # the Campbell card is still off the screen
+    probe(campbell).in_view = True
+    assert not np.array_equal(critical(), critical_held) and not np.array_equal(critical(), before_critical)
+    pn.state.reset()
