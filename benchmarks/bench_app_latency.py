@@ -12,8 +12,13 @@ measures
   caches empty); the later visits are reported apart, as *warm*;
 * **open every card**: the pages draw only their first view card at the start; from the clicks that open
   the others to the page fully rendered again (the presses below are measured with every card open);
-* **slider -> plots updated**: a key press on a slider's thumb (Playwright ``press``: key down, then release)
-  until the last data change of the visible plots has been painted, split into the *modal / steady* views
+* **scrolled into view**: each view card (:data:`VIEW_CARDS`) is scrolled to the top of the page's view in
+  turn, as a person looking at it would; a view is updated only while it is on the screen
+  (``app.common.sections``), so a card that missed changes catches up: from the scroll to its plots drawn
+  (the next card was mostly on the screen already; at the end the page is scrolled back to the first card);
+* **slider -> plots updated**: with each view card in view in turn, a key press on a slider's thumb
+  (Playwright ``press``: key down, then release) until the last data change of the plots has been painted
+  (the plots the page updated: those on the screen), split into the *modal / steady* views
   (eigenvalues, Campbell, forced / Bode response), the *stability maps* (speed x crack depth, in rows of their
   own) and the *transient* views (the rest, computed from a time integration: waveforms, spectra, spectrograms,
   orbits, run-ups, 3D trajectories). Every press
@@ -32,7 +37,7 @@ slider has no row for it.
 Targets (issue #8): median <= 150 ms (modal / steady), <= 400 ms (transient), first page <= 5 s; the ratio
 column is measured / target (<= 1 meets it). The browser and the server share the machine's cores with any
 other work, so run it on a quiet machine, or repeat and report the spread. Bounded: every wait has a timeout
-and the whole run stops at ``--budget`` seconds (default 900).
+and the whole run stops at ``--budget`` seconds (default 1800).
 """
 
 from __future__ import annotations
@@ -80,6 +85,13 @@ SLIDERS: dict[str, list[str]] = {
     "delaval": ["crack depth", "damping ratio", "operating speed"],
     "fe": ["crack depth", "support stiffness", "angular acceleration"],
     "cardan": ["viscosity", "motor speed", "misalignment angle"],
+}
+#: The view cards of each page, by the start of their titles; the slider presses are measured with each of them
+#: scrolled to the top of the page's view in turn (``--as-loaded``: none, the page as it is first drawn).
+VIEW_CARDS: dict[str, list[str]] = {
+    "delaval": ["Eigenvalues", "Stability map", "Forced response", "Time response"],
+    "fe": ["Campbell diagram", "Unbalance response", "Run-up through", "Run-up analysis", "Floquet"],
+    "cardan": ["Spectrum", "Time waveforms", "Time-frequency", "Orbit", "Full spectrum"],
 }
 #: Column-name prefixes of the data sources of the modal / steady-state views (all other plots are transient).
 STEADY_PREFIXES = ("campbell_", "forced_", "fe_campbell_", "fe_bode_")
@@ -259,13 +271,24 @@ def open_cards(page: Any) -> float:
     return _rendered(page, start, "the opened cards", not_before=time.time() * 1e3)
 
 
+def scroll_to(page: Any, title: str) -> float:
+    """Scroll the card whose title starts with ``title`` to the top of the page's view; seconds until the page
+    is fully rendered again (its views caught up with the changes made while they were off the screen)."""
+    header = page.locator(".MuiCardHeader-root").filter(has_text=title).first
+    start = time.time() * 1e3
+    header.evaluate("el => el.scrollIntoView({block: 'start'})")
+    return _rendered(page, start, f"the card {title!r}", not_before=start)
+
+
 def _rendered(page: Any, start: float, what: str, not_before: float = 0.0) -> float:
     deadline = time.monotonic() + PAGE_TIMEOUT
     while time.monotonic() < deadline:
         s = _state(page)
         if s["error"]:
             raise RuntimeError(f"probe: {s['error']}")
-        quiet = s["last"] > 0 and s["now"] - s["last"] > FIRST_QUIET * 1e3
+        # quiet since the last change, and since ``not_before``: changes still to come (a catch-up after a scroll)
+        # are waited for even when the page was quiet before
+        quiet = s["last"] > 0 and s["now"] - max(s["last"], not_before) > FIRST_QUIET * 1e3
         if quiet and s["idleAt"] is not None and not s["busy"]:
             return (max(s["last"], s["idleAt"], not_before) - start) / 1e3
         page.wait_for_timeout(100)
@@ -333,20 +356,25 @@ def measure_model(
     samples.add(model, "first page (cold)", seconds)
     if not as_loaded:
         samples.add(model, "open every card", open_cards(page))
-    for label in SLIDERS[model]:
-        slider = page.get_by_role("slider", name=label)  # a case-insensitive substring of the label
-        if slider.count() != 1:
-            print(f"  {model}: {slider.count()} sliders named '{label}*': skipped", file=sys.stderr)
-            continue
-        slider.focus()
-        key = _direction(slider, "ArrowRight", reps + 1)
-        warm = press(page, slider, key, max(quiet, 2.0))  # warm-up: calibrates the quiet window
-        window = max(quiet, 1.5 * max(warm.values(), default=0.0))
-        for _ in range(reps):
-            for group, seconds in press(page, slider, key, window).items():
-                if "data in page" not in group:
-                    samples.add(model, f"{group}: {label}", seconds)
-                samples.add(model, group, seconds)
+    for card in [None] if as_loaded else VIEW_CARDS[model]:
+        if card is not None:  # the next card is mostly below the one before: already (partly) on the screen
+            samples.add(model, "scrolled to the next card (catch-up)", scroll_to(page, card))
+        for label in SLIDERS[model]:
+            slider = page.get_by_role("slider", name=label)  # a case-insensitive substring of the label
+            if slider.count() != 1:
+                print(f"  {model}: {slider.count()} sliders named '{label}*': skipped", file=sys.stderr)
+                continue
+            slider.focus()
+            key = _direction(slider, "ArrowRight", reps + 1)
+            warm = press(page, slider, key, max(quiet, 2.0))  # warm-up: calibrates the quiet window
+            window = max(quiet, 1.5 * max(warm.values(), default=0.0))
+            for _ in range(reps):
+                for group, seconds in press(page, slider, key, window).items():
+                    if "data in page" not in group:
+                        samples.add(model, f"{group}: {label}", seconds)
+                    samples.add(model, group, seconds)
+    if not as_loaded:  # its views were off the screen during the presses at the cards below
+        samples.add(model, "scrolled back to the first card (catch-up)", scroll_to(page, VIEW_CARDS[model][0]))
     context.close()
     context, page, seconds = _open(browser, url, model, errors)  # caches filled, modules imported
     samples.add(model, "first page (warm)", seconds)
@@ -367,7 +395,7 @@ def report(samples: Samples) -> None:
         (model, what), _ = item
         return (
             list(SLIDERS).index(model) if model in SLIDERS else 99,
-            0 if "page" in what else 1 if ":" not in what else 2,
+            0 if "page" in what or "scrolled" in what else 1 if ":" not in what else 2,
         )
 
     for (model, what), values in sorted(samples.rows.items(), key=order):
@@ -388,7 +416,7 @@ def main() -> None:
         action="store_true",
         help="move the sliders with only the cards open at the start (default: every card open)",
     )
-    parser.add_argument("--budget", type=float, default=900.0, help="stop after this many seconds [s]")
+    parser.add_argument("--budget", type=float, default=1800.0, help="stop after this many seconds [s]")
     args = parser.parse_args()
     from playwright.sync_api import Error as PlaywrightError
     from playwright.sync_api import sync_playwright
