@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import asyncio
 import dataclasses
+import functools
 import warnings
 from collections.abc import Callable
 from typing import Any
@@ -35,7 +36,7 @@ from app.cardan.forms import (
     form_values,
     load_figure_presets,
 )
-from app.common import control, download_buttons, link_url, mirror, plotly_pane, sections
+from app.common import Gate, control, download_buttons, link_url, mirror, plotly_pane, sections
 from app.limits import BudgetExceeded, apply_to_session, run_within_budget, session_alive
 from app.units import m_to_mm, rad_s_to_rpm
 from app.updates import Burst, Lane, batched, busy_capable, in_next_message, set_busy
@@ -187,6 +188,16 @@ URL_PREFIX = "cd_"
 NO_PRESET = ""
 
 
+#: The data sources of each view card, by the start of their names (plots.live_data / plots.squeeze_data).
+CARD_SOURCES: dict[str, tuple[str, ...]] = {
+    "spectrum": ("spec_",),
+    "waveforms": ("wave_", "tors_"),
+    "time-frequency": ("stft_", "ssq_"),
+    "orbit": ("orbit_",),
+    "full": ("full_",),
+}
+
+
 def _stack(*objects: Any) -> pmui.Column:
     return pmui.Column(*objects, sizing_mode="stretch_width")
 
@@ -246,6 +257,8 @@ class CardanPage(pn.viewable.Viewer):
         # hidden by its style, not by `visible`: toggling `visible` makes the browser lay out the whole page
         self.busy = pmui.LinearProgress(variant="indeterminate", sizing_mode="stretch_width",
                                         styles={"visibility": "hidden"})  # fmt: skip
+        #: The view cards' bodies (set in __panel__): each card's drawing waits while it is closed or off the screen.
+        self.gates = {card: Gate(None) for card in CARD_SOURCES}
         first = _live_job(self.form.settings)
         squeezed = _squeeze_job(self.settled.settings)
         self.trajectory = plotly_pane(squeezed[3], sizing_mode="stretch_width")
@@ -308,20 +321,32 @@ class CardanPage(pn.viewable.Viewer):
         if which == "live" and not result.finite:  # never plot non-finite values: keep the last views, say why
             self.problem = status_readout(result)[0]
             return
-        for name, columns in data.items():
-            self.sources[name].data = columns
+        for card, prefixes in CARD_SOURCES.items():
+            columns = {name: value for name, value in data.items() if name.startswith(prefixes)}
+            if columns:
+                self.gates[card].draw(which, functools.partial(self._draw_sources, columns))
         if which == "squeeze":
-            in_next_message(setattr, self.trajectory, "object", payload[3])  # after the 2D views' message
+            self.gates["full"].draw(
+                "trajectory", functools.partial(in_next_message, setattr, self.trajectory, "object", payload[3])
+            )  # after the 2D views
             self.squeezed = result
             return
+        self.gates["spectrum"].draw("labels", functools.partial(self._draw_labels, labels))
+        self.gates["orbit"].draw("frame", functools.partial(plots.set_orbit_frame, self.figures["orbit"],
+                                                            data["orbit_frame"]))  # fmt: skip
+        self.problem = ""
+        self.views = result
+
+    def _draw_sources(self, data: dict[str, Any]) -> None:
+        for name, columns in data.items():
+            self.sources[name].data = columns
+
+    def _draw_labels(self, labels: dict[str, str]) -> None:
         spectrum = self.figures["spectrum"]
         if spectrum.title.text != labels["spectrum_title"]:  # send only what changed
             spectrum.yaxis.axis_label, spectrum.title.text = labels["spectrum_axis"], labels["spectrum_title"]
         if getattr(spectrum.legend.items[1].label, "value", None) != labels["other"]:
             spectrum.legend.items[1].label = {"value": labels["other"]}
-        plots.set_orbit_frame(self.figures["orbit"], data["orbit_frame"])
-        self.problem = ""
-        self.views = result
 
     def _busy(self, which: str, on: bool) -> None:
         """Show or hide a busy indicator by inline styles only (app.updates: no layout pass in the browser)."""
@@ -418,6 +443,11 @@ class CardanPage(pn.viewable.Viewer):
         text = compare_readout(views.analysis, views.healthy, views.settings.crack)
         return text + " " + index_readout(views)
 
+    def _gate(self, card: str, body: Any) -> Gate:
+        gate = self.gates[card]
+        gate.body = body
+        return gate
+
     def _plot(self, name: str, *, stretch: bool = True) -> pn.pane.Bokeh:
         sizing = {"sizing_mode": "stretch_width"} if stretch else {}
         return pn.pane.Bokeh(self.figures[name], **sizing)
@@ -450,23 +480,24 @@ class CardanPage(pn.viewable.Viewer):
             *self._alerts(),
             sections(
                 ("Spectrum: compare with the healthy rotor and the other fluid state",
-                 _stack(compare, self._plot("spectrum"), pn.pane.Markdown(SPECTRUM_NOTE))),
+                 self._gate("spectrum", _stack(compare, self._plot("spectrum"), pn.pane.Markdown(SPECTRUM_NOTE)))),
                 ("Time waveforms",
-                 _stack(pmui.Row(self._plot("lateral"), self._plot("torsion"), sizing_mode="stretch_width"),
-                        pn.pane.Markdown(WAVEFORM_NOTE))),
+                 self._gate("waveforms", _stack(
+                     pmui.Row(self._plot("lateral"), self._plot("torsion"), sizing_mode="stretch_width"),
+                     pn.pane.Markdown(WAVEFORM_NOTE)))),
                 ("Time-frequency: spectrogram and synchrosqueezing",
-                 pmui.Row(
+                 self._gate("time-frequency", pmui.Row(
                      _stack(self._plot("spectrogram"), pn.pane.Markdown(SPECTROGRAM_NOTE)),
                      _stack(self._squeeze_box, pn.pane.Markdown(SQUEEZE_NOTE)),
-                     sizing_mode="stretch_width")),
+                     sizing_mode="stretch_width"))),
                 ("Orbit of the drive disc, with keyphasor marks",
-                 pmui.Row(self._plot("orbit", stretch=False), pn.pane.Markdown(ORBIT_NOTE),
-                          sizing_mode="stretch_width")),
+                 self._gate("orbit", pmui.Row(self._plot("orbit", stretch=False), pn.pane.Markdown(ORBIT_NOTE),
+                                              sizing_mode="stretch_width"))),
                 ("Full spectrum and 3D trajectory",
-                 pmui.Row(
+                 self._gate("full", pmui.Row(
                      _stack(self._plot("full"), pn.pane.Markdown(FULL_NOTE)),
                      _stack(self.trajectory, pn.pane.Markdown(TRAJECTORY_NOTE)),
-                     sizing_mode="stretch_width")),
+                     sizing_mode="stretch_width"))),
             ),
             sizing_mode="stretch_width",
         )  # fmt: skip

@@ -6,11 +6,13 @@ the annular-gap Reynolds number) and against the healthy rotor (the crack's 2X).
 import math
 
 import numpy as np
+import panel_material_ui as pmui
 import param
 import pytest
 from app.cardan import compute, plots
 from app.cardan.forms import BASE_ROTOR, VISCOSITIES, CardanForm, CardanSettings, build_rotor, load_figure_presets
 from app.cardan.page import (
+    CARD_SOURCES,
     URL_PREFIX,
     CardanPage,
     compare_readout,
@@ -20,7 +22,7 @@ from app.cardan.page import (
     squeeze_readout,
     status_readout,
 )
-from app.common import apply_query, csv_payload, to_toml
+from app.common import InView, apply_query, csv_payload, to_toml
 from app.units import m_to_mm
 
 #: Float round trip of display-unit conversions (rpm, mm, degrees) [-].
@@ -174,7 +176,10 @@ def test_squeeze_plot_holds_the_ridge_and_the_index() -> None:
 
 def test_page_renders_and_the_squeeze_follows_only_the_settled_form() -> None:
     page = CardanPage()
-    page.__panel__().get_root()
+    layout = page.__panel__()
+    layout.get_root()
+    for card in layout.select(pmui.Card):  # every view card open (and, without a browser, taken as on the screen)
+        card.collapsed = False
     assert page.sidebar.objects
     page.form.viscosity = 5.0
     expected = plots.live_data(compute.live(page.form.settings))
@@ -193,6 +198,25 @@ def test_page_renders_and_the_squeeze_follows_only_the_settled_form() -> None:
         slider.value_throttled = VISCOSITIES.index(1.0)
     assert page.settled.settings.viscosity == 1.0
     assert create_cardan_app().sidebar
+
+
+def test_every_source_belongs_to_a_card_and_a_card_off_the_screen_is_drawn_once_shown() -> None:
+    page = CardanPage()
+    assert all(name.startswith(sum(CARD_SOURCES.values(), ())) for name in page.sources)  # none is never drawn
+    cards = {card.title.split(" ")[0]: card for card in page.__panel__().select(pmui.Card)}
+    orbit, spectrum = cards["Orbit"], cards["Spectrum:"]
+    orbit.collapsed = False
+    probe = orbit.objects[0].objects[0]
+    assert isinstance(probe, InView)
+    probe.in_view = False  # scrolled off the screen
+    before = {name: list(page.sources[name].data["y"]) for name in ("orbit_steady", "spec_this")}
+    page.form.viscosity = 5.0
+    expected = plots.live_data(compute.live(page.form.settings))
+    np.testing.assert_array_equal(page.sources["spec_this"].data["y"], expected["spec_this"]["y"])  # on screen
+    assert list(page.sources["orbit_steady"].data["y"]) == before["orbit_steady"]  # held
+    probe.in_view = True
+    np.testing.assert_array_equal(page.sources["orbit_steady"].data["y"], expected["orbit_steady"]["y"])
+    assert spectrum.objects[0].objects[0].in_view
 
 
 def test_spectrogram_is_drawn_in_simulation_time_with_its_order_lines() -> None:
