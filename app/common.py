@@ -116,8 +116,8 @@ export function render({ model, el }) {
 class Gate(pn.viewable.Viewer, Deferrable):
     """A card's body whose drawing its page defers while the card is closed or off the screen.
 
-    For a page whose views are drawn by the page itself (the FE rotor's run-up, drawn into two cards from one
-    result): pass the gate to :func:`sections` as the card's body and draw through :meth:`draw`. While the gate is
+    For a page whose views are drawn by the page itself (the FE rotor's and the Cardan rotor's cards, drawn from
+    one result): pass the gate to :func:`sections` as the card's body and draw through :meth:`draw`. While the gate is
     held, a drawing is kept (the newest per key) and done once when the card is shown again. The results are
     still computed (exports read them): only what the browser would draw and nobody would see is deferred.
     """
@@ -140,10 +140,6 @@ class Gate(pn.viewable.Viewer, Deferrable):
             return
         self._pending.pop(key, None)
         fn()
-
-    def discard(self, key: str) -> None:
-        """Forget the drawing of ``key`` kept while held (another gate's catch-up has drawn it)."""
-        self._pending.pop(key, None)
 
     def catch_up(self) -> None:
         pending, self._pending = self._pending, {}

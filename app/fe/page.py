@@ -419,29 +419,31 @@ class FERotorPage(pn.viewable.Viewer):
             pane.object = value
 
     def _draw_runup(self, *_: Any) -> None:
-        """Draw ``self.runup`` (now if the run-up or the analysis card is shown, else when one of them is)."""
-        gates = (self.gates["runup"], self.gates["analysis"])
-        if all(gate.held for gate in gates):
-            for gate in gates:
-                gate.draw("runup", self._draw_runup_now)
-            return
-        self._draw_runup_now()
-
-    @batched
-    def _draw_runup_now(self) -> None:
-        """Draw ``self.runup`` into the run-up and analysis views (new source data, titles, readouts): their figures
-        share the data sources."""
-        for gate in (self.gates["runup"], self.gates["analysis"]):
-            gate.discard("runup")
+        """Draw ``self.runup`` into the run-up card and the analysis card, each now or once it is shown."""
         views = self.runup
         if views is None:
             return
-        rv.update(self.runup_sources, self._runup_columns(views))
-        rv.set_titles(self.runup_figures, rv.titles(views, self.form.orbit_filter))
-        rv.set_level_range(self.runup_figures, rv.spectrogram_level_range(views.analysis))
+        self.gates["runup"].draw("runup", functools.partial(self._draw_runup_card, views))
+        self.gates["analysis"].draw("analysis", functools.partial(self._draw_analysis_card, views))
+
+    @batched
+    def _draw_runup_card(self, views: RunUpViews) -> None:
+        """The run-up card: envelope, drive speed, waveform (new source data), readouts and the deflected shaft."""
+        rv.update(self.runup_sources, rv.runup_data(views))
         self._set(self.runup_text, runup_readout(views.run, views.healthy))
         self._set(self.drive_text, drive_readout(views))
         in_next_message(self._set, self.shaft_pane, plots.shaft_figure(views.run, views.healthy))
+
+    @batched
+    def _draw_analysis_card(self, views: RunUpViews) -> None:
+        """The analysis card: spectrogram, orders, polar, full spectrum, orbit (new source data, titles) and the
+        waterfall."""
+        which = self.form.orbit_filter
+        data = {**rv.analysis_data(views.analysis, views.healthy_analysis),
+                **rv.orbit_data(views.analysis, which, views.healthy_analysis)}  # fmt: skip
+        rv.update(self.runup_sources, data)
+        rv.set_titles(self.runup_figures, rv.titles(views, which))
+        rv.set_level_range(self.runup_figures, rv.spectrogram_level_range(views.analysis))
         in_next_message(self._set, self.waterfall_pane, analysis_plots.waterfall_figure(views.analysis))
 
     @batched

@@ -230,7 +230,6 @@ def test_cards_off_the_screen_are_drawn_once_when_shown_and_their_results_are_st
     cards = {card.title.split(" ")[0] + card.title.split(" ")[1]: card for card in page.__panel__().select(pmui.Card)}
     runup, analysis, campbell = cards["Run-upthrough"], cards["Run-upanalysis:"], cards["Campbelldiagram:"]
     runup.collapsed = analysis.collapsed = False  # opened: drawn, and on the screen
-    envelope = page.runup_sources["envelope"]
 
     def probe(card: pmui.Card) -> InView:
         found = card.objects[0].objects[0]
@@ -240,26 +239,34 @@ def test_cards_off_the_screen_are_drawn_once_when_shown_and_their_results_are_st
     def columns(data: dict[str, object]) -> np.ndarray:
         return np.concatenate([np.asarray(v, dtype=float).ravel() for v in data.values()])
 
-    def drawn() -> np.ndarray:
-        return columns(envelope.data).copy()
+    def drawn(name: str) -> np.ndarray:  # a source of the run-up card (envelope) or of the analysis card (orders)
+        return columns(page.runup_sources[name].data).copy()
+
+    def fresh(name: str) -> np.ndarray:
+        return columns(page._runup_columns(page.runup)[name])
 
     def critical() -> np.ndarray:
         return np.array(page.campbell_sources["critical"].data["fe_campbell_critical_speed"], dtype=float).copy()
 
-    before, before_critical = drawn(), critical()
-    probe(runup).in_view = False  # scrolled off the screen: the analysis card alone still draws the shared data
+    before, before_critical = {n: drawn(n) for n in ("envelope", "order 2X")}, critical()
+    probe(runup).in_view = False  # scrolled off the screen: the analysis card alone is drawn
     page.form.crack_depth = page.settled.crack_depth = 0.35
-    after = drawn()
-    assert after.shape != before.shape or not np.allclose(after, before)
+    np.testing.assert_array_equal(drawn("envelope"), before["envelope"])
+    np.testing.assert_allclose(drawn("order 2X"), fresh("order 2X"))
+    assert not np.array_equal(drawn("order 2X"), before["order 2X"])
     probe(analysis).in_view = probe(campbell).in_view = False  # now neither run-up card, nor the Campbell diagram
     computed = page.runup
     page.form.crack_depth = page.settled.crack_depth = 0.1
     assert page.runup is not computed  # computed (the exports read it), not drawn
-    np.testing.assert_array_equal(drawn(), after)
+    np.testing.assert_array_equal(drawn("envelope"), before["envelope"])
+    held = drawn("order 2X")
+    assert not np.allclose(held, fresh("order 2X"))
     np.testing.assert_array_equal(critical(), critical_held := critical())
-    probe(analysis).in_view = True  # shown again: drawn once, with the newest run-up
-    np.testing.assert_allclose(drawn(), columns(page._runup_columns(page.runup)["envelope"]))
-    np.testing.assert_array_equal(critical(), critical_held)  # the Campbell card is still off the screen
-    probe(campbell).in_view = True
+    probe(runup).in_view = True  # shown again: drawn once, with the newest run-up; the other cards still wait
+    np.testing.assert_allclose(drawn("envelope"), fresh("envelope"))
+    np.testing.assert_array_equal(drawn("order 2X"), held)
+    np.testing.assert_array_equal(critical(), critical_held)
+    probe(analysis).in_view = probe(campbell).in_view = True
+    np.testing.assert_allclose(drawn("order 2X"), fresh("order 2X"))
     assert not np.array_equal(critical(), critical_held) and not np.array_equal(critical(), before_critical)
     pn.state.reset()
