@@ -4,8 +4,8 @@ import numpy as np
 import panel as pn
 import panel_material_ui as pmui
 import pytest
-from app.common import InView
 from app.forms import DeLavalForm, RunForm, field_names
+from app.viewport import InView
 from app.views.campbell import CampbellView, StabilityView, campbell_readout
 from app.views.forced import ForcedResponseView
 from app.views.sidebar import ControlPanel

@@ -22,8 +22,9 @@ from app.cardan.page import (
     squeeze_readout,
     status_readout,
 )
-from app.common import InView, apply_query, csv_payload, to_toml
+from app.common import apply_query, csv_payload, to_toml
 from app.units import m_to_mm
+from app.viewport import InView
 
 #: Float round trip of display-unit conversions (rpm, mm, degrees) [-].
 CONVERSION_RTOL = 1e-12

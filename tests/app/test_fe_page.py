@@ -9,13 +9,13 @@ import panel as pn
 import panel_material_ui as pmui
 import pytest
 from _sessions import connected, session_document
-from app.common import InView
 from app.fe import compute, live, plots
 from app.fe import runup_views as rv
 from app.fe.forms import FERotorForm, FESettings, preset_supports, rotor_data
 from app.fe.page import FERotorPage, campbell_readout, create_fe_app, runup_readout, runups
 from app.plots import MAX_TRACE_POINTS
 from app.units import rad_s_to_rpm, rpm_to_rad_s
+from app.viewport import InView
 
 from rotorlab.io import load_rotor
 
