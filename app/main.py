@@ -45,7 +45,8 @@ INTRO = (
 )
 ABOUT = """
 **How to use.** Pick a model in the sidebar; open a view's card with the arrow at its right (several can be open; a
-card is drawn when it is first opened, which keeps the first page quick). Move a slider with the mouse, or click
+card is drawn when it is first opened, which keeps the first page quick, and only the cards on the screen follow
+the controls: one you scroll to catches up at once, with its busy indicator). Move a slider with the mouse, or click
 its thumb and use the arrow keys; the info icon of a control says what it does and its range. Cheap views
 (eigenvalues, forced response) follow a slider while it moves, the time response follows when it is released (busy
 indicator). *Presets* reproduce the paper's figures, with a caption. In a plot: drag to pan, scroll to zoom, click
