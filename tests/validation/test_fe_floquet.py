@@ -28,11 +28,14 @@ pytestmark = pytest.mark.validation
 
 PRESETS = Path(__file__).resolve().parents[2] / "assets" / "presets"
 # Speeds probed at a relative distance of 1e-3 from the band edges: the Ritz + static-condensation reduction
-# reproduces the frozen frequencies to 1e-8 (checked below), far inside that margin.
+# reproduces the frozen frequencies to 1e-6 (checked below), far inside that margin.
 EDGE_MARGIN = 1e-3
 # Reduced frozen-crack frequencies vs run_modal of the full model (static corrections make the reduction
-# exact for the quasi-static crack up to the near-massless shaft's inertia, O(1e-9)).
-FROZEN_RTOL = 1e-7
+# exact for the quasi-static crack up to the near-massless shaft's inertia, O(1e-9)). The reference is the
+# less precise side: run_modal's state-space eigenvalues of this rotor move by 8e-7 relative with the BLAS
+# kernel and thread count (2026-12-17, an AMD EPYC: 148.930685 rad/s with one OpenBLAS thread, 148.930811 with
+# two; the reduced value 148.930733 in both), so the bound is 2e-6 (it was 1e-7, met on the earlier machines).
+FROZEN_RTOL = 2e-6
 # Spectral radius of the step-converged monodromy: 24 vs 96 midpoint-exponential intervals.
 STEP_CONVERGENCE_RTOL = 1e-6
 
