@@ -91,6 +91,11 @@ class Gate(pn.viewable.Viewer, Deferrable):
         self.body = body
         self._pending: dict[str, Callable[[], None]] = {}
 
+    def around(self, body: Any) -> Gate:
+        """This gate with ``body`` as the card's content (a page builds its layouts after its gates)."""
+        self.body = body
+        return self
+
     @property
     def held(self) -> bool:
         """Whether the card is closed or off the screen."""

@@ -443,11 +443,6 @@ class CardanPage(pn.viewable.Viewer):
         text = compare_readout(views.analysis, views.healthy, views.settings.crack)
         return text + " " + index_readout(views)
 
-    def _gate(self, card: str, body: Any) -> Gate:
-        gate = self.gates[card]
-        gate.body = body
-        return gate
-
     def _plot(self, name: str, *, stretch: bool = True) -> pn.pane.Bokeh:
         sizing = {"sizing_mode": "stretch_width"} if stretch else {}
         return pn.pane.Bokeh(self.figures[name], **sizing)
@@ -474,27 +469,28 @@ class CardanPage(pn.viewable.Viewer):
             self._plot("squeeze"),
         ]  # fmt: skip
         compare = pn.pane.Markdown(self.param.views.rx.pipe(self.compare), sizing_mode="stretch_width")
+        gates = self.gates  # each card through its gate
         return pmui.Column(
             pn.pane.Markdown(INTRO, sizing_mode="stretch_width"),
             self.caption,
             *self._alerts(),
             sections(
                 ("Spectrum: compare with the healthy rotor and the other fluid state",
-                 self._gate("spectrum", _stack(compare, self._plot("spectrum"), pn.pane.Markdown(SPECTRUM_NOTE)))),
+                 gates["spectrum"].around(_stack(compare, self._plot("spectrum"), pn.pane.Markdown(SPECTRUM_NOTE)))),
                 ("Time waveforms",
-                 self._gate("waveforms", _stack(
+                 gates["waveforms"].around(_stack(
                      pmui.Row(self._plot("lateral"), self._plot("torsion"), sizing_mode="stretch_width"),
                      pn.pane.Markdown(WAVEFORM_NOTE)))),
                 ("Time-frequency: spectrogram and synchrosqueezing",
-                 self._gate("time-frequency", pmui.Row(
+                 gates["time-frequency"].around(pmui.Row(
                      _stack(self._plot("spectrogram"), pn.pane.Markdown(SPECTROGRAM_NOTE)),
                      _stack(self._squeeze_box, pn.pane.Markdown(SQUEEZE_NOTE)),
                      sizing_mode="stretch_width"))),
                 ("Orbit of the drive disc, with keyphasor marks",
-                 self._gate("orbit", pmui.Row(self._plot("orbit", stretch=False), pn.pane.Markdown(ORBIT_NOTE),
+                 gates["orbit"].around(pmui.Row(self._plot("orbit", stretch=False), pn.pane.Markdown(ORBIT_NOTE),
                                               sizing_mode="stretch_width"))),
                 ("Full spectrum and 3D trajectory",
-                 self._gate("full", pmui.Row(
+                 gates["full"].around(pmui.Row(
                      _stack(self._plot("full"), pn.pane.Markdown(FULL_NOTE)),
                      _stack(self.trajectory, pn.pane.Markdown(TRAJECTORY_NOTE)),
                      sizing_mode="stretch_width"))),

@@ -488,11 +488,6 @@ class FERotorPage(pn.viewable.Viewer):
             pmui.Row(pn.pane.Markdown(notes.FULL, **side), pn.pane.Markdown(notes.ORBIT, **side), **side),
         ]
 
-    def _gate(self, name: str, body: Any) -> Gate:
-        gate = self.gates[name]
-        gate.body = body
-        return gate
-
     def __panel__(self) -> pn.viewable.Viewable:
         campbell = pmui.Column(
             self.live_alert.box,
@@ -519,20 +514,24 @@ class FERotorPage(pn.viewable.Viewer):
             self.stability_text,
             pn.pane.Markdown(notes.STABILITY, sizing_mode="stretch_width"),
         ]  # fmt: skip
+        gates = self.gates  # each card through its gate
         return pmui.Column(
             self.url_alert,
             pn.pane.Markdown(notes.INTRO, sizing_mode="stretch_width"),
             self.caption,
             pn.pane.Markdown(self.form.param.preset.rx.pipe(lambda p: f"**Rotor:** {preset_label(p)}")),
             sections(
-                ("Campbell diagram: natural frequencies, critical speeds, stability", self._gate("campbell", campbell)),
-                ("Unbalance response (Bode)", self._gate("bode", bode)),
-                ("Run-up through the critical speed", self._gate("runup", self._runup_box)),
+                (
+                    "Campbell diagram: natural frequencies, critical speeds, stability",
+                    gates["campbell"].around(campbell),
+                ),
+                ("Unbalance response (Bode)", gates["bode"].around(bode)),
+                ("Run-up through the critical speed", gates["runup"].around(self._runup_box)),
                 (
                     "Run-up analysis: spectrogram, order tracking, waterfall, full spectrum, orbit",
-                    self._gate("analysis", self._analysis_box),
+                    gates["analysis"].around(self._analysis_box),
                 ),
-                ("Floquet stability over speed and crack depth", self._gate("stability", self._stability_box)),
+                ("Floquet stability over speed and crack depth", gates["stability"].around(self._stability_box)),
             ),
             sizing_mode="stretch_width",
         )
