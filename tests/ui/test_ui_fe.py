@@ -9,7 +9,7 @@ import zipfile
 from collections.abc import Iterator
 
 import pytest
-from _cards import open_cards
+from _cards import open_cards, show_card
 from _serving import serve
 from app.updates import BUSY_SELECTOR
 from playwright.sync_api import ConsoleMessage, Error, Page, expect
@@ -89,7 +89,9 @@ def test_url_state_is_applied_and_a_bad_value_shows_the_alert(page: Page, served
     expect(page.get_by_text("fe_support_damping=9999", exact=False)).to_be_visible()
     damping = page.get_by_role("slider", name="support damping c [N s/m]")
     expect(damping).to_have_attribute("aria-valuetext", re.compile(r"^20(\.00?)?$"))  # the default kept
-    # the crack from the link reaches the run-up analysis: 2X is tracked; a deeper crack changes it
+    # the crack from the link reaches the run-up analysis: 2X is tracked; a deeper crack changes it. The card is
+    # scrolled to first: a card pushed below the screen while the page draws is not updated
+    show_card(page, "Run-up analysis")
     page.wait_for_function(f"() => ({ORDERS})().length >= 3", timeout=RENDER_TIMEOUT_MS)
     expect(page.locator(f".pn-loading, {BUSY_SELECTOR}")).to_have_count(0, timeout=RENDER_TIMEOUT_MS)
     before = page.evaluate(ORDERS)
