@@ -52,6 +52,8 @@ READY = f"""() => window.Bokeh && Bokeh.documents.length > 0
 #: How long a view below the screen is watched for an update that should not come [ms]: a time response of a
 #: view on the screen reaches the page 0.2-0.7 s after the Campbell diagram here (benchmarks/bench_app_latency.py).
 HELD_WATCH_MS = 2_000
+#: A screen tall enough for the Campbell card and the time response's card at once [CSS px].
+TALL: ViewportSize = {"width": 1400, "height": 2400}
 #: The issue's laptop and projector size [CSS px].
 LAPTOP: ViewportSize = {"width": 1280, "height": 720}
 
@@ -144,6 +146,7 @@ DRAG_SETTLE_MS = 2000
 
 
 def test_drag_updates_live_views_and_time_response_on_release(page: Page, served_app: str) -> None:
+    page.set_viewport_size(TALL)  # the Campbell card and the time response's card both on the screen
     page.goto(served_app)
     open_cards(page, TIME_CARD)
     page.wait_for_function(READY, timeout=RENDER_TIMEOUT_MS)
