@@ -274,9 +274,10 @@ def open_cards(page: Any) -> float:
 def scroll_to(page: Any, title: str) -> float:
     """Scroll the card whose title starts with ``title`` to the top of the page's view; seconds until the page
     is fully rendered again (its views caught up with the changes made while they were off the screen)."""
-    header = page.locator(".MuiCardHeader-root").filter(has_text=title).first
+    from _cards import show_card  # tests/ui: the browser tests scroll to a card the same way
+
     start = time.time() * 1e3
-    header.evaluate("el => el.scrollIntoView({block: 'start'})")
+    show_card(page, title)
     return _rendered(page, start, f"the card {title!r}", not_before=start)
 
 
