@@ -41,6 +41,7 @@ ROTORLAB_MAX_SESSIONS
 """
 
 import contextlib
+import gc
 import ipaddress
 import os
 import re
@@ -325,10 +326,10 @@ def _freeze_survivors(phase: str, info: dict[str, Any]) -> None:
     pages' models and the imported modules, which live until their session closes. Frozen, they are not
     visited again: the full collections under the same load took 3-45 ms, and the frozen count stayed flat
     (1.49 million over the 60 s), so little of what was frozen became garbage while its page was open.
-    What a closed session leaves is collected by :func:`_collect`, which unfreezes first.
+    What a closed session leaves is collected by :func:`_collect`, which unfreezes first. (``gc`` is imported
+    with the module: an import here failed in every collection of the interpreter's shutdown, when
+    ``sys.modules["gc"]`` is None, and filled the server's log with tracebacks after each stop.)
     """
-    import gc
-
     if phase == "stop" and info.get("generation") == 2:
         gc.freeze()
 
@@ -337,7 +338,6 @@ def _collect() -> None:
     """A collection of everything, the frozen survivors included (the pages' param watchers form reference
     cycles, and a closed page's objects were frozen with the open ones: :func:`_freeze_survivors`), then a heap
     trim. The survivors are frozen again by the collection's own callback."""
-    import gc
     import time
 
     _GC_STATE.update(last=time.monotonic(), scheduled=False)
@@ -352,8 +352,6 @@ def _collect_if_frozen_garbage_may_have_grown(_session_context: Any) -> None:
     objects have doubled since the last one. Objects frozen while alive that became garbage while their
     session stayed open are freed only by a collection after unfreezing; sessions closing schedule one, and
     this bounds what a server whose sessions never close could keep."""
-    import gc
-
     if gc.get_freeze_count() > 2 * max(_GC_STATE["frozen"], FROZEN_FLOOR):
         _schedule_collection()
 

@@ -350,6 +350,19 @@ def test_full_collections_freeze_their_survivors_and_a_closed_page_is_still_coll
         gc.unfreeze()
 
 
+def test_the_freeze_hook_works_during_the_interpreters_shutdown(monkeypatch: pytest.MonkeyPatch) -> None:
+    # At shutdown sys.modules["gc"] is None and an import inside the hook raised in every collection: the
+    # server's log ended with one traceback per collection after each stop (seen in bench_app_latency's log).
+    import gc
+
+    monkeypatch.setattr(gc, "freeze", lambda: frozen.append(1))
+    frozen: list[int] = []
+    monkeypatch.setitem(sys.modules, "gc", None)
+    server._freeze_survivors("stop", {"generation": 2})
+    server._freeze_survivors("stop", {"generation": 0})
+    assert frozen == [1]
+
+
 def test_a_collection_is_scheduled_when_the_frozen_objects_have_doubled(monkeypatch: pytest.MonkeyPatch) -> None:
     import gc
 
