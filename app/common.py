@@ -16,7 +16,9 @@
 
 from __future__ import annotations
 
+import asyncio
 import contextlib
+import copy
 import io
 import json
 import math
@@ -31,6 +33,7 @@ import param
 from bokeh.models import CustomJS
 
 from app.forms import bounds_text
+from app.limits import apply_to_session
 from app.updates import Deferrable, batched, prompt
 from app.viewport import InView
 
@@ -312,28 +315,81 @@ def mirror(
         for target in (form, *followers):
             target.param.update(**values)
 
-    def put(values: dict[str, Any]) -> None:
-        try:
-            state.param.update(**values)  # one change of the link for a preset's many fields
-        except ValueError:
-            for name, value in values.items():
-                with contextlib.suppress(ValueError):
-                    setattr(state, name, value)
-
     def to_state(*events: param.parameterized.Event) -> None:
-        put({prefix + e.name: e.new for e in events})
+        _put(state, {prefix + e.name: e.new for e in events})
 
-    put({prefix + n: getattr(form, n) for n in fields})
+    _put(state, {prefix + n: getattr(form, n) for n in fields})
     state.param.watch(to_form, [prefix + n for n in fields])
     form.param.watch(to_state, list(fields))
     return state
 
 
-def link_url(form: param.Parameterized, fields: Sequence[str]) -> pmui.Alert:
+def _put(target: param.Parameterized, values: dict[str, Any]) -> None:
+    """Set ``values`` in ``target`` as one change; if it refuses one, set the others one by one."""
+    try:
+        target.param.update(**values)  # one change of the link for a preset's many fields
+    except ValueError:
+        for name, value in values.items():
+            with contextlib.suppress(ValueError):
+                setattr(target, name, value)
+
+
+#: How long the URL waits after the last change of its fields before it follows them [s]. Rewriting the query
+#: string costs a round trip that the views' updates would otherwise wait behind: the server sends the new
+#: query, the browser rewrites its address and sends the new ``href`` back, and the server parses it. Timed on
+#: the de Laval page (a crack-depth key press with the Campbell card on the screen, the browser's and server's
+#: clocks): the modal views were painted 169-232 ms after the key with the URL written at once, 129-138 ms
+#: without it. A second later the views of a step, the transient ones included, have been drawn; a link
+#: copied after that is the current one.
+URL_DELAY = 1.0
+
+
+def _lagging(form: param.Parameterized, fields: Sequence[str], delay: float) -> param.Parameterized:
+    """A copy of ``fields`` of ``form`` (the same parameters) that follows ``form`` ``delay`` seconds after its
+    last change, with the newest values, and passes a change made in it (from the browser's address) to
+    ``form`` at once. Outside a server session it follows at once."""
+    copy_type = type(
+        f"{type(form).__name__}Link", (param.Parameterized,), {n: copy.deepcopy(form.param[n]) for n in fields}
+    )
+    link = copy_type(**{n: getattr(form, n) for n in fields})
+    pending: dict[str, Any] = {}
+    timer: list[asyncio.TimerHandle] = []
+
+    def flush() -> None:
+        values = dict(pending)
+        pending.clear()
+        _put(link, values)
+
+    def follow(*events: param.parameterized.Event) -> None:
+        pending.update({e.name: e.new for e in events})
+        doc = pn.state.curdoc
+        try:
+            loop = asyncio.get_running_loop()
+        except RuntimeError:  # not on the server's event loop (tests, notebooks)
+            loop = None
+        if loop is None or doc is None or doc.session_context is None:
+            flush()
+            return
+        for handle in timer:
+            handle.cancel()
+        # on the session's tick, with its document lock and as Panel's current document; dropped if it closed
+        timer[:] = [loop.call_later(delay, apply_to_session, doc, flush)]
+
+    def back(*events: param.parameterized.Event) -> None:
+        _put(form, {e.name: e.new for e in events})
+
+    form.param.watch(follow, list(fields))
+    link.param.watch(back, list(fields))
+    return link
+
+
+def link_url(form: param.Parameterized, fields: Sequence[str], delay: float | None = None) -> pmui.Alert:
     """Keep ``fields`` of ``form`` in the URL query string, reading the validated values on load.
 
-    Returns an alert that is visible only when a value of the URL was rejected (a page shows it at the top).
-    Outside a server session (tests, notebooks) nothing is linked and the alert stays hidden.
+    The URL follows a change ``delay`` seconds (default :data:`URL_DELAY`) after the last one, so that the
+    views of a step are drawn first. Returns an alert that is visible only when a value of the URL was rejected
+    (a page shows it at the top). Outside a server session (tests, notebooks) nothing is linked and the alert
+    stays hidden.
     """
     alert = pmui.Alert(
         "", title="Some values in the link were not valid and were ignored", severity="warning",
@@ -348,7 +404,8 @@ def link_url(form: param.Parameterized, fields: Sequence[str]) -> pmui.Alert:
         alert.visible = True
     # The rejected values are still in the query string: Panel's own sync would try them again and fail;
     # they were reported above, and sync then writes the valid current values back to the URL.
-    location.sync(form, {name: name for name in fields}, on_error=lambda _rejected: None)
+    link = _lagging(form, fields, URL_DELAY if delay is None else delay)
+    location.sync(link, {name: name for name in fields}, on_error=lambda _rejected: None)
     return alert
 
 

@@ -1,5 +1,6 @@
 """app.common: URL values validated one by one, CSV/JSON/TOML payloads that read back, controls that fit their field."""
 
+import asyncio
 import csv
 import io
 import json
@@ -10,8 +11,12 @@ import numpy as np
 import panel_material_ui as pmui
 import param
 import pytest
+from _sessions import session_document
 from app.common import PLOTLY_LAYOUT, apply_query, control, csv_payload, plotly_pane, tables_to_csv, to_json, to_toml
 from app.updates import CONTROL_DEBOUNCE_MS
+from panel.io.state import set_curdoc
+
+from app import common
 
 
 class _Form(param.Parameterized):
@@ -169,3 +174,29 @@ def test_a_plotly_pane_draws_3d_at_css_resolution_and_restores_its_layout_in_the
     model = pane.get_root()
     (callback,) = model.js_property_callbacks["change:layout"]
     assert callback.args["wanted"] == PLOTLY_LAYOUT and "cb_obj.layout =" in callback.code
+
+
+def test_the_link_follows_a_moment_after_the_last_change_and_passes_the_address_back_at_once() -> None:
+    form = _Form()
+    link = common._lagging(form, FIELDS, 0.05)
+    assert type(link).param["depth"].bounds == (0.0, 0.5) and link.speeds == (0.0, 100.0)  # the same parameters
+    form.depth = 0.25  # no session (tests, notebooks): at once
+    assert link.depth == 0.25
+    doc, ticks = session_document(), []
+    doc.add_next_tick_callback = ticks.append  # type: ignore[method-assign]
+
+    async def session() -> None:
+        with set_curdoc(doc):
+            form.depth, form.n = 0.3, 20  # a step, then another before the link follows
+            await asyncio.sleep(0.02)
+            form.depth = 0.35
+        assert link.depth == 0.25 and ticks == []  # the views' updates go first
+        await asyncio.sleep(0.1)
+        assert len(ticks) == 1  # one rewrite of the address for both steps, on the session's tick
+        ticks[0]()
+        assert (link.depth, link.n) == (0.35, 20)
+        with set_curdoc(doc):
+            link.depth = 0.1  # the browser's address changed (back button): the form follows at once
+        assert form.depth == 0.1
+
+    asyncio.run(session())
