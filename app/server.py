@@ -496,8 +496,6 @@ def install_session_hooks() -> None:
     pn.state.on_session_created(_refuse_if_full)
     pn.state.on_session_created(_collect_if_frozen_garbage_may_have_grown)
     pn.state.on_session_destroyed(_release_session)
-    import gc
-
     if _freeze_survivors not in gc.callbacks:  # full collections visit only what is new since the last one
         gc.callbacks.append(_freeze_survivors)
 

@@ -2,8 +2,9 @@
 
 Run: ``.venv/bin/python benchmarks/bench_app_latency.py [--reps 7] [--models delaval,fe,cardan]``.
 
-It serves ``app/main.py`` in this process (``pn.serve`` on a free port, as ``tests/ui/conftest.py`` does),
-opens ``?model=<key>`` for each model in Debian's chromium (Playwright, the browser tests' headless flags) and
+It serves the app as ``make run`` does (``python -m app.server`` in a process of its own, on a free port;
+``--in-process``: ``pn.serve`` in a thread of this process, as ``tests/ui/conftest.py`` does), opens
+``?model=<key>`` for each model in Debian's chromium (Playwright, the browser tests' headless flags) and
 measures
 
 * **first page**: from ``page.goto`` to the page fully rendered: every plot's data in the page, no busy
@@ -61,8 +62,8 @@ from pathlib import Path  # noqa: E402
 from typing import Any  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
-for _path in (ROOT, ROOT / "tests" / "ui"):  # the app package (app.updates names the busy indicator); the
-    if str(_path) not in sys.path:  # browser tests' way of opening the cards
+for _path in (ROOT, ROOT / "tests" / "ui", ROOT / "benchmarks"):  # the app package (app.updates names the busy
+    if str(_path) not in sys.path:  # indicator); the browser tests' way of opening the cards; bench_load's server
         sys.path.insert(0, str(_path))
 APP = ROOT / "app" / "main.py"
 CHROMIUM = "/usr/bin/chromium"
@@ -216,6 +217,43 @@ def _free_port() -> int:
         sock.bind(("127.0.0.1", 0))
         port: int = sock.getsockname()[1]
         return port
+
+
+class _InProcess:
+    """The app served by ``pn.serve`` in a thread of this process (``--in-process``): as the browser tests do."""
+
+    def __enter__(self) -> str:
+        self.server, url = _serve()
+        import app.limits
+        import app.server
+
+        app.limits.warm_process_pool(app.server.WORKER_MODULES, app.server.LIVE_MODULES)  # as app/server.py
+        app.server.warm_server_process()  # does, and the pages' modules imported before serving
+        return url
+
+    def __exit__(self, *_: Any) -> None:
+        self.server.stop()
+        self.server.join(timeout=SERVER_START_TIMEOUT)
+
+
+class _Served:
+    """The app as ``make run`` serves it (``python -m app.server``, ``benchmarks/bench_load.Server``), in a
+    process of its own: the default, so that the server has its own interpreter lock. In this process the
+    Playwright client's Python (the probe polled every 50 ms) shares it with the server's event loop: py-spy
+    counted the client's thread busy 60 % of the time during de Laval presses (2026-12-17). The medians of the
+    two ways differed by less than their spread between runs (de Laval, two runs each)."""
+
+    def __enter__(self) -> str:
+        from bench_load import Server
+
+        self.server = Server().__enter__()
+        return f"{self.server.base}/main"
+
+    def __exit__(self, *_: Any) -> None:
+        self.server.__exit__()
+        errors = self.server.errors()
+        if errors:
+            print(f"server log: {len(errors)} error lines, first: {errors[0][:200]}", file=sys.stderr)
 
 
 def _serve() -> tuple[Any, str]:
@@ -418,17 +456,18 @@ def main() -> None:
         help="move the sliders with only the cards open at the start (default: every card open)",
     )
     parser.add_argument("--budget", type=float, default=1800.0, help="stop after this many seconds [s]")
+    parser.add_argument(
+        "--in-process",
+        action="store_true",
+        help="serve the app in a thread of this process (as the browser tests do) instead of python -m app.server",
+    )
     args = parser.parse_args()
     from playwright.sync_api import Error as PlaywrightError
     from playwright.sync_api import sync_playwright
 
     started = time.monotonic()
-    server, url = _serve()
-    import app.limits
-    import app.server
-
-    app.limits.warm_process_pool(app.server.WORKER_MODULES, app.server.LIVE_MODULES)  # as app/server.py does,
-    app.server.warm_server_process()  # and the pages' modules imported before serving
+    serving = _InProcess() if args.in_process else _Served()
+    url = serving.__enter__()
     print(f"server ready after {time.monotonic() - started:.1f} s at {url}", flush=True)
     samples = Samples()
     try:
@@ -447,8 +486,7 @@ def main() -> None:
                 print(f"  {model}: measured in {time.monotonic() - t0:.0f} s", flush=True)
             browser.close()
     finally:
-        server.stop()
-        server.join(timeout=SERVER_START_TIMEOUT)
+        serving.__exit__()
     report(samples)
 
 
