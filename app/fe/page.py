@@ -283,8 +283,7 @@ class FERotorPage(pn.viewable.Viewer):
         if doc is None or doc.session_context is None:
             done(attempt(fn, *args))
             return
-        for box in boxes:  # not while the page is built (app.updates.set_busy): the link's values applied
-            set_busy(box, True)
+        _set_busy(boxes, True)  # not while the page is built (app.updates.set_busy): the link's values applied
 
         @batched  # the view's changes and the badge's end in one message
         def finish(result: Any) -> None:
@@ -293,8 +292,7 @@ class FERotorPage(pn.viewable.Viewer):
             try:
                 done(result)
             finally:  # a view that failed to draw must not leave its box busy
-                for box in boxes:
-                    set_busy(box, False)
+                _set_busy(boxes, False)
 
         def is_newest() -> bool:
             return not self._closed and generation == self._generations.get(name)
@@ -535,6 +533,14 @@ class FERotorPage(pn.viewable.Viewer):
             ),
             sizing_mode="stretch_width",
         )
+
+
+@batched
+def _set_busy(boxes: tuple[Any, ...], busy: bool) -> None:
+    """Mark ``boxes`` busy or idle in one message (the run-up's two cards were two messages per key press,
+    each a pass of the server over the page's models)."""
+    for box in boxes:
+        set_busy(box, busy)
 
 
 def create_fe_app() -> Page:
