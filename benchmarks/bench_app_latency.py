@@ -22,8 +22,9 @@ measures
   (the plots the page updated: those on the screen), split into the *modal / steady* views
   (eigenvalues, Campbell, forced / Bode response), the *stability maps* (speed x crack depth, in rows of their
   own) and the *transient* views (the rest, computed from a time integration: waveforms, spectra, spectrograms,
-  orbits, run-ups, 3D trajectories). Every press
-  moves the slider one step further in the same direction, so every value is new (no cache hit).
+  orbits, run-ups, 3D trajectories), per slider (``group: slider``) and per card at the top of the view
+  (``group @ card``). Every press moves the slider one step further in the same direction, so every value is
+  new (no cache hit).
 
 How a change is seen: an init script polls, once per animation frame, a checksum (length, finite sum, ends)
 of every ColumnDataSource in ``Bokeh.documents[0]`` (HoloViews plots and the Plotly pane's traces both keep
@@ -411,6 +412,8 @@ def measure_model(
                 for group, seconds in press(page, slider, key, window).items():
                     if "data in page" not in group:
                         samples.add(model, f"{group}: {label}", seconds)
+                        if card is not None:  # which card on the screen costs what
+                            samples.add(model, f"{group} @ {card}", seconds)
                     samples.add(model, group, seconds)
     if not as_loaded:  # its views were off the screen during the presses at the cards below
         samples.add(model, "scrolled back to the first card (catch-up)", scroll_to(page, VIEW_CARDS[model][0]))
@@ -434,7 +437,7 @@ def report(samples: Samples) -> None:
         (model, what), _ = item
         return (
             list(SLIDERS).index(model) if model in SLIDERS else 99,
-            0 if "page" in what or "scrolled" in what else 1 if ":" not in what else 2,
+            0 if "page" in what or "scrolled" in what else 1 if ":" not in what and "@" not in what else 2,
         )
 
     for (model, what), values in sorted(samples.rows.items(), key=order):
