@@ -344,19 +344,33 @@ def _put(target: param.Parameterized, values: dict[str, Any]) -> None:
 URL_DELAY = 1.0
 
 
+#: Significant digits of a number in the link: a slider's value comes from the browser's arithmetic on its step
+#: (0.45999999999999996 for 0.46), which a shared link should not show.
+URL_DIGITS = 12
+
+
+def _link_value(value: Any) -> Any:
+    """``value`` as the link shows it: floats (also in a range) rounded to :data:`URL_DIGITS` digits."""
+    if isinstance(value, float):
+        return float(f"{value:.{URL_DIGITS}g}")
+    if isinstance(value, tuple):
+        return tuple(_link_value(v) for v in value)
+    return value
+
+
 def _lagging(form: param.Parameterized, fields: Sequence[str], delay: float) -> param.Parameterized:
     """A copy of ``fields`` of ``form`` (the same parameters) that follows ``form`` ``delay`` seconds after its
-    last change, with the newest values, and passes a change made in it (from the browser's address) to
-    ``form`` at once. Outside a server session it follows at once."""
+    last change, with the newest values (rounded: :func:`_link_value`), and passes a change made in it (from the
+    browser's address) to ``form`` at once. Outside a server session it follows at once."""
     copy_type = type(
         f"{type(form).__name__}Link", (param.Parameterized,), {n: copy.deepcopy(form.param[n]) for n in fields}
     )
-    link = copy_type(**{n: getattr(form, n) for n in fields})
+    link = copy_type(**{n: _link_value(getattr(form, n)) for n in fields})
     pending: dict[str, Any] = {}
     timer: list[asyncio.TimerHandle] = []
 
     def flush() -> None:
-        values = dict(pending)
+        values = {name: _link_value(value) for name, value in pending.items()}
         pending.clear()
         _put(link, values)
 
@@ -376,7 +390,10 @@ def _lagging(form: param.Parameterized, fields: Sequence[str], delay: float) -> 
         timer[:] = [loop.call_later(delay, apply_to_session, doc, flush)]
 
     def back(*events: param.parameterized.Event) -> None:
-        _put(form, {e.name: e.new for e in events})
+        # the form's own value rounded is not a change (the views would compute again for 4e-17)
+        changed = {e.name: e.new for e in events if _link_value(getattr(form, e.name)) != e.new}
+        if changed:
+            _put(form, changed)
 
     form.param.watch(follow, list(fields))
     link.param.watch(back, list(fields))

@@ -198,5 +198,11 @@ def test_the_link_follows_a_moment_after_the_last_change_and_passes_the_address_
         with set_curdoc(doc):
             link.depth = 0.1  # the browser's address changed (back button): the form follows at once
         assert form.depth == 0.1
+        link.speeds = (0.0, 200.0)
+        assert form.speeds == (0.0, 200.0)
 
     asyncio.run(session())
+    # the browser's arithmetic on a slider's step: the link shows the value a person set, the form keeps its own
+    form.param.update(depth=0.1 + 0.2, speeds=(0.0, 0.1 + 0.2))
+    assert (link.depth, link.speeds) == (0.3, (0.0, 0.3))
+    assert form.depth == 0.30000000000000004 and form.speeds == (0.0, 0.30000000000000004)
