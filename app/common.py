@@ -1,9 +1,9 @@
 """Pieces every page shares: validated URL state, downloads (CSV, JSON, TOML) and a TOML writer.
 
-* :func:`link_url` puts a form's fields in the page's query string (``?crack_depth=0.3&...``) so a link
-  reproduces the view. Values arriving from the URL are untrusted: each is parsed and checked by the form's own
-  parameter (type and bounds) one at a time; a bad one is ignored, the default kept, and the returned alert
-  says which and why. Nothing from the URL is evaluated.
+* :func:`link_url` puts a form's fields in the page's query string (``?crack_depth=0.3&...``, a second after
+  the last change) so a link reproduces the view. Values arriving from the URL are untrusted: each is parsed
+  and checked by the form's own parameter (type and bounds) one at a time; a bad one is ignored, the default
+  kept, and the returned alert says which and why. Nothing from the URL is evaluated.
 * :func:`download_buttons` offers the current result as CSV (one table, or a zip of one CSV per table), JSON
   (the parameters and every table) and the parameters as TOML, computed when the button is pressed.
 * :func:`control` makes the widget of a form field: a slider, switch or selector that acts promptly and copies
@@ -400,11 +400,11 @@ def _lagging(form: param.Parameterized, fields: Sequence[str], delay: float) -> 
     return link
 
 
-def link_url(form: param.Parameterized, fields: Sequence[str], delay: float | None = None) -> pmui.Alert:
+def link_url(form: param.Parameterized, fields: Sequence[str]) -> pmui.Alert:
     """Keep ``fields`` of ``form`` in the URL query string, reading the validated values on load.
 
-    The URL follows a change ``delay`` seconds (default :data:`URL_DELAY`) after the last one, so that the
-    views of a step are drawn first. Returns an alert that is visible only when a value of the URL was rejected
+    The URL follows a change :data:`URL_DELAY` seconds after the last one, so that the views of a step are
+    drawn first. Returns an alert that is visible only when a value of the URL was rejected
     (a page shows it at the top). Outside a server session (tests, notebooks) nothing is linked and the alert
     stays hidden.
     """
@@ -421,7 +421,7 @@ def link_url(form: param.Parameterized, fields: Sequence[str], delay: float | No
         alert.visible = True
     # The rejected values are still in the query string: Panel's own sync would try them again and fail;
     # they were reported above, and sync then writes the valid current values back to the URL.
-    link = _lagging(form, fields, URL_DELAY if delay is None else delay)
+    link = _lagging(form, fields, URL_DELAY)
     location.sync(link, {name: name for name in fields}, on_error=lambda _rejected: None)
     return alert
 
