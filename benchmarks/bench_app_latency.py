@@ -253,8 +253,11 @@ class _Served:
     def __exit__(self, *_: Any) -> None:
         self.server.__exit__()
         errors = self.server.errors()
-        if errors:
-            print(f"server log: {len(errors)} error lines, first: {errors[0][:200]}", file=sys.stderr)
+        if errors:  # the log is kept to be read
+            print(f"server log {self.server.log_path}: {len(errors)} error lines, first: {errors[0][:200]}",
+                  file=sys.stderr)  # fmt: skip
+        else:
+            self.server.log_path.unlink(missing_ok=True)
 
 
 def _serve() -> tuple[Any, str]:
