@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import asyncio
 import contextlib
-import copy
 import io
 import json
 import math
@@ -122,7 +121,7 @@ class Gate(pn.viewable.Viewer, Deferrable):
         return self.body
 
 
-def sections(*items: tuple[str, Any], open_at_start: Sequence[int] = (0,)) -> pmui.Column:
+def sections(*items: tuple[str, Deferrable], open_at_start: Sequence[int] = (0,)) -> pmui.Column:
     """A page's views as collapsible cards (title, body); a view is drawn and updated only where a person can see it.
 
     * A card closed at the start holds an empty column; opening it puts the body in (once: closing it again only
@@ -130,9 +129,10 @@ def sections(*items: tuple[str, Any], open_at_start: Sequence[int] = (0,)) -> pm
       Each card shown at the start costs the browser its layout and first drawing: on this 2-core machine the
       de Laval page was fully rendered 7.5 s after the request with its four view cards shown, 4.1 s with only
       the Campbell card open (``benchmarks/bench_app_latency.py``, medians of three warm visits).
-    * A body that is an :class:`app.updates.Deferrable` view is held while its card is closed or scrolled out of
-      the browser's viewport (an :class:`InView` in the card's column reports it): it skips its updates, and
-      catches up once when it is shown again. A slider step then costs the browser the drawing of the views on
+    * A body is an :class:`app.updates.Deferrable` (a view, or a :class:`Gate` around a card's content; anything
+      else is a TypeError). It is held while its card is closed or scrolled out of the browser's viewport (an
+      :class:`InView` in the card's column reports it): it skips its updates, and catches up once when it is
+      shown again. A slider step then costs the browser the drawing of the views on
       the screen only, not of every open card's (the README's latency table has the numbers).
 
     The column is Bokeh's, not pmui's: in panel-material-ui 0.16 a Bokeh figure put into a pmui column after the
@@ -141,12 +141,17 @@ def sections(*items: tuple[str, Any], open_at_start: Sequence[int] = (0,)) -> pm
     """
     cards = []
     for index, (title, body) in enumerate(items):
+        if not isinstance(body, Deferrable):
+            raise TypeError(
+                f"the body of the card {title!r} must be an app.updates.Deferrable (a view, or a Gate around the "
+                f"card's content), got {type(body).__name__}"
+            )
         shown = index in open_at_start
         probe = InView(height=0, width=0, margin=0, sizing_mode="fixed")
         box = pn.Column(probe, *([body] if shown else []), sizing_mode="stretch_width", margin=0)
         card = pmui.Card(box, title=title, collapsible=True, collapsed=not shown, sizing_mode="stretch_width",
                          margin=(5, 5), title_variant="h6")  # fmt: skip
-        if isinstance(body, Deferrable) and not shown:
+        if not shown:
             body.hold()  # not drawn: no need to compute it at every change until it is
         follow = _follower(card, box, probe, body)
         card.param.watch(follow, "collapsed")
@@ -155,17 +160,15 @@ def sections(*items: tuple[str, Any], open_at_start: Sequence[int] = (0,)) -> pm
     return pmui.Column(*cards, sizing_mode="stretch_width", margin=0)
 
 
-def _follower(card: pmui.Card, box: pn.Column, probe: InView, body: Any) -> Callable[[param.parameterized.Event], None]:
+def _follower(
+    card: pmui.Card, box: pn.Column, probe: InView, body: Deferrable
+) -> Callable[[param.parameterized.Event], None]:
     """The watcher of a card's ``collapsed`` and its probe's ``in_view``: fills the box when the card is first
-    opened, holds a :class:`app.updates.Deferrable` body while it is hidden and reveals it when it is shown."""
+    opened, holds the body while it is hidden and reveals it when it is shown."""
 
     def follow(event: param.parameterized.Event) -> None:
         if event.name == "collapsed" and not event.new:
             probe.in_view = True  # its header was just clicked, so the card is on the screen
-        if not isinstance(body, Deferrable):
-            if not card.collapsed and len(box.objects) == 1:
-                box.objects = [probe, body]
-            return
         if card.collapsed or not probe.in_view:
             body.hold()
             return
@@ -358,12 +361,25 @@ def _link_value(value: Any) -> Any:
     return value
 
 
+def clone_parameter(parameter: param.Parameter) -> param.Parameter:
+    """A new parameter of the same type with the default, bounds, step, options, label and doc of ``parameter``,
+    for another class (param cannot share one). Not a deep copy: that copies the parameter's watchers too, and
+    the page objects they are bound to (it failed on the study page, whose form a pane watches)."""
+    kw: dict[str, Any] = {"default": parameter.default, "label": parameter.label, "doc": parameter.doc}
+    if isinstance(parameter, param.Number | param.Range):  # param.Integer is a Number
+        kw.update(bounds=parameter.bounds, softbounds=parameter.softbounds, step=parameter.step,
+                  inclusive_bounds=parameter.inclusive_bounds)  # fmt: skip
+    if isinstance(parameter, param.Selector):
+        kw.update(objects=dict(parameter.names) if parameter.names else list(parameter.objects))
+    return type(parameter)(**kw)
+
+
 def _lagging(form: param.Parameterized, fields: Sequence[str], delay: float) -> param.Parameterized:
     """A copy of ``fields`` of ``form`` (the same parameters) that follows ``form`` ``delay`` seconds after its
     last change, with the newest values (rounded: :func:`_link_value`), and passes a change made in it (from the
     browser's address) to ``form`` at once. Outside a server session it follows at once."""
     copy_type = type(
-        f"{type(form).__name__}Link", (param.Parameterized,), {n: copy.deepcopy(form.param[n]) for n in fields}
+        f"{type(form).__name__}Link", (param.Parameterized,), {n: clone_parameter(form.param[n]) for n in fields}
     )
     link = copy_type(**{n: _link_value(getattr(form, n)) for n in fields})
     pending: dict[str, Any] = {}

@@ -36,7 +36,7 @@ from app.cardan.forms import (
     form_values,
     load_figure_presets,
 )
-from app.common import Gate, control, download_buttons, link_url, mirror, plotly_pane, sections
+from app.common import Gate, clone_parameter, control, download_buttons, link_url, mirror, plotly_pane, sections
 from app.limits import BudgetExceeded, apply_to_session, run_within_budget, session_alive
 from app.units import m_to_mm, rad_s_to_rpm
 from app.updates import Burst, Lane, batched, busy_capable, in_next_message, set_busy
@@ -202,19 +202,11 @@ def _stack(*objects: Any) -> pmui.Column:
     return pmui.Column(*objects, sizing_mode="stretch_width")
 
 
-def _clone(parameter: param.Parameter) -> param.Parameter:
-    """A new parameter of the same type, default, bounds and options (param forbids sharing one)."""
-    kw: dict[str, Any] = {"default": parameter.default, "label": parameter.label, "doc": parameter.doc}
-    if isinstance(parameter, param.Number):
-        kw.update(bounds=parameter.bounds, step=parameter.step)
-    if isinstance(parameter, param.Selector):
-        kw.update(objects=list(parameter.objects.values()) if parameter.names else list(parameter.objects))
-    return type(parameter)(**kw)
-
-
 #: The form's fields under prefixed names, so the URL reads ``?cd_speed=1200`` (validated by the same bounds).
 CardanURLState = type(
-    "CardanURLState", (param.Parameterized,), {URL_PREFIX + n: _clone(CardanForm.param[n]) for n in FORM_FIELDS}
+    "CardanURLState",
+    (param.Parameterized,),
+    {URL_PREFIX + n: clone_parameter(CardanForm.param[n]) for n in FORM_FIELDS},
 )
 
 

@@ -31,19 +31,11 @@ def values(form: FERotorForm) -> dict[str, Any]:
     return {name: getattr(form, name) for name in field_names(form)}
 
 
-def _clone(parameter: param.Parameter[Any]) -> param.Parameter[Any]:
-    """A new parameter with the type, default, bounds and options of ``parameter`` (param cannot share one)."""
-    kw: dict[str, Any] = {"default": parameter.default, "label": parameter.label, "doc": parameter.doc}
-    if isinstance(parameter, param.Number):
-        kw.update(bounds=parameter.bounds, step=parameter.step)
-    if isinstance(parameter, param.Selector):
-        kw.update(objects=dict(parameter.names) if parameter.names else list(parameter.objects))
-    return type(parameter)(**kw)
-
-
 #: The URL fields: every form field under a prefixed name, validated by the same bounds (app.common.link_url).
 FIELDS = tuple(field_names(FERotorForm))
-FEURLState = type("FEURLState", (param.Parameterized,), {URL_PREFIX + n: _clone(FERotorForm.param[n]) for n in FIELDS})
+FEURLState = type(
+    "FEURLState", (param.Parameterized,), {URL_PREFIX + n: common.clone_parameter(FERotorForm.param[n]) for n in FIELDS}
+)
 
 
 def mirror(form: FERotorForm, *followers: FERotorForm) -> param.Parameterized:

@@ -309,3 +309,14 @@ def test_the_map_and_time_views_also_wait_in_a_closed_card_and_catch_up_once(car
     card.collapsed = False  # closing and opening again: already drawn, nothing to catch up
     assert calls == [1]
     pn.state.reset()
+
+
+def test_a_card_body_that_cannot_be_held_is_refused() -> None:
+    # Every card's body is held while it is hidden (a view, or a Gate around a page's own content): a plain pane
+    # would be drawn and updated off the screen, which the pages no longer allow.
+    from app.common import Gate, sections
+
+    with pytest.raises(TypeError, match="'Notes' must be an app.updates.Deferrable"):
+        sections(("Notes", pn.pane.Markdown("text")))
+    column = sections(("Notes", Gate(pn.pane.Markdown("text"))))
+    assert len(column.objects) == 1

@@ -206,3 +206,24 @@ def test_the_link_follows_a_moment_after_the_last_change_and_passes_the_address_
     form.param.update(depth=0.1 + 0.2, speeds=(0.0, 0.1 + 0.2))
     assert (link.depth, link.speeds) == (0.3, (0.0, 0.3))
     assert form.depth == 0.30000000000000004 and form.speeds == (0.0, 0.30000000000000004)
+
+
+def test_a_cloned_parameter_keeps_its_checks_and_leaves_its_form_behind() -> None:
+    # A form's parameter read from the instance is owned by the instance; a deep copy copied that form with its
+    # watchers and the page objects they are bound to, and failed on the study page (a Markdown pane that could
+    # not be rebuilt). The clone takes only what the link checks.
+    form, seen = _Form(), []
+    form.param.watch(seen.append, "depth")
+    form.param["depth"].bounds = (0.0, 0.45)  # a page's own change of a field (its instance's parameter)
+    for name in FIELDS:
+        parameter = form.param[name]
+        assert parameter.owner is form
+        clone = common.clone_parameter(parameter)
+        assert type(clone) is type(parameter) and clone.label == parameter.label and clone.default == parameter.default
+        assert getattr(clone, "bounds", None) == getattr(parameter, "bounds", None)
+        assert clone.owner is not form and not isinstance(clone.owner, _Form)
+    link = common._lagging(form, FIELDS, 0.05)
+    with pytest.raises(ValueError):
+        link.depth = 0.48  # the page's bounds still check
+    form.depth = 0.4
+    assert link.depth == 0.4 and len(seen) == 1
