@@ -132,8 +132,8 @@ def sections(*items: tuple[str, Deferrable], open_at_start: Sequence[int] = (0,)
     * A body is an :class:`app.updates.Deferrable` (a view, or a :class:`Gate` around a card's content; anything
       else is a TypeError). It is held while its card is closed or scrolled out of the browser's viewport (an
       :class:`InView` in the card's column reports it): it skips its updates, and catches up once when it is
-      shown again. A slider step then costs the browser the drawing of the views on
-      the screen only, not of every open card's (the README's latency table has the numbers).
+      shown again. A slider step then costs the browser the drawing of the views on the screen only, not of
+      every open card's (the README's latency table has the numbers).
 
     The column is Bokeh's, not pmui's: in panel-material-ui 0.16 a Bokeh figure put into a pmui column after the
     page is drawn fails to lay out ("Cannot read properties of undefined (reading 'top_panel')"); so does
@@ -363,8 +363,9 @@ def _link_value(value: Any) -> Any:
 
 def clone_parameter(parameter: param.Parameter) -> param.Parameter:
     """A new parameter of the same type with the default, bounds, step, options, label and doc of ``parameter``,
-    for another class (param cannot share one). Not a deep copy: that copies the parameter's watchers too, and
-    the page objects they are bound to (it failed on the study page, whose form a pane watches)."""
+    for another class (param cannot share one). Not a deep copy: a parameter read from a form instance is owned
+    by that instance, so a deep copy copies the form with its watchers and the page objects they are bound to
+    (it failed on the study page)."""
     kw: dict[str, Any] = {"default": parameter.default, "label": parameter.label, "doc": parameter.doc}
     if isinstance(parameter, param.Number | param.Range):  # param.Integer is a Number
         kw.update(bounds=parameter.bounds, softbounds=parameter.softbounds, step=parameter.step,
