@@ -88,9 +88,9 @@ class Gate(pn.viewable.Viewer, Deferrable):
     still computed (exports read them): only what the browser would draw and nobody would see is deferred.
     """
 
-    def __init__(self, body: Any, **params: Any) -> None:
+    def __init__(self, body: Any = None, **params: Any) -> None:
         super().__init__(**params)
-        self.body = body
+        self.body = body  # or later, with :meth:`around`
         self._pending: dict[str, Callable[[], None]] = {}
 
     def around(self, body: Any) -> Gate:

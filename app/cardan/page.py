@@ -250,7 +250,7 @@ class CardanPage(pn.viewable.Viewer):
         self.busy = pmui.LinearProgress(variant="indeterminate", sizing_mode="stretch_width",
                                         styles={"visibility": "hidden"})  # fmt: skip
         #: The view cards' bodies (set in __panel__): each card's drawing waits while it is closed or off the screen.
-        self.gates = {card: Gate(None) for card in CARD_SOURCES}
+        self.gates = {card: Gate() for card in CARD_SOURCES}
         first = _live_job(self.form.settings)
         squeezed = _squeeze_job(self.settled.settings)
         self.trajectory = plotly_pane(squeezed[3], sizing_mode="stretch_width")

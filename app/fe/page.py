@@ -86,7 +86,7 @@ class FERotorPage(pn.viewable.Viewer):
         self._live_job: asyncio.Future[None] | None = None
         self._closed = False
         #: The view cards' bodies (set in __panel__): each card's drawing waits while it is closed or off the screen.
-        self.gates = {name: Gate(None) for name in ("campbell", "bode", "runup", "analysis", "stability")}
+        self.gates = {name: Gate() for name in ("campbell", "bode", "runup", "analysis", "stability")}
         self.live_alert = Notice("The Campbell diagram, Bode plots and mode shape were not updated", "error")
         first = live.live_results(self.form.current(), self.form.compare, self.form.mode_number, self.form.mode_speed)
         self.campbell_sources = live.sources(live.campbell_data(first.campbell, first.healthy))
