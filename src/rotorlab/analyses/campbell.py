@@ -28,6 +28,7 @@ from rotorlab.analyses.modal import (
     modal_quantities,
     prepare_blocks,
     solve_block_reduced,
+    solve_block_reduced_at,
     state_matrix,
     whirl_direction,
 )
@@ -163,14 +164,15 @@ class _Track:
 
 
 def _track_block(block: ModalBlock, speeds: FloatArray, n_track: int) -> _Track:
-    lam0, vec0 = solve_block_reduced(block, float(speeds[0]))
+    solved = solve_block_reduced_at(block, speeds)
+    lam0, vec0 = solved[0]
     n_track = min(n_track, lam0.size)
     r = block.minv_k.shape[0]
     lam = np.empty((speeds.size, n_track), dtype=np.complex128)
     lam[0], prev = lam0[:n_track], vec0[:, :n_track]
     states = [prev]
     for i in range(1, speeds.size):
-        cand_lam, cand_vec = solve_block_reduced(block, float(speeds[i]))
+        cand_lam, cand_vec = solved[i]
         n_cand = min(n_track + TRACK_MARGIN, cand_lam.size)
         rows, cols = linear_sum_assignment(-_mac(prev[:r], cand_vec[:r, :n_cand]))
         pick = cols[np.argsort(rows)]
