@@ -12,6 +12,7 @@ data by them).
 
 from __future__ import annotations
 
+from collections.abc import Collection
 from dataclasses import dataclass
 from typing import Any
 
@@ -44,35 +45,62 @@ HARMONICS = (1, 2, 3)
 WHIRL_NAMES = {1: "forward", -1: "backward", 0: "other"}
 
 
+#: The parts of the live views, each drawn in a card of its own: the Campbell diagram (with the healthy one),
+#: the unbalance Bode plots and the mode shape (in the run-up card).
+PARTS = ("campbell", "bode", "mode")
+
+
 @dataclass(frozen=True, slots=True, kw_only=True)
 class LiveResults:
     """What the live views draw: the Campbell diagram (and the healthy one or None), the unbalance response
     read at ``node`` (index into its nodes), and the modes at the mode-shape speed with the chosen ``mode``
-    (0-based)."""
+    (0-based). A part that was not asked for (``parts`` of :func:`live_results`) is None."""
 
-    campbell: CampbellResult
+    campbell: CampbellResult | None
     healthy: CampbellResult | None
-    unbalance: UnbalanceResponseResult
+    unbalance: UnbalanceResponseResult | None
     node: int
-    modal: ModalResult
+    modal: ModalResult | None
     mode: int
 
+    def has(self, part: str) -> bool:
+        """Whether the results hold ``part`` (one of :data:`PARTS`)."""
+        return {"campbell": self.campbell, "bode": self.unbalance, "mode": self.modal}[part] is not None
 
-def live_results(settings: FESettings, compare: bool, mode_number: int, mode_speed_rpm: float) -> LiveResults:
-    """The live views' results for the live form's values (each one cached by :mod:`app.fe.compute`)."""
-    healthy = compute.campbell(settings, healthy=True) if compare and settings.cracked else None
-    modal = compute.modal(settings, rpm_to_rad_s(float(mode_speed_rpm)))
+
+def live_results(
+    settings: FESettings, compare: bool, mode_number: int, mode_speed_rpm: float, parts: Collection[str] = PARTS
+) -> LiveResults:
+    """The live views' results for the live form's values (each one cached by :mod:`app.fe.compute`), only
+    of the ``parts`` asked for (see :data:`PARTS`): the page asks for those whose card is on the screen. With
+    the run-up card off the screen, a crack-depth step then skips the modal analysis at the mode-shape speed
+    (14 of its ~50 ms on this machine), and with the Bode card off the screen a support step skips the
+    unbalance sweep (~23 ms)."""
+    unknown = set(parts) - set(PARTS)
+    if unknown:
+        raise ValueError(f"parts must be among {PARTS}, got {sorted(unknown)}")
+    campbell = compute.campbell(settings) if "campbell" in parts else None
+    healthy = (
+        compute.campbell(settings, healthy=True) if campbell is not None and compare and settings.cracked else None
+    )
+    modal = compute.modal(settings, rpm_to_rad_s(float(mode_speed_rpm))) if "mode" in parts else None
     return LiveResults(
-        campbell=compute.campbell(settings), healthy=healthy, unbalance=compute.unbalance_response(settings),
+        campbell=campbell, healthy=healthy,
+        unbalance=compute.unbalance_response(settings) if "bode" in parts else None,
         node=compute.output_node(compute.build_rotor(settings, healthy=True), settings), modal=modal,
-        mode=min(int(mode_number), modal.natural_frequencies.size) - 1,
+        mode=0 if modal is None else min(int(mode_number), modal.natural_frequencies.size) - 1,
     )  # fmt: skip
 
 
 def finite(results: LiveResults) -> bool:
     """Whether every number the live views would plot is finite (NaN or inf: a message instead)."""
-    cr, ur = results.campbell, results.unbalance
-    arrays = [cr.frequencies, ur.x[:, results.node], ur.y[:, results.node], results.modal.mode_shapes[results.mode]]
+    arrays = []
+    if results.campbell is not None:
+        arrays.append(results.campbell.frequencies)
+    if results.unbalance is not None:
+        arrays += [results.unbalance.x[:, results.node], results.unbalance.y[:, results.node]]
+    if results.modal is not None:
+        arrays.append(results.modal.mode_shapes[results.mode])
     return all(np.isfinite(np.asarray(a)).all() for a in arrays)
 
 
@@ -198,5 +226,7 @@ def bode_figures(src: dict[str, ColumnDataSource]) -> tuple[Any, Any]:
 
 
 def mode_view(results: LiveResults) -> dict[str, Any]:
-    """The Plotly figure of the chosen mode (see :func:`app.fe.plots.mode_figure`)."""
+    """The Plotly figure of the chosen mode (see :func:`app.fe.plots.mode_figure`); the results must hold it."""
+    if results.modal is None:
+        raise ValueError("the results hold no mode shape (not among the parts asked for)")
     return mode_figure(results.modal, results.mode)

@@ -64,6 +64,8 @@ NO_FIGURE = ""
 #: Longest wait of a run-up or stability job for the live job of the same change [s] (that job takes
 #: 40-100 ms; a slow one must not hold the run-up back much longer).
 LIVE_FIRST_WAIT = 0.5
+#: The card (gate) in which each part of the live views (app.fe.live.PARTS) is drawn.
+LIVE_GATES = {"campbell": "campbell", "bode": "bode", "mode": "runup"}
 
 
 class FERotorPage(pn.viewable.Viewer):
@@ -247,7 +249,8 @@ class FERotorPage(pn.viewable.Viewer):
 
     def _show_live(self, result: live.LiveResults | Exception) -> None:
         """Patch the live views' sources (a message instead, the last plots kept, for an error or NaN/inf).
-        The 3D mode shape follows in a message of its own (``in_next_message``)."""
+        The 3D mode shape follows in a message of its own (``in_next_message``). A part the results do not hold
+        (its card was off the screen when they were asked for) is asked for when its card is shown."""
         if not isinstance(result, Exception) and not live.finite(result):
             result = ValueError("the results hold non-finite values (NaN or inf); the last valid plots are kept")
         if isinstance(result, Exception):
@@ -256,10 +259,17 @@ class FERotorPage(pn.viewable.Viewer):
             return
         if self.live_alert.visible:
             self.live_alert.visible = False
-        self.gates["campbell"].draw("campbell", functools.partial(self._draw_campbell, result))
-        self.gates["bode"].draw("bode", functools.partial(self._draw_bode, result))
-        self.gates["runup"].draw("mode", functools.partial(in_next_message, self._set, self.mode_pane,
-                                                           live.mode_view(result)))  # fmt: skip
+        draws = {"campbell": self._draw_campbell, "bode": self._draw_bode, "mode": self._draw_mode}
+        for part in live.PARTS:
+            gate = self.gates[LIVE_GATES[part]]
+            gate.draw(part, functools.partial(draws[part], result) if result.has(part) else self._request_live)
+
+    def _live_parts(self) -> tuple[str, ...]:
+        """The live parts whose card is on the screen (the others are computed when it is shown)."""
+        return tuple(part for part in live.PARTS if not self.gates[LIVE_GATES[part]].held)
+
+    def _draw_mode(self, result: live.LiveResults) -> None:
+        in_next_message(self._set, self.mode_pane, live.mode_view(result))
 
     def _draw_campbell(self, result: live.LiveResults) -> None:
         live.update(self.campbell_sources, live.campbell_data(result.campbell, result.healthy))
@@ -341,7 +351,7 @@ class FERotorPage(pn.viewable.Viewer):
 
     def _request_live(self, *_: Any) -> None:
         settings = self.form.current()
-        args = (settings, self.form.compare, self.form.mode_number, self.form.mode_speed)
+        args = (settings, self.form.compare, self.form.mode_number, self.form.mode_speed, self._live_parts())
         job = portable(settings.preset, live.live_results)
         self._job("live", (), job, args, self._show_live)
 

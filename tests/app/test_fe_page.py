@@ -270,3 +270,33 @@ def test_cards_off_the_screen_are_drawn_once_when_shown_and_their_results_are_st
     np.testing.assert_allclose(drawn("order 2X"), fresh("order 2X"))
     assert not np.array_equal(critical(), critical_held) and not np.array_equal(critical(), before_critical)
     pn.state.reset()
+
+
+def test_the_live_views_compute_only_the_parts_on_the_screen_and_the_others_when_shown() -> None:
+    settings = dataclasses.replace(FESettings(), crack_depth=0.3)
+    only = live.live_results(settings, True, 2, 900.0, parts=("campbell",))
+    assert only.campbell is not None and only.healthy is not None and only.unbalance is None and only.modal is None
+    assert [only.has(p) for p in live.PARTS] == [True, False, False] and live.finite(only)
+    with pytest.raises(ValueError, match="no mode shape"):
+        live.mode_view(only)
+    with pytest.raises(ValueError, match="parts must be among"):
+        live.live_results(settings, True, 2, 900.0, parts=("orbit",))
+    full = live.live_results(settings, True, 2, 900.0)
+    assert [full.has(p) for p in live.PARTS] == [True, True, True] and full.mode == 1
+
+    page = FERotorPage()
+    cards = {" ".join(card.title.split(" ")[:2]): card for card in page.__panel__().select(pmui.Card)}
+    assert page._live_parts() == ("campbell",)  # only the first card is open at the start
+    mode_before, bode_before = page.mode_pane.object, page.bode_sources["amplitude"].data["fe_bode_x"].copy()
+    page.form.param.update(mode_speed=900.0, log_support_stiffness=6.0)
+    assert page.mode_pane.object == mode_before  # not computed, not drawn
+    np.testing.assert_array_equal(page.bode_sources["amplitude"].data["fe_bode_x"], bode_before)
+    cards["Unbalance response"].collapsed = False  # shown: computed and drawn with the form's current values
+    now = page.form.current()
+    expected = live.bode_data(compute.unbalance_response(now), compute.output_node(compute.build_rotor(now), now))
+    np.testing.assert_allclose(page.bode_sources["amplitude"].data["fe_bode_x"], expected["amplitude"]["fe_bode_x"])
+    assert page.mode_pane.object == mode_before and page._live_parts() == ("campbell", "bode")
+    cards["Run-up through"].collapsed = False
+    assert page.mode_pane.object == FERotorPage.mode_shape(page.form.current(), page.form.mode_number, 900.0)
+    assert page.mode_pane.object != mode_before and page._live_parts() == live.PARTS
+    pn.state.reset()

@@ -100,6 +100,13 @@ def test_url_state_is_applied_and_a_bad_value_shows_the_alert(page: Page, served
     page.wait_for_function(
         f"before => JSON.stringify(({ORDERS})()) !== JSON.stringify(before)", arg=before, timeout=RENDER_TIMEOUT_MS
     )
+    # the mode shape (in the run-up card, still closed) is not computed at a step; opened, it shows the new speed
+    speed = page.get_by_role("slider", name="mode-shape speed Ω [rpm]")
+    speed.focus()
+    speed.press("ArrowRight")  # 1000 -> 1050 rpm
+    expect(speed).to_have_attribute("aria-valuetext", re.compile(r"^1,?050"), timeout=RENDER_TIMEOUT_MS)
+    open_cards(page, "Run-up through the critical speed")
+    expect(page.get_by_text(re.compile(r"at 1,050 rpm$"))).to_be_visible(timeout=RENDER_TIMEOUT_MS)
     _no_errors(page, console, page_errors)
 
 
