@@ -26,7 +26,8 @@ measures
   (``group @ card``). Every press moves the slider one step further in the same direction, so every value is
   new (no cache hit).
 
-How a change is seen: an init script polls, once per animation frame, a checksum (length, finite sum, ends)
+How a change is seen: an init script polls, once per animation frame while the page is not settled (it sleeps
+from then until the Bokeh document reports a change or a key is pressed), a checksum (length, finite sum, ends)
 of every ColumnDataSource in ``Bokeh.documents[0]`` (HoloViews plots and the Plotly pane's traces both keep
 their arrays there) and stamps the time of the frame after the one in which the checksum changed (the frame
 in which Bokeh draws it). An update is finished when no busy indicator shows (Panel's ``pn-loading`` class or the
@@ -154,10 +155,20 @@ PROBE = r"""
         || k.startsWith('keyphasor_'))) return 'transient';
     return null;  // tools, selections, glyphs without data of a view
   };
+  // The probe scans at every animation frame only until the page has settled (nothing changed, nothing busy,
+  // the document idle); then it sleeps until the document reports a change or a key is pressed. Scanning
+  // every frame for ever, it took 9-11 % of a core of this 2-core machine with only the first card open
+  // (2026-12-18), a load that the server's computations and the browser's drawing then shared the cores with.
+  let scheduled = false;
+  const wake = () => { if (!scheduled) { scheduled = true; requestAnimationFrame(tick); } };
+  const watched = new WeakSet();
   const tick = () => {
+    scheduled = false;
+    let settled = false;
     try {
       if (window.Bokeh && Bokeh.documents.length) {
         const doc = Bokeh.documents[0];
+        if (!watched.has(doc)) { watched.add(doc); doc.on_change(wake, true); }
         const t = now();
         const plotly = new Set();
         const sources = [];
@@ -193,12 +204,15 @@ PROBE = r"""
         P.busy = busy;
         if (changed || busy || !doc.is_idle) P.idleAt = null;
         else if (P.idleAt === null) P.idleAt = t;
+        settled = P.idleAt !== null;
       }
     } catch (e) { P.error = String(e); }
-    requestAnimationFrame(tick);
+    if (!settled) wake();
   };
-  document.addEventListener('keydown', () => { P.key = now(); P.changes = {}; P.seen = {}; P.groups = {}; }, true);
-  requestAnimationFrame(tick);
+  document.addEventListener('keydown', () => {
+    P.key = now(); P.changes = {}; P.seen = {}; P.groups = {}; wake();
+  }, true);
+  wake();
 })();
 """
 
