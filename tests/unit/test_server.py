@@ -248,6 +248,7 @@ def served() -> Iterator[Any]:
     bench = _bench_load()
     with bench.Server({"ROTORLAB_MAX_SESSIONS": "1"}) as running:
         yield bench, running
+    running.log_path.unlink()  # its log (the load benchmark keeps its own to be read) is not left in /tmp
 
 
 @pytest.mark.slow
