@@ -22,7 +22,7 @@ Numerics:
 * the period is split into ``steps`` equal intervals and ``Phi(T)`` is the ordered product of the exact
   exponentials of ``A`` frozen at each interval's midpoint (exponential midpoint rule, second order in the
   step; exact for the time-invariant part at any step, so stiff high modes cost nothing). The exponentials of
-  all speeds are computed in one batched call and multiplied by a pairwise tree.
+  all speeds are computed in one vectorised pass (``rotorlab.analyses._expm``) and multiplied by a pairwise tree.
 
 The crack-angle samples do not depend on the speed (``Phi_k = 2 pi (k + 1/2) / steps``), so each depth needs
 one evaluation of the crack model.
@@ -37,6 +37,7 @@ import numpy as np
 import numpy.typing as npt
 import scipy.linalg
 
+from rotorlab.analyses._expm import expm_stack
 from rotorlab.analyses.modal import ModalBlock
 from rotorlab.models.fe_rotor import FERotor, assemble, crack_model
 
@@ -230,7 +231,7 @@ def monodromy_multipliers(
     a[:, :, n:, :n] = -stiffness[None]
     a[:, :, n:, n:] = -(damping[None, None] + speeds[:, None, None, None] * gyroscopic[None, None])
     h = 2.0 * np.pi / (speeds * steps)
-    steps_exp = scipy.linalg.expm(a * h[:, None, None, None])
+    steps_exp = expm_stack(a * h[:, None, None, None])
     return np.asarray(np.linalg.eigvals(_ordered_product(steps_exp)), dtype=np.complex128)
 
 

@@ -1,0 +1,60 @@
+"""The stacked matrix exponential of the Floquet map (rotorlab.analyses._expm) against scipy.linalg.expm, one
+matrix at a time, and against closed forms."""
+
+import numpy as np
+import pytest
+import scipy.linalg
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
+
+from rotorlab.analyses._expm import THETA_13, expm_stack
+
+#: Relative difference to scipy's expm [-]: both are backward stable to ~1e-16 (Padé 13 with scaling and
+#: squaring); the forward difference is that times the exponential's condition number, which for norms up to
+#: ~50 and s squarings stays below ~1e-12 on these matrices (measured: at most 3e-14 on the stacks below).
+SCIPY_RTOL = 1e-11
+
+
+def _relative(a: np.ndarray, b: np.ndarray) -> float:
+    return float(np.linalg.norm(a - b) / max(np.linalg.norm(b), 1e-300))
+
+
+@pytest.mark.parametrize("scale", [0.0, 1e-6, 0.3, THETA_13, 7.0, 40.0])
+def test_a_stack_matches_scipy_matrix_by_matrix(scale: float) -> None:
+    rng = np.random.default_rng(3)
+    stack = rng.standard_normal((4, 5, 8, 8)) * scale / 8.0
+    got = expm_stack(stack)
+    assert got.shape == stack.shape
+    for idx in np.ndindex(stack.shape[:2]):
+        assert _relative(got[idx], scipy.linalg.expm(stack[idx])) <= SCIPY_RTOL
+
+
+def test_closed_forms_rotation_nilpotent_and_diagonal() -> None:
+    theta = np.array([0.0, 0.1, 2.0, 30.0])  # a rotation generator exp([[0, -t], [t, 0]]) = R(t)
+    gen = np.zeros((theta.size, 2, 2))
+    gen[:, 0, 1], gen[:, 1, 0] = -theta, theta
+    rot = np.stack([[np.cos(theta), -np.sin(theta)], [np.sin(theta), np.cos(theta)]]).transpose(2, 0, 1)
+    np.testing.assert_allclose(expm_stack(gen), rot, atol=1e-13)  # |entries| <= 1: an absolute bound
+    nil = np.array([[[0.0, 3.0], [0.0, 0.0]]])  # exp(N) = I + N exactly
+    np.testing.assert_allclose(expm_stack(nil), np.eye(2) + nil, rtol=1e-15, atol=1e-15)
+    diag = np.diag([-20.0, 0.5, 3.0])[None]
+    np.testing.assert_allclose(expm_stack(diag)[0], np.diag(np.exp([-20.0, 0.5, 3.0])), rtol=1e-13)
+
+
+def test_a_stack_with_a_non_finite_entry_is_left_to_scipy_and_a_bad_shape_is_refused() -> None:
+    stack = np.zeros((2, 3, 3))
+    stack[1, 0, 0] = np.nan
+    with np.errstate(invalid="ignore"):
+        expected = scipy.linalg.expm(stack)
+    np.testing.assert_array_equal(np.isnan(expm_stack(stack)), np.isnan(expected))
+    with pytest.raises(ValueError, match="square matrices"):
+        expm_stack(np.zeros((2, 3, 4)))
+
+
+@settings(max_examples=40, deadline=None)
+@given(arrays(np.float64, (3, 4, 4), elements=st.floats(-6.0, 6.0, allow_nan=False, width=64)))
+def test_random_stacks_match_scipy(stack: np.ndarray) -> None:
+    got = expm_stack(stack)
+    for i in range(stack.shape[0]):
+        assert _relative(got[i], scipy.linalg.expm(stack[i])) <= SCIPY_RTOL
