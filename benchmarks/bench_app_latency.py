@@ -55,7 +55,6 @@ os.environ.setdefault("SSQ_PARALLEL", "0")  # ssqueezepy's parallel mode compete
 
 import argparse  # noqa: E402
 import math  # noqa: E402
-import socket  # noqa: E402
 import statistics  # noqa: E402
 import sys  # noqa: E402
 import time  # noqa: E402
@@ -227,13 +226,6 @@ class Samples:
         self.rows.setdefault((model, what), []).append(value)
 
 
-def _free_port() -> int:
-    with socket.socket() as sock:
-        sock.bind(("127.0.0.1", 0))
-        port: int = sock.getsockname()[1]
-        return port
-
-
 class _InProcess:
     """The app served by ``pn.serve`` in a thread of this process (``--in-process``): as the browser tests do."""
 
@@ -278,7 +270,9 @@ def _serve() -> tuple[Any, str]:
     import panel as pn
     import requests
 
-    port = _free_port()
+    from bench_load import free_port
+
+    port = free_port()
     server = pn.serve(
         {"main": str(APP)}, port=port, address="127.0.0.1", threaded=True, show=False, liveness=True, verbose=False
     )

@@ -100,7 +100,7 @@ P95_TARGET = 1.0
 
 
 # ---------------------------------------------------------------------------------------------- server
-def _free_port() -> int:
+def free_port() -> int:
     with socket.socket() as sock:
         sock.bind(("127.0.0.1", 0))
         return int(sock.getsockname()[1])
@@ -129,7 +129,7 @@ class Server:
     """``python -m app.server`` on a free loopback port, in its own process group; a context manager."""
 
     def __init__(self, env: dict[str, str] | None = None) -> None:
-        self.port = _free_port()
+        self.port = free_port()
         self.log_path = Path(tempfile.mkstemp(prefix="rotorlab-load-", suffix=".log")[1])
         self.env = {
             **os.environ,
