@@ -33,6 +33,7 @@ from bokeh.models import CustomJS
 
 from app.forms import bounds_text
 from app.limits import apply_to_session
+from app.plotly_loader import PlotlyLoader
 from app.updates import Deferrable, batched, prompt
 from app.viewport import InView
 
@@ -157,7 +158,9 @@ def sections(*items: tuple[str, Deferrable], open_at_start: Sequence[int] = (0,)
         card.param.watch(follow, "collapsed")
         probe.param.watch(follow, "in_view")
         cards.append(card)
-    return pmui.Column(*cards, sizing_mode="stretch_width", margin=0)
+    # plotly.js for the 3-D views of the cards, fetched once the page is drawn (app.plotly_loader)
+    loader = PlotlyLoader(height=0, width=0, margin=0, sizing_mode="fixed")
+    return pmui.Column(*cards, loader, sizing_mode="stretch_width", margin=0)
 
 
 def _follower(

@@ -64,7 +64,7 @@ MODELS = {
     "study": "Parameter study (sweeps of the FE rotor)",
 }
 
-pn.extension("plotly")
+pn.extension()  # not "plotly": app.plotly_loader fetches plotly.js once the page is drawn
 
 
 def _card(title: str, *body: Any) -> pmui.Card:

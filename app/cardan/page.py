@@ -509,6 +509,6 @@ def _squeeze_job(
 
 def create_cardan_app() -> Page:
     """A standalone page (sidebar controls, main views) for this page's own tests and demos."""
-    pn.extension("plotly")
+    pn.extension()  # plotly.js: app.plotly_loader
     page = CardanPage()
     return Page(title=TITLE, sidebar=[page.sidebar], main=[page], sidebar_width=330)

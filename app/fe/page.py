@@ -567,5 +567,5 @@ def create_fe_app() -> Page:
 
 
 if pn.state.served:
-    pn.extension("plotly")
+    pn.extension()  # plotly.js: app.plotly_loader
     create_fe_app().servable(title=TITLE)

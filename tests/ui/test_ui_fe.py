@@ -36,7 +36,7 @@ def served_fe() -> Iterator[str]:
     import panel as pn
     from app.fe.page import create_fe_app
 
-    pn.extension("plotly")
+    pn.extension()  # as app/main.py: plotly.js comes later (app.plotly_loader)
     with serve({"fe": create_fe_app}, "fe", "FE page") as url:
         yield url
 

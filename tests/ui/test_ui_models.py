@@ -1,6 +1,8 @@
 """The served dashboard switches between the three models: the selector in the sidebar builds the chosen page, the
 URL query ``?model=`` opens a model directly (shareable links), and neither shows an error."""
 
+from typing import Any
+
 import pytest
 from _cards import open_cards
 from playwright.sync_api import ConsoleMessage, Error, Page
@@ -89,4 +91,26 @@ def test_the_fe_3d_figures_keep_their_layout_under_the_theme(page: Page, served_
     page.wait_for_timeout(500)  # the theme is applied after the figure is drawn (a React effect)
     areas = page.evaluate(PLOTLY_AREAS)
     assert all(share > 0.95 and x == 0 and overflow <= 1.0 for share, x, overflow in areas), areas
+    _assert_clean(page, console, errors)
+
+
+def test_a_3d_view_opened_before_plotly_js_arrives_is_drawn_when_it_does(page: Page, served_app: str) -> None:
+    """plotly.js is fetched once the page is drawn (app.plotly_loader): the request is held here while the run-up
+    card, with its two 3-D figures, is opened; they are drawn once it is let through, with no console error."""
+    console, errors = _watch(page)
+    held: list[Any] = []
+    page.route("**/plotly-*.min.js", lambda route: held.append(route))
+    page.goto(f"{served_app}?model=fe")
+    page.wait_for_function(_has_source("fe_campbell_frequency"), timeout=RENDER_TIMEOUT_MS)
+    for _ in range(RENDER_TIMEOUT_MS // 100):  # the loader asks for it after the page's load event
+        if held:
+            break
+        page.wait_for_timeout(100)
+    assert len(held) == 1, "the page did not ask for plotly.js once drawn"
+    open_cards(page, "Run-up through the critical speed")
+    page.wait_for_timeout(1000)  # the cards' views are drawn, the 3-D ones without their figures
+    assert page.evaluate(PLOTLY_AREAS) == [] and page.evaluate("() => window.Plotly === undefined")
+    held[0].continue_()
+    # the mode shape and the deflected shaft
+    page.wait_for_function(f"() => ({PLOTLY_AREAS})().length >= 2", timeout=RENDER_TIMEOUT_MS)
     _assert_clean(page, console, errors)
