@@ -3,8 +3,9 @@
 The 3-D views (the de Laval trajectory, the FE mode shape, deflected shaft and waterfall, the Cardan trajectory)
 are Plotly figures, and every one of them is in a card that is closed at the start (``app.common.sections``).
 With ``pn.extension("plotly")`` the page's head loads plotly.js (4.8 MB) before anything is drawn: on this
-2-core machine its evaluation was one task of 1.1-1.2 s before the page's first layout, and without it the
-de Laval and FE pages were fully rendered 1.1-2.3 s sooner (``benchmarks/bench_app_latency.py``, 2026-12-18).
+2-core machine its evaluation was one task of 1.1-1.2 s before the page's first layout. Fetched after the page
+is drawn, the first pages were fully rendered in 4.1-6.6 s against 4.7-8.2 s before, two alternating runs of
+``benchmarks/bench_app_latency.py --as-loaded`` each (2026-12-18; per model in the README).
 
 So no page declares the extension. One :class:`PlotlyLoader` per page (``sections`` puts it in) fetches the
 file Panel bundles for its Plotly model once the browser has drawn the page (its ``load`` event, then an idle
