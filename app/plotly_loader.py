@@ -34,8 +34,14 @@ class PlotlyLoader(JSComponent):
       (empty) box and is drawn again, figure and all, when the file has been evaluated. The view's other
       methods already do nothing without Plotly (``plot``) or before their first drawing (``resize_layout``);
     * adds the file's ``<script>`` after the page's ``load`` event, at the next idle moment (at most
-      :data:`IDLE_TIMEOUT_MS` later). A failed fetch is logged to the console, as Panel logs a missing
-      resource, and the 3-D views stay empty; the rest of the page is unaffected.
+      :data:`IDLE_TIMEOUT_MS` later), or at once when a Plotly view is drawn before then. A failed fetch is
+      logged to the console, as Panel logs a missing resource, and the 3-D views stay empty; the rest of the
+      page is unaffected.
+
+    The cost moves, it does not vanish: the evaluation (1-2 s on this machine) now comes after the page is
+    drawn, at an idle moment, or when the first 3-D card is opened if that is sooner. The benchmark opens every
+    card right after the first page: on the de Laval page that took 5.6-7.4 s against 2.1-3.6 s with
+    plotly.js in the head (three runs against two, 2026-12-18).
     """
 
     src = param.String(default=PLOTLY_JS, constant=True, doc="URL of plotly.js, relative to the page.")
@@ -48,20 +54,24 @@ export function render({{ model, el }}) {{
   window.__rotorlabPlotly = new Promise((resolve) => {{ ready = resolve; }});
   const View = window.Bokeh.Models.get("panel.models.plotly.PlotlyPlot").prototype.default_view;
   const draw = View.prototype.render;
-  View.prototype.render = function () {{
-    if (window.Plotly) return draw.call(this);
-    Object.getPrototypeOf(View.prototype).render.call(this);  // the box only: the figure once Plotly is here
-    window.__rotorlabPlotly.then(() => {{ if (!this.__rotorlabRemoved) this.rerender(); }});
-  }};
-  const remove = View.prototype.remove;
-  View.prototype.remove = function () {{ this.__rotorlabRemoved = true; return remove.call(this); }};
+  let started = false;
   const fetch = () => {{
+    if (started) return;
+    started = true;
     const script = document.createElement("script");
     script.src = model.src;
     script.onload = () => ready();
     script.onerror = () => console.error(`plotly.js could not be loaded from ${{model.src}}: the 3-D views stay empty`);
     document.head.appendChild(script);
   }};
+  View.prototype.render = function () {{
+    if (window.Plotly) return draw.call(this);
+    Object.getPrototypeOf(View.prototype).render.call(this);  // the box only: the figure once Plotly is here
+    fetch();  // a 3-D view is shown: at once, not at the next idle moment
+    window.__rotorlabPlotly.then(() => {{ if (!this.__rotorlabRemoved) this.rerender(); }});
+  }};
+  const remove = View.prototype.remove;
+  View.prototype.remove = function () {{ this.__rotorlabRemoved = true; return remove.call(this); }};
   const soon = () => window.requestIdleCallback ? requestIdleCallback(fetch, {{ timeout: {IDLE_TIMEOUT_MS} }})
                                                 : setTimeout(fetch, 0);
   if (document.readyState === "complete") soon(); else window.addEventListener("load", soon, {{ once: true }});
