@@ -85,8 +85,10 @@ class Gate(pn.viewable.Viewer, Deferrable):
 
     For a page whose views are drawn by the page itself (the FE rotor's and the Cardan rotor's cards, drawn from
     one result): pass the gate to :func:`sections` as the card's body and draw through :meth:`draw`. While the gate is
-    held, a drawing is kept (the newest per key) and done once when the card is shown again. The results are
-    still computed (exports read them): only what the browser would draw and nobody would see is deferred.
+    held, a drawing is kept (the newest per key) and done once when the card is shown again: only what the
+    browser would draw and nobody would see is deferred. A page may also leave out what only a held card
+    shows from its computation, and draw through the gate a request for it (the FE live views,
+    ``app.fe.live.PARTS``); the exports compute what they need themselves.
     """
 
     def __init__(self, body: Any = None, **params: Any) -> None:

@@ -195,11 +195,7 @@ def solve_block_reduced_at(block: ModalBlock, speeds: FloatArray) -> list[tuple[
     A stack holding a non-finite entry is solved speed by speed, as before (numpy refuses it whole).
     """
     grid = np.asarray(speeds, dtype=np.float64)
-    r = block.minv_k.shape[0]
-    a = np.zeros((grid.size, 2 * r, 2 * r))
-    a[:, :r, r:] = np.eye(r)
-    a[:, r:, :r] = -block.minv_k
-    a[:, r:, r:] = -(block.minv_c + grid[:, None, None] * block.minv_g)
+    a = np.stack([state_matrix(block, float(s)) for s in grid])
     if not np.isfinite(a).all():
         return [solve_block_reduced(block, float(s)) for s in grid]
     lam, vec = np.linalg.eig(a)
