@@ -192,8 +192,10 @@ DATA_EVENTS = ("ColumnDataChanged", "ColumnsStreamed", "ColumnsPatched")
 
 def _register_models() -> None:
     """Import the Bokeh models of the page (Panel's, its ESM and plotly ones, panel-material-ui's), so that the
-    client's document can be built from the server's; the numerics are not imported. ``app.viewport`` defines the
-    data model of the app's own ESM component (``InView``), named as the server names it."""
+    client's document can be built from the server's; the numerics are not imported. ``app.viewport`` and
+    ``app.plotly_loader`` define the data models of the app's own ESM components (``InView``, ``PlotlyLoader``),
+    named as the server names them."""
+    import app.plotly_loader  # noqa: F401
     import app.viewport  # noqa: F401
     import panel.models  # noqa: F401
     import panel.models.esm  # noqa: F401
