@@ -211,13 +211,35 @@ if (!kept(margin, wanted.margin) || !kept(legend, wanted.legend)) {
 PLOTLY_CONFIG: dict[str, Any] = {"displaylogo": False, "plotGlPixelRatio": 1}
 
 
+def with_plotly_layout(layout: dict[str, Any]) -> dict[str, Any]:
+    """``layout`` with :data:`PLOTLY_LAYOUT`'s margins and legend position merged in (a new dict)."""
+    merged = dict(layout)
+    for part, wanted in PLOTLY_LAYOUT.items():
+        merged[part] = {**(merged.get(part) or {}), **wanted}
+    return merged
+
+
 class _KeptLayoutPlotly(pn.pane.Plotly):
-    """A Plotly pane whose Bokeh model carries :data:`_KEEP_PLOTLY_LAYOUT` as a callback on its ``layout``.
+    """A Plotly pane whose Bokeh model carries :data:`_KEEP_PLOTLY_LAYOUT` as a callback on its ``layout``, and
+    whose figures are sent with :data:`PLOTLY_LAYOUT` merged in already.
 
     The callback is put on the model directly: with ``pane.jscallback`` (Panel's link machinery, set up again for
     every session's model) the load test's cheap-view p95 rose from 0.78 to 1.02-1.03 s
     (``benchmarks/bench_load.py``, 20 de Laval sessions).
+
+    The merge on the server makes the callback a no-op for the figures the server sends, so that it acts only on
+    the theme's changes. Without it, each new figure reached the browser without the legend's position, the
+    callback set it, and the browser sent the whole layout back (10 kB per FE 3-D figure and step; 7-25 ms of
+    the server's event loop). Panel then saw the next figure's layout differ from the model's (the kept one) and
+    sent it again; and the browser drew each 3-D scene a second time, 250 ms after the first (Panel's
+    ``_render_count`` timer on a layout change).
     """
+
+    @classmethod
+    def _plotly_json_wrapper(cls, fig: Any) -> dict[str, Any]:
+        json: dict[str, Any] = super()._plotly_json_wrapper(fig)
+        json["layout"] = with_plotly_layout(json.get("layout") or {})
+        return json
 
     def _get_model(self, doc: Any, root: Any = None, parent: Any = None, comm: Any = None) -> Any:
         model = super()._get_model(doc, root, parent, comm)

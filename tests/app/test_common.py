@@ -1,11 +1,13 @@
 """app.common: URL values validated one by one, CSV/JSON/TOML payloads that read back, controls that fit their field."""
 
 import asyncio
+import copy
 import csv
 import io
 import json
 import tomllib
 import zipfile
+from typing import Any
 
 import numpy as np
 import panel_material_ui as pmui
@@ -174,6 +176,22 @@ def test_a_plotly_pane_draws_3d_at_css_resolution_and_restores_its_layout_in_the
     model = pane.get_root()
     (callback,) = model.js_property_callbacks["change:layout"]
     assert callback.args["wanted"] == PLOTLY_LAYOUT and "cb_obj.layout =" in callback.code
+
+
+def test_a_plotly_pane_sends_its_figures_with_the_kept_layout_so_the_browser_has_nothing_to_put_back() -> None:
+    """The browser-side callback changes (and so sends back, and draws again) only a layout that lacks
+    PLOTLY_LAYOUT's values: the server merges them into every figure it sends, the first and each new one."""
+    wanted = copy.deepcopy(PLOTLY_LAYOUT)
+    pane = plotly_pane({"data": [], "layout": {"legend": {"bgcolor": "white"}, "margin": {"t": 10, "pad": 2}}})
+    model = pane.get_root()
+
+    def kept(layout: dict[str, Any]) -> bool:  # the callback's test (app.common._KEEP_PLOTLY_LAYOUT)
+        return all(layout.get(part, {}).get(k) == v for part, want in PLOTLY_LAYOUT.items() for k, v in want.items())
+
+    assert kept(model.layout) and model.layout["legend"]["bgcolor"] == "white" and model.layout["margin"]["pad"] == 2
+    pane.object = {"data": [{"type": "scatter3d", "x": [0.0], "y": [0.0], "z": [0.0]}], "layout": {"title": "next"}}
+    assert kept(model.layout) and model.layout["title"] == {"text": "next"}
+    assert wanted == PLOTLY_LAYOUT  # merged into copies
 
 
 def test_the_link_follows_a_moment_after_the_last_change_and_passes_the_address_back_at_once() -> None:
