@@ -74,7 +74,8 @@ _FIELDS = tuple(f.name for f in fields(FESettings))
 _DEFAULT = FESettings()
 
 
-def _settings(key: SettingsKey) -> FESettings:
+def settings_of(key: SettingsKey) -> FESettings:
+    """The settings whose ``astuple`` is ``key`` (the cached functions' argument)."""
     return FESettings(**dict(zip(_FIELDS, key, strict=True)))  # type: ignore[arg-type]
 
 
@@ -142,34 +143,34 @@ def drive(settings: FESettings) -> Drive:
 
 @pn.cache(max_items=CACHE_ITEMS)
 def _campbell(key: SettingsKey, healthy: bool) -> CampbellResult:
-    settings = _settings(key)
+    settings = settings_of(key)
     return run_campbell(build_rotor(settings, healthy=healthy), sweep_speeds(settings, N_CAMPBELL_SPEEDS))
 
 
 @pn.cache(max_items=CACHE_ITEMS)
 def _unbalance(key: SettingsKey) -> UnbalanceResponseResult:
-    settings = _settings(key)
+    settings = settings_of(key)
     speeds = np.linspace(BODE_START * settings.top_speed, settings.top_speed, N_BODE_SPEEDS)
     return run_unbalance_response(build_rotor(settings, healthy=True), speeds)
 
 
 @pn.cache(max_items=CACHE_ITEMS)
 def _runup(key: SettingsKey, healthy: bool) -> TransientResult:
-    settings = _settings(key)
+    settings = settings_of(key)
     rotor = build_rotor(settings, healthy=healthy)
     gravity = STANDARD_GRAVITY if settings.gravity else 0.0
     options = TransientOptions(n_modes=RUNUP_MODES, time_step=time_step(settings), gravity=gravity)
     return run_transient(rotor, drive(settings), runup_duration(settings), options=options)
 
 
-def _healthy(settings: FESettings) -> FESettings:
+def without_crack(settings: FESettings) -> FESettings:
     """The same settings without the crack, so that every crack depth shares the healthy cache entry."""
     return replace(settings, crack_depth=0.0, crack_model="open", crack_position=0.5)
 
 
 def campbell(settings: FESettings, *, healthy: bool = False) -> CampbellResult:
     """Campbell diagram from rest to the top speed (cached); the crack frozen at angle 0 (``run_campbell``)."""
-    chosen = _rotor_key(_healthy(settings) if healthy else settings)
+    chosen = _rotor_key(without_crack(settings) if healthy else settings)
     return _campbell(astuple(replace(chosen, unbalance=True)), healthy or not settings.cracked)
 
 
@@ -179,12 +180,12 @@ def unbalance_response(settings: FESettings) -> UnbalanceResponseResult:
     ``run_unbalance_response`` is linear time-invariant: it has no breathing crack, so it is computed on the
     healthy rotor whatever the crack; the run-up shows the crack's effect.
     """
-    return _unbalance(astuple(_rotor_key(_healthy(settings))))
+    return _unbalance(astuple(_rotor_key(without_crack(settings))))
 
 
 def runup(settings: FESettings, *, healthy: bool = False) -> RunUp:
     """Run-up (or run-down, or motor-driven run) with the crack breathing (cached), read at the output node."""
-    result = _runup(_run_key(_healthy(settings) if healthy else settings), healthy or not settings.cracked)
+    result = _runup(_run_key(without_crack(settings) if healthy else settings), healthy or not settings.cracked)
     node = output_node(build_rotor(settings, healthy=True), settings)
     return RunUp(result=result, node=int(np.flatnonzero(result.nodes == node)[0]))
 
@@ -204,7 +205,7 @@ STABILITY_STEPS = 48
 
 @pn.cache(max_items=CACHE_ITEMS)
 def _modal(key: SettingsKey, speed: float, healthy: bool) -> ModalResult:
-    settings = _settings(key)
+    settings = settings_of(key)
     return run_modal(build_rotor(settings, healthy=healthy), speed, n_modes=N_MODES_SHOWN)
 
 
@@ -220,7 +221,7 @@ def _stability_key(settings: FESettings) -> FESettings:
 
 @pn.cache(max_items=CACHE_ITEMS)
 def _stability(key: SettingsKey) -> StabilityMapResult:
-    settings = _settings(key)
+    settings = settings_of(key)
     speeds = np.linspace(settings.top_speed / STABILITY_SPEEDS, settings.top_speed, STABILITY_SPEEDS)
     return run_stability_map(
         build_rotor(settings), speeds, np.asarray(STABILITY_DEPTHS), n_modes=STABILITY_MODES, steps=STABILITY_STEPS

@@ -6,7 +6,7 @@ Pure functions of the results of :mod:`app.fe.compute` (tested in ``tests/app/te
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import astuple, dataclass
 from typing import Any
 
 import numpy as np
@@ -40,6 +40,13 @@ def _finite(run: RunUp) -> RunUp:
     return run
 
 
+@pn.cache(max_items=compute.CACHE_ITEMS)
+def _healthy_analysis(key: compute.SettingsKey) -> RunUpAnalysis:
+    """The analysis of the healthy rotor's run-up at the output node of ``settings_of(key)`` (cached, as the
+    run-up is: a crack-depth step changes neither; 12 ms per step on this machine)."""
+    return analyse(compute.runup(compute.settings_of(key), healthy=True))
+
+
 def runups(settings: FESettings, compare: bool) -> RunUpViews:
     """The run-up for ``settings`` and, if ``compare`` and cracked, the healthy rotor's (cached), analysed.
 
@@ -49,7 +56,8 @@ def runups(settings: FESettings, compare: bool) -> RunUpViews:
     run = _finite(compute.runup(settings))
     criticals = plots.forward_criticals(compute.campbell(settings))
     return RunUpViews(
-        run=run, healthy=healthy, analysis=analyse(run), healthy_analysis=analyse(healthy) if healthy else None,
+        run=run, healthy=healthy, analysis=analyse(run),
+        healthy_analysis=None if healthy is None else _healthy_analysis(astuple(compute.without_crack(settings))),
         settings=settings, critical=criticals[0].speed if criticals else None,
     )  # fmt: skip
 

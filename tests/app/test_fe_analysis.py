@@ -115,3 +115,15 @@ def test_page_orbit_selector_switches_the_filter() -> None:
     filtered = page.runup_sources["orbit"].data["fe_kp_orbit_x"]
     assert "(2X)" in page.runup_figures["orbit"].title.text
     assert abs(filtered.mean()) < 0.1 * abs(raw.mean())  # the filter removes the static sag
+
+
+def test_the_healthy_analysis_is_that_of_the_healthy_run_up_and_is_kept_across_crack_depths(cracked) -> None:  # type: ignore[no-untyped-def]
+    _, healthy, settings = cracked
+    fresh = analysis.analyse(compute.runup(settings, healthy=True))
+    np.testing.assert_array_equal(healthy.orders.amplitude, fresh.orders.amplitude)
+    np.testing.assert_array_equal(healthy.spectrogram.magnitude, fresh.spectrogram.magnitude)
+    assert (healthy.node, healthy.position) == (fresh.node, fresh.position)
+    again, deeper = (runups(FESettings(crack_depth=d, crack_model="mayes"), True) for d in (0.3, 0.4))
+    assert deeper.healthy_analysis is again.healthy_analysis  # cached: a crack-depth step does not change it
+    moved = runups(FESettings(crack_depth=0.3, crack_model="mayes", output_position=0.25), True)
+    assert moved.healthy_analysis is not None and moved.healthy_analysis.node != healthy.node  # read elsewhere
