@@ -64,8 +64,6 @@ NO_FIGURE = ""
 #: Longest wait of a run-up or stability job for the live job of the same change [s] (that job takes
 #: 40-100 ms; a slow one must not hold the run-up back much longer).
 LIVE_FIRST_WAIT = 0.5
-#: The card (gate) in which each part of the live views (app.fe.live.PARTS) is drawn.
-LIVE_GATES = {"campbell": "campbell", "bode": "bode", "mode": "runup"}
 
 
 class FERotorPage(pn.viewable.Viewer):
@@ -89,6 +87,12 @@ class FERotorPage(pn.viewable.Viewer):
         self._closed = False
         #: The view cards' bodies (set in __panel__): each card's drawing waits while it is closed or off the screen.
         self.gates = {name: Gate() for name in ("campbell", "bode", "runup", "analysis", "stability")}
+        #: Each part of the live views (app.fe.live.PARTS): the card's gate it is drawn through, and how.
+        self._live_views = {
+            "campbell": (self.gates["campbell"], self._draw_campbell),
+            "bode": (self.gates["bode"], self._draw_bode),
+            "mode": (self.gates["runup"], self._draw_mode),  # the mode shape is in the run-up card
+        }
         self.live_alert = Notice("The Campbell diagram, Bode plots and mode shape were not updated", "error")
         first = live.live_results(self.form.current(), self.form.compare, self.form.mode_number, self.form.mode_speed)
         self.campbell_sources = live.sources(live.campbell_data(first.campbell, first.healthy))
@@ -259,14 +263,12 @@ class FERotorPage(pn.viewable.Viewer):
             return
         if self.live_alert.visible:
             self.live_alert.visible = False
-        draws = {"campbell": self._draw_campbell, "bode": self._draw_bode, "mode": self._draw_mode}
-        for part in live.PARTS:
-            gate = self.gates[LIVE_GATES[part]]
-            gate.draw(part, functools.partial(draws[part], result) if result.has(part) else self._request_live)
+        for part, (gate, draw) in self._live_views.items():
+            gate.draw(part, functools.partial(draw, result) if result.has(part) else self._request_live)
 
     def _live_parts(self) -> tuple[str, ...]:
         """The live parts whose card is on the screen (the others are computed when it is shown)."""
-        return tuple(part for part in live.PARTS if not self.gates[LIVE_GATES[part]].held)
+        return tuple(part for part, (gate, _) in self._live_views.items() if not gate.held)
 
     def _draw_mode(self, result: live.LiveResults) -> None:
         in_next_message(self._set, self.mode_pane, live.mode_view(result))

@@ -299,4 +299,5 @@ def test_the_live_views_compute_only_the_parts_on_the_screen_and_the_others_when
     cards["Run-up through"].collapsed = False
     assert page.mode_pane.object == FERotorPage.mode_shape(page.form.current(), page.form.mode_number, 900.0)
     assert page.mode_pane.object != mode_before and page._live_parts() == live.PARTS
+    assert tuple(page._live_views) == live.PARTS  # every part is drawn in a card
     pn.state.reset()
