@@ -88,7 +88,7 @@ class Gate(pn.viewable.Viewer, Deferrable):
     held, a drawing is kept (the newest per key) and done once when the card is shown again: only what the
     browser would draw and nobody would see is deferred. A page may also leave out what only a held card
     shows from its computation, and draw through the gate a request for it (the FE live views,
-    ``app.fe.live.PARTS``); the exports compute what they need themselves.
+    ``app.fe.live.PARTS``, the FE run-up and stability map); the exports compute what they need themselves.
     """
 
     def __init__(self, body: Any = None, **params: Any) -> None:
@@ -114,6 +114,10 @@ class Gate(pn.viewable.Viewer, Deferrable):
             return
         self._pending.pop(key, None)
         fn()
+
+    def cancel(self, key: str) -> None:
+        """Forget the drawing of ``key`` kept while held, if any (it has been done another way)."""
+        self._pending.pop(key, None)
 
     def catch_up(self) -> None:
         pending, self._pending = self._pending, {}

@@ -61,6 +61,8 @@ _mirror = mirror  # the name the state tests use
 ASSETS = Path(__file__).resolve().parents[2] / "assets"
 TITLE = "rotorlab · cracked FE rotor"
 NO_FIGURE = ""
+#: The cards that draw the run-up (its views and its analysis).
+RUNUP_CARDS = ("runup", "analysis")
 #: Longest wait of a run-up or stability job for the live job of the same change [s] (that job takes
 #: 40-100 ms; a slow one must not hold the run-up back much longer).
 LIVE_FIRST_WAIT = 0.5
@@ -358,6 +360,15 @@ class FERotorPage(pn.viewable.Viewer):
         self._job("live", (), job, args, self._show_live)
 
     def _request_runup(self, *_: Any) -> None:
+        """Compute the run-up of the settled settings if one of its two cards is on the screen; else when one
+        is shown (a request drawn through their gates). Hidden, it took the cores from the views on the screen:
+        two run-ups and their analyses, ~0.1 s of a worker, at each step of a slider of the rotor."""
+        if all(self.gates[name].held for name in RUNUP_CARDS):
+            for name in RUNUP_CARDS:
+                self.gates[name].draw(f"{name} request", self._request_runup)
+            return
+        for name in RUNUP_CARDS:  # one request serves both cards
+            self.gates[name].cancel(f"{name} request")
         settings, compare = self.settled.current(), self.settled.compare
         job = portable(settings.preset, runups)
         self._job("runup", (self._runup_box, self._analysis_box), job, (settings, compare), self._show)
@@ -370,6 +381,10 @@ class FERotorPage(pn.viewable.Viewer):
         if not settings.cracked or inputs == self._stability_inputs:
             if self.stability is not None:
                 self.stability = (self.stability[0], settings)  # move the current-depth line
+            return
+        gate = self.gates["stability"]
+        if gate.held:  # computed when its card is shown (0.1-0.3 s of a worker)
+            gate.draw("map request", self._request_stability)
             return
         self._stability_inputs = inputs
         job = portable(settings.preset, stability_job)
@@ -390,8 +405,13 @@ class FERotorPage(pn.viewable.Viewer):
         return state.unbalance_tables(self.form.current())
 
     def runup_tables(self) -> state.Tables:
-        """The settled run at the output node: time series, envelope and order tracks."""
-        return state.runup_tables(self.runup)
+        """The settled run at the output node: time series, envelope and order tracks (computed here if its
+        cards have been hidden since the settings changed)."""
+        settings, compare = self.settled.current(), self.settled.compare
+        views = self.runup
+        if views is None or views.settings != settings or (views.healthy is not None) != (compare and settings.cracked):
+            views = runups(settings, compare)
+        return state.runup_tables(views)
 
     def _downloads(self, stem: str, tables: Any) -> Any:
         with warnings.catch_warnings():  # app.common passes variant= to pmui.FileDownload (reported to the lead)

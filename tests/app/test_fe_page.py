@@ -9,7 +9,7 @@ import panel as pn
 import panel_material_ui as pmui
 import pytest
 from _sessions import connected, session_document
-from app.fe import compute, live, plots
+from app.fe import compute, live, plots, state
 from app.fe import runup_views as rv
 from app.fe.forms import FERotorForm, FESettings, preset_supports, rotor_data
 from app.fe.page import FERotorPage, campbell_readout, create_fe_app, runup_readout, runups
@@ -225,7 +225,7 @@ def test_every_preset_runs_cracked_through_the_page(preset: str) -> None:
     assert speed.size == compute.N_BODE_SPEEDS and np.isfinite(amp).all()
 
 
-def test_cards_off_the_screen_are_drawn_once_when_shown_and_their_results_are_still_computed() -> None:
+def test_cards_off_the_screen_are_drawn_once_when_shown_and_the_run_up_is_computed_when_one_of_its_cards_is() -> None:
     page = FERotorPage()
     cards = {card.title.split(" ")[0] + card.title.split(" ")[1]: card for card in page.__panel__().select(pmui.Card)}
     runup, analysis, campbell = cards["Run-upthrough"], cards["Run-upanalysis:"], cards["Campbelldiagram:"]
@@ -257,12 +257,16 @@ def test_cards_off_the_screen_are_drawn_once_when_shown_and_their_results_are_st
     probe(analysis).in_view = probe(campbell).in_view = False  # now neither run-up card, nor the Campbell diagram
     computed = page.runup
     page.form.crack_depth = page.settled.crack_depth = 0.1
-    assert page.runup is not computed  # computed (the exports read it), not drawn
+    assert page.runup is computed  # neither of its cards on the screen: not computed
+    exported = page.runup_tables()["time_series"]  # the export computes the settled run itself
+    np.testing.assert_array_equal(exported["X [mm]"], state.runup_tables(runups(page.settled.current(), True))
+                                  ["time_series"]["X [mm]"])  # fmt: skip
     np.testing.assert_array_equal(drawn("envelope"), before["envelope"])
     held = drawn("order 2X")
-    assert not np.allclose(held, fresh("order 2X"))
+    np.testing.assert_allclose(held, fresh("order 2X"))  # the last run-up computed (0.35) is still the one drawn
     np.testing.assert_array_equal(critical(), critical_held := critical())
-    probe(runup).in_view = True  # shown again: drawn once, with the newest run-up; the other cards still wait
+    probe(runup).in_view = True  # shown again: computed and drawn once; the other cards still wait
+    assert page.runup is not computed and page.runup.settings.crack_depth == 0.1
     np.testing.assert_allclose(drawn("envelope"), fresh("envelope"))
     np.testing.assert_array_equal(drawn("order 2X"), held)
     np.testing.assert_array_equal(critical(), critical_held)
@@ -300,4 +304,20 @@ def test_the_live_views_compute_only_the_parts_on_the_screen_and_the_others_when
     assert page.mode_pane.object == FERotorPage.mode_shape(page.form.current(), page.form.mode_number, 900.0)
     assert page.mode_pane.object != mode_before and page._live_parts() == live.PARTS
     assert tuple(page._live_views) == live.PARTS  # every part is drawn in a card
+    pn.state.reset()
+
+
+def test_the_stability_map_is_computed_when_its_card_is_shown() -> None:
+    page = FERotorPage()
+    cards = {card.title.split(" ")[0]: card for card in page.__panel__().select(pmui.Card)}
+    page.form.crack_depth = 0.3
+    page.settle()
+    assert page.stability is None  # its card is closed: the map (0.1-0.3 s of a worker) waits
+    cards["Floquet"].collapsed = False
+    sm, settings = page.stability
+    assert settings.crack_depth == 0.3 and sm.growth_rate.shape == (
+        len(compute.STABILITY_DEPTHS),
+        compute.STABILITY_SPEEDS,
+    )
+    np.testing.assert_allclose(page.stability_sources["map"].data["fe_stab_growth"][0], sm.growth_rate)
     pn.state.reset()
