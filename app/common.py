@@ -128,6 +128,19 @@ class Gate(pn.viewable.Viewer, Deferrable):
         return self.body
 
 
+def shown_or_requested(gates: Sequence[Gate], key: str, request: Callable[[], None]) -> bool:
+    """Whether a computation that only the cards of ``gates`` show can be made now: True if one of them is on
+    the screen (the requests of ``key`` kept before are then forgotten: this one serves them); else False, and
+    ``request`` is drawn through each gate as ``key``, to be made when the first of them is shown."""
+    if all(gate.held for gate in gates):
+        for gate in gates:
+            gate.draw(key, request)
+        return False
+    for gate in gates:
+        gate.cancel(key)
+    return True
+
+
 def sections(*items: tuple[str, Deferrable], open_at_start: Sequence[int] = (0,)) -> pmui.Column:
     """A page's views as collapsible cards (title, body); a view is drawn and updated only where a person can see it.
 

@@ -36,7 +36,17 @@ from app.cardan.forms import (
     form_values,
     load_figure_presets,
 )
-from app.common import Gate, clone_parameter, control, download_buttons, link_url, mirror, plotly_pane, sections
+from app.common import (
+    Gate,
+    clone_parameter,
+    control,
+    download_buttons,
+    link_url,
+    mirror,
+    plotly_pane,
+    sections,
+    shown_or_requested,
+)
 from app.limits import BudgetExceeded, apply_to_session, run_within_budget, session_alive
 from app.units import m_to_mm, rad_s_to_rpm
 from app.updates import Burst, Lane, batched, busy_capable, in_next_message, set_busy
@@ -391,7 +401,12 @@ class CardanPage(pn.viewable.Viewer):
         self._run("live", _live_job, self.form.settings)
 
     def _request_squeeze(self, *_: Any) -> None:
-        self._run("squeeze", _squeeze_job, self.settled.settings)
+        """The synchrosqueezing and the 3D trajectory of the settled settings if the time-frequency card or the
+        full-spectrum card (which show them) is on the screen; else when one of them is shown. Hidden, they took
+        50-130 ms of a worker per step from the views on the screen."""
+        cards = [self.gates["time-frequency"], self.gates["full"]]
+        if shown_or_requested(cards, "squeeze request", self._request_squeeze):
+            self._run("squeeze", _squeeze_job, self.settled.settings)
 
     # -- exports ---------------------------------------------------------------------------------------------
     def tables(self) -> dict[str, dict[str, Any]]:

@@ -27,7 +27,7 @@ import panel_material_ui as pmui
 import param
 from panel_material_ui.template.base import Page
 
-from app.common import Gate, control, download_buttons, link_url, plotly_pane, sections
+from app.common import Gate, control, download_buttons, link_url, plotly_pane, sections, shown_or_requested
 from app.fe import analysis_plots, compute, live, notes, plots, state
 from app.fe import runup_views as rv
 from app.fe.forms import FERotorForm, FESettings, portable, preset_label
@@ -363,12 +363,8 @@ class FERotorPage(pn.viewable.Viewer):
         """Compute the run-up of the settled settings if one of its two cards is on the screen; else when one
         is shown (a request drawn through their gates). Hidden, it took the cores from the views on the screen:
         two run-ups and their analyses, ~0.1 s of a worker, at each step of a slider of the rotor."""
-        if all(self.gates[name].held for name in RUNUP_CARDS):
-            for name in RUNUP_CARDS:
-                self.gates[name].draw(f"{name} request", self._request_runup)
+        if not shown_or_requested([self.gates[name] for name in RUNUP_CARDS], "runup request", self._request_runup):
             return
-        for name in RUNUP_CARDS:  # one request serves both cards
-            self.gates[name].cancel(f"{name} request")
         settings, compare = self.settled.current(), self.settled.compare
         job = portable(settings.preset, runups)
         self._job("runup", (self._runup_box, self._analysis_box), job, (settings, compare), self._show)
@@ -382,10 +378,8 @@ class FERotorPage(pn.viewable.Viewer):
             if self.stability is not None:
                 self.stability = (self.stability[0], settings)  # move the current-depth line
             return
-        gate = self.gates["stability"]
-        if gate.held:  # computed when its card is shown (0.1-0.3 s of a worker)
-            gate.draw("map request", self._request_stability)
-            return
+        if not shown_or_requested([self.gates["stability"]], "map request", self._request_stability):
+            return  # computed when its card is shown (0.1-0.3 s of a worker)
         self._stability_inputs = inputs
         job = portable(settings.preset, stability_job)
         self._job("stability", (self._stability_box,), job, (settings,), self._show_stability)

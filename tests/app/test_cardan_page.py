@@ -249,6 +249,24 @@ INDEX_STEP_GROWTH = 1.05
 MISALIGNMENT_2X_GROWTH = 100.0
 
 
+def test_the_synchrosqueezing_is_computed_when_a_card_that_shows_it_is_shown() -> None:
+    page = CardanPage()
+    cards = {card.title.split(" ")[0]: card for card in page.__panel__().select(pmui.Card)}
+    before, trajectory = page.squeezed, page.trajectory.object
+    page.form.viscosity = 5.0
+    page.settle()
+    assert page.squeezed is before and page.trajectory.object is trajectory  # both of its cards are closed
+    cards["Full"].collapsed = False  # the 3-D trajectory's card: computed, both cards' parts drawn or kept
+    assert page.squeezed is not before
+    np.testing.assert_array_equal(page.squeezed.magnitude, compute.squeeze(page.settled.settings).magnitude)
+    expected = plots.trajectory_figure(compute.simulate(page.settled.settings))["data"][0]["z"]
+    assert np.asarray(page.trajectory.object["data"][0]["z"]) == pytest.approx(np.asarray(expected))
+    squeezed = page.squeezed
+    cards["Time-frequency:"].collapsed = False  # the other card draws the same result: nothing is computed
+    assert page.squeezed is squeezed
+    np.testing.assert_array_equal(page.sources["ssq_ridge"].data["y"], plots.squeeze_data(squeezed)["ssq_ridge"]["y"])
+
+
 def test_deeper_crack_raises_the_if_index_in_the_page() -> None:
     page = CardanPage()
     page.form.param.update(misalignment=0.0, signal="y1")
