@@ -23,6 +23,12 @@ from panel.models.plotly import PlotlyPlot
 PLOTLY_JS = PlotlyPlot.__javascript__[0]
 #: Longest wait for an idle moment after the page's load event before the file is fetched anyway [ms].
 IDLE_TIMEOUT_MS = 2000
+#: How long the 3-D scenes keep their frame loops running after the pointer's last event over a 3-D view (or
+#: of a drag from one) [ms]; then they are parked until the next one (see :class:`PlotlyLoader`).
+SCENE_AWAKE_MS = 1500
+#: The same after a call to Plotly (a new figure or layout, a resize) or a window resize [ms]: the loops draw
+#: what changed at their next frame; a few frames' margin.
+SCENE_DRAW_MS = 500
 
 
 class PlotlyLoader(JSComponent):
@@ -37,6 +43,21 @@ class PlotlyLoader(JSComponent):
       :data:`IDLE_TIMEOUT_MS` later), or at once when a Plotly view is drawn before then. A failed fetch is
       logged to the console, as Panel logs a missing resource, and the 3-D views stay empty; the rest of the
       page is unaffected.
+
+    * parks the frame loops of the 3-D scenes while nothing can change them. Each Plotly 3-D scene (gl-plot3d)
+      asks for a new animation frame at every frame for as long as it exists, on the screen or not, to apply
+      camera moves and draw what changed. With the FE page's three scenes open that kept the browser busy
+      when nothing happened: 290 ms of CPU every 1.7 s (17 % of a core of this 2-core machine, shared with
+      the server), 27 ms with the loops stopped. The loader recognises a scene's loop among the
+      ``requestAnimationFrame`` callbacks (by its source: it checks the scene's ``_stopped`` and
+      ``contextLost`` flags and asks for the next frame; a Plotly that no longer matches is simply not
+      parked) and holds it back from :data:`SCENE_AWAKE_MS` after the pointer's last event over a 3-D view
+      (or of a drag started on one), or :data:`SCENE_DRAW_MS` after the last call to Plotly (a new figure, a
+      resize) or window resize, to the next such event. The next frame then runs the loop again, as
+      before. Plotly draws a new figure, and the end of a drag, without the loop (the browser test
+      ``tests/ui/test_ui_models.py::test_the_3d_scenes_rest_while_idle_and_still_redraw_and_rotate``); the
+      loop applies the camera's moves frame by frame during a drag, so it runs while the pointer is on a
+      scene. A slider step elsewhere on the page wakes the loops only through the new figures it sends.
 
     The cost moves, it does not vanish: the evaluation (1-2 s on this machine) now comes after the page is
     drawn, at an idle moment, or when the first 3-D card is opened if that is sooner. The benchmark opens every
@@ -75,5 +96,67 @@ export function render({{ model, el }}) {{
   const soon = () => window.requestIdleCallback ? requestIdleCallback(fetch, {{ timeout: {IDLE_TIMEOUT_MS} }})
                                                 : setTimeout(fetch, 0);
   if (document.readyState === "complete") soon(); else window.addEventListener("load", soon, {{ once: true }});
+  parkSceneLoops();
+}}
+
+function parkSceneLoops() {{
+  const loops = new WeakMap();  // callback -> whether it is a 3-D scene's frame loop
+  const isSceneLoop = (fn) => {{
+    let known = loops.get(fn);
+    if (known === undefined) {{
+      const source = Function.prototype.toString.call(fn);
+      known = source.length < 400 && source.includes("_stopped") && source.includes("contextLost")
+        && source.includes("requestAnimationFrame");
+      loops.set(fn, known);
+    }}
+    return known;
+  }};
+  const frame = window.requestAnimationFrame.bind(window);
+  const parked = new Set();
+  let awakeUntil = 0;
+  window.requestAnimationFrame = function (callback) {{
+    if (typeof callback === "function" && performance.now() > awakeUntil && isSceneLoop(callback)) {{
+      parked.add(callback);  // resumed by wake()
+      return 0;
+    }}
+    return frame(callback);
+  }};
+  const wake = (ms = {SCENE_AWAKE_MS}) => {{
+    awakeUntil = Math.max(awakeUntil, performance.now() + ms);
+    for (const callback of parked) frame(callback);
+    parked.clear();
+  }};
+  // the pointer over a 3-D view (hover, rotation, zoom), or dragging from one, wherever it has gone since
+  let dragging = false;
+  const onScene = (event) => event.composedPath().some((el) => el.classList && el.classList.contains("js-plotly-plot"));
+  const pointer = (event) => {{
+    if (event.type === "pointerdown") dragging = onScene(event);
+    if (dragging || onScene(event)) wake();
+  }};
+  for (const type of ["pointerdown", "pointermove", "wheel", "touchstart"]) {{
+    document.addEventListener(type, pointer, {{ capture: true, passive: true }});
+  }}
+  const release = () => {{ if (dragging) {{ dragging = false; wake(); }} }};
+  document.addEventListener("pointerup", release, {{ capture: true }});
+  window.addEventListener("resize", () => wake());
+  window.__rotorlabPlotly.then(() => {{  // a new figure, a restyle or a resize from Panel's view
+    const Plotly = window.Plotly;
+    for (const name of ["newPlot", "react", "relayout", "restyle", "update", "addFrames", "animate"]) {{
+      const call = Plotly[name];
+      if (typeof call !== "function") continue;
+      Plotly[name] = function (...args) {{
+        wake({SCENE_DRAW_MS});
+        const result = call.apply(this, args);
+        const after = () => wake({SCENE_DRAW_MS});
+        Promise.resolve(result).then(after, after);
+        return result;
+      }};
+    }}
+    const resize = Plotly.Plots && Plotly.Plots.resize;
+    if (typeof resize === "function") {{
+      Plotly.Plots.resize = function (...args) {{ wake({SCENE_DRAW_MS}); return resize.apply(this, args); }};
+    }}
+    window.__rotorlabScenes = {{ parked: () => parked.size, wake }};
+  }});
 }}
 """

@@ -114,3 +114,71 @@ def test_a_3d_view_opened_before_plotly_js_arrives_is_drawn_when_it_does(page: P
     # the mode shape and the deflected shaft
     page.wait_for_function(f"() => ({PLOTLY_AREAS})().length >= 2", timeout=RENDER_TIMEOUT_MS)
     _assert_clean(page, console, errors)
+
+
+#: Longer than app.plotly_loader's SCENE_AWAKE_MS and SCENE_DRAW_MS: the 3-D scenes' frame loops are parked [ms].
+PARKED_AFTER_MS = 2500
+#: The mode shape's figure (its title ends with the speed, "... at N rpm"): its box on the page and its title.
+MODE_FIGURE = """() => {
+  const found = [];
+  const walk = (root) => {
+    for (const el of root.querySelectorAll('*')) {
+      if (el.shadowRoot) walk(el.shadowRoot);
+      const title = el.classList.contains('js-plotly-plot') && el._fullLayout && el._fullLayout.title;
+      if (title && / rpm$/.test(title.text || '')) {
+        const r = el.getBoundingClientRect();
+        found.push({x: r.x, y: r.y, width: r.width, height: r.height, title: title.text});
+      }
+    }
+  };
+  walk(document);
+  return found[0] || null;
+}"""
+
+
+def test_the_3d_scenes_rest_while_idle_and_still_redraw_and_rotate(page: Page, served_app: str) -> None:
+    """app.plotly_loader parks the frame loops of the 3-D scenes while nothing can change them (each asked for a
+    frame at every frame, on the screen or not: 17 % of a core with the FE page's three). A parked scene is
+    still drawn anew when a slider sends it a new figure, and follows a drag of the mouse."""
+    console, errors = _watch(page)
+    page.set_viewport_size({"width": 1280, "height": 900})
+    page.goto(f"{served_app}?model=fe&fe_crack_depth=0.2")
+    page.wait_for_function(_has_source("fe_campbell_frequency"), timeout=RENDER_TIMEOUT_MS)
+    open_cards(page, "Run-up through the critical speed")
+    page.wait_for_function(f"() => ({PLOTLY_AREAS})().length >= 2", timeout=RENDER_TIMEOUT_MS)
+    page.wait_for_function(f"() => ({MODE_FIGURE})() !== null", timeout=RENDER_TIMEOUT_MS)
+    page.locator(".js-plotly-plot").first.scroll_into_view_if_needed()
+    page.wait_for_timeout(PARKED_AFTER_MS)
+
+    def shot() -> tuple[bytes, str]:
+        box = page.evaluate(MODE_FIGURE)
+        assert box is not None and box["width"] > 100 and box["height"] > 100, box
+        clip = {k: box[k] for k in ("x", "y", "width", "height")}
+        return page.screenshot(clip=clip), str(box["title"])
+
+    assert page.evaluate("() => window.__rotorlabScenes.parked()") >= 2  # the mode shape and the deflected shaft
+    before, title = shot()
+    slider = page.get_by_role("slider", name="mode number")
+    slider.focus()
+    slider.press("ArrowRight")  # the next mode: a new figure for the parked scene
+    page.wait_for_function(f"() => {{ const f = ({MODE_FIGURE})(); return f && f.title !== {title!r}; }}",
+                           timeout=RENDER_TIMEOUT_MS)  # fmt: skip
+    page.wait_for_timeout(1000)
+    page.mouse.move(5, 5)
+    drawn, _ = shot()
+    assert drawn != before, "the new mode shape was not drawn"
+    page.wait_for_timeout(PARKED_AFTER_MS)
+    assert page.evaluate("() => window.__rotorlabScenes.parked()") >= 2
+    box = page.evaluate(MODE_FIGURE)
+    x, y = box["x"] + 0.5 * box["width"], box["y"] + 0.6 * box["height"]
+    page.mouse.move(x, y)
+    page.mouse.down()
+    for step in range(1, 11):  # a drag across the scene rotates it
+        page.mouse.move(x + 12 * step, y + 4 * step)
+        page.wait_for_timeout(30)
+    page.mouse.up()
+    page.mouse.move(5, 5)  # away: no hover label over the scene in the picture
+    page.wait_for_timeout(800)
+    rotated, _ = shot()
+    assert rotated != drawn, "the scene did not follow the drag"
+    _assert_clean(page, console, errors)
