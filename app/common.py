@@ -87,8 +87,9 @@ class Gate(pn.viewable.Viewer, Deferrable):
     one result): pass the gate to :func:`sections` as the card's body and draw through :meth:`draw`. While the gate is
     held, a drawing is kept (the newest per key) and done once when the card is shown again: only what the
     browser would draw and nobody would see is deferred. A page may also leave out what only a held card
-    shows from its computation, and draw through the gate a request for it (the FE live views,
-    ``app.fe.live.PARTS``, the FE run-up and stability map); the exports compute what they need themselves.
+    shows from its computation, and draw through the gate a request for it (:func:`shown_or_requested`: the FE
+    run-up and stability map, the Cardan synchrosqueezing; the FE live views by parts, ``app.fe.live.PARTS``);
+    the exports compute what they need themselves.
     """
 
     def __init__(self, body: Any = None, **params: Any) -> None:
@@ -112,7 +113,7 @@ class Gate(pn.viewable.Viewer, Deferrable):
             self._pending[key] = fn
             self._due = True
             return
-        self._pending.pop(key, None)
+        self.cancel(key)
         fn()
 
     def cancel(self, key: str) -> None:
