@@ -315,9 +315,10 @@ def _initial_model() -> str:
     return key if key in MODELS else "delaval"
 
 
-def create_app() -> Page:
-    """Build one session's page: the model selector, the selected model's controls and views."""
-    switcher = ModelSwitcher(_initial_model())
+def create_app(model: str | None = None) -> Page:
+    """Build one session's page: the model selector, the controls and views of ``model`` (default: the one of
+    the session's URL query, else the de Laval rotor)."""
+    switcher = ModelSwitcher(model or _initial_model())
     if pn.state.location is not None:  # shareable links: ?model=fe
         pn.state.location.sync(switcher.selector, {"value": "model"})
     css = (ASSETS / "css" / "app.css").read_text(encoding="utf-8")
@@ -341,6 +342,25 @@ def create_app() -> Page:
         page.busy = False
     _unwatch_refs(page)
     return page
+
+
+def warm_up() -> None:
+    """Build each model's page once in this process, outside a session, with its Bokeh models, and drop it.
+
+    The server calls it at start-up (``app.server.install_session_hooks``), before it serves: a process's first
+    session of a page otherwise pays for what only a first build does (the first models of each Bokeh and
+    Panel class, Bokeh's checks of each callback's signature, the page's first results, which ``pn.cache``
+    then holds for every session). The de Laval page of a server just started was fully rendered 3.9 s after
+    the request against 5.1 and 5.9 s without (``benchmarks/bench_app_latency.py``'s first page, two runs each,
+    2026-12-18), its HTML answered after 1.0-1.2 s against 2.7 s; the warm-up takes ~5 s of the start.
+    """
+    from bokeh.document import Document
+
+    for model in MODELS:
+        page = create_app(model)
+        root = page.get_root(Document())
+        page._cleanup(root)  # what Panel does when a session's document is destroyed
+        pn.state._views.pop(root.ref["id"], None)
 
 
 def _unwatch_refs(obj: param.Parameterized) -> None:

@@ -481,6 +481,18 @@ def warm_server_process() -> None:
         importlib.import_module(name)
 
 
+def warm_pages() -> None:
+    """Build every page once in this process before it serves (:func:`app.main.warm_up`); timed in the log."""
+    import time
+
+    import app.main
+
+    start = time.perf_counter()
+    app.main.warm_up()
+    print(f"rotorlab server: every page built once in {time.perf_counter() - start:.1f} s, before serving",
+          file=sys.stderr, flush=True)  # fmt: skip
+
+
 def install_session_hooks() -> None:
     """What the --setup run does in each server process."""
     import panel as pn
@@ -493,6 +505,7 @@ def install_session_hooks() -> None:
     # Each server process starts its own workers: with --num-procs, Panel runs this setup in every process
     # after the fork (a pool made before it would be shared by the forks, and broken).
     limits.warm_process_pool(WORKER_MODULES, LIVE_MODULES)
+    warm_pages()
     pn.state.on_session_created(_refuse_if_full)
     pn.state.on_session_created(_collect_if_frozen_garbage_may_have_grown)
     pn.state.on_session_destroyed(_release_session)

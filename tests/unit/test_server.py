@@ -286,6 +286,15 @@ def test_the_server_process_starts_with_serial_kernels(served: Any) -> None:
 
 
 @pytest.mark.slow
+def test_the_server_builds_every_page_once_before_it_serves(served: Any) -> None:
+    # app.main.warm_up, from the --setup run: its line comes before Bokeh's "running at", i.e. before serving
+    _, running = served
+    log = running.log_path.read_text(errors="replace")
+    built, serving = log.find("every page built once"), log.find("Bokeh app running at")
+    assert 0 <= built < serving, log[-2000:]
+
+
+@pytest.mark.slow
 def test_visitors_beyond_max_sessions_get_a_notice(served: Any) -> None:
     bench, running = served
 
