@@ -403,7 +403,7 @@ class FERotorPage(pn.viewable.Viewer):
         cards have been hidden since the settings changed)."""
         settings, compare = self.settled.current(), self.settled.compare
         views = self.runup
-        if views is None or views.settings != settings or (views.healthy is not None) != (compare and settings.cracked):
+        if views is None or not views.made_for(settings, compare):
             views = runups(settings, compare)
         return state.runup_tables(views)
 

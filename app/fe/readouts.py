@@ -32,6 +32,15 @@ class RunUpViews:
     settings: FESettings
     critical: float | None
 
+    def made_for(self, settings: FESettings, compare: bool) -> bool:
+        """Whether these are the views :func:`runups` makes of ``settings`` and ``compare``."""
+        return self.settings == settings and (self.healthy is not None) == _with_healthy(settings, compare)
+
+
+def _with_healthy(settings: FESettings, compare: bool) -> bool:
+    """Whether :func:`runups` adds the healthy rotor's run-up: compared, and there is a crack to compare."""
+    return compare and settings.cracked
+
 
 def _finite(run: RunUp) -> RunUp:
     tr = run.result
@@ -52,7 +61,7 @@ def runups(settings: FESettings, compare: bool) -> RunUpViews:
 
     Raises ValueError when a result holds NaN or inf (the page then shows the message and keeps its views).
     """
-    healthy = _finite(compute.runup(settings, healthy=True)) if compare and settings.cracked else None
+    healthy = _finite(compute.runup(settings, healthy=True)) if _with_healthy(settings, compare) else None
     run = _finite(compute.runup(settings))
     criticals = plots.forward_criticals(compute.campbell(settings))
     return RunUpViews(

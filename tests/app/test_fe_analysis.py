@@ -127,3 +127,13 @@ def test_the_healthy_analysis_is_that_of_the_healthy_run_up_and_is_kept_across_c
     assert deeper.healthy_analysis is again.healthy_analysis  # cached: a crack-depth step does not change it
     moved = runups(FESettings(crack_depth=0.3, crack_model="mayes", output_position=0.25), True)
     assert moved.healthy_analysis is not None and moved.healthy_analysis.node != healthy.node  # read elsewhere
+
+
+def test_run_up_views_say_which_settings_and_comparison_they_were_made_for() -> None:
+    # the run-up export uses the page's kept views only if runups would make the same (else it computes them)
+    cracked, healthy = FESettings(crack_depth=0.3, crack_model="mayes"), FESettings()
+    compared = runups(cracked, True)
+    assert compared.made_for(cracked, True) and not compared.made_for(cracked, False)
+    assert not compared.made_for(FESettings(crack_depth=0.4, crack_model="mayes"), True)
+    alone = runups(healthy, True)  # an uncracked rotor has no healthy rotor to compare with: either way
+    assert alone.healthy is None and alone.made_for(healthy, True) and alone.made_for(healthy, False)
