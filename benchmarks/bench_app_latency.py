@@ -105,6 +105,12 @@ MAP_PREFIXES = ("stability_", "fe_stab_")
 #: changed for QUIET (at least; see --quiet), the first page when nothing has changed for FIRST_QUIET.
 PAGE_TIMEOUT, UPDATE_TIMEOUT = 120.0, 60.0
 QUIET, FIRST_QUIET = 0.8, 2.0
+#: How long after its key a press waits for a view group that the warm-up press changed and this one has not
+#: yet [s]: a late update (e.g. a run-up queued behind the stability map's job on the two cores) is measured,
+#: where the quiet window alone ended the press before it and dropped it from the medians.
+LATE_WAIT = 5.0
+#: Presses whose expected groups came after the quiet window ("late") or not within LATE_WAIT ("missing").
+LATE: dict[str, Any] = {}
 SERVER_START_TIMEOUT = 60.0
 
 PROBE = r"""
@@ -356,8 +362,12 @@ def _direction(slider: Any, preferred: str, steps: int) -> str:
     return "ArrowRight" if room_up >= room_down else "ArrowLeft"
 
 
-def press(page: Any, slider: Any, key: str, quiet: float) -> dict[str, float]:
-    """Seconds from the key press to the last painted change, per view group (absent: nothing changed)."""
+def press(page: Any, slider: Any, key: str, quiet: float, expected: frozenset[str] = frozenset()) -> dict[str, float]:
+    """Seconds from the key press to the last painted change, per view group (absent: nothing changed).
+
+    The update is waited for until it is quiet and, for at most LATE_WAIT after the key, until every group of
+    ``expected`` (those the warm-up press changed) has changed: a group later than the quiet window is then
+    measured, not dropped (and :data:`LATE` counts it)."""
     slider.press(key)
     deadline = time.monotonic() + UPDATE_TIMEOUT
     while time.monotonic() < deadline:
@@ -367,6 +377,15 @@ def press(page: Any, slider: Any, key: str, quiet: float) -> dict[str, float]:
             continue
         since = s["now"] - max(s["last"] if s["n"] else 0.0, s["key"])
         if since > quiet * 1e3 and not s["busy"]:
+            missing = expected - {s["groups"][model_id] for model_id in s["changes"]}
+            if missing and s["now"] - s["key"] < LATE_WAIT * 1e3:
+                LATE["waited"] = True
+                continue
+            if LATE.pop("waited", False) and not missing:
+                LATE["late"] = LATE.get("late", 0) + 1
+            if missing:
+                LATE["missing"] = LATE.get("missing", 0) + 1
+                print(f"  a press changed no {', '.join(sorted(missing))} within {LATE_WAIT:g} s", file=sys.stderr)
             out: dict[str, float] = {}
             for model_id, stamp in s["changes"].items():
                 group = s["groups"][model_id]
@@ -419,8 +438,9 @@ def measure_model(
             key = _direction(slider, "ArrowRight", reps + 1)
             warm = press(page, slider, key, max(quiet, 2.0))  # warm-up: calibrates the quiet window
             window = max(quiet, 1.5 * max(warm.values(), default=0.0))
+            expected = frozenset(group for group in warm if "data in page" not in group)
             for _ in range(reps):
-                for group, seconds in press(page, slider, key, window).items():
+                for group, seconds in press(page, slider, key, window, expected).items():
                     if "data in page" not in group:
                         samples.add(model, f"{group}: {label}", seconds)
                         if card is not None:  # which card on the screen costs what
@@ -502,6 +522,8 @@ def main() -> None:
     finally:
         serving.__exit__()
     report(samples)
+    print(f"presses with a view group later than the quiet window: {LATE.get('late', 0)}; "
+          f"with one that did not change within {LATE_WAIT:g} s: {LATE.get('missing', 0)}")  # fmt: skip
 
 
 if __name__ == "__main__":
