@@ -1,9 +1,9 @@
 """Where the de Laval analyses look for bands and line crossings: checked against closed forms and brute force.
 
-The band search uses a coarse grid plus a window across the gap between the principal critical speeds (whose local
-maxima of the growth it refines, so a band narrower than the window's spacing is still found), and the
-line crossings a coarse grid plus windows around the roots of the crossing cubic (rotorlab.analyses.delaval,
-_band_grid and _crossing_grid). These tests check them against independent references: the exact undamped band
+The band search uses the analysis's own speeds plus a window across the gap between the principal critical
+speeds (whose local maxima of the growth it refines, so a band narrower than the window's spacing is still found),
+and the line crossings a coarse grid plus windows around the roots of the crossing cubic (rotorlab.analyses.delaval,
+_band_windows and _crossing_grid). These tests check them against independent references: the exact undamped band
 edges (the principal critical speeds, Tondl), and a brute-force scan of the eigenvalue signs on a grid ten to a
 hundred times denser than the search's.
 """
@@ -109,3 +109,15 @@ def test_forward_critical_speeds_are_the_principal_critical_speeds(depth: float)
     expected = np.unique(np.round(principal_critical_speeds(rotor), 9))  # the isotropic rotor's double root: one
     found = line_crossings(rotor, 1.0, 0.0, 400.0)
     np.testing.assert_allclose(found, expected, rtol=1e-9)
+
+
+@pytest.mark.parametrize(("depth", "damping"), [(0.0, 0.0), (0.3, 0.01), (0.5, 0.05)])
+def test_the_state_matrices_are_the_first_order_form_of_the_rotating_equations(depth: float, damping: float) -> None:
+    # the searches evaluate A(omega) as a polynomial in the speed; the model assembles M, D, S at each speed
+    rotor = DeLavalRotor(crack_depth=depth, damping_ratio=damping)
+    speeds = np.array([0.0, 37.5, 150.0, 400.0, 4500.0])
+    for speed, a in zip(speeds, _state_matrices(rotor, speeds), strict=True):
+        m, d, s = rotor.rotating_frame_matrices(float(speed))
+        expected = np.block([[np.zeros((3, 3)), np.eye(3)], [-np.linalg.solve(m, s), -np.linalg.solve(m, d)]])
+        # rounding of the two ways of summing ~1e-16 of the largest entry (k/m ~ 2e7 1/s^2)
+        np.testing.assert_allclose(a, expected, rtol=0.0, atol=1e-13 * np.abs(expected).max())

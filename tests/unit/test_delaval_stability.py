@@ -27,3 +27,18 @@ def test_undamped_deep_crack_has_a_band_between_the_critical_speeds() -> None:
     _, bands = run_delaval_stability(rotor, np.linspace(100.0, 200.0, 50))
     ((lo, hi),) = bands
     assert 140.0 < lo < hi < 160.0  # between the two bending critical speeds (148.9-152.5 rad/s, test_papadopoulos)
+
+
+@pytest.mark.parametrize("damping", [0.0, 0.002, 0.01, 0.03])
+def test_a_map_row_finds_the_bands_a_dense_analysis_finds(damping: float) -> None:
+    # The band search looks at the caller's speeds and at the windows where this model's bands open: the map's
+    # 120 speeds find the same bands, to the bisection's tolerance, as a 2000-speed eigen-analysis, at every
+    # depth of the map (app.compute.MAP_DEPTHS; the narrow bands of shallow cracks are in the windows).
+    coarse, dense = np.linspace(0.0, 330.0, 120), np.linspace(0.0, 330.0, 2000)
+    for depth in np.linspace(0.0, 0.5, 21):
+        rotor = DeLavalRotor(crack_depth=float(depth), damping_ratio=damping)
+        _, bands = run_delaval_stability(rotor, coarse)
+        reference = run_delaval_eigen(rotor, dense).bands
+        assert len(bands) == len(reference), (depth, bands, reference)
+        # brentq to rtol 1e-10 from other brackets: the edges agree to a few of that
+        np.testing.assert_allclose(np.ravel(bands), np.ravel(reference), rtol=1e-9)

@@ -20,7 +20,7 @@ import dataclasses
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 import numpy.typing as npt
@@ -41,11 +41,11 @@ UNSTABLE_RELATIVE_GROWTH = 1e-7
 #: Half-width of the local search windows around the predicted axial-bending resonances [-, relative], and
 #: their points [-].
 AXIAL_SEARCH_HALF_WIDTH, AXIAL_SEARCH_POINTS = 0.05, 129
-#: Points of the coarse uniform grid of the band search, and across the gap between the two principal critical
-#: speeds (plus the same again over that gap widened by BAND_MARGIN on each side) [-]. In these windows a band
-#: narrower than their spacing is still found: every local maximum of the growth rate on a window's grid that is
-#: not unstable is refined by a bounded scalar maximization (see _band_grid, _peaks).
-BAND_COARSE_POINTS, BAND_GAP_POINTS, BAND_MARGIN = 401, 65, 0.05
+#: Points across the gap between the two principal critical speeds (plus the same again over that gap widened
+#: by BAND_MARGIN on each side) [-]. The band search looks at these windows and at the analysis's own speeds
+#: (:func:`_bands`); in a window a band narrower than its spacing is still found: every local maximum of the
+#: growth rate on a window's grid that is not unstable is refined by a bounded scalar maximization (_peaks).
+BAND_GAP_POINTS, BAND_MARGIN = 65, 0.05
 #: Absolute tolerance of that maximization, relative to the speed [-]: the growth is flat (quadratic) at its
 #: maximum, so the maximum's value is found to ~(1e-9)^2 relative of its curvature scale.
 PEAK_XTOL = 1e-9
@@ -94,25 +94,55 @@ def _dynamic_stack(rotor: DeLavalRotor, speeds: FloatArray) -> tuple[FloatArray,
     return velocity, displacement
 
 
+def _state_polynomial(rotor: DeLavalRotor) -> FloatArray:
+    """``A_0, A_1, A_2`` of the state matrix of paper eq. (4.4), ``A(omega) = A_0 + omega A_1 + omega^2 A_2``.
+
+    With ``M = m I``: ``A = [[0, I], [-S/m, -D/m]]``, whose ``D`` (Coriolis ``2 m omega``, damping ``c``) and
+    ``S`` (stiffness, centrifugal ``-m omega^2``, circulatory ``c_i omega``) of ``rotating_frame_matrices`` are
+    polynomials in the speed. Shape (3, 6, 6) [1/s^2, 1/s, -] (the first-order rows: [1/s], [-], [s]).
+    """
+    m, c = rotor.mass, rotor.damping_coefficients()
+    a = np.zeros((3, 6, 6))
+    a[0, :3, 3:] = np.eye(3)
+    a[0, 3:, :3] = -rotor.stiffness_matrix() / m
+    a[0, 3:, 3:] = -np.diag(c) / m
+    a[1, 3, 1], a[1, 4, 0] = c[0] / m, -c[1] / m  # circulatory damping, from S
+    a[1, 3, 4], a[1, 4, 3] = 2.0, -2.0  # Coriolis, from D
+    a[2, 3, 0] = a[2, 4, 1] = 1.0  # centrifugal softening of the two bending directions
+    return a
+
+
 def _state_matrices(rotor: DeLavalRotor, speeds: FloatArray) -> FloatArray:
     """First-order state matrices of paper eq. (4.4), shape (n, 6, 6) [1/s, 1/s^2]."""
-    velocity, displacement = _dynamic_stack(rotor, speeds)
-    a = np.zeros((speeds.size, 6, 6))
-    a[:, :3, 3:] = np.eye(3)
-    a[:, 3:, :3] = -displacement / rotor.mass  # M = m I
-    a[:, 3:, 3:] = -velocity / rotor.mass
-    return a
+    a = _state_polynomial(rotor)
+    w = np.asarray(speeds, dtype=float)[:, None, None]
+    out: FloatArray = a[0] + w * (a[1] + w * a[2])
+    return out
+
+
+def _growth_of(lam: npt.NDArray[np.inexact[Any]]) -> FloatArray:
+    """Largest growth rate minus the instability threshold of eigenvalues ``lam`` (..., 6) (> 0: unstable) [1/s]."""
+    out: FloatArray = lam.real.max(axis=-1) - UNSTABLE_RELATIVE_GROWTH * np.abs(lam).max(axis=-1)
+    return out
 
 
 def _growth(rotor: DeLavalRotor, speeds: FloatArray) -> FloatArray:
     """Largest growth rate minus the instability threshold, per speed (> 0: unstable) [1/s]."""
-    lam = np.linalg.eigvals(_state_matrices(rotor, speeds))
-    out: FloatArray = lam.real.max(axis=1) - UNSTABLE_RELATIVE_GROWTH * np.abs(lam).max(axis=1)
-    return out
+    return _growth_of(np.linalg.eigvals(_state_matrices(rotor, speeds)))
 
 
 def _growth1(rotor: DeLavalRotor, speed: float) -> float:
     return float(_growth(rotor, np.array([speed]))[0])
+
+
+def _growth_at(rotor: DeLavalRotor) -> Callable[[float], float]:
+    """:func:`_growth1` of ``rotor`` for the searches that call it at many single speeds (its matrices once)."""
+    a0, a1, a2 = _state_polynomial(rotor)
+
+    def growth(speed: float) -> float:
+        return float(_growth_of(np.linalg.eigvals(a0 + speed * (a1 + speed * a2))))
+
+    return growth
 
 
 # ----------------------------------------------------------------------------------------------- free vibration
@@ -168,20 +198,14 @@ def _runs(flags: npt.NDArray[np.bool_]) -> list[tuple[int, int]]:
     return [(int(i), int(j) - 1) for i, j in zip(change[::2], change[1::2], strict=True)]
 
 
-def _band_grid(rotor: DeLavalRotor, lo: float, hi: float) -> tuple[FloatArray, list[FloatArray]]:
-    """Where to look for unstable bands: a coarse uniform grid, and windows where the bands of this model open.
+def _band_windows(rotor: DeLavalRotor, lo: float, hi: float) -> list[FloatArray]:
+    """The speeds of the windows where the bands of this model open, within ``[lo, hi]`` [rad/s].
 
     The instability of the second kind lies between the two principal critical speeds (its exact undamped
     edges; external damping narrows it from inside), so one window spans that gap (and one the gap widened by
     BAND_MARGIN), at any crack depth however narrow the gap; the combination resonances with the axial mode
-    (``axial -+ bending`` and half the axial frequency) get windows of their own.
-
-    Returns
-    -------
-    grid : ndarray
-        Every speed of the search, ascending and unique [rad/s]: about 530 over the default range.
-    windows : list of ndarray
-        The speeds of each window (within ``[lo, hi]``), whose local maxima :func:`_peaks` refines [rad/s].
+    (``axial -+ bending`` and half the axial frequency) get windows of their own. :func:`_peaks` refines the
+    local maxima of each window.
     """
     w1, w2 = principal_critical_speeds(rotor)
     spans = [(w1, w2, BAND_GAP_POINTS), (w1 * (1 - BAND_MARGIN), w2 * (1 + BAND_MARGIN), BAND_GAP_POINTS)]
@@ -194,7 +218,7 @@ def _band_grid(rotor: DeLavalRotor, lo: float, hi: float) -> tuple[FloatArray, l
         a, b = max(lo, a), min(hi, b)
         if b > a:
             windows.append(np.linspace(a, b, n))
-    return np.unique(np.concatenate([np.linspace(lo, hi, BAND_COARSE_POINTS), *windows])), windows
+    return windows
 
 
 def _peaks(
@@ -215,6 +239,7 @@ def _peaks(
     """
     found = []
     noise = GROWTH_ROUND_OFF * (longitudinal_frequency(rotor) + float(grid[-1]))  # ~ the largest |eigenvalue|
+    growth_at = _growth_at(rotor)
     for window in windows:
         inside = np.flatnonzero((grid >= window[0]) & (grid <= window[-1]))
         g = growth[inside]
@@ -224,26 +249,36 @@ def _peaks(
         for k in maxima[np.argsort(g[maxima])[::-1][:PEAKS_PER_WINDOW]]:
             a, b = float(grid[inside[k - 1]]), float(grid[inside[k + 1]])
             best = minimize_scalar(
-                lambda w: -_growth1(rotor, w), bounds=(a, b), method="bounded", options={"xatol": PEAK_XTOL * b}
+                lambda w: -growth_at(w), bounds=(a, b), method="bounded", options={"xatol": PEAK_XTOL * b}
             )
             if -best.fun > 0.0:
                 found.append((float(best.x), float(-best.fun)))
     return found
 
 
-def _bands(rotor: DeLavalRotor, lo: float, hi: float) -> tuple[tuple[float, float], ...]:
-    grid, windows = _band_grid(rotor, lo, hi)
-    growth = _growth(rotor, grid)
+def _bands(rotor: DeLavalRotor, speeds: FloatArray, growth: FloatArray) -> tuple[tuple[float, float], ...]:
+    """The unstable speed ranges within ``[speeds[0], speeds[-1]]``, edges by bisection [rad/s].
+
+    The search looks at the analysis's own ``speeds`` (whose :func:`_growth` the caller has, ``growth``: a band
+    as wide as their spacing shows on them) and at the windows of :func:`_band_windows`, where a band of this
+    model opens however narrow it is (refined by :func:`_peaks`).
+    """
+    lo, hi = float(speeds[0]), float(speeds[-1])
+    windows = _band_windows(rotor, lo, hi)
+    extra = np.setdiff1d(np.concatenate([speeds[:0], *windows]), speeds)  # window speeds not already solved
+    grid, growth = np.concatenate([speeds, extra]), np.concatenate([growth, _growth(rotor, extra)])
+    order = np.argsort(grid, kind="stable")
+    grid, growth = grid[order], growth[order]
     peaks = _peaks(rotor, windows, grid, growth)
     if peaks:
-        speeds, values = zip(*peaks, strict=True)
-        grid, growth = np.concatenate([grid, speeds]), np.concatenate([growth, values])
+        at, values = zip(*peaks, strict=True)
+        grid, growth = np.concatenate([grid, at]), np.concatenate([growth, values])
         order = np.argsort(grid, kind="stable")
         grid, growth = grid[order], growth[order]
-    bands = []
+    bands, growth_at = [], _growth_at(rotor)
     for i, j in _runs(growth > 0.0):
-        left = lo if i == 0 else _bisect(lambda w: _growth1(rotor, w), grid[i - 1], grid[i])
-        right = hi if j == grid.size - 1 else _bisect(lambda w: _growth1(rotor, w), grid[j], grid[j + 1])
+        left = lo if i == 0 else _bisect(growth_at, grid[i - 1], grid[i])
+        right = hi if j == grid.size - 1 else _bisect(growth_at, grid[j], grid[j + 1])
         bands.append((left, right))
     return tuple(bands)
 
@@ -407,7 +442,7 @@ def run_delaval_eigen(rotor: DeLavalRotor, speeds: npt.ArrayLike) -> DeLavalEige
         unstable=unstable,
         physical_branch=own >= mirror,
         axial_mode=np.abs(vec[:, 2]) ** 2 > own**2 + mirror**2,
-        bands=_bands(rotor, lo, hi),
+        bands=_bands(rotor, w, _growth_of(lam)),
         critical_speeds=line_crossings(rotor, 1.0, lo, hi),
         backward_critical_speeds=line_crossings(rotor, -1.0, lo, hi),
         longitudinal_frequency=longitudinal_frequency(rotor),
@@ -436,8 +471,9 @@ def run_delaval_stability(
         speeds, the branch classification and the longitudinal eigenvalue are not computed.
     """
     w = _check_speeds(rotor, speeds)
-    growth: FloatArray = np.linalg.eigvals(_state_matrices(rotor, w)).real.max(axis=1)
-    return growth, _bands(rotor, float(w[0]), float(w[-1]))
+    lam = np.linalg.eigvals(_state_matrices(rotor, w))
+    growth: FloatArray = lam.real.max(axis=1)
+    return growth, _bands(rotor, w, _growth_of(lam))
 
 
 # ----------------------------------------------------------------------------------------------- forced response
