@@ -17,6 +17,7 @@ from scipy.optimize import brentq
 from rotorlab.analyses.delaval import (
     BAND_GAP_POINTS,
     UNSTABLE_RELATIVE_GROWTH,
+    _dynamic_stack,
     _growth,
     _line_matrices,
     _state_matrices,
@@ -113,11 +114,14 @@ def test_forward_critical_speeds_are_the_principal_critical_speeds(depth: float)
 
 @pytest.mark.parametrize(("depth", "damping"), [(0.0, 0.0), (0.3, 0.01), (0.5, 0.05)])
 def test_the_state_matrices_are_the_first_order_form_of_the_rotating_equations(depth: float, damping: float) -> None:
-    # the searches evaluate A(omega) as a polynomial in the speed; the model assembles M, D, S at each speed
+    # the analyses evaluate D, S and A(omega) as polynomials in the speed; the model assembles M, D, S at each
     rotor = DeLavalRotor(crack_depth=depth, damping_ratio=damping)
     speeds = np.array([0.0, 37.5, 150.0, 400.0, 4500.0])
-    for speed, a in zip(speeds, _state_matrices(rotor, speeds), strict=True):
+    velocity, displacement = _dynamic_stack(rotor, speeds)  # the forced response's and line crossings' form
+    for speed, a, d_k, s_k in zip(speeds, _state_matrices(rotor, speeds), velocity, displacement, strict=True):
         m, d, s = rotor.rotating_frame_matrices(float(speed))
+        np.testing.assert_allclose(d_k, d, rtol=0.0, atol=1e-13 * np.abs(d).max())
+        np.testing.assert_allclose(s_k, s, rtol=0.0, atol=1e-13 * np.abs(s).max())
         expected = np.block([[np.zeros((3, 3)), np.eye(3)], [-np.linalg.solve(m, s), -np.linalg.solve(m, d)]])
         # rounding of the two ways of summing ~1e-16 of the largest entry (k/m ~ 2e7 1/s^2)
         np.testing.assert_allclose(a, expected, rtol=0.0, atol=1e-13 * np.abs(expected).max())

@@ -77,38 +77,42 @@ def _check_speeds(rotor: DeLavalRotor, speeds: npt.ArrayLike) -> FloatArray:
     return arr
 
 
+def _speed_polynomials(rotor: DeLavalRotor) -> tuple[FloatArray, FloatArray]:
+    """Coefficients of the velocity and displacement matrices of ``rotating_frame_matrices`` in the speed.
+
+    ``D(omega) = D_0 + omega D_1`` (damping; Coriolis ``2 m omega``) and ``S(omega) = S_0 + omega S_1 +
+    omega^2 S_2`` (stiffness; circulatory ``c_i omega``; centrifugal ``-m omega^2`` of the two bending
+    directions): shapes (2, 3, 3) [N s/m, kg] and (3, 3, 3) [N/m, N s/m, kg].
+    """
+    m, c = rotor.mass, rotor.damping_coefficients()
+    d = np.zeros((2, 3, 3))
+    d[0] = np.diag(c)
+    d[1, 0, 1], d[1, 1, 0] = -2.0 * m, 2.0 * m
+    s = np.zeros((3, 3, 3))
+    s[0] = rotor.stiffness_matrix()
+    s[1, 0, 1], s[1, 1, 0] = -c[0], c[1]
+    s[2, 0, 0] = s[2, 1, 1] = -m
+    return d, s
+
+
 def _dynamic_stack(rotor: DeLavalRotor, speeds: FloatArray) -> tuple[FloatArray, FloatArray]:
     """Velocity and displacement matrices ``D, S`` of ``rotating_frame_matrices`` for many speeds, (n, 3, 3)."""
-    m = rotor.mass
-    c = rotor.damping_coefficients()
-    n = speeds.size
-    velocity = np.zeros((n, 3, 3))
-    velocity[:, [0, 1, 2], [0, 1, 2]] = c
-    velocity[:, 0, 1] = -2.0 * m * speeds
-    velocity[:, 1, 0] = 2.0 * m * speeds
-    displacement = np.repeat(rotor.stiffness_matrix()[None], n, axis=0)
-    displacement[:, 0, 0] -= m * speeds**2
-    displacement[:, 1, 1] -= m * speeds**2
-    displacement[:, 0, 1] -= c[0] * speeds
-    displacement[:, 1, 0] += c[1] * speeds
-    return velocity, displacement
+    d, s = _speed_polynomials(rotor)
+    w = np.asarray(speeds, dtype=float)[:, None, None]
+    return d[0] + w * d[1], s[0] + w * (s[1] + w * s[2])
 
 
 def _state_polynomial(rotor: DeLavalRotor) -> FloatArray:
     """``A_0, A_1, A_2`` of the state matrix of paper eq. (4.4), ``A(omega) = A_0 + omega A_1 + omega^2 A_2``.
 
-    With ``M = m I``: ``A = [[0, I], [-S/m, -D/m]]``, whose ``D`` (Coriolis ``2 m omega``, damping ``c``) and
-    ``S`` (stiffness, centrifugal ``-m omega^2``, circulatory ``c_i omega``) of ``rotating_frame_matrices`` are
-    polynomials in the speed. Shape (3, 6, 6) [1/s^2, 1/s, -] (the first-order rows: [1/s], [-], [s]).
+    With ``M = m I``, ``A = [[0, I], [-S/m, -D/m]]`` of the polynomials of :func:`_speed_polynomials`. Shape
+    (3, 6, 6) (the coefficients of ``omega^0, omega^1, omega^2``).
     """
-    m, c = rotor.mass, rotor.damping_coefficients()
+    d, s = _speed_polynomials(rotor)
     a = np.zeros((3, 6, 6))
     a[0, :3, 3:] = np.eye(3)
-    a[0, 3:, :3] = -rotor.stiffness_matrix() / m
-    a[0, 3:, 3:] = -np.diag(c) / m
-    a[1, 3, 1], a[1, 4, 0] = c[0] / m, -c[1] / m  # circulatory damping, from S
-    a[1, 3, 4], a[1, 4, 3] = 2.0, -2.0  # Coriolis, from D
-    a[2, 3, 0] = a[2, 4, 1] = 1.0  # centrifugal softening of the two bending directions
+    a[:, 3:, :3] = -s / rotor.mass
+    a[:2, 3:, 3:] = -d / rotor.mass
     return a
 
 
@@ -131,12 +135,9 @@ def _growth(rotor: DeLavalRotor, speeds: FloatArray) -> FloatArray:
     return _growth_of(np.linalg.eigvals(_state_matrices(rotor, speeds)))
 
 
-def _growth1(rotor: DeLavalRotor, speed: float) -> float:
-    return float(_growth(rotor, np.array([speed]))[0])
-
-
 def _growth_at(rotor: DeLavalRotor) -> Callable[[float], float]:
-    """:func:`_growth1` of ``rotor`` for the searches that call it at many single speeds (its matrices once)."""
+    """The growth of ``rotor`` at one speed, as :func:`_growth` gives it (its matrices made once, for the
+    searches that evaluate it at many single speeds)."""
     a0, a1, a2 = _state_polynomial(rotor)
 
     def growth(speed: float) -> float:
@@ -736,6 +737,6 @@ def run_delaval_time(
         y=xi * sin + eta * cos,
         z=u.copy(),
         speed=float(speed),
-        unstable=_growth1(rotor, float(speed)) > 0.0,
+        unstable=_growth_at(rotor)(float(speed)) > 0.0,
         method=method,
     )
