@@ -109,8 +109,8 @@ QUIET, FIRST_QUIET = 0.8, 2.0
 #: yet [s]: a late update (e.g. a run-up queued behind the stability map's job on the two cores) is measured,
 #: where the quiet window alone ended the press before it and dropped it from the medians.
 LATE_WAIT = 5.0
-#: Presses whose expected groups came after the quiet window ("late") or not within LATE_WAIT ("missing").
-LATE: dict[str, Any] = {}
+#: How many presses had an expected group after the quiet window ("late") or not within LATE_WAIT ("missing").
+LATE: dict[str, int] = {}
 SERVER_START_TIMEOUT = 60.0
 
 PROBE = r"""
@@ -370,6 +370,7 @@ def press(page: Any, slider: Any, key: str, quiet: float, expected: frozenset[st
     measured, not dropped (and :data:`LATE` counts it)."""
     slider.press(key)
     deadline = time.monotonic() + UPDATE_TIMEOUT
+    waited = False  # for an expected group after the quiet window
     while time.monotonic() < deadline:
         page.wait_for_timeout(50)
         s = _state(page)
@@ -379,13 +380,13 @@ def press(page: Any, slider: Any, key: str, quiet: float, expected: frozenset[st
         if since > quiet * 1e3 and not s["busy"]:
             missing = expected - {s["groups"][model_id] for model_id in s["changes"]}
             if missing and s["now"] - s["key"] < LATE_WAIT * 1e3:
-                LATE["waited"] = True
+                waited = True
                 continue
-            if LATE.pop("waited", False) and not missing:
-                LATE["late"] = LATE.get("late", 0) + 1
             if missing:
                 LATE["missing"] = LATE.get("missing", 0) + 1
                 print(f"  a press changed no {', '.join(sorted(missing))} within {LATE_WAIT:g} s", file=sys.stderr)
+            elif waited:
+                LATE["late"] = LATE.get("late", 0) + 1
             out: dict[str, float] = {}
             for model_id, stamp in s["changes"].items():
                 group = s["groups"][model_id]
