@@ -4,7 +4,7 @@ matrix at a time, and against closed forms."""
 import numpy as np
 import pytest
 import scipy.linalg
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
@@ -52,9 +52,35 @@ def test_a_stack_with_a_non_finite_entry_is_left_to_scipy_and_a_bad_shape_is_ref
         expm_stack(np.zeros((2, 3, 4)))
 
 
+def _series_expm(a: np.ndarray) -> np.ndarray:
+    """exp(a) by its Taylor series in extended precision (x87 long double, ~1e-19), scaled to a 1-norm of at most
+    1/4 and squared back: 30 terms leave a remainder below 1e-60, so the reference is limited by the squarings'
+    rounding (at most ~7 here: < 1e-16 relative), independently of scipy's algorithm."""
+    x = a.astype(np.longdouble)
+    norm = float(np.abs(x).sum(axis=0).max())
+    squarings = max(0, int(np.ceil(np.log2(norm / 0.25)))) if norm > 0.0 else 0
+    x = x / np.longdouble(2.0) ** squarings
+    term = np.eye(a.shape[0], dtype=np.longdouble)
+    total = term.copy()
+    for k in range(1, 30):
+        term = term @ x / k
+        total = total + term
+    for _ in range(squarings):
+        total = total @ total
+    return total.astype(np.float64)
+
+
+#: A stack on which scipy.linalg.expm (1.17) is wrong and expm_stack right: exp of the lower-triangular block
+#: [[0, 0], [1, 4.4e-92]] has 1 below its diagonal, scipy returned 0 (found by hypothesis in `make test`).
+SCIPY_WRONG = np.zeros((3, 4, 4))
+SCIPY_WRONG[2, 0, 0], SCIPY_WRONG[2, 2, 1], SCIPY_WRONG[2, 2, 2] = 5.0, 1.0, 4.41453291e-92
+
+
 @settings(max_examples=40, deadline=None)
 @given(arrays(np.float64, (3, 4, 4), elements=st.floats(-6.0, 6.0, allow_nan=False, width=64)))
-def test_random_stacks_match_scipy(stack: np.ndarray) -> None:
+@example(SCIPY_WRONG)
+def test_random_stacks_match_an_extended_precision_series(stack: np.ndarray) -> None:
+    # the reference is the series, not scipy.linalg.expm: hypothesis found a stack scipy gets wrong (above)
     got = expm_stack(stack)
     for i in range(stack.shape[0]):
-        assert _relative(got[i], scipy.linalg.expm(stack[i])) <= SCIPY_RTOL
+        assert _relative(got[i], _series_expm(stack[i])) <= SCIPY_RTOL
