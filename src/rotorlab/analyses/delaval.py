@@ -431,19 +431,18 @@ def run_delaval_eigen(rotor: DeLavalRotor, speeds: npt.ArrayLike) -> DeLavalEige
     vec = np.take_along_axis(vec, order[:, None, :], axis=2)
     own = np.abs(vec[:, 0] + 1j * vec[:, 1])  # lateral part whirling at +lambda_0 in the rotating frame
     mirror = np.abs(vec[:, 0] - 1j * vec[:, 1])
-    scale = np.abs(lam).max(axis=1, keepdims=True)
     growth = lam.real.copy()
-    unstable = np.any(growth > UNSTABLE_RELATIVE_GROWTH * scale, axis=1)
+    above = _growth_of(lam)  # an eigenvalue grows faster than the threshold where this is > 0
     lo, hi = float(w[0]), float(w[-1])
     return DeLavalEigenResult(
         speeds=w,
         rotating=lam,
         stationary_frequencies=lam.imag + w[:, None],
         growth_rates=growth,
-        unstable=unstable,
+        unstable=above > 0.0,
         physical_branch=own >= mirror,
         axial_mode=np.abs(vec[:, 2]) ** 2 > own**2 + mirror**2,
-        bands=_bands(rotor, w, _growth_of(lam)),
+        bands=_bands(rotor, w, above),
         critical_speeds=line_crossings(rotor, 1.0, lo, hi),
         backward_critical_speeds=line_crossings(rotor, -1.0, lo, hi),
         longitudinal_frequency=longitudinal_frequency(rotor),
