@@ -10,9 +10,10 @@ from hypothesis.extra.numpy import arrays
 
 from rotorlab.analyses._expm import THETA_13, expm_stack
 
-#: Relative difference to scipy's expm [-]: both are backward stable to ~1e-16 (Padé 13 with scaling and
-#: squaring); the forward difference is that times the exponential's condition number, which for norms up to
-#: ~50 and s squarings stays below ~1e-12 on these matrices (measured: at most 3e-14 on the stacks below).
+#: Relative difference to scipy's expm, and to the extended-precision series of the random stacks [-]: both are
+#: backward stable to ~1e-16 (Padé 13 with scaling and squaring); the forward difference is that times the
+#: exponential's condition number, which for norms up to ~50 and s squarings stays below ~1e-12 on these
+#: matrices (measured: at most 3e-14 on the stacks below, 1.9e-14 against the series over 3000 random ones).
 SCIPY_RTOL = 1e-11
 
 
