@@ -28,6 +28,7 @@ import scipy.linalg
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq, minimize_scalar
 
+from rotorlab.analyses._small_eig import polynomial_extremes, polynomial_extremes_at
 from rotorlab.models.delaval import DeLavalRotor
 
 FloatArray = npt.NDArray[np.float64]
@@ -130,18 +131,31 @@ def _growth_of(lam: npt.NDArray[np.inexact[Any]]) -> FloatArray:
     return out
 
 
+def _extremes(rotor: DeLavalRotor, speeds: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """Largest real part and largest modulus of the eigenvalues of the state matrices, per speed [1/s].
+
+    The eigenvalues come from the compiled small-matrix solver (``rotorlab.analyses._small_eig``: ~2 us per
+    6 x 6 against ~7 us for LAPACK through numpy), which evaluates ``A(omega)`` itself.
+    """
+    return polynomial_extremes(_state_polynomial(rotor), speeds)
+
+
 def _growth(rotor: DeLavalRotor, speeds: FloatArray) -> FloatArray:
-    """Largest growth rate minus the instability threshold, per speed (> 0: unstable) [1/s]."""
-    return _growth_of(np.linalg.eigvals(_state_matrices(rotor, speeds)))
+    """Largest growth rate minus the instability threshold, per speed (> 0: unstable) [1/s]; as
+    :func:`_growth_of` of the eigenvalues."""
+    real, modulus = _extremes(rotor, speeds)
+    out: FloatArray = real - UNSTABLE_RELATIVE_GROWTH * modulus
+    return out
 
 
 def _growth_at(rotor: DeLavalRotor) -> Callable[[float], float]:
     """The growth of ``rotor`` at one speed, as :func:`_growth` gives it (its matrices made once, for the
     searches that evaluate it at many single speeds)."""
-    a0, a1, a2 = _state_polynomial(rotor)
+    extremes = polynomial_extremes_at(_state_polynomial(rotor))
 
     def growth(speed: float) -> float:
-        return float(_growth_of(np.linalg.eigvals(a0 + speed * (a1 + speed * a2))))
+        real, modulus = extremes(speed)
+        return real - UNSTABLE_RELATIVE_GROWTH * modulus
 
     return growth
 
@@ -223,7 +237,11 @@ def _band_windows(rotor: DeLavalRotor, lo: float, hi: float) -> list[FloatArray]
 
 
 def _peaks(
-    rotor: DeLavalRotor, windows: list[FloatArray], grid: FloatArray, growth: FloatArray
+    rotor: DeLavalRotor,
+    windows: list[FloatArray],
+    grid: FloatArray,
+    growth: FloatArray,
+    growth_at: Callable[[float], float],
 ) -> list[tuple[float, float]]:
     """Unstable speeds that the grid steps over: the local maxima of the growth within each window, refined.
 
@@ -236,11 +254,11 @@ def _peaks(
     Returns
     -------
     list of (float, float)
-        The unstable maxima found: speed [rad/s] and growth above the threshold [1/s] (> 0).
+        The unstable maxima found: speed [rad/s] and growth above the threshold [1/s] (> 0), where
+        ``growth_at`` is ``rotor``'s (:func:`_growth_at`).
     """
     found = []
     noise = GROWTH_ROUND_OFF * (longitudinal_frequency(rotor) + float(grid[-1]))  # ~ the largest |eigenvalue|
-    growth_at = _growth_at(rotor)
     for window in windows:
         inside = np.flatnonzero((grid >= window[0]) & (grid <= window[-1]))
         g = growth[inside]
@@ -270,13 +288,14 @@ def _bands(rotor: DeLavalRotor, speeds: FloatArray, growth: FloatArray) -> tuple
     grid, growth = np.concatenate([speeds, extra]), np.concatenate([growth, _growth(rotor, extra)])
     order = np.argsort(grid, kind="stable")
     grid, growth = grid[order], growth[order]
-    peaks = _peaks(rotor, windows, grid, growth)
+    growth_at = _growth_at(rotor)
+    peaks = _peaks(rotor, windows, grid, growth, growth_at)
     if peaks:
         at, values = zip(*peaks, strict=True)
         grid, growth = np.concatenate([grid, at]), np.concatenate([growth, values])
         order = np.argsort(grid, kind="stable")
         grid, growth = grid[order], growth[order]
-    bands, growth_at = [], _growth_at(rotor)
+    bands = []
     for i, j in _runs(growth > 0.0):
         left = lo if i == 0 else _bisect(growth_at, grid[i - 1], grid[i])
         right = hi if j == grid.size - 1 else _bisect(growth_at, grid[j], grid[j + 1])
@@ -452,7 +471,7 @@ def run_delaval_eigen(rotor: DeLavalRotor, speeds: npt.ArrayLike) -> DeLavalEige
 def run_delaval_stability(
     rotor: DeLavalRotor, speeds: npt.ArrayLike
 ) -> tuple[FloatArray, tuple[tuple[float, float], ...]]:
-    """What a stability map needs of :func:`run_delaval_eigen`, at about half its cost.
+    """What a stability map needs of :func:`run_delaval_eigen`, at about a fifth of its cost.
 
     Parameters
     ----------
@@ -465,15 +484,15 @@ def run_delaval_stability(
     -------
     growth : ndarray, shape (n,)
         Largest real part of the eigenvalues at each speed [1/s]; equals
-        ``run_delaval_eigen(rotor, speeds).growth_rates.max(axis=1)`` (eigenvalues without eigenvectors).
+        ``run_delaval_eigen(rotor, speeds).growth_rates.max(axis=1)`` to round-off (eigenvalues without
+        eigenvectors, from the compiled small-matrix solver; ~1e-16 of the largest ``|lambda|``).
     bands : tuple of (float, float)
         Unstable speed ranges [rad/s], as ``run_delaval_eigen(...).bands`` (edges by bisection). The critical
         speeds, the branch classification and the longitudinal eigenvalue are not computed.
     """
     w = _check_speeds(rotor, speeds)
-    lam = np.linalg.eigvals(_state_matrices(rotor, w))
-    growth: FloatArray = lam.real.max(axis=1)
-    return growth, _bands(rotor, w, _growth_of(lam))
+    growth, modulus = _extremes(rotor, w)
+    return growth, _bands(rotor, w, growth - UNSTABLE_RELATIVE_GROWTH * modulus)
 
 
 # ----------------------------------------------------------------------------------------------- forced response
