@@ -8,7 +8,7 @@ from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from rotorlab.analyses._expm import THETA_13, expm_stack
+from rotorlab.analyses._expm import THETA_13, THETAS, expm_stack
 
 #: Relative difference to scipy's expm, and to the extended-precision series of the random stacks [-]: both are
 #: backward stable to ~1e-16 (Padé 13 with scaling and squaring); the forward difference is that times the
@@ -29,6 +29,18 @@ def test_a_stack_matches_scipy_matrix_by_matrix(scale: float) -> None:
     assert got.shape == stack.shape
     for idx in np.ndindex(stack.shape[:2]):
         assert _relative(got[idx], scipy.linalg.expm(stack[idx])) <= SCIPY_RTOL
+
+
+@pytest.mark.parametrize("theta", THETAS)
+@pytest.mark.parametrize("side", [0.999, 1.001])
+def test_every_pade_order_is_accurate_at_the_ends_of_its_norm_range(theta: float, side: float) -> None:
+    # just below theta_m the order m is used, just above it the next one (or one more squaring): both within
+    # 1e-14 of the extended-precision series (measured: at most 6e-16 at these norms, 8 x 8 Gaussian matrices)
+    rng = np.random.default_rng(11)
+    for _ in range(20):
+        a = rng.standard_normal((8, 8))
+        a *= side * theta / np.abs(a).sum(axis=0).max()
+        assert _relative(expm_stack(a[None])[0], _series_expm(a)) <= 1e-14
 
 
 def test_closed_forms_rotation_nilpotent_and_diagonal() -> None:

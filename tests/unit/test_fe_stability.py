@@ -7,8 +7,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import scipy.linalg
 
-from rotorlab.analyses.stability import _ordered_product, run_stability_map
+from rotorlab.analyses._expm import monodromy_stack
+from rotorlab.analyses.stability import run_stability_map
 from rotorlab.io import load_rotor
 
 PRESET = Path(__file__).resolve().parents[2] / "assets" / "presets" / "paper001_fe_rotor.toml"
@@ -28,11 +30,27 @@ def test_map_shape_and_growth_rate_sign() -> None:
     assert res.model == "gasch"
 
 
-def test_ordered_product_respects_time_order() -> None:
+def test_the_monodromy_is_the_time_ordered_product_of_the_step_exponentials() -> None:
+    # Reference: scipy's expm of each step matrix, multiplied E_{N-1} ... E_0 in Python (a reversed order, or a
+    # step matrix with the damping's sign or the step's length wrong, fails it).
     rng = np.random.default_rng(3)
-    mats = rng.normal(size=(2, 7, 3, 3))
-    expected = np.stack([np.linalg.multi_dot(list(m[::-1])) for m in mats])
-    np.testing.assert_allclose(_ordered_product(mats), expected, rtol=1e-12, atol=1e-12)
+    n, steps = 3, 7
+    stiffness = rng.normal(size=(steps, n, n)) * 50.0 + 400.0 * np.eye(n)
+    damping, gyroscopic = 0.5 * np.eye(n) + 0.1 * rng.normal(size=(n, n)), rng.normal(size=(n, n))
+    speeds = np.array([3.0, 40.0])
+    got = monodromy_stack(stiffness, damping, gyroscopic, speeds)
+    for speed, phi in zip(speeds, got, strict=True):
+        h = 2 * np.pi / (speed * steps)
+        want = np.eye(2 * n)
+        for k in range(steps):
+            a = np.block([[np.zeros((n, n)), np.eye(n)], [-stiffness[k], -(damping + speed * gyroscopic)]])
+            want = scipy.linalg.expm(a * h) @ want
+        # the product's condition is ~|Phi| |Phi^-1| (growth and decay over a revolution): 1e-11 of its size
+        np.testing.assert_allclose(phi, want, rtol=0, atol=1e-11 * np.abs(want).max())
+    bad = stiffness.copy()
+    bad[2, 0, 0] = np.nan
+    with np.errstate(invalid="ignore"):
+        assert np.isnan(monodromy_stack(bad, damping, gyroscopic, speeds)).any()
 
 
 @pytest.mark.parametrize(

@@ -13,6 +13,7 @@ import pytest
 from numba.core.registry import CPUDispatcher
 
 KERNEL_MODULES = (
+    "rotorlab.analyses._expm",
     "rotorlab.analyses._small_eig",
     "rotorlab.integrate._newmark_kernel",
     "rotorlab.models._cardan_kernel",

@@ -22,7 +22,7 @@ Numerics:
 * the period is split into ``steps`` equal intervals and ``Phi(T)`` is the ordered product of the exact
   exponentials of ``A`` frozen at each interval's midpoint (exponential midpoint rule, second order in the
   step; exact for the time-invariant part at any step, so stiff high modes cost nothing). The exponentials of
-  all speeds are computed in one vectorised pass (``rotorlab.analyses._expm``) and multiplied by a pairwise tree.
+  all speeds are computed and multiplied in time order in one compiled pass (``rotorlab.analyses._expm``).
 
 The crack-angle samples do not depend on the speed (``Phi_k = 2 pi (k + 1/2) / steps``), so each depth needs
 one evaluation of the crack model.
@@ -37,7 +37,7 @@ import numpy as np
 import numpy.typing as npt
 import scipy.linalg
 
-from rotorlab.analyses._expm import expm_stack
+from rotorlab.analyses._expm import monodromy_stack
 from rotorlab.analyses.modal import ModalBlock
 from rotorlab.models.fe_rotor import FERotor, assemble, crack_model
 
@@ -199,16 +199,7 @@ def _reduced_crack_change(rotor: FERotor, block: ModalBlock, flex: FloatArray, a
     lateral_pos = np.searchsorted(_LATERAL_ELEMENT_DOF, local)
     dk = dk[:, lateral_pos[:, None], lateral_pos[None, :]]
     basis = block.basis[rows, :]
-    return np.asarray(np.einsum("ia,kij,jb->kab", basis, dk, basis), dtype=np.float64)
-
-
-def _ordered_product(mats: FloatArray) -> FloatArray:
-    """Product E_{N-1} ... E_1 E_0 over axis -3 for stacks (..., N, s, s), by a pairwise tree."""
-    while mats.shape[-3] > 1:
-        n = mats.shape[-3]
-        head = mats[..., 1 : n - n % 2 : 2, :, :] @ mats[..., 0 : n - n % 2 : 2, :, :]
-        mats = np.concatenate([head, mats[..., n - 1 :, :, :]], axis=-3) if n % 2 else head
-    return np.asarray(mats[..., 0, :, :], dtype=np.float64)
+    return np.asarray(basis.T @ dk @ basis, dtype=np.float64)  # per angle (a 3-operand einsum was 30x slower)
 
 
 def monodromy_multipliers(
@@ -225,14 +216,7 @@ def monodromy_multipliers(
     speeds : ndarray, shape (n_speeds,)
         Spin speeds [rad/s], > 0.
     """
-    steps, n, _ = stiffness.shape
-    a = np.zeros((speeds.size, steps, 2 * n, 2 * n))
-    a[:, :, :n, n:] = np.eye(n)
-    a[:, :, n:, :n] = -stiffness[None]
-    a[:, :, n:, n:] = -(damping[None, None] + speeds[:, None, None, None] * gyroscopic[None, None])
-    h = 2.0 * np.pi / (speeds * steps)
-    steps_exp = expm_stack(a * h[:, None, None, None])
-    return np.asarray(np.linalg.eigvals(_ordered_product(steps_exp)), dtype=np.complex128)
+    return np.asarray(np.linalg.eigvals(monodromy_stack(stiffness, damping, gyroscopic, speeds)), dtype=np.complex128)
 
 
 def _slow_stiffness(block: ModalBlock, change: FloatArray, n_slow: int) -> FloatArray:

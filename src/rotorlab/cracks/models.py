@@ -208,7 +208,7 @@ def _harmonics(delta: FloatArray) -> FloatArray:
     """
     phi = 2.0 * math.pi * np.arange(8) / 8.0
     q = rotation_matrix(phi)
-    samples = np.einsum("nji,jk,nkl->nil", q, delta, q)
+    samples = np.swapaxes(q, 1, 2) @ delta @ q  # Q^T delta Q per angle (a 3-operand einsum was 40x slower)
     h = np.empty((5, 12, 12))
     h[0] = samples.mean(axis=0)
     for k, (n, trig) in enumerate(((1, np.cos), (1, np.sin), (2, np.cos), (2, np.sin)), start=1):
