@@ -183,6 +183,47 @@ def stability_map_time(n_elements: int, repeat: int) -> tuple[float, int]:
     return t, int(result.unstable.sum())
 
 
+def monodromy_times(n_elements: int, repeat: int) -> tuple[float, float]:
+    """Best times [s] of one map row's monodromy matrices (50 speeds x 48 steps, a/D = 0.3): the compiled pass
+    (``rotorlab.analyses._expm.monodromy_stack``) and the straightforward way, ``scipy.linalg.expm`` of the same
+    2400 step matrices multiplied in time order in Python (the baseline)."""
+    import dataclasses
+
+    import scipy.linalg
+
+    from rotorlab.analyses import stability as st
+    from rotorlab.analyses._expm import monodromy_stack
+    from rotorlab.models.fe_rotor import CrackSpec
+
+    rotor = rotorlab_rotor(n_elements)
+    cracked = dataclasses.replace(
+        rotor, crack=CrackSpec(element=n_elements // 2, crack_position=0.0, depth_ratio=0.3, model="mayes")
+    )
+    steps, n_modes = 48, 4
+    block = st._lateral_block(cracked, n_modes)
+    angles = 2.0 * np.pi * (np.arange(steps) + 0.5) / steps
+    change = st._reduced_crack_change(cracked, block, st._axial_torsional_flexibility(cracked), angles)
+    stiffness = st._slow_stiffness(block, change, n_modes)
+    damping, gyroscopic = block.minv_c[:n_modes, :n_modes], block.minv_g[:n_modes, :n_modes]
+    speeds = np.linspace(20.0, 1000.0, 50)
+
+    def with_scipy() -> list[np.ndarray]:
+        out = []
+        for speed in speeds:
+            a = np.zeros((steps, 2 * n_modes, 2 * n_modes))
+            a[:, :n_modes, n_modes:] = np.eye(n_modes)
+            a[:, n_modes:, :n_modes] = -stiffness
+            a[:, n_modes:, n_modes:] = -(damping + speed * gyroscopic)
+            phi = np.eye(2 * n_modes)
+            for e in scipy.linalg.expm(a * (2.0 * np.pi / (speed * steps))):
+                phi = e @ phi
+            out.append(phi)
+        return out
+
+    compiled = best_time(lambda: None, lambda _: monodromy_stack(stiffness, damping, gyroscopic, speeds), repeat)
+    return compiled, best_time(lambda: None, lambda _: with_scipy(), repeat)
+
+
 def child_rss(library: str, n_elements: int) -> float:
     """Peak RSS [MiB] of a fresh interpreter importing one library and running one Campbell diagram."""
     cmd = [sys.executable, __file__, "--rss-child", library, "--elements", str(n_elements)]
@@ -252,6 +293,12 @@ def main() -> None:
     for n in args.elements:
         t, n_unstable = stability_map_time(n, args.repeat)
         print(f"{n:>8d} {t:>9.3f} {'2.0 s':>7} {n_unstable:>15d}")
+    print()
+    print("One map row's monodromy matrices (50 speeds x 48 steps): compiled pass vs scipy.linalg.expm per step")
+    print(f"{'elements':>8} {'compiled [ms]':>14} {'scipy [ms]':>11} {'ratio':>7}")
+    for n in args.elements:
+        compiled, baseline = monodromy_times(n, args.repeat)
+        print(f"{n:>8d} {compiled * 1e3:>14.2f} {baseline * 1e3:>11.2f} {compiled / baseline:>7.3f}")
 
 
 if __name__ == "__main__":
