@@ -199,7 +199,7 @@ def _stability(key: RotorKey, sweep: tuple[float, float, int]) -> StabilityMap:
 def stability_map(rotor: DeLavalRotor, run: RunSettings) -> StabilityMap:
     """Largest eigenvalue real part over the sweep of ``run`` x MAP_DEPTHS (cached; depends on the damping only).
 
-    One eigen-analysis per depth (``run_delaval_eigen``) on MAP_SPEEDS speeds: the open crack's unstable bands
+    One stability row per depth (``run_delaval_stability``) on MAP_SPEEDS speeds: the open crack's unstable bands
     between the two bending critical speeds widen with the depth (paper 000, section 3).
     """
     base = replace(rotor, crack_depth=0.0, eccentricities=(0.0, 0.0), gravity=False)  # no effect on eigenvalues

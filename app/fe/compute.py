@@ -193,9 +193,9 @@ def runup(settings: FESettings, *, healthy: bool = False) -> RunUp:
 #: Modes offered by the mode-shape view [-] (the lowest lateral pairs of the paper 001 rotor up to ~300 Hz).
 N_MODES_SHOWN = 8
 #: Floquet stability map grid [-]: 24 speeds x 6 depths. Cost measured on the paper 001 rotor (one thread, this
-#: 2-core machine, 2026-12-18): 0.15-0.26 s (0.17-0.27 s before the stacked exponentials of
-#: rotorlab.analyses._expm); computed off the event loop, only when its inputs change (not the crack depth or
-#: the drive), and cached.
+#: 2-core machine, 2026-12-18): 28-30 ms alone (82 ms before the compiled monodromy of rotorlab.analyses._expm,
+#: 0.15-0.26 s in situ before the stacked exponentials); computed off the event loop, only when its inputs change
+#: (not the crack depth or the drive), and cached.
 STABILITY_SPEEDS = 24
 STABILITY_DEPTHS = (0.05, 0.13, 0.21, 0.29, 0.37, 0.45)
 #: Ritz modes and steps per revolution of the monodromy product [-] (run_stability_map's defaults).

@@ -379,7 +379,7 @@ class FERotorPage(pn.viewable.Viewer):
                 self.stability = (self.stability[0], settings)  # move the current-depth line
             return
         if not shown_or_requested([self.gates["stability"]], "map request", self._request_stability):
-            return  # computed when its card is shown (0.1-0.3 s of a worker)
+            return  # computed when its card is shown (~30 ms of a worker)
         self._stability_inputs = inputs
         job = portable(settings.preset, stability_job)
         self._job("stability", (self._stability_box,), job, (settings,), self._show_stability)

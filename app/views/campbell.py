@@ -139,7 +139,7 @@ class StabilityView(pn.viewable.Viewer, Deferrable):
     The line of the current crack depth follows the live forms (``rotor``, ``run``: every slider step); the map
     itself depends on the damping and the speed range only and follows the settled forms (``settled_rotor``,
     ``settled_run``: on release, as the other expensive views), which default to the live ones. A damping drag
-    then asks for one map, not one per step (each is ~0.3 s of a worker process's time).
+    then asks for one map, not one per step (each is ~25 ms of a worker process's time).
     """
 
     def __init__(
