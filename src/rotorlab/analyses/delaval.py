@@ -125,9 +125,15 @@ def _state_matrices(rotor: DeLavalRotor, speeds: FloatArray) -> FloatArray:
     return out
 
 
+def _above_threshold(real: Any, modulus: Any) -> Any:
+    """Largest growth rate ``real`` minus the instability threshold, from the largest ``|eigenvalue|``
+    ``modulus`` (> 0: unstable) [1/s]; scalars or arrays."""
+    return real - UNSTABLE_RELATIVE_GROWTH * modulus
+
+
 def _growth_of(lam: npt.NDArray[np.inexact[Any]]) -> FloatArray:
-    """Largest growth rate minus the instability threshold of eigenvalues ``lam`` (..., 6) (> 0: unstable) [1/s]."""
-    out: FloatArray = lam.real.max(axis=-1) - UNSTABLE_RELATIVE_GROWTH * np.abs(lam).max(axis=-1)
+    """:func:`_above_threshold` of eigenvalues ``lam`` (..., 6) [1/s]."""
+    out: FloatArray = _above_threshold(lam.real.max(axis=-1), np.abs(lam).max(axis=-1))
     return out
 
 
@@ -141,21 +147,18 @@ def _extremes(rotor: DeLavalRotor, speeds: FloatArray) -> tuple[FloatArray, Floa
 
 
 def _growth(rotor: DeLavalRotor, speeds: FloatArray) -> FloatArray:
-    """Largest growth rate minus the instability threshold, per speed (> 0: unstable) [1/s]; as
-    :func:`_growth_of` of the eigenvalues."""
-    real, modulus = _extremes(rotor, speeds)
-    out: FloatArray = real - UNSTABLE_RELATIVE_GROWTH * modulus
+    """:func:`_above_threshold` per speed (> 0: unstable) [1/s]."""
+    out: FloatArray = _above_threshold(*_extremes(rotor, speeds))
     return out
 
 
-def _growth_at(rotor: DeLavalRotor) -> Callable[[float], float]:
-    """The growth of ``rotor`` at one speed, as :func:`_growth` gives it (its matrices made once, for the
-    searches that evaluate it at many single speeds)."""
-    extremes = polynomial_extremes_at(_state_polynomial(rotor))
+def _growth_at(poly: FloatArray) -> Callable[[float], float]:
+    """The growth at one speed (:func:`_growth`) of the state polynomial ``poly`` (:func:`_state_polynomial`),
+    for the searches that evaluate it at many single speeds."""
+    extremes = polynomial_extremes_at(poly)
 
     def growth(speed: float) -> float:
-        real, modulus = extremes(speed)
-        return real - UNSTABLE_RELATIVE_GROWTH * modulus
+        return float(_above_threshold(*extremes(speed)))
 
     return growth
 
@@ -255,7 +258,7 @@ def _peaks(
     -------
     list of (float, float)
         The unstable maxima found: speed [rad/s] and growth above the threshold [1/s] (> 0), where
-        ``growth_at`` is ``rotor``'s (:func:`_growth_at`).
+        ``growth_at`` is ``rotor``'s (:func:`_growth_at` of its state polynomial).
     """
     found = []
     noise = GROWTH_ROUND_OFF * (longitudinal_frequency(rotor) + float(grid[-1]))  # ~ the largest |eigenvalue|
@@ -285,10 +288,12 @@ def _bands(rotor: DeLavalRotor, speeds: FloatArray, growth: FloatArray) -> tuple
     lo, hi = float(speeds[0]), float(speeds[-1])
     windows = _band_windows(rotor, lo, hi)
     extra = np.setdiff1d(np.concatenate([speeds[:0], *windows]), speeds)  # window speeds not already solved
-    grid, growth = np.concatenate([speeds, extra]), np.concatenate([growth, _growth(rotor, extra)])
+    poly = _state_polynomial(rotor)
+    grid = np.concatenate([speeds, extra])
+    growth = np.concatenate([growth, _above_threshold(*polynomial_extremes(poly, extra))])
     order = np.argsort(grid, kind="stable")
     grid, growth = grid[order], growth[order]
-    growth_at = _growth_at(rotor)
+    growth_at = _growth_at(poly)
     peaks = _peaks(rotor, windows, grid, growth, growth_at)
     if peaks:
         at, values = zip(*peaks, strict=True)
@@ -492,7 +497,7 @@ def run_delaval_stability(
     """
     w = _check_speeds(rotor, speeds)
     growth, modulus = _extremes(rotor, w)
-    return growth, _bands(rotor, w, growth - UNSTABLE_RELATIVE_GROWTH * modulus)
+    return growth, _bands(rotor, w, _above_threshold(growth, modulus))
 
 
 # ----------------------------------------------------------------------------------------------- forced response
@@ -755,6 +760,6 @@ def run_delaval_time(
         y=xi * sin + eta * cos,
         z=u.copy(),
         speed=float(speed),
-        unstable=_growth_at(rotor)(float(speed)) > 0.0,
+        unstable=bool(_growth(rotor, np.array([float(speed)]))[0] > 0.0),
         method=method,
     )
