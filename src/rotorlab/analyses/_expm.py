@@ -156,29 +156,37 @@ def _low_order_into(  # pragma: no cover - compiled
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
+def _even_terms(  # pragma: no cover - compiled
+    out: FloatArray, w: FloatArray, b: FloatArray, top: int, base: FloatArray, with_base: bool
+) -> None:
+    """``out = b[top] x6 + b[top - 2] x4 + b[top - 4] x2 (+ base)`` with ``x2, x4, x6 = w[0], w[1], w[2]``."""
+    m = out.shape[0]
+    for i in range(m):
+        for j in range(m):
+            value = b[top] * w[2, i, j] + b[top - 2] * w[1, i, j] + b[top - 4] * w[0, i, j]
+            out[i, j] = value + base[i, j] if with_base else value
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
 def _pade13_into(a: FloatArray, out: FloatArray, w: FloatArray, b: FloatArray) -> None:  # pragma: no cover - compiled
-    """``out = r_13(a)`` by Higham's evaluation (2005, eq. 2.10 and below it): six products and one solve."""
+    """``out = r_13(a)`` by Higham's evaluation (2005, eq. 2.10 and below it): six products and one solve,
+    ``U = a [x6 (b13 x6 + b11 x4 + b9 x2) + b7 x6 + b5 x4 + b3 x2 + b1 I]``,
+    ``V = x6 (b12 x6 + b10 x4 + b8 x2) + b6 x6 + b4 x4 + b2 x2 + b0 I``."""
     m = a.shape[0]
     x2, x4, x6, u, v, t = w[0], w[1], w[2], w[3], w[4], w[5]
     _matmul(a, a, x2)
     _matmul(x2, x2, x4)
     _matmul(x4, x2, x6)
-    for i in range(m):
-        for j in range(m):
-            t[i, j] = b[13] * x6[i, j] + b[11] * x4[i, j] + b[9] * x2[i, j]
+    _even_terms(t, w, b, 13, t, False)
     _matmul(x6, t, u)
+    _even_terms(t, w, b, 7, u, True)
     for i in range(m):
-        for j in range(m):
-            t[i, j] = u[i, j] + b[7] * x6[i, j] + b[5] * x4[i, j] + b[3] * x2[i, j]
         t[i, i] += b[1]
     _matmul(a, t, u)
-    for i in range(m):
-        for j in range(m):
-            t[i, j] = b[12] * x6[i, j] + b[10] * x4[i, j] + b[8] * x2[i, j]
+    _even_terms(t, w, b, 12, t, False)
     _matmul(x6, t, v)
+    _even_terms(v, w, b, 6, v, True)
     for i in range(m):
-        for j in range(m):
-            v[i, j] += b[6] * x6[i, j] + b[4] * x4[i, j] + b[2] * x2[i, j]
         v[i, i] += b[0]
     _pade_quotient(u, v, x2, x4, out)
 
