@@ -14,10 +14,12 @@ Here each matrix goes through the textbook algorithm in compiled code:
   subdiagonals and the exceptional shifts after 10 and 20 iterations (Golub & Van Loan, Algorithm 7.5.2 and
   section 7.5.6; Wilkinson & Reinsch, Handbook for Automatic Computation II, contribution II/14 "hqr").
 
-The iteration is backward stable like LAPACK's: each eigenvalue is exact for a matrix within a few unit
-round-offs of the balanced one (``tests/unit/test_small_eig.py`` checks that, and the agreement with numpy).
-A matrix on which the iteration has not converged in ``MAX_SWEEPS`` sweeps per eigenvalue, or that has a
-non-finite entry, is handed to ``numpy.linalg.eigvals`` instead.
+Each matrix is first scaled by the power of two that brings its largest entry near 1, and each 2 x 2 block's
+eigenvalues are computed in units of its largest entry, so that no product of entries under- or overflows.
+The result is backward stable like LAPACK's: each eigenvalue is exact for a matrix within a few unit
+round-offs (relative) of the given one (``tests/property/test_small_eig_props.py`` measures it, and the
+agreement with numpy). A matrix on which the iteration has not converged in ``MAX_SWEEPS`` sweeps per
+eigenvalue, or whose eigenvalues are not finite, is handed to ``numpy.linalg.eigvals`` instead.
 """
 
 from __future__ import annotations
