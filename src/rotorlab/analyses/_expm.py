@@ -314,25 +314,15 @@ def monodromy_stack(
     Returns
     -------
     ndarray, shape (n_speeds, 2n, 2n)
-        The monodromy matrices (state ``(p, p')``). A non-finite input is handled by ``scipy.linalg.expm``.
+        The monodromy matrices (state ``(p, p')``); NaN if an input is not finite (the step exponentials'
+        NaN would fill every product).
     """
     k = np.ascontiguousarray(stiffness, dtype=np.float64)
     d = np.ascontiguousarray(damping, dtype=np.float64)
     g = np.ascontiguousarray(gyroscopic, dtype=np.float64)
     w = np.ascontiguousarray(speeds, dtype=np.float64).reshape(-1)
-    steps, n = k.shape[0], k.shape[1]
-    out = np.empty((w.size, 2 * n, 2 * n))
+    n = k.shape[1]
+    out = np.full((w.size, 2 * n, 2 * n), np.nan)
     if all(np.isfinite(x).all() for x in (k, d, g, w)):
         _monodromy_kernel(k, d, g, w, out, _PADE, _THETAS)
-        return out
-    for s, speed in enumerate(w):  # the same products, with scipy's handling of the non-finite entries
-        h = 2.0 * np.pi / (speed * steps)
-        a = np.zeros((steps, 2 * n, 2 * n))
-        a[:, :n, n:] = np.eye(n)
-        a[:, n:, :n] = -k
-        a[:, n:, n:] = -(d + speed * g)
-        phi = np.eye(2 * n)
-        for e in expm_stack(a * h):
-            phi = e @ phi
-        out[s] = phi
     return out
