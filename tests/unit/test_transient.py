@@ -138,6 +138,81 @@ def test_angle_only_crack_compiled_equals_python_loop(name: str, n_modes: int | 
     np.testing.assert_allclose(runs[0].y, runs[1].y, rtol=0, atol=1e-9 * scale)
 
 
+#: The compiled torque drive solves the same fixed point to the same tolerances (1e-10 relative per step) with
+#: the reference-inverse solve; over the run the histories differ by ~1e-12 of their size (measured 3e-13 to
+#: 6e-12 for x, 2e-15 to 5e-14 for the speed), and the iteration counts are equal.
+TORQUE_LOOPS_RTOL = 1e-9
+
+
+@pytest.mark.parametrize("n_modes", [None, 8], ids=["full", "8-modes"])
+@pytest.mark.parametrize("name", [None, "mayes", "response_dependent"], ids=["intact", "mayes", "response"])
+def test_compiled_and_python_torque_drives_agree(
+    name: str | None, n_modes: int | None, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A motor-driven spin-up with a 30 g unbalance (its reaction torque), gravity and a breathing crack (its
+    stiffness-variation torque): the compiled loop and the readable one give the same speed and orbit."""
+    from rotorlab.analyses.drives import LinearMotor, TorqueDrive
+    from rotorlab.integrate import newmark
+
+    rotor = replace(paper001_rotor(), unbalances=(Unbalance(node=MID, mass=30e-3, radius=0.025, phase=0.4),))
+    crack = None if name is None else paper001_crack(name)
+    drive = TorqueDrive(motor=LinearMotor(stall_torque=0.05, no_load_speed=330.0), initial_speed=20.0, drag=1e-4)
+    runs = []
+    for compiled in (True, False):
+        opts = TransientOptions(time_step=5e-4, n_modes=n_modes, newmark=NewmarkOptions(compiled=compiled))
+        with monkeypatch.context() as m:
+            if compiled:  # the compiled loop really runs it
+                m.setattr(newmark, "run_python", None)
+            runs.append(run_transient(rotor, drive, 0.25, outputs=TransientOutputs(nodes=(MID,)), options=opts,
+                                      crack=crack))  # fmt: skip
+    fast, slow = runs
+    assert fast.success and slow.success and fast.n_steps == slow.n_steps == 500
+    assert fast.n_iterations == slow.n_iterations > 2 * fast.n_steps  # the spin's fixed point iterates
+    assert slow.speed[-1] > 1.2 * slow.speed[0]  # it spins up (20 -> 25.5 rad/s)
+    np.testing.assert_allclose(fast.speed, slow.speed, rtol=TORQUE_LOOPS_RTOL)
+    np.testing.assert_allclose(fast.angle, slow.angle, rtol=TORQUE_LOOPS_RTOL)
+    scale = np.abs(slow.x).max()
+    np.testing.assert_allclose(fast.x, slow.x, rtol=0, atol=TORQUE_LOOPS_RTOL * scale)
+    np.testing.assert_allclose(fast.y, slow.y, rtol=0, atol=TORQUE_LOOPS_RTOL * scale)
+
+
+def test_torque_drive_with_a_block_the_kernel_cannot_evaluate_runs_in_python(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Gasch's hinge is not a trigonometric polynomial: the torque drive then takes the readable loop."""
+    from rotorlab.analyses.drives import ConstantTorque, TorqueDrive
+    from rotorlab.integrate import _stepper, newmark
+
+    calls = []
+
+    def spy(*args: object) -> tuple[int, int]:
+        calls.append(1)
+        return _stepper.run_python(*args)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(newmark, "run_python", spy)
+    drive = TorqueDrive(motor=ConstantTorque(torque=0.05), initial_speed=20.0)
+    res = run_transient(paper001_rotor(), drive, 0.01, crack=paper001_crack("gasch"),
+                        options=TransientOptions(time_step=5e-4, n_modes=8))  # fmt: skip
+    assert res.success and calls == [1]
+
+
+def test_unbalance_reaction_is_the_lagrange_torque() -> None:
+    """The data form of the unbalance reaction equals ``-sum m e [(Y'' cos psi - X'' sin psi) + g sin psi]``."""
+    from rotorlab.analyses._transient_loads import unbalance_reaction
+
+    unbalances = (Unbalance(node=2, mass=3e-3, radius=0.025, phase=0.7), Unbalance(node=MID, mass=5e-3, radius=0.02))
+    rotor = replace(paper001_rotor(), unbalances=unbalances)
+    dofs = np.arange(rotor.n_dof)
+    reaction = unbalance_reaction(rotor, dofs, 9.81)
+    rng = np.random.default_rng(3)
+    for angle in (0.0, 1.1, -2.5, 4.0):
+        qdd = rng.normal(size=rotor.n_dof)
+        expected = 0.0
+        for u in unbalances:
+            psi = angle + u.phase
+            x_dd, y_dd = qdd[6 * u.node], qdd[6 * u.node + 1]
+            expected -= u.mass * u.radius * (y_dd * math.cos(psi) - x_dd * math.sin(psi) + 9.81 * math.sin(psi))
+        assert reaction(0.0, angle, np.zeros(rotor.n_dof), qdd) == pytest.approx(expected, rel=1e-13)
+
+
 def test_crack_must_match_the_rotor_element() -> None:
     rotor = paper001_rotor()
     al = rotor.shaft[0].material

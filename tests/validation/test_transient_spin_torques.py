@@ -7,7 +7,9 @@ coordinate, ``T = 1/2 q'^T M q' + 1/2 J phi'^2 + 1/2 phi' q'^T G q``, ``U = 1/2 
     J phi'' = T_drive - 1/2 q^T dK/dphi q - 1/2 q''^T G q
 
 (see ``rotorlab.integrate._stepper``). Independent method: the same equations written out here as a first-order
-ODE and solved by scipy's DOP853 at tight tolerances.
+ODE and solved by scipy's DOP853 at tight tolerances. Both Newmark loops are checked: the readable one (the
+model as callables: a central difference of the crack block for its torque) and the compiled one (the model
+as data: the block's trigonometric coefficients, differentiated exactly, a linear torque, a separable load).
 
 Case: a two-plane rotor (x, y, theta_x, theta_y) whose shaft stiffness breathes with the angle like an open
 crack (a loss along the rotating crack normal), with a disc's gyroscopic coupling, under a static side load, spun
@@ -24,8 +26,9 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
+from rotorlab.integrate._compiled import compiled_applies
 from rotorlab.integrate.newmark import NewmarkOptions, integrate_newmark
-from rotorlab.integrate.system import FreeSpin, SecondOrderSystem
+from rotorlab.integrate.system import FreeSpin, LinearTorque, SecondOrderSystem, SeparableLoad, TrigonometricBlock
 
 MASS = np.diag([1.0, 1.0, 0.02, 0.02])
 GYRO = np.zeros((4, 4))
@@ -55,13 +58,29 @@ def _ddk(angle: float) -> np.ndarray:
     return out
 
 
-def _system() -> SecondOrderSystem:
+def _trig_coefficients() -> np.ndarray:
+    """``_dk`` as ``sum_k trig_columns(angle)[k] A_k``: ``c^2 = (1 + cos 2a) / 2``, ``s^2 = (1 - cos 2a) / 2``,
+    ``c s = sin 2a / 2`` (columns 0, 2 and 5 of ``[1, cos a, cos 2a, cos 3a, sin a, sin 2a, sin 3a]``)."""
+    coef = np.zeros((7, 4, 4))
+    k = -DEPTH * STIFF[0, 0]
+    coef[0, :2, :2] = 0.5 * k * np.eye(2)
+    coef[2, :2, :2] = 0.5 * k * np.diag([1.0, -1.0])
+    coef[5, :2, :2] = 0.5 * k * np.array([[0.0, 1.0], [1.0, 0.0]])
+    return coef
+
+
+def _system(compiled: bool) -> SecondOrderSystem:
+    batch = TrigonometricBlock(coefficients=_trig_coefficients()) if compiled else None
     return SecondOrderSystem(mass=MASS, stiffness=STIFF, damping=0.02 * STIFF, gyroscopic=GYRO,
-                             local_map=np.eye(4), local_stiffness=_dk)  # fmt: skip
+                             local_map=np.eye(4), local_stiffness=_dk, local_stiffness_batch=batch)  # fmt: skip
 
 
 def _load(t: np.ndarray, a: np.ndarray, w: np.ndarray, acc: np.ndarray) -> np.ndarray:
     return np.tile(FORCE, (np.size(t), 1))
+
+
+#: The static side load as ``load_features @ shapes``: the constant feature only.
+SEPARABLE_LOAD = SeparableLoad(shapes=np.vstack([FORCE, np.zeros((6, 4))]))
 
 
 def _reference(coupling: bool) -> np.ndarray:
@@ -82,20 +101,25 @@ def _reference(coupling: bool) -> np.ndarray:
     return np.asarray(sol.y[9, -1])
 
 
-def _newmark(coupling: bool) -> float:
+def _newmark(coupling: bool, compiled: bool) -> float:
     q0 = np.linalg.solve(STIFF + _dk(0.0, np.zeros(4)), FORCE)
-    spin = FreeSpin(inertia=INERTIA, torque=lambda w: TORQUE, initial_speed=SPEED0, coupling_torques=coupling)
-    res = integrate_newmark(_system(), _load, spin, DURATION, initial_state=(q0, np.zeros(4)), time_step=STEP,
-                            options=NewmarkOptions(rtol=1e-12))  # fmt: skip
+    torque = LinearTorque(at_rest=TORQUE, slope=0.0) if compiled else (lambda w: TORQUE)
+    spin = FreeSpin(inertia=INERTIA, torque=torque, initial_speed=SPEED0, coupling_torques=coupling)
+    system, load, opts = _system(compiled), SEPARABLE_LOAD if compiled else _load, NewmarkOptions(rtol=1e-12)
+    assert compiled_applies(system, spin, opts, load) is compiled
+    res = integrate_newmark(system, load, spin, DURATION, initial_state=(q0, np.zeros(4)), time_step=STEP,
+                            options=opts)  # fmt: skip
     assert res.success
     return float(res.speed[-1])
 
 
-def test_crack_and_gyroscopic_torques_match_the_lagrange_equation() -> None:
-    assert _newmark(True) == pytest.approx(float(_reference(True)), rel=SPEED_RTOL)
+@pytest.mark.parametrize("compiled", [False, True], ids=["python", "compiled"])
+def test_crack_and_gyroscopic_torques_match_the_lagrange_equation(compiled: bool) -> None:
+    assert _newmark(True, compiled) == pytest.approx(float(_reference(True)), rel=SPEED_RTOL)
 
 
-def test_the_coupling_torques_matter_here() -> None:
-    with_torques, without = _newmark(True), _newmark(False)
+@pytest.mark.parametrize("compiled", [False, True], ids=["python", "compiled"])
+def test_the_coupling_torques_matter_here(compiled: bool) -> None:
+    with_torques, without = _newmark(True, compiled), _newmark(False, compiled)
     assert without == pytest.approx(float(_reference(False)), rel=SPEED_RTOL)
     assert abs(with_torques - without) > 1000 * SPEED_RTOL * abs(without)  # the test above can fail

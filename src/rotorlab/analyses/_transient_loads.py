@@ -22,7 +22,7 @@ import numpy as np
 import numpy.typing as npt
 import scipy.linalg as sla
 
-from rotorlab.integrate.system import LoadFunction
+from rotorlab.integrate.system import AngleReaction, LoadFunction
 from rotorlab.models.fe_rotor import FERotor, assemble, gravity_load
 
 FloatArray = npt.NDArray[np.float64]
@@ -96,19 +96,23 @@ def make_load(rotor: FERotor, dofs: IntArray, gravity: float, bow: tuple[float, 
     return load
 
 
-def unbalance_reaction(rotor: FERotor, dofs: IntArray, gravity: float):  # type: ignore[no-untyped-def]
+def unbalance_reaction(rotor: FERotor, dofs: IntArray, gravity: float) -> AngleReaction:
     """Generalised torque of the unbalances on the spin ``Q(t, angle, q, q'')`` [N m] (Lagrange).
 
     ``Q = -sum m e [(Y'' cos psi - X'' sin psi) + g sin psi]`` with ``psi = phi + theta`` (gravity along +X).
+    Expanding ``cos psi``, ``sin psi`` by the addition theorems gives the :class:`AngleReaction` form
+    ``cos(phi) (s_c . q'' + k_c) + sin(phi) (s_s . q'' + k_s)``:
+    ``s_c = -m e (cos theta e_Y - sin theta e_X)``, ``k_c = -m e g sin theta``,
+    ``s_s = m e (sin theta e_Y + cos theta e_X)``, ``k_s = -m e g cos theta``.
     """
     pos = {int(d): i for i, d in enumerate(dofs)}
-    unb = [(pos[6 * u.node], pos[6 * u.node + 1], u.mass * u.radius, u.phase) for u in rotor.unbalances]
-
-    def reaction(t: float, angle: float, q: FloatArray, qdd: FloatArray) -> float:
-        total = 0.0
-        for ix, iy, me, theta in unb:
-            c, s = math.cos(angle + theta), math.sin(angle + theta)
-            total -= me * (qdd[iy] * c - qdd[ix] * s + gravity * s)
-        return total
-
-    return reaction
+    shapes, constants = np.zeros((2, dofs.size)), np.zeros(2)
+    for u in rotor.unbalances:
+        ix, iy, me = pos[6 * u.node], pos[6 * u.node + 1], u.mass * u.radius
+        c, s = math.cos(u.phase), math.sin(u.phase)
+        shapes[0, iy] -= me * c
+        shapes[0, ix] += me * s
+        shapes[1, iy] += me * s
+        shapes[1, ix] += me * c
+        constants -= me * gravity * np.array([s, c])
+    return AngleReaction(shapes=shapes, constants=constants)

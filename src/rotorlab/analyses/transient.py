@@ -43,8 +43,10 @@ from rotorlab.integrate._options import DEFAULT_MAX_STEPS, check_budget
 from rotorlab.integrate.newmark import NewmarkOptions, NewmarkResult, integrate_newmark, suggest_time_step
 from rotorlab.integrate.system import (
     MAX_HARMONIC,
+    AngleReaction,
     DirectionTable,
     FreeSpin,
+    LinearTorque,
     LoadFunction,
     SecondOrderSystem,
     SeparableLoad,
@@ -488,19 +490,16 @@ def _static_start(system: SecondOrderSystem, f0: FloatArray, angle: float, itera
 
 
 def _spin(drive: Drive, rotor: FERotor, model: _Model, gravity: float) -> object:
+    """The drive as the integrator takes it: a prescribed drive itself, a torque drive as a :class:`FreeSpin`
+    whose torque line and unbalance reaction are data (the compiled loop evaluates them)."""
     if not isinstance(drive, TorqueDrive):
         return drive
     react = unbalance_reaction(rotor, model.dofs, gravity)
-    basis = model.basis
-    if basis is not None:
-        full = react
-
-        def react(t: float, angle: float, q: FloatArray, qdd: FloatArray) -> float:
-            return float(full(t, angle, basis @ q, basis @ qdd))
-
+    if model.basis is not None:  # q_full = T q, so s . q_full'' = (s T) . q''
+        react = AngleReaction(shapes=react.shapes @ model.basis, constants=react.constants)
     return FreeSpin(
         inertia=model.polar_inertia + drive.extra_inertia,
-        torque=drive.torque_at,
+        torque=LinearTorque(at_rest=drive.torque_at(0.0), slope=drive.motor.slope() - drive.drag),
         reaction=react,
         initial_angle=drive.initial_angle,
         initial_speed=drive.initial_speed,

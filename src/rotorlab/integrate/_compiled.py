@@ -1,8 +1,11 @@
-"""Driver of the compiled stepping loop (:mod:`rotorlab.integrate._newmark_kernel`) for a prescribed spin.
+"""Driver of the compiled stepping loops (:mod:`rotorlab.integrate._newmark_kernel`).
 
-Per chunk of steps it evaluates the drive's kinematics, the loads and (angle-only block) the local blocks
-vectorised, then hands the chunk to one numba call that also writes the saved rows. The reference inverse and
-its products live in arrays carried from chunk to chunk. Between chunks it checks the wall-time budget.
+Prescribed spin: per chunk of steps it evaluates the drive's kinematics, the loads and (angle-only block) the
+local blocks vectorised, then hands the chunk to one numba call that also writes the saved rows. Torque drive
+(:class:`~rotorlab.integrate.system.FreeSpin`): the angle is an unknown, so everything the step needs is data
+evaluated in the kernel (a separable load, a trigonometric or tabulated block, a linear torque, an angle
+reaction) and a chunk only returns the angles and speeds. The reference inverse and its products live in
+arrays carried from chunk to chunk. Between chunks it checks the wall-time budget.
 """
 
 from __future__ import annotations
@@ -14,8 +17,16 @@ import numpy.typing as npt
 
 from rotorlab.integrate import _newmark_kernel as kern
 from rotorlab.integrate._options import STATUS_SUCCESS, STATUS_TIME_BUDGET, NewmarkOptions, PrescribedSpin
-from rotorlab.integrate._stepper import CHUNK, Saver, State, Stepper
-from rotorlab.integrate.system import FreeSpin, LoadFunction, SecondOrderSystem, SeparableLoad, TrigonometricBlock
+from rotorlab.integrate._stepper import _ANGLE_STEP, CHUNK, Saver, State, Stepper
+from rotorlab.integrate.system import (
+    AngleReaction,
+    FreeSpin,
+    LinearTorque,
+    LoadFunction,
+    SecondOrderSystem,
+    SeparableLoad,
+    TrigonometricBlock,
+)
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -23,13 +34,39 @@ FloatArray = npt.NDArray[np.float64]
 _LONG_CHUNK = 4 * CHUNK
 
 
-def compiled_applies(system: SecondOrderSystem, spin: PrescribedSpin | FreeSpin, opt: NewmarkOptions) -> bool:
-    """True when the compiled loop can run this case (prescribed spin, block as a batch or a table)."""
-    if not opt.compiled or isinstance(spin, FreeSpin):
+def compiled_applies(
+    system: SecondOrderSystem, spin: PrescribedSpin | FreeSpin, opt: NewmarkOptions, load: LoadFunction
+) -> bool:
+    """True when a compiled loop can run this case.
+
+    Prescribed spin: a block given as a batch (angle-only) or a table (response-dependent). Torque drive: a
+    :class:`LinearTorque`, no reaction or an :class:`AngleReaction`, a :class:`SeparableLoad`, and no block, a
+    :class:`TrigonometricBlock` or a table.
+    """
+    if not opt.compiled:
         return False
+    if isinstance(spin, FreeSpin):
+        return _free_spin_applies(system, spin, load)
     if system.response_dependent:
         return system.local_stiffness_table is not None
     return system.local_stiffness is None or system.local_stiffness_batch is not None
+
+
+def _free_spin_applies(system: SecondOrderSystem, spin: FreeSpin, load: LoadFunction) -> bool:
+    n = system.n
+    p = 0 if system.local_map is None else system.local_map.shape[0]
+    batch = system.local_stiffness_batch
+    if system.local_stiffness is None:
+        block = True
+    elif system.response_dependent:
+        block = system.local_stiffness_table is not None
+    else:
+        block = isinstance(batch, TrigonometricBlock) and batch.coefficients.shape == (7, p, p)
+    reaction = spin.reaction is None or (
+        isinstance(spin.reaction, AngleReaction) and spin.reaction.shapes.shape[1] == n
+    )
+    separable = isinstance(load, SeparableLoad) and load.shapes.shape == (7, n)
+    return block and reaction and separable and isinstance(spin.torque, LinearTorque)
 
 
 def _contiguous(a: FloatArray) -> FloatArray:
@@ -73,7 +110,9 @@ class _Inputs:
             if isinstance(batch, TrigonometricBlock) and trig_block
             else np.zeros((7, p, p)),
         )
-        self.flags = np.array([*uses, saver.every, 0, saver.n_steps, unit_mass, trig_load, trig_block], dtype=np.int64)
+        free = 0  # set by run_compiled_free
+        self.flags = np.array([*uses, saver.every, 0, saver.n_steps, unit_mass, trig_load, trig_block, free],
+                              dtype=np.int64)  # fmt: skip
         if displacement_map is None:
             self.check = (np.ones(n), np.zeros((1, n)))
         else:
@@ -107,6 +146,7 @@ def run_compiled(
     st = _contiguous(np.stack([state.d, state.v, state.a, state.f_ext, state.f_int]))
     count = np.array([saver.count], dtype=np.int64)
     no_blocks, no_forces = np.zeros((1, p, p)), np.zeros((1, sys.n))
+    no_spin = (np.zeros(3), np.zeros(6), np.zeros((2, sys.n)), np.zeros(2))
     trig_load, trig_block = bool(inputs.flags[kern.TRIG_LOAD]), bool(inputs.flags[kern.TRIG_BLOCK])
     # Loads and block evaluated in the kernel: a chunk holds only angle, speed, acceleration (24 bytes a step),
     # so it can be longer; each chunk costs ~0.3 ms of Python and numba dispatch. 8192 steps of the 20-DOF
@@ -124,22 +164,91 @@ def run_compiled(
             inputs.refresh(float(speed[0]))
             stepper.solver.n_factorizations += 1
         inputs.flags[kern.K0] = k0
-        done, status, refreshes, its, top = kern.advance(
+        counts = kern.advance(
             inputs.mats, inputs.base, inputs.gyro_s, inputs.lmap, dks, inputs.tab, _contiguous(angle), forces,
             _contiguous(speed), _contiguous(acc), inputs.trig, st, inputs.coef, inputs.flags, inputs.check, inputs.ref,
-            inputs.refs, inputs.out, count,
+            inputs.refs, inputs.out, count, no_spin,
         )  # fmt: skip
-        stepper.solver.n_factorizations += int(refreshes)
-        stepper.n_iterations += int(its)
-        stepper.max_step_iterations = max(stepper.max_step_iterations, int(top))
-        last = k0 + int(done) - 1
-        if status == STATUS_SUCCESS and last < n_steps and time.perf_counter() > deadline:
-            status = STATUS_TIME_BUDGET
-            _keep_last_row(inputs, st, count, saver, last)
+        status, last = _after_chunk(stepper, inputs, st, count, saver, deadline, k0, counts)
+        done = int(counts[0])
         saver.save_times(k0, t[:done], angle[:done], speed[:done], stopped=status != STATUS_SUCCESS)
         if status != STATUS_SUCCESS:
-            return int(status), last
+            return status, last
     return STATUS_SUCCESS, n_steps
+
+
+def run_compiled_free(
+    stepper: Stepper,
+    load: SeparableLoad,
+    spin: FreeSpin,
+    state: State,
+    saver: Saver,
+    displacement_map: FloatArray | None,
+    deadline: float,
+) -> tuple[int, int]:
+    """The torque drive's stepping loop through the numba kernel, chunk by chunk; returns (status, steps taken).
+
+    Requires :func:`compiled_applies`.
+    """
+    sys, h, n_steps = stepper.sys, stepper.h, saver.n_steps
+    p = 1 if sys.local_map is None else sys.local_map.shape[0]
+    dk0 = stepper.local_dk(state.angle, state.d)
+    inputs = _Inputs(stepper, saver, displacement_map, np.zeros((p, p)) if dk0 is None else dk0, load)
+    st = _contiguous(np.stack([state.d, state.v, state.a, state.f_ext, state.f_int]))
+    count = np.array([saver.count], dtype=np.int64)
+    torque, reaction = spin.torque, spin.reaction
+    assert isinstance(torque, LinearTorque) and (reaction is None or isinstance(reaction, AngleReaction))
+    spin_coef = np.array([spin.inertia, torque.at_rest, torque.slope, float(spin.coupling_torques),
+                          float(reaction is not None), _ANGLE_STEP])  # fmt: skip
+    shapes, constants = (
+        (np.zeros((2, sys.n)), np.zeros(2))
+        if reaction is None
+        else (_contiguous(reaction.shapes), _contiguous(reaction.constants))
+    )
+    spin_data = (np.array([state.angle, state.speed, state.spin_acc]), spin_coef, shapes, constants)
+    angles, speeds, no_accs = np.empty(_LONG_CHUNK), np.empty(_LONG_CHUNK), np.zeros(_LONG_CHUNK)
+    no_blocks, no_forces = np.zeros((1, p, p)), np.zeros((1, sys.n))
+    inputs.flags[kern.FREE] = 1
+    inputs.refresh(state.speed)
+    stepper.solver.n_factorizations += 1
+    for k0 in range(1, n_steps + 1, _LONG_CHUNK):
+        k1 = min(k0 + _LONG_CHUNK, n_steps + 1)
+        m = k1 - k0
+        inputs.flags[kern.K0] = k0
+        counts = kern.advance(
+            inputs.mats, inputs.base, inputs.gyro_s, inputs.lmap, no_blocks, inputs.tab, angles[:m], no_forces,
+            speeds[:m], no_accs[:m], inputs.trig, st, inputs.coef, inputs.flags, inputs.check, inputs.ref, inputs.refs,
+            inputs.out, count, spin_data,
+        )  # fmt: skip
+        status, last = _after_chunk(stepper, inputs, st, count, saver, deadline, k0, counts)
+        done = int(counts[0])
+        t = h * np.arange(k0, k0 + done, dtype=np.float64)
+        saver.save_times(k0, t, angles[:done].copy(), speeds[:done].copy(), stopped=status != STATUS_SUCCESS)
+        if status != STATUS_SUCCESS:
+            return status, last
+    return STATUS_SUCCESS, n_steps
+
+
+def _after_chunk(  # noqa: PLR0913
+    stepper: Stepper,
+    inputs: _Inputs,
+    st: FloatArray,
+    count: npt.NDArray[np.int64],
+    saver: Saver,
+    deadline: float,
+    k0: int,
+    counts: tuple[int, int, int, int, int],
+) -> tuple[int, int]:
+    """Add a kernel call's counters to the stepper's; (status, last step done), the budget checked."""
+    done, status, refreshes, its, top = (int(c) for c in counts)
+    stepper.solver.n_factorizations += refreshes
+    stepper.n_iterations += its
+    stepper.max_step_iterations = max(stepper.max_step_iterations, top)
+    last = k0 + done - 1
+    if status == STATUS_SUCCESS and last < saver.n_steps and time.perf_counter() > deadline:
+        status = STATUS_TIME_BUDGET
+        _keep_last_row(inputs, st, count, saver, last)
+    return status, last
 
 
 def _keep_last_row(inputs: _Inputs, st: FloatArray, count: npt.NDArray[np.int64], saver: Saver, last: int) -> None:

@@ -1,4 +1,4 @@
-"""numba kernel of the HHT-alpha stepping loop for a prescribed spin (angle-only or tabulated local stiffness).
+"""numba kernel of the HHT-alpha stepping loop: prescribed spin, or the spin a degree of freedom (torque drive).
 
 It replaces, for a chunk of steps whose loads ``F``, speeds and (angle-only) local blocks ``dK`` are
 precomputed (vectorised) by the caller, or evaluated per step from a separable load's shapes and a
@@ -28,6 +28,12 @@ of the right-hand side a scaling instead of an ``n x n`` product.
 
 With a response-dependent block the step's fixed-point iteration on ``dK(phi, L d)`` and the defect
 correction of the speed are one iteration, ``d <- W(dK(phi, L d)) (r - d G_s d)``, to the step tolerance.
+
+Torque drive: the step is a fixed point on the spin acceleration around the same lateral solve, as in the
+readable loop (``Stepper.step_free``); the spin's torques are evaluated from data (``system.LinearTorque``,
+``system.AngleReaction``, the block's coefficients or table): :func:`_spin_torque`. The test
+``tests/unit/test_transient.py::test_compiled_and_python_torque_drives_agree`` checks both loops agree to
+rounding, and ``tests/validation/test_transient_spin_torques.py`` both against an independent integration.
 
 The step loop allocates nothing: every vector lives in a work buffer and the matrix-vector products are
 explicit loops (the matrices are small, n < ~200, and a BLAS call per product costs more than the product).
@@ -59,8 +65,9 @@ C0, C1, AP, ALPHA, H, BETA, GAMMA, MAX_DISP, RHO, RTOL, ATOL, MAX_ITS = range(12
 #: Indices into the integer flag vector ``flags``: gyroscopic term, local block, iterated (table) block,
 #: physical check through a basis, save every, global index of the chunk's first step, last step of the run.
 #: unit mass matrix (``c0 M d_p = c0 d_p``: a modal basis is mass-normalised), loads from ``load_features`` shapes
-#: and an angle-only block from trigonometric coefficients (``system.SeparableLoad``, ``system.TrigonometricBlock``).
-USE_GYRO, USE_LOCAL, USE_TABLE, USE_BASIS, EVERY, K0, N_TOTAL, UNIT_MASS, TRIG_LOAD, TRIG_BLOCK = range(10)
+#: and an angle-only block from trigonometric coefficients (``system.SeparableLoad``, ``system.TrigonometricBlock``),
+#: the spin a degree of freedom (torque drive, ``system.FreeSpin``).
+USE_GYRO, USE_LOCAL, USE_TABLE, USE_BASIS, EVERY, K0, N_TOTAL, UNIT_MASS, TRIG_LOAD, TRIG_BLOCK, FREE = range(11)
 #: Indices into the reference scalars ``refs``: reference speed, ``||P||_inf``.
 W_REF, P_NORM = range(2)
 
@@ -354,6 +361,119 @@ def _trig_block(coef, c, s, cols, out):  # type: ignore[no-untyped-def]
             out[a, b] = acc
 
 
+#: Indices into the spin coefficients ``spin_coef`` of :func:`advance`: polar inertia, the torque line
+#: ``T(w) = at_rest + slope w``, the coupling torques (1/0), the unbalance reaction (1/0), the angle step of
+#: the table block's central difference.
+INERTIA, AT_REST, SLOPE, COUPLING, REACTION, ANGLE_STEP = range(6)
+
+
+@njit(cache=True, nogil=True)
+def _trig_block_slope(coef, c, s, cols, out):  # type: ignore[no-untyped-def]
+    """``out = d/d angle sum_k trig_columns(angle)[k] coef[k]`` (``c, s`` the cosine and sine, ``cols`` of 7).
+
+    ``d/da (cos ka, sin ka) = k (-sin ka, cos ka)``: exact, where the readable loop takes a central difference
+    of the model (they agree to ~1e-10 of the block's slope, the difference's rounding).
+    """
+    cols[0], cols[1], cols[4] = 1.0, c, s
+    for k in range(2, 4):
+        ck, sk = cols[k - 1], cols[k + 2]
+        cols[k], cols[k + 3] = ck * c - sk * s, sk * c + ck * s
+    p = out.shape[0]
+    for a in range(p):
+        for b in range(p):
+            acc = 0.0
+            for k in range(1, 4):
+                acc += k * (cols[k + 3] * -coef[k, a, b] + cols[k] * coef[k + 3, a, b])
+            out[a, b] = acc
+
+
+@njit(cache=True, nogil=True, fastmath={"reassoc", "contract"})
+def _crack_torque(angle, cos_j, sin_j, d1, lmap, tab, blk_coef, use_table, e, work):  # type: ignore[no-untyped-def]  # noqa: PLR0913
+    """``-1/2 ql^T (d dK / d angle) ql`` [N m] with ``ql = L d1``, at fixed ``ql``: exact for a trigonometric
+    block, a central difference of step ``e`` [rad] for the table block (as the readable loop's)."""
+    ql, cols, slope, block = work
+    _mv(lmap, d1, ql)
+    if use_table:
+        table, wmap, keep, pairs = tab
+        table_block(table, wmap, keep, pairs, angle + e, ql, slope)
+        table_block(table, wmap, keep, pairs, angle - e, ql, block)
+        for a in range(ql.size):
+            for b in range(ql.size):
+                slope[a, b] = (slope[a, b] - block[a, b]) / (2.0 * e)
+    else:
+        _trig_block_slope(blk_coef, cos_j, sin_j, cols, slope)
+    acc = 0.0
+    for a in range(ql.size):
+        for b in range(ql.size):
+            acc += ql[a] * slope[a, b] * ql[b]
+    return -0.5 * acc
+
+
+@njit(cache=True, nogil=True, fastmath={"reassoc", "contract"})
+def _spin_torque(angle, cos_j, sin_j, w, d1, a1, mats, lmap, tab, blk_coef, flags, spin_coef, reaction, work):  # type: ignore[no-untyped-def]  # noqa: PLR0913
+    """Net torque on the spin [N m] at the end of the step (``rotorlab.integrate._stepper``, module docstring).
+
+    The drive line at speed ``w``, the unbalance reaction ``cos (s_c . a1 + k_c) + sin (s_s . a1 + k_s)``
+    (``system.AngleReaction``), the crack's stiffness variation (:func:`_crack_torque`) and the gyroscopic
+    ``-1/2 a1^T G d1``. ``work``: (ql (p,), cols (7,), slope (p, p), block (p, p)).
+    """
+    torque = spin_coef[AT_REST] + spin_coef[SLOPE] * w
+    if spin_coef[REACTION] != 0.0:
+        shapes, constants = reaction
+        sc, ss = constants[0], constants[1]
+        for i in range(a1.size):
+            sc += shapes[0, i] * a1[i]
+            ss += shapes[1, i] * a1[i]
+        torque += cos_j * sc + sin_j * ss
+    if spin_coef[COUPLING] == 0.0:
+        return torque
+    if flags[USE_LOCAL] != 0:
+        use_table = flags[USE_TABLE] != 0
+        torque += _crack_torque(angle, cos_j, sin_j, d1, lmap, tab, blk_coef, use_table, spin_coef[ANGLE_STEP], work)
+    if flags[USE_GYRO] != 0:
+        g = mats[2]
+        acc = 0.0
+        for i in range(a1.size):
+            for j in range(d1.size):
+                acc += a1[i] * g[i, j] * d1[j]
+        torque -= 0.5 * acc
+    return torque
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _internal(mats, lmap, w, use_gyro, use_local, dk, st, tmp, ld, wp):  # type: ignore[no-untyped-def]  # noqa: PLR0913
+    """``f_int = C v + K d + w G v + L^T dK L d`` of the state ``st = (d, v, f_int)``, in place."""
+    c_mat, g_mat, k_mat = mats[1], mats[2], mats[3]
+    d, v, f_int = st
+    _mv(c_mat, v, f_int)
+    _mv(k_mat, d, tmp)
+    f_int += tmp
+    if use_gyro:
+        _mv(g_mat, v, tmp)
+        f_int += w * tmp
+    if use_local:
+        _mv(lmap, d, ld)
+        _mv(dk, ld, wp)
+        for i in range(f_int.size):
+            acc = 0.0
+            for q in range(lmap.shape[0]):
+                acc += lmap[q, i] * wp[q]
+            f_int[i] += acc
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _save(st, k, every, n_total, stopped, out, count):  # type: ignore[no-untyped-def]  # noqa: PLR0913
+    """Write ``st = (d, v, a)``'s saved coordinates to the next row if step ``k`` is saved (or ``stopped`` the
+    run)."""
+    if k % every == 0 or k == n_total or stopped:
+        out_d, out_v, out_a, save_dofs = out
+        r = count[0]
+        for c in range(save_dofs.size):
+            q = save_dofs[c]
+            out_d[r, c], out_v[r, c], out_a[r, c] = st[0][q], st[1][q], st[2][q]
+        count[0] = r + 1
+
+
 @njit(cache=True, nogil=True, fastmath={"reassoc", "contract"})
 def advance(  # type: ignore[no-untyped-def]  # noqa: PLR0913, PLR0915, C901
     mats,  # (7, n, n): M (unused here), C, G, K, c0 M, ap C, ap G
@@ -362,37 +482,46 @@ def advance(  # type: ignore[no-untyped-def]  # noqa: PLR0913, PLR0915, C901
     lmap,  # (p, n)
     dks,  # (m, p, p) angle-only blocks (unused with a table or trigonometric coefficients)
     tab,  # (table, wmap, keep, pairs) of the response-dependent block (unused without)
-    angles,  # (m,)
+    angles,  # (m,) prescribed: the angles; torque drive: the angle after each step (written)
     forces,  # (m, n) loads (unused with load shapes)
-    speeds,  # (m,)
-    accs,  # (m,) angular accelerations (used with load shapes only)
+    speeds,  # (m,) prescribed: the speeds; torque drive: the speed after each step (written)
+    accs,  # (m,) angular accelerations (used with load shapes only; unused by a torque drive)
     trig,  # (load shapes (7, n), block coefficients (7, p, p)): see TRIG_LOAD, TRIG_BLOCK
     state,  # (5, n): d, v, a, f_ext, f_int at the start (updated in place)
     coef,  # see C0 .. MAX_ITS
-    flags,  # see USE_GYRO .. N_TOTAL
+    flags,  # see USE_GYRO .. FREE
     check,  # (cw (n,), tmat (n_phys, n)): divergence check weights and basis
     ref,  # (inv, Z^T (p, n), s, pm, lp, dk_ref): the reference inverse and products (updated in place)
     refs,  # (2,): W_REF, P_NORM (updated in place)
     out,  # (out_d, out_v, out_a (rows, k), save_dofs (k,)) and the row counter ``count`` (1,)
     count,
+    spin,  # torque drive: (spin_state (3,): angle, speed, spin acceleration (updated in place),
+    #        spin_coef (see INERTIA .. ANGLE_STEP), reaction shapes (2, n), reaction constants (2,))
 ):
     """Advance ``m`` steps; returns (steps done, status 0/1/2/3, refreshes, iterations, largest iteration count).
 
-    Status 2 (not converged) only with a table; ``count[0]`` is the next free row of the saved histories.
+    ``count[0]`` is the next free row of the saved histories. Status 2 (not converged) when a step's
+    iterations exceed ``MAX_ITS``: only with a table or a torque drive.
+
+    Torque drive (``flags[FREE]``): each step is the readable loop's ``Stepper.step_free``, a fixed point on
+    the spin acceleration and the response (the lateral step at the iterate's angle and speed, then the spin
+    acceleration from the torque balance, :func:`_spin_torque`), to the same tolerances and with the same
+    iteration count. The loads then come from their shapes and the block, if any, from its coefficients or
+    its table. A prescribed step is one pass of the same loop at the given angle and speed.
     """
-    c_mat, g_mat, k_mat, mc, ca, ga = mats[1], mats[2], mats[3], mats[4], mats[5], mats[6]
+    mc, ca, ga = mats[4], mats[5], mats[6]
     c0, c1, ap, alpha, h = coef[C0], coef[C1], coef[AP], coef[ALPHA], coef[H]
     beta, gamma, max_disp, rho = coef[BETA], coef[GAMMA], coef[MAX_DISP], coef[RHO]
     rtol, atol, max_its = coef[RTOL], coef[ATOL], int(coef[MAX_ITS])
     use_gyro, use_local = flags[USE_GYRO] != 0, flags[USE_LOCAL] != 0
     use_table, use_basis = flags[USE_TABLE] != 0, flags[USE_BASIS] != 0
     every, k0, n_total, unit_mass = flags[EVERY], flags[K0], flags[N_TOTAL], flags[UNIT_MASS] != 0
-    trig_load, trig_blk = flags[TRIG_LOAD] != 0, flags[TRIG_BLOCK] != 0
+    trig_load, trig_blk, free = flags[TRIG_LOAD] != 0, flags[TRIG_BLOCK] != 0, flags[FREE] != 0
     load_shapes, blk_coef = trig
     table, wmap, keep, pairs = tab
     cw, tmat = check
     inv, z, s, pm, lp, dk_ref = ref
-    out_d, out_v, out_a, save_dofs = out
+    spin_state, spin_coef, r_shapes, r_constants = spin
     n, p = base.shape[0], lmap.shape[0]
     d, v, a, f_ext, f_int = state[0].copy(), state[1].copy(), state[2].copy(), state[3].copy(), state[4].copy()
     # Work buffers zeroed, not np.empty: without a local block ``ly`` is never computed but enters
@@ -403,109 +532,131 @@ def advance(  # type: ignore[no-untyped-def]  # noqa: PLR0913, PLR0915, C901
     d1, d_new, u, tmp, scratch = np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(tmat.shape[0])
     ly, lu, ld, wp, wz = np.zeros(p), np.zeros(p), np.zeros(p), np.zeros(p), np.zeros(p)
     cap, corr, dk = np.zeros((p, p)), np.zeros((p, p)), np.zeros((p, p))
-    f1, feat = np.zeros(n), np.zeros(7)
+    f1, feat, d_prev, a1 = np.zeros(n), np.zeros(7), np.zeros(n), np.zeros(n)
+    work = (np.zeros(p), np.zeros(7), np.zeros((p, p)), np.zeros((p, p)))
     n_refresh, n_its, max_step = 0, 0, 0
     h2b, h1g, bh2 = h * h * (0.5 - beta), h * (1.0 - gamma), beta * h * h
     a_prev = a.copy()  # the previous step's acceleration (the chunk's first step: a_n itself)
+    angle, w, acc = spin_state[0], spin_state[1], spin_state[2]  # the torque drive's spin at the step's start
+    phi_p, w_p = 0.0, 0.0
     for j in range(speeds.size):
-        w = speeds[j]
-        if trig_load or trig_blk:  # one cosine and sine of the angle for both
-            cos_j, sin_j = np.cos(angles[j]), np.sin(angles[j])
-        if trig_load:
-            _trig_load(load_shapes, cos_j, sin_j, w, accs[j], feat, f1)
+        if free:  # the spin's Newmark predictors
+            phi_p, w_p = angle + h * w + h2b * acc, w + h1g * acc
         else:
-            f1[:] = forces[j]
+            angle, w, acc = angles[j], speeds[j], accs[j]
         for i in range(n):
             dp[i] = d[i] + h * v[i] + h2b * a[i]
             vp[i] = v[i] + h1g * a[i]
             x[i] = vp[i] - c1 * dp[i]
-        _rhs(mc, ca, ga, f1, f_ext, f_int, dp, x, w, ap, alpha, use_gyro, unit_mass, rhs)
-        _mv(inv, rhs, y)
-        delta = w - refs[W_REF] if use_gyro else 0.0
-        its, ok = 1, True
-        rb = min(abs(delta) * refs[P_NORM], 1.0)  # defect contraction bound
-        if use_local:
-            _mv(lmap, y, ly)
-        if not use_table:
+        if free:
+            d_prev[:] = d
+        total, converged = 0, not free
+        for fixed in range(max_its if free else 1):
+            if free:
+                angle, w = phi_p + bh2 * acc, w_p + gamma * h * acc
+            if trig_load or trig_blk:  # one cosine and sine of the angle for both
+                cos_j, sin_j = np.cos(angle), np.sin(angle)
+            else:
+                cos_j, sin_j = 1.0, 0.0
+            if trig_load:
+                _trig_load(load_shapes, cos_j, sin_j, w, acc, feat, f1)
+            else:
+                f1[:] = forces[j]
+            _rhs(mc, ca, ga, f1, f_ext, f_int, dp, x, w, ap, alpha, use_gyro, unit_mass, rhs)
+            _mv(inv, rhs, y)
+            delta = w - refs[W_REF] if use_gyro else 0.0
+            its, ok = 1, True
+            rb = min(abs(delta) * refs[P_NORM], 1.0)  # defect contraction bound
             if use_local:
-                if trig_blk:
-                    _trig_block(blk_coef, cos_j, sin_j, feat, dk)
-                else:
-                    dk[:, :] = dks[j]
-                _capacitance(dk, dk_ref, s, ap, cap, corr)
-            if delta == 0.0:
-                _correct(y, z, corr, ly, lu, 0.0, u, d1, wp, wz)
-            else:  # from d_p + beta h^2 (2 a_n - a_n-1): its defect is ~ beta h^2 |a'' h^2|, not |d|
-                for i in range(n):
-                    d1[i] = dp[i] + bh2 * (2.0 * a[i] - a_prev[i])
-                ok = _defect(y, z, corr, ly, pm, lp, delta, rb, use_local, d1, d_new, u, lu, wp, wz)
-        else:
-            for _attempt in range(2):  # a second attempt at the step's own speed if the defect fails
-                d1[:] = dp  # the Newmark predictor: the best explicit guess of the end-of-step displacement
-                ok, lost, its = False, False, 0
-                while its < max_its:
-                    its += 1
-                    _mv(lmap, d1, ld)
-                    table_block(table, wmap, keep, pairs, angles[j], ld, dk)
-                    _capacitance(dk, dk_ref, s, ap, cap, corr)
-                    tmp[:] = d1
-                    if delta == 0.0:
-                        _correct(y, z, corr, ly, lu, 0.0, u, d1, wp, wz)
-                    elif not _defect(y, z, corr, ly, pm, lp, delta, rb, True, d1, d_new, u, lu, wp, wz):
-                        lost = True
-                        break
-                    ch, top = _change(d1, tmp)
-                    if ch <= atol + rtol * top:
-                        ok = True
-                        break
-                if not lost:
-                    break
-                refresh(base, gyro_s, lmap, dk, ap, w, inv, z, s, pm, lp, dk_ref, refs)
-                n_refresh += 1
-                _mv(inv, rhs, y)
                 _mv(lmap, y, ly)
-                delta, rb = 0.0, 0.0
-        if use_gyro and (not ok or abs(delta) * refs[P_NORM] > rho):  # refresh at this step's matrix
-            refresh(base, gyro_s, lmap, dk if use_local else dk_ref, ap, w, inv, z, s, pm, lp, dk_ref, refs)
-            n_refresh += 1
-            if not ok and not use_table:  # exact with the fresh inverse (dk_ref = dk)
-                _mv(inv, rhs, d1)
-                ok = True
-        n_its += its if ok else its + 1
-        max_step = max(max_step, its if ok else its + 1)
+            if not use_table:
+                if use_local:
+                    if trig_blk:
+                        _trig_block(blk_coef, cos_j, sin_j, feat, dk)
+                    else:
+                        dk[:, :] = dks[j]
+                    _capacitance(dk, dk_ref, s, ap, cap, corr)
+                if delta == 0.0:
+                    _correct(y, z, corr, ly, lu, 0.0, u, d1, wp, wz)
+                else:
+                    if fixed == 0:  # from d_p + beta h^2 (2 a_n - a_n-1): its defect is ~ beta h^2 |a'' h^2|
+                        for i in range(n):
+                            d1[i] = dp[i] + bh2 * (2.0 * a[i] - a_prev[i])
+                    # (a torque drive's later iterations start from the previous iterate)
+                    ok = _defect(y, z, corr, ly, pm, lp, delta, rb, use_local, d1, d_new, u, lu, wp, wz)
+            else:
+                for _attempt in range(2):  # a second attempt at the step's own speed if the defect fails
+                    d1[:] = dp  # the Newmark predictor: the best explicit guess of the end-of-step displacement
+                    ok, lost, its = False, False, 0
+                    while its < max_its:
+                        its += 1
+                        _mv(lmap, d1, ld)
+                        table_block(table, wmap, keep, pairs, angle, ld, dk)
+                        _capacitance(dk, dk_ref, s, ap, cap, corr)
+                        tmp[:] = d1
+                        if delta == 0.0:
+                            _correct(y, z, corr, ly, lu, 0.0, u, d1, wp, wz)
+                        elif not _defect(y, z, corr, ly, pm, lp, delta, rb, True, d1, d_new, u, lu, wp, wz):
+                            lost = True
+                            break
+                        ch, top = _change(d1, tmp)
+                        if ch <= atol + rtol * top:
+                            ok = True
+                            break
+                    if not lost:
+                        break
+                    refresh(base, gyro_s, lmap, dk, ap, w, inv, z, s, pm, lp, dk_ref, refs)
+                    n_refresh += 1
+                    _mv(inv, rhs, y)
+                    _mv(lmap, y, ly)
+                    delta, rb = 0.0, 0.0
+            if use_gyro and (not ok or abs(delta) * refs[P_NORM] > rho):  # refresh at this step's matrix
+                refresh(base, gyro_s, lmap, dk if use_local else dk_ref, ap, w, inv, z, s, pm, lp, dk_ref, refs)
+                n_refresh += 1
+                if not ok and not use_table:  # exact with the fresh inverse (dk_ref = dk)
+                    _mv(inv, rhs, d1)
+                    ok = True
+            total += its if ok else its + 1
+            if not free:
+                break
+            for i in range(n):
+                a1[i] = c0 * (d1[i] - dp[i])
+            torque = _spin_torque(angle, cos_j, sin_j, w, d1, a1, mats, lmap, tab, blk_coef, flags, spin_coef,
+                                  (r_shapes, r_constants), work)  # fmt: skip
+            acc_new = torque / spin_coef[INERTIA]
+            spin_ok = bh2 * abs(acc_new - acc) <= rtol * max(1.0, abs(h * w))
+            acc = acc_new
+            ch, top = _change(d1, d_prev)
+            if spin_ok and ch <= atol + rtol * top:
+                converged = True
+                break
+            d_prev[:] = d1
+        if not converged:
+            total = max(total, max_its + 1)
+        if free:  # the spin at the end of the step, from the last spin acceleration
+            angle, w = phi_p + bh2 * acc, w_p + gamma * h * acc
+            angles[j], speeds[j] = angle, w
+        n_its += total
+        max_step = max(max_step, total)
         for i in range(n):
             a_prev[i] = a[i]
             a[i] = c0 * (d1[i] - dp[i])
             v[i] = vp[i] + gamma * h * a[i]
             d[i] = d1[i]
             f_ext[i] = f1[i]
-        status = _status(d, cw, tmat, use_basis, max_disp, scratch)
-        if status == 0 and not ok:
+        if total > max_its:  # the readable loop's order of checks
             status = 2
-        k = k0 + j
-        if k % every == 0 or k == n_total or status != 0:  # the step that stops the run is kept
-            r = count[0]
-            for c in range(save_dofs.size):
-                q = save_dofs[c]
-                out_d[r, c], out_v[r, c], out_a[r, c] = d[q], v[q], a[q]
-            count[0] = r + 1
+        else:
+            status = _status(d, cw, tmat, use_basis, max_disp, scratch)
+            if status != 3 and not np.isfinite(angle):
+                status = 3
+        _save((d, v, a), k0 + j, every, n_total, status != 0, out, count)  # the step that stops the run is kept
         if alpha != 0.0 or status != 0 or j == speeds.size - 1:  # f_int only enters the HHT (alpha) term
-            _mv(c_mat, v, f_int)
-            _mv(k_mat, d, tmp)
-            f_int += tmp
-            if use_gyro:
-                _mv(g_mat, v, tmp)
-                f_int += w * tmp
-            if use_local:
-                _mv(lmap, d, ld)
-                _mv(dk, ld, wp)
-                for i in range(n):
-                    acc = 0.0
-                    for q in range(p):
-                        acc += lmap[q, i] * wp[q]
-                    f_int[i] += acc
+            _internal(mats, lmap, w, use_gyro, use_local, dk, (d, v, f_int), tmp, ld, wp)
         if status != 0:
             state[0], state[1], state[2], state[3], state[4] = d, v, a, f_ext, f_int
+            spin_state[0], spin_state[1], spin_state[2] = angle, w, acc
             return j + 1, status, n_refresh, n_its, max_step
     state[0], state[1], state[2], state[3], state[4] = d, v, a, f_ext, f_int
+    spin_state[0], spin_state[1], spin_state[2] = angle, w, acc
     return speeds.size, 0, n_refresh, n_its, max_step

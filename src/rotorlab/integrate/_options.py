@@ -67,7 +67,8 @@ class NewmarkOptions:
     compiled : bool
         Use the numba loop (:mod:`rotorlab.integrate._newmark_kernel`) when it applies: prescribed spin, and an
         angle-only block given as ``local_stiffness_batch`` or a response-dependent one given as
-        ``local_stiffness_table``. Same equations.
+        ``local_stiffness_table``; or a torque drive whose torque, reaction, load and block are data
+        (``rotorlab.integrate._compiled.compiled_applies``). Same equations.
     max_wall_time : float, optional
         Wall-clock budget of the stepping [s], ``> 0``; when it is exceeded the run stops with
         ``STATUS_TIME_BUDGET`` and the history so far (checked every step in the Python loop, every chunk of

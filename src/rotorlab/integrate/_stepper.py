@@ -2,7 +2,8 @@ r"""The readable (Python) HHT-alpha step of :func:`rotorlab.integrate.newmark.in
 
 It handles every case: prescribed spin with any local block (a callable ``dK(angle, L q)``), and the spin as
 a degree of freedom (torque drive). The compiled loop (:mod:`rotorlab.integrate._compiled`) solves the same
-equations faster for a prescribed spin; tests check that both agree to rounding.
+equations faster for a prescribed spin, and for a torque drive whose torque, reaction, load and block are data;
+tests check that both agree to rounding.
 
 Torque drive (:class:`~rotorlab.integrate.system.FreeSpin`): the spin equation solved with the lateral step,
 in one fixed-point iteration on the spin acceleration and the response, is Lagrange's equation for the spin

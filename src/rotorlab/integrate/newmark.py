@@ -31,7 +31,8 @@ and ``G`` is non-zero the matrix is solved afresh at every step.
 Modules. This one holds the public entry point; :mod:`rotorlab.integrate._options` the options, result and
 status codes (re-exported here); :mod:`rotorlab.integrate._stepper` the readable Python step (every case,
 including the torque drive and its spin equation); :mod:`rotorlab.integrate._compiled` and
-:mod:`rotorlab.integrate._newmark_kernel` the compiled loop for a prescribed spin.
+:mod:`rotorlab.integrate._newmark_kernel` the compiled loops: a prescribed spin, and the torque drive when its
+torque, reaction, load and block are data (``_compiled.compiled_applies``).
 
 Budgets. ``NewmarkOptions.max_steps`` refuses a run longer than that many steps before any work (a
 ``ValueError`` naming the bound); ``NewmarkOptions.max_wall_time`` stops a run cleanly with
@@ -47,7 +48,7 @@ import numpy as np
 import numpy.typing as npt
 import scipy.linalg as sla
 
-from rotorlab.integrate._compiled import compiled_applies, run_compiled
+from rotorlab.integrate._compiled import compiled_applies, run_compiled, run_compiled_free
 from rotorlab.integrate._options import (
     MESSAGES,
     STATUS_DIVERGED,
@@ -61,7 +62,7 @@ from rotorlab.integrate._options import (
 )
 from rotorlab.integrate._stepper import Saver, Stepper, run_python
 from rotorlab.integrate._stepper import initial_state as _initial_state
-from rotorlab.integrate.system import FreeSpin, LoadFunction, SecondOrderSystem
+from rotorlab.integrate.system import FreeSpin, LoadFunction, SecondOrderSystem, SeparableLoad
 
 __all__ = [
     "STATUS_DIVERGED",
@@ -217,9 +218,12 @@ def integrate_newmark(
     state = _initial_state(stepper, load, spin, d0a, v0a)
     saver = Saver(n_steps, opt.save_every, dofs)
     saver.maybe_save(0, 0.0, state)
-    if compiled_applies(system, spin, opt):
-        assert not isinstance(spin, FreeSpin)
-        status, step = run_compiled(stepper, load, spin, state, saver, system.basis, deadline)
+    if compiled_applies(system, spin, opt, load):
+        if isinstance(spin, FreeSpin):
+            assert isinstance(load, SeparableLoad)
+            status, step = run_compiled_free(stepper, load, spin, state, saver, system.basis, deadline)
+        else:
+            status, step = run_compiled(stepper, load, spin, state, saver, system.basis, deadline)
     else:
         status, step = run_python(stepper, load, spin, state, saver, system.basis, deadline)
     c = saver.count

@@ -262,6 +262,68 @@ def selection_map(dofs: npt.ArrayLike, n: int) -> FloatArray:
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
+class LinearTorque:
+    """A driving torque linear in the spin speed, ``T(w) = at_rest + slope w`` [N m] (a ``FreeSpin.torque``).
+
+    A constant or linear DC motor less a viscous drag is of this form (``analyses.transient``); the compiled
+    Newmark loop evaluates it from its two numbers.
+
+    Parameters
+    ----------
+    at_rest : float
+        Torque at zero speed [N m].
+    slope : float
+        ``dT/dw`` [N m s/rad].
+    """
+
+    at_rest: float
+    slope: float
+
+    def __post_init__(self) -> None:
+        for name in ("at_rest", "slope"):
+            if not np.isfinite(getattr(self, name)):
+                raise ValueError(f"{name} must be finite, got {getattr(self, name)!r}")
+
+    def __call__(self, speed: float) -> float:
+        return self.at_rest + self.slope * speed
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class AngleReaction:
+    """A generalised torque on the spin linear in the acceleration, in the first harmonic of the angle.
+
+    ``Q(t, phi, q, q'') = cos(phi) (s_c . q'' + k_c) + sin(phi) (s_s . q'' + k_s)`` [N m] (a
+    ``FreeSpin.reaction``): the unbalance reaction with its weight (``analyses._transient_loads``). The
+    compiled Newmark loop evaluates it from ``shapes`` and ``constants``.
+
+    Parameters
+    ----------
+    shapes : ndarray, shape (2, n)
+        ``s_c, s_s`` [kg m, kg m^2 for rotations].
+    constants : ndarray, shape (2,)
+        ``k_c, k_s`` [N m].
+    """
+
+    shapes: FloatArray
+    constants: FloatArray
+
+    def __post_init__(self) -> None:
+        shapes = np.array(self.shapes, dtype=np.float64)
+        constants = np.array(self.constants, dtype=np.float64)
+        if shapes.ndim != 2 or shapes.shape[0] != 2 or constants.shape != (2,):
+            raise ValueError(f"shapes must be (2, n) and constants (2,), got {shapes.shape} and {constants.shape}")
+        if not (np.all(np.isfinite(shapes)) and np.all(np.isfinite(constants))):
+            raise ValueError("shapes and constants must be finite")
+        for name, arr in (("shapes", shapes), ("constants", constants)):
+            arr.setflags(write=False)
+            object.__setattr__(self, name, arr)
+
+    def __call__(self, t: float, angle: float, q: FloatArray, qdd: FloatArray) -> float:
+        c, s = np.cos(angle), np.sin(angle)
+        return float(c * (self.shapes[0] @ qdd + self.constants[0]) + s * (self.shapes[1] @ qdd + self.constants[1]))
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
 class FreeSpin:
     """Spin angle as a degree of freedom (torque drive) for the integrator.
 
@@ -270,7 +332,10 @@ class FreeSpin:
     inertia : float
         Polar moment of inertia of the spinning parts [kg m^2], ``> 0``.
     torque : callable
-        Net driving torque (motor minus drag) versus spin speed, ``T(speed [rad/s]) -> [N m]``.
+        Net driving torque (motor minus drag) versus spin speed, ``T(speed [rad/s]) -> [N m]``. A
+        :class:`LinearTorque` (with a :class:`AngleReaction` or no reaction, a :class:`SeparableLoad` and an
+        angle block that is none, a :class:`TrigonometricBlock` or a :class:`DirectionTable`) lets the compiled
+        loop run the torque drive.
     reaction : callable, optional
         Generalised torque of the rotor loads on the spin, ``Q(t, angle, q, q'') -> [N m]`` (the unbalance
         reaction and its weight). Zero if omitted.
