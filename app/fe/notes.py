@@ -88,6 +88,7 @@ period T = 2π/Ω is q(T) = Φ(T) q(0) (the monodromy matrix), and the rotor is 
 Φ(T) has |μ| < 1. Colour: the growth rate ln|μ|max / T (blue decays, red grows); crosses mark unstable cells,
 the dashed line is the current depth. Support damping usually keeps the whole map stable; set c = 0 and deep
 cracks to see the parametric-instability tongues near 2Ω = ω. **Cost:** 24 speeds x 6 depths on 4 Ritz modes
-and 48 steps per revolution take a few seconds (up to ~20 s on a busy 2-core server), so the map is computed
-off the event loop when its inputs (supports, crack position and model, top speed) change, not the depth.
+and 48 steps per revolution take ~30 ms (the step exponentials and their product in one compiled pass); the map
+is computed off the event loop when its inputs (supports, crack position and model, top speed) change, not the
+depth.
 """
