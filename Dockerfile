@@ -16,7 +16,8 @@ ENV PYTHONDONTWRITEBYTECODE=1 \
     ROTORLAB_ALLOW_WEBSOCKET_ORIGIN=localhost:5006,127.0.0.1:5006 \
     ROTORLAB_NUM_PROCS=1 \
     ROTORLAB_NUM_THREADS=1 \
-    ROTORLAB_SESSION_BUDGET=20
+    ROTORLAB_SESSION_BUDGET=20 \
+    NUMBA_CACHE_DIR=/home/rotorlab/.cache/numba
 
 WORKDIR /srv/rotorlab
 
@@ -29,6 +30,9 @@ RUN pip install --no-cache-dir -c constraints.txt . \
 COPY app ./app
 COPY assets ./assets
 USER 10001
+# The numba kernels compiled into the image, in a cache the user can write (not next to the installed
+# sources): a new container then starts in ~10 s instead of compiling them for ~40 s first.
+RUN python -m app.server --compile
 
 EXPOSE 5006
 HEALTHCHECK --interval=30s --timeout=5s --start-period=60s --retries=3 \

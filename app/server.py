@@ -14,6 +14,10 @@ every value (a bad one stops it with a message naming the variable, exit status 
   404s for its assets from another; a documented Panel gotcha), releases what a session holds
   when it is destroyed, and refuses sessions beyond ``ROTORLAB_MAX_SESSIONS`` with a notice.
 
+``python -m app.server --compile`` builds every page once with the server's environment and exits: numba
+compiles (or loads) every kernel a first session uses into its cache. The image does it at build time, so that
+a new container does not spend its first start compiling (~40 s on 2 cores).
+
 Environment variables
 ---------------------
 ROTORLAB_ADDRESS
@@ -253,11 +257,12 @@ def server_environment(config: ServerConfig, environ: Mapping[str, str] | None =
 def main(argv: Sequence[str] | None = None, environ: Mapping[str, str] | None = None) -> int:
     """Check the configuration and become the server (``os.execve``); returns 2 on a bad configuration.
 
-    ``--check`` only prints the command that would run.
+    ``--check`` only prints the command that would run; ``--compile`` runs :func:`compile_kernels`.
     """
     args = list(sys.argv[1:] if argv is None else argv)
-    if args not in ([], ["--check"]):
-        print(f"usage: python -m app.server [--check]; configure with {', '.join(ENV_VARIABLES)}", file=sys.stderr)
+    if args not in ([], ["--check"], ["--compile"]):
+        print(f"usage: python -m app.server [--check | --compile]; configure with {', '.join(ENV_VARIABLES)}",
+              file=sys.stderr)  # fmt: skip
         return 2
     try:
         config = config_from_env(environ)
@@ -268,8 +273,25 @@ def main(argv: Sequence[str] | None = None, environ: Mapping[str, str] | None = 
     if args == ["--check"]:
         print(" ".join(cmd))
         return 0
+    if args == ["--compile"]:
+        return compile_kernels(config, environ)
     os.execve(sys.executable, cmd, server_environment(config, environ))
     return 0  # pragma: no cover  (execve does not return)
+
+
+def compile_kernels(config: ServerConfig, environ: Mapping[str, str] | None = None) -> int:
+    """Build every page once (:func:`warm_pages`) in a fresh interpreter with the server's environment; its exit
+    status.
+
+    numba compiles every kernel a first session uses on the way, into its cache (``NUMBA_CACHE_DIR``, or the
+    user's cache when the installed sources are read-only), where the server and its worker processes find them.
+    The server's environment, because ``SERIAL_KERNELS`` decides which kernels are used (ssqueezepy's serial or
+    parallel ones). Run from the folder that holds ``app`` (the image's working directory).
+    """
+    import subprocess
+
+    code = "import app.server; app.server.warm_pages()"
+    return subprocess.run([sys.executable, "-c", code], env=server_environment(config, environ), check=False).returncode
 
 
 # ------------------------------------------------------------------------- inside the server (--setup)

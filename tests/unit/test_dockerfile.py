@@ -14,6 +14,10 @@
    executables of .venv, which holds the same locked versions that the image installs. The test polls
    /liveness, loads the page, runs the HEALTHCHECK command, and checks that the websocket accepts the origin
    given in ROTORLAB_ALLOW_WEBSOCKET_ORIGIN and refuses another.
+4. Before the start, the build's compile step (the RUN after USER) is run as written, with the image's
+   environment and ``NUMBA_CACHE_DIR`` moved to an empty temporary folder (the image's is under the user's
+   home, which this machine lacks): it must fill the cache, and the start and the first page must then
+   compile nothing more (no file of the cache is added or changed).
 """
 
 import asyncio
@@ -40,6 +44,8 @@ DOCKERFILE = ROOT / "Dockerfile"
 VENV_BIN = Path(sys.executable).parent
 #: Longest wait for the started CMD to answer /liveness [s] (app import on a busy 2-core machine: ~10 s).
 START_TIMEOUT = 120.0
+#: Longest the build's compile step may take [s] (every numba kernel from an empty cache: 48 s here).
+COMPILE_TIMEOUT = 400.0
 #: Longest a dry-run resolution may take [s] (measured 10-40 s; it fetches metadata from the registry).
 RESOLVE_TIMEOUT = 300.0
 ALLOWED_ORIGIN = "rotorlab.test"
@@ -66,6 +72,12 @@ def _one(items: list[tuple[str, str]], keyword: str) -> str:
     found = [args for key, args in items if key == keyword]
     assert len(found) == 1, f"expected one {keyword}, found {found}"
     return found[0]
+
+
+def _runs(items: list[tuple[str, str]]) -> tuple[list[str], list[str]]:
+    """The RUN instructions before and after the (one) USER instruction."""
+    at = next(i for i, (key, _) in enumerate(items) if key == "USER")
+    return [a for k, a in items[:at] if k == "RUN"], [a for k, a in items[at:] if k == "RUN"]
 
 
 def _exec_form(args: str) -> list[str]:
@@ -107,9 +119,13 @@ def test_dockerfile_contract(parsed: list[tuple[str, str]]) -> None:
     assert _one(parsed, "EXPOSE") == "5006"
     user = _one(parsed, "USER")
     assert user not in ("0", "root")
-    assert re.search(rf"useradd\b.*--uid {re.escape(user)}\b", _one(parsed, "RUN")), "USER is not created"
+    as_root, as_user = _runs(parsed)
+    created = re.search(rf"useradd\b.*--create-home --uid {re.escape(user)} (\S+)", " ".join(as_root))
+    assert created, "USER is not created with a home"
+    assert as_user == ["python -m app.server --compile"], "the kernels are not compiled into the image as its user"
     assert _exec_form(_one(parsed, "CMD")) == ["python", "-m", "app.server"]
     env = dict(item.partition("=")[::2] for item in shlex.split(_one(parsed, "ENV")))
+    assert env["NUMBA_CACHE_DIR"].startswith(f"/home/{created.group(1)}/"), "numba's cache is not the user's"
     assert env["ROTORLAB_ADDRESS"] == "0.0.0.0" and env["ROTORLAB_PORT"] == "5006"
     assert env["ROTORLAB_ALLOW_WEBSOCKET_ORIGIN"] and "BOKEH_ALLOW_WS_ORIGIN" not in env
     for name in ("ROTORLAB_NUM_PROCS", "ROTORLAB_NUM_THREADS", "ROTORLAB_SESSION_BUDGET"):
@@ -201,7 +217,8 @@ def _locked() -> dict[str, str]:
 
 @pytest.mark.slow
 def test_install_step_resolves_to_the_lock(parsed: list[tuple[str, str]], context: Path, tmp_path: Path) -> None:
-    pip_step = next(s for s in _one(parsed, "RUN").split("&&") if s.split()[:2] == ["pip", "install"])
+    steps = [s for run in _runs(parsed)[0] for s in run.split("&&")]
+    pip_step = next(s for s in steps if s.split()[:2] == ["pip", "install"])
     venv = tmp_path / "venv"
     subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True)
     report = tmp_path / "report.json"
@@ -238,12 +255,34 @@ def _env(parsed: list[tuple[str, str]]) -> dict[str, str]:
     return env
 
 
+def _cache_files(folder: Path) -> dict[str, tuple[int, int]]:
+    """(size, modification time [ns]) of every file of a numba cache folder."""
+    return {p.relative_to(folder).as_posix(): (p.stat().st_size, p.stat().st_mtime_ns) for p in folder.rglob("*.nb*")}
+
+
 @pytest.fixture(scope="module")
-def started(parsed: list[tuple[str, str]], context: Path) -> Iterator[tuple[int, dict[str, str]]]:
-    """The image's CMD, run from the rebuilt context on a free port; yields (port, environment)."""
+def compiled(parsed: list[tuple[str, str]], context: Path) -> tuple[Path, dict[str, tuple[int, int]]]:
+    """The build's compile step run as written from the rebuilt context, into an empty numba cache; yields the
+    cache folder and its files."""
+    cache = context.parent / f"{context.name}-numba"
+    env = {**_env(parsed), "NUMBA_CACHE_DIR": str(cache)}
+    (step,) = _runs(parsed)[1]
+    done = subprocess.run(shlex.split(step), cwd=context, env=env, capture_output=True, text=True,
+                          timeout=COMPILE_TIMEOUT)  # fmt: skip
+    assert done.returncode == 0, done.stderr[-3000:]
+    assert "every page built once" in done.stderr
+    return cache, _cache_files(cache)
+
+
+@pytest.fixture(scope="module")
+def started(
+    parsed: list[tuple[str, str]], context: Path, compiled: tuple[Path, dict[str, tuple[int, int]]]
+) -> Iterator[tuple[int, dict[str, str]]]:
+    """The image's CMD, run from the rebuilt context on a free port after the compile step; yields (port,
+    environment)."""
     cmd = _exec_form(_one(parsed, "CMD"))
     port = _free_port()
-    env = {**_env(parsed), "ROTORLAB_PORT": str(port)}
+    env = {**_env(parsed), "ROTORLAB_PORT": str(port), "NUMBA_CACHE_DIR": str(compiled[0])}
     log = (context / "serve.log").open("w", encoding="utf-8")
     process = subprocess.Popen(cmd, cwd=context, env=env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
     try:
@@ -278,6 +317,20 @@ def test_start_step_serves_the_app(started: tuple[int, dict[str, str]], parsed: 
     health = _exec_form(_one(parsed, "HEALTHCHECK").split("CMD", 1)[1].strip())
     assert subprocess.run(health, env=env, timeout=10).returncode == 0  # env holds the free ROTORLAB_PORT
     assert requests.get(f"http://127.0.0.1:{port}/admin", timeout=10).status_code == 404  # admin off
+
+
+@pytest.mark.slow
+def test_the_image_compiles_its_kernels_at_build_and_not_at_start(
+    compiled: tuple[Path, dict[str, tuple[int, int]]], started: tuple[int, dict[str, str]]
+) -> None:
+    cache, built = compiled
+    packages = {name.split("/")[0].rsplit("_", 1)[0] for name in built}
+    # rotorlab's kernel packages (and ssqueezepy's, used by the Cardan page) are in the image's cache
+    assert {"integrate", "analyses", "signal", "ssqueezepy"} <= packages, packages
+    port, _ = started
+    for path in ("/main", "/main?model=fe", "/main?model=cardan"):  # every page a first visitor may open
+        assert requests.get(f"http://127.0.0.1:{port}{path}", timeout=60).status_code == 200
+    assert _cache_files(cache) == built, "the start or a first page compiled a kernel the build did not"
 
 
 async def _websocket_status(port: int, origin: str, token: str) -> int:
