@@ -129,6 +129,19 @@ class _Inputs:
         kern.refresh(self.base, self.gyro_s, self.lmap, self.dk0, self.coef[kern.AP], speed, *self.ref, self.refs)
 
 
+def _start(
+    stepper: Stepper, load: LoadFunction, state: State, saver: Saver, displacement_map: FloatArray | None
+) -> tuple[_Inputs, FloatArray, npt.NDArray[np.int64], int]:
+    """The kernel's constant inputs, its state array (d, v, a, f_ext, f_int), the saved-row counter and the
+    block size ``p`` (1 without a block)."""
+    sys = stepper.sys
+    p = 1 if sys.local_map is None else sys.local_map.shape[0]
+    dk0 = stepper.local_dk(state.angle, state.d)
+    inputs = _Inputs(stepper, saver, displacement_map, np.zeros((p, p)) if dk0 is None else dk0, load)
+    st = _contiguous(np.stack([state.d, state.v, state.a, state.f_ext, state.f_int]))
+    return inputs, st, np.array([saver.count], dtype=np.int64), p
+
+
 def run_compiled(
     stepper: Stepper,
     load: LoadFunction,
@@ -140,11 +153,7 @@ def run_compiled(
 ) -> tuple[int, int]:
     """The stepping loop through the numba kernel, chunk by chunk; returns (status, steps taken)."""
     sys, h, n_steps = stepper.sys, stepper.h, saver.n_steps
-    p = 1 if sys.local_map is None else sys.local_map.shape[0]
-    dk0 = stepper.local_dk(state.angle, state.d)
-    inputs = _Inputs(stepper, saver, displacement_map, np.zeros((p, p)) if dk0 is None else dk0, load)
-    st = _contiguous(np.stack([state.d, state.v, state.a, state.f_ext, state.f_int]))
-    count = np.array([saver.count], dtype=np.int64)
+    inputs, st, count, p = _start(stepper, load, state, saver, displacement_map)
     no_blocks, no_forces = np.zeros((1, p, p)), np.zeros((1, sys.n))
     no_spin = (np.zeros(3), np.zeros(6), np.zeros((2, sys.n)), np.zeros(2))
     trig_load, trig_block = bool(inputs.flags[kern.TRIG_LOAD]), bool(inputs.flags[kern.TRIG_BLOCK])
@@ -191,11 +200,7 @@ def run_compiled_free(
     Requires :func:`compiled_applies`.
     """
     sys, h, n_steps = stepper.sys, stepper.h, saver.n_steps
-    p = 1 if sys.local_map is None else sys.local_map.shape[0]
-    dk0 = stepper.local_dk(state.angle, state.d)
-    inputs = _Inputs(stepper, saver, displacement_map, np.zeros((p, p)) if dk0 is None else dk0, load)
-    st = _contiguous(np.stack([state.d, state.v, state.a, state.f_ext, state.f_int]))
-    count = np.array([saver.count], dtype=np.int64)
+    inputs, st, count, p = _start(stepper, load, state, saver, displacement_map)
     torque, reaction = spin.torque, spin.reaction
     assert isinstance(torque, LinearTorque) and (reaction is None or isinstance(reaction, AngleReaction))
     spin_coef = np.array([spin.inertia, torque.at_rest, torque.slope, float(spin.coupling_torques),

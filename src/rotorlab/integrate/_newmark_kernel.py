@@ -345,13 +345,19 @@ def _trig_load(shapes, c, s, speed, acc, feat, out):  # type: ignore[no-untyped-
 
 
 @njit(cache=True, nogil=True)
-def _trig_block(coef, c, s, cols, out):  # type: ignore[no-untyped-def]
-    """``out = sum_k trig_columns(angle)[k] coef[k]`` (``system.trig_columns``, same recurrence; ``c, s`` the
-    cosine and sine of the angle, ``cols`` of 7)."""
+def _trig_columns(c, s, cols):  # type: ignore[no-untyped-def]
+    """``cols = [1, cos ka (k = 1..3), sin ka (k = 1..3)]`` from ``c, s`` the cosine and sine of the angle
+    (``system.trig_columns``, same recurrence)."""
     cols[0], cols[1], cols[4] = 1.0, c, s
     for k in range(2, 4):
         ck, sk = cols[k - 1], cols[k + 2]
         cols[k], cols[k + 3] = ck * c - sk * s, sk * c + ck * s
+
+
+@njit(cache=True, nogil=True)
+def _trig_block(coef, c, s, cols, out):  # type: ignore[no-untyped-def]
+    """``out = sum_k trig_columns(angle)[k] coef[k]`` (``c, s`` the cosine and sine of the angle, ``cols`` of 7)."""
+    _trig_columns(c, s, cols)
     p = out.shape[0]
     for a in range(p):
         for b in range(p):
@@ -374,10 +380,7 @@ def _trig_block_slope(coef, c, s, cols, out):  # type: ignore[no-untyped-def]
     ``d/da (cos ka, sin ka) = k (-sin ka, cos ka)``: exact, where the readable loop takes a central difference
     of the model (they agree to ~1e-10 of the block's slope, the difference's rounding).
     """
-    cols[0], cols[1], cols[4] = 1.0, c, s
-    for k in range(2, 4):
-        ck, sk = cols[k - 1], cols[k + 2]
-        cols[k], cols[k + 3] = ck * c - sk * s, sk * c + ck * s
+    _trig_columns(c, s, cols)
     p = out.shape[0]
     for a in range(p):
         for b in range(p):
