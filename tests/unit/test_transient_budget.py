@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from rotorlab.analyses.drives import ConstantSpeed, SpeedRamp
+from rotorlab.analyses.drives import ConstantSpeed, ConstantTorque, SpeedRamp, TorqueDrive
 from rotorlab.analyses.transient import TransientOptions, run_transient
 from rotorlab.integrate.newmark import STATUS_TIME_BUDGET, NewmarkOptions, integrate_newmark
 from rotorlab.integrate.system import SecondOrderSystem
@@ -50,6 +50,20 @@ def test_wall_time_budget_through_run_transient() -> None:
     assert res.t[-1] < 2.0 and res.x.shape[0] == res.t.size
     generous = run_transient(rotor, RAMP, 0.05, options=TransientOptions(time_step=1e-4, max_wall_time=600.0))
     assert generous.success
+
+
+@pytest.mark.parametrize("compiled", [True, False], ids=["compiled", "python"])
+def test_wall_time_budget_stops_a_torque_drive_cleanly(compiled: bool) -> None:
+    """The budget is checked per step (readable loop) or per chunk of 8192 steps (compiled torque drive)."""
+    rotor = load_rotor(PRESETS / "paper001_fe_rotor.toml")
+    drive = TorqueDrive(motor=ConstantTorque(torque=0.5), initial_speed=10.0)
+    opts = TransientOptions(time_step=2e-4, n_modes=8, max_wall_time=1e-9, newmark=NewmarkOptions(compiled=compiled))
+    res = run_transient(rotor, drive, 2.0, options=opts)
+    assert res.status == STATUS_TIME_BUDGET and not res.success and "max_wall_time" in res.message
+    assert 1 <= res.n_steps <= 8192 and res.t[-1] == pytest.approx(res.n_steps * 2e-4)
+    # the history ends at the step that stopped the run: times, angles, speeds and displacements line up
+    assert res.t.size == res.speed.size == res.angle.size == res.x.shape[0] == res.n_steps + 1
+    assert np.all(np.isfinite(res.x)) and np.all(np.diff(res.angle) > 0.0) and res.speed[-1] > 10.0
 
 
 def test_step_bound_is_named() -> None:
