@@ -155,7 +155,7 @@ def run_compiled(
     sys, h, n_steps = stepper.sys, stepper.h, saver.n_steps
     inputs, st, count, p = _start(stepper, load, state, saver, displacement_map)
     no_blocks, no_forces = np.zeros((1, p, p)), np.zeros((1, sys.n))
-    no_spin = (np.zeros(3), np.zeros(6), np.zeros((2, sys.n)), np.zeros(2))
+    no_spin = (np.zeros(3), np.zeros(5), np.zeros((2, sys.n)), np.zeros(2))
     trig_load, trig_block = bool(inputs.flags[kern.TRIG_LOAD]), bool(inputs.flags[kern.TRIG_BLOCK])
     # Loads and block evaluated in the kernel: a chunk holds only angle, speed, acceleration (24 bytes a step),
     # so it can be longer; each chunk costs ~0.3 ms of Python and numba dispatch. 8192 steps of the 20-DOF
@@ -203,8 +203,7 @@ def run_compiled_free(
     inputs, st, count, p = _start(stepper, load, state, saver, displacement_map)
     torque, reaction = spin.torque, spin.reaction
     assert isinstance(torque, LinearTorque) and (reaction is None or isinstance(reaction, AngleReaction))
-    spin_coef = np.array([spin.inertia, torque.at_rest, torque.slope, float(spin.coupling_torques),
-                          float(reaction is not None), _ANGLE_STEP])  # fmt: skip
+    spin_coef = np.array([spin.inertia, torque.at_rest, torque.slope, float(spin.coupling_torques), _ANGLE_STEP])
     shapes, constants = (
         (np.zeros((2, sys.n)), np.zeros(2))
         if reaction is None
@@ -228,7 +227,7 @@ def run_compiled_free(
         status, last = _after_chunk(stepper, inputs, st, count, saver, deadline, k0, counts)
         done = int(counts[0])
         t = h * np.arange(k0, k0 + done, dtype=np.float64)
-        saver.save_times(k0, t, angles[:done].copy(), speeds[:done].copy(), stopped=status != STATUS_SUCCESS)
+        saver.save_times(k0, t, angles[:done], speeds[:done], stopped=status != STATUS_SUCCESS)  # copied there
         if status != STATUS_SUCCESS:
             return status, last
     return STATUS_SUCCESS, n_steps

@@ -368,9 +368,9 @@ def _trig_block(coef, c, s, cols, out):  # type: ignore[no-untyped-def]
 
 
 #: Indices into the spin coefficients ``spin_coef`` of :func:`advance`: polar inertia, the torque line
-#: ``T(w) = at_rest + slope w``, the coupling torques (1/0), the unbalance reaction (1/0), the angle step of
-#: the table block's central difference.
-INERTIA, AT_REST, SLOPE, COUPLING, REACTION, ANGLE_STEP = range(6)
+#: ``T(w) = at_rest + slope w``, the coupling torques (1/0), the angle step of the table block's central
+#: difference.
+INERTIA, AT_REST, SLOPE, COUPLING, ANGLE_STEP = range(5)
 
 
 @njit(cache=True, nogil=True)
@@ -413,21 +413,20 @@ def _crack_torque(angle, cos_j, sin_j, d1, lmap, tab, blk_coef, use_table, e, wo
 
 
 @njit(cache=True, nogil=True, fastmath={"reassoc", "contract"})
-def _spin_torque(angle, cos_j, sin_j, w, d1, a1, mats, lmap, tab, blk_coef, flags, spin_coef, reaction, work):  # type: ignore[no-untyped-def]  # noqa: PLR0913
+def _spin_torque(angle, cos_j, sin_j, w, d1, a1, mats, lmap, tab, blk_coef, flags, spin_coef, r_shapes, r_constants,  # type: ignore[no-untyped-def]  # noqa: PLR0913
+                 work):  # fmt: skip
     """Net torque on the spin [N m] at the end of the step (``rotorlab.integrate._stepper``, module docstring).
 
     The drive line at speed ``w``, the unbalance reaction ``cos (s_c . a1 + k_c) + sin (s_s . a1 + k_s)``
-    (``system.AngleReaction``), the crack's stiffness variation (:func:`_crack_torque`) and the gyroscopic
-    ``-1/2 a1^T G d1``. ``work``: (ql (p,), cols (7,), slope (p, p), block (p, p)).
+    (``system.AngleReaction``; zero shapes and constants without one), the crack's stiffness variation
+    (:func:`_crack_torque`) and the gyroscopic ``-1/2 a1^T G d1``. ``work``: (ql (p,), cols (7,), slope (p, p),
+    block (p, p)).
     """
-    torque = spin_coef[AT_REST] + spin_coef[SLOPE] * w
-    if spin_coef[REACTION] != 0.0:
-        shapes, constants = reaction
-        sc, ss = constants[0], constants[1]
-        for i in range(a1.size):
-            sc += shapes[0, i] * a1[i]
-            ss += shapes[1, i] * a1[i]
-        torque += cos_j * sc + sin_j * ss
+    sc, ss = r_constants[0], r_constants[1]
+    for i in range(a1.size):
+        sc += r_shapes[0, i] * a1[i]
+        ss += r_shapes[1, i] * a1[i]
+    torque = spin_coef[AT_REST] + spin_coef[SLOPE] * w + (cos_j * sc + sin_j * ss)
     if spin_coef[COUPLING] == 0.0:
         return torque
     if flags[USE_LOCAL] != 0:
@@ -499,7 +498,8 @@ def advance(  # type: ignore[no-untyped-def]  # noqa: PLR0913, PLR0915, C901
     out,  # (out_d, out_v, out_a (rows, k), save_dofs (k,)) and the row counter ``count`` (1,)
     count,
     spin,  # torque drive: (spin_state (3,): angle, speed, spin acceleration (updated in place),
-    #        spin_coef (see INERTIA .. ANGLE_STEP), reaction shapes (2, n), reaction constants (2,))
+    #        spin_coef (see INERTIA .. ANGLE_STEP), reaction shapes (2, n), reaction constants (2,): zeros
+    #        without a reaction)
 ):
     """Advance ``m`` steps; returns (steps done, status 0/1/2/3, refreshes, iterations, largest iteration count).
 
@@ -625,7 +625,7 @@ def advance(  # type: ignore[no-untyped-def]  # noqa: PLR0913, PLR0915, C901
             for i in range(n):
                 a1[i] = c0 * (d1[i] - dp[i])
             torque = _spin_torque(angle, cos_j, sin_j, w, d1, a1, mats, lmap, tab, blk_coef, flags, spin_coef,
-                                  (r_shapes, r_constants), work)  # fmt: skip
+                                  r_shapes, r_constants, work)  # fmt: skip
             acc_new = torque / spin_coef[INERTIA]
             spin_ok = bh2 * abs(acc_new - acc) <= rtol * max(1.0, abs(h * w))
             acc = acc_new
