@@ -10,8 +10,8 @@ Two costs dominated a slider step in the browser (measured with Chromium's profi
   ``css_classes`` (or of ``visible``) makes Bokeh re-measure every plot of the page (70-120 ms per toggle on
   the de Laval page, twice per run). :func:`set_busy` instead changes only the inline ``styles`` of the box,
   which Bokeh applies without a layout pass: a custom property that the box's stylesheet turns into a
-  "computing…" badge over the box, a progress cursor and faded plots (opacity is composited, not laid
-  out). Neither the box's size nor the page's layout change.
+  "computing…" badge and a veil over the box's content. Neither the box's size nor the page's layout change,
+  and a computation shorter than :data:`BUSY_DELAY` shows none.
 
 With both, a de Laval crack-depth step went from 630 ms to 220 ms (modal / steady views painted) and from
 680 ms to 430 ms (transient views) on this machine.
@@ -55,21 +55,32 @@ CONTROL_DEBOUNCE_MS = 5
 BUSY_PROPERTY = "--rotorlab-busy"
 #: A CSS selector matching every busy box of the page (Playwright's CSS engine pierces the shadow roots).
 BUSY_SELECTOR = f'[style*="{BUSY_PROPERTY}: 1"]'
-#: Opacity of a busy box's content [-]: its plots are stale until the new results arrive.
-BUSY_OPACITY = "0.6"
-#: The box's stylesheet: a badge in its top-right corner, shown while the property is 1. It overlays the
-#: content (absolute position, no pointer events), so showing it changes no size.
+#: A computation is shown busy only once it has taken this long [s]. A badge that comes and goes within a few
+#: frames tells nothing and is not free: each toggle restyles the box and everything in it, which the browser
+#: does again when it next paints a plot (Bokeh reads each visual's CSS variables). The de Laval page's time
+#: response (~0.2 s) toggled it at each slider step while the step's modal views were waiting to be drawn.
+BUSY_DELAY = 0.3
+#: Opacity of the white veil over a busy box's content [-]: its plots are stale until the new results arrive.
+BUSY_VEIL = 0.4
+#: The box's stylesheet: a veil over its content (``::before``) and a badge in its top-right corner
+#: (``::after``), both shown while the property is 1. Both are pseudo-elements of the box, absolutely placed,
+#: with no pointer events: showing them changes no size and restyles none of the plots (the box's own opacity
+#: or cursor would: both are inherited by every element in it). No transition: it repainted the page at every
+#: frame of it.
 BUSY_STYLESHEET = f"""
 :host {{ position: relative; }}
+:host::before, :host::after {{
+  {BUSY_PROPERTY}: inherit;
+  position: absolute; z-index: 20; pointer-events: none;
+  opacity: var({BUSY_PROPERTY}, 0);
+}}
+:host::before {{ content: ""; inset: 0; background: rgba(255, 255, 255, {BUSY_VEIL}); }}
 :host::after {{
   content: "computing\\2026";
-  position: absolute; top: 4px; right: 12px; z-index: 20;
+  top: 4px; right: 12px;
   padding: 1px 10px; border-radius: 10px;
   font: 600 12px/1.7 system-ui, sans-serif; color: #fff; background: #1565c0;
   box-shadow: 0 1px 3px rgba(0, 0, 0, 0.3);
-  pointer-events: none;
-  opacity: var({BUSY_PROPERTY}, 0);
-  transition: opacity 100ms;
 }}
 """
 
@@ -483,12 +494,22 @@ def compute_in_worker(
 def busy_capable(component: Any) -> Any:
     """Give ``component`` (a Panel layout or pane) the busy badge's stylesheet and return it."""
     component.stylesheets = [*component.stylesheets, BUSY_STYLESHEET]
-    component.styles = {**component.styles, BUSY_PROPERTY: "0", "cursor": "auto", "opacity": "1"}
+    component.styles = {**component.styles, BUSY_PROPERTY: "0"}
     return component
+
+
+#: Attribute of a box waiting to be shown busy: the session document whose timer shows it; and attribute of
+#: that document: {id(box): (box, time.monotonic() at which it is due)} (see :func:`set_busy`).
+_BUSY_DOC = "_rotorlab_busy_doc"
+_BUSY_DUE = "_rotorlab_busy_due"
 
 
 def set_busy(component: Any, busy: bool) -> None:
     """Show or hide the busy badge of a box made :func:`busy_capable` (inline styles only: no layout pass).
+
+    In a connected server session the badge is shown only if the box is still busy :data:`BUSY_DELAY` after
+    it was made so (one timer of the session shows every box then due, in one message); hiding it is at once
+    and cancels a badge not yet shown. Without a session (tests, notebooks) it is shown at once.
 
     While a server session's page is still being built (its browser not connected yet), the badge is not
     shown: a box made busy then stayed busy in the browser although its job finished and its plots filled
@@ -497,12 +518,54 @@ def set_busy(component: Any, busy: bool) -> None:
     """
     if busy and _building_page():
         return
-    styles = {
-        **component.styles,
-        BUSY_PROPERTY: "1" if busy else "0",
-        "cursor": "progress" if busy else "auto",
-        "opacity": BUSY_OPACITY if busy else "1",  # the stale plots fade wherever the box is scrolled to
-    }
+    waiting = component.__dict__.get(_BUSY_DOC)
+    doc = _connected_doc() if busy else None
+    if doc is not None and waiting is doc:
+        return  # due to be shown already: busy since it was first made so (a drag's steps do not delay it)
+    if waiting is not None:  # not shown yet, and need not be any more
+        del component.__dict__[_BUSY_DOC]
+        getattr(waiting, _BUSY_DUE, {}).pop(id(component), None)
+    if doc is not None and not is_busy(component) and _show_busy_later(doc, component):
+        return
+    _set_badge(component, busy)
+
+
+def _show_busy_later(doc: Any, component: Any) -> bool:
+    """Note ``component`` due to be shown busy in ``doc`` after :data:`BUSY_DELAY` and start the session's
+    timer if it has none; False (nothing noted) if no event loop runs here to time it."""
+    try:
+        loop = asyncio.get_running_loop()
+    except RuntimeError:
+        return False
+    due: dict[int, tuple[Any, float]] | None = getattr(doc, _BUSY_DUE, None)
+    if due is None:
+        due = {}
+        setattr(doc, _BUSY_DUE, due)
+        loop.call_later(BUSY_DELAY, apply_to_session, doc, _show_due, doc)
+    due[id(component)] = (component, time.monotonic() + BUSY_DELAY)
+    component.__dict__[_BUSY_DOC] = doc
+    return True
+
+
+def _show_due(doc: Any) -> None:
+    """On the session's tick: show the boxes that are due (together), and wait again for those that are not."""
+    due: dict[int, tuple[Any, float]] = doc.__dict__.pop(_BUSY_DUE, {})
+    now = time.monotonic() + 0.01  # a box made busy in the same step as the first is due with it
+    later = {key: item for key, item in due.items() if item[1] > now}
+    with pn.io.hold(doc):
+        for key, (component, _) in due.items():
+            if key not in later:
+                component.__dict__.pop(_BUSY_DOC, None)
+                _set_badge(component, True)
+    if later:
+        setattr(doc, _BUSY_DUE, later)
+        wait = min(at for _, at in later.values()) - time.monotonic()
+        asyncio.get_running_loop().call_later(max(wait, 0.0), apply_to_session, doc, _show_due, doc)
+
+
+def _set_badge(component: Any, busy: bool) -> None:
+    """Set the box's busy property (nothing is sent when it is unchanged)."""
+    styles = {**component.styles, BUSY_PROPERTY: "1" if busy else "0"}
     if styles != component.styles:
         component.styles = styles
 

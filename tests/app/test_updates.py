@@ -40,15 +40,59 @@ from app import limits, updates
 def test_busy_badge_is_a_style_not_a_class_or_visibility() -> None:
     box = busy_capable(pn.Column(pn.pane.Markdown("x"), styles={"background": "white"}))
     assert BUSY_STYLESHEET in box.stylesheets
-    assert box.styles == {"background": "white", BUSY_PROPERTY: "0", "cursor": "auto", "opacity": "1"}
+    assert box.styles == {"background": "white", BUSY_PROPERTY: "0"}
     classes, visible = list(box.css_classes), box.visible
     set_busy(box, True)
-    assert is_busy(box) and box.styles["cursor"] == "progress" and box.styles["background"] == "white"
+    assert is_busy(box) and box.styles == {"background": "white", BUSY_PROPERTY: "1"}
     set_busy(box, False)
-    assert not is_busy(box) and box.styles["cursor"] == "auto"
-    # what makes Bokeh lay out the whole page again is left alone
+    assert not is_busy(box)
+    # what makes Bokeh lay out the whole page again is left alone, and nothing inherited by the plots in the box
+    # (opacity, cursor) is set on it: the veil and the badge are the box's own pseudo-elements
     assert box.css_classes == classes and box.visible == visible and not box.loading
+    assert "::before" in BUSY_STYLESHEET and "::after" in BUSY_STYLESHEET and "transition" not in BUSY_STYLESHEET
     assert f'[style*="{BUSY_PROPERTY}: 1"]' == BUSY_SELECTOR  # how the browser tests find a busy box
+
+
+def test_a_session_shows_a_box_busy_only_after_the_delay(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(updates, "BUSY_DELAY", 0.05)
+    doc = session_document()
+    first, second, quick = (busy_capable(pn.Column()) for _ in range(3))
+
+    def ticks(before: set[object]) -> list[object]:
+        return [c for c in doc.session_callbacks if c not in before]
+
+    async def session() -> None:
+        with connected(doc):
+            before = set(doc.session_callbacks)
+            set_busy(first, True)
+            set_busy(second, True)  # the same step: shown with the first, in one message
+            set_busy(quick, True)
+            set_busy(quick, False)  # done before the delay: never shown
+            await asyncio.sleep(0.02)
+            set_busy(first, True)  # a drag's next step does not postpone it
+            assert not any(is_busy(box) for box in (first, second, quick)) and ticks(before) == []
+            await asyncio.sleep(0.06)
+            (tick,) = ticks(before)  # the timer asked for the session's tick (app.limits.apply_to_session)
+            holds: list[object] = []
+            original_hold = doc.hold
+            doc.hold = lambda *a, **k: (holds.append(a), original_hold(*a, **k))[1]  # type: ignore[method-assign]
+            tick.callback()
+            doc.hold = original_hold  # type: ignore[method-assign]
+            assert is_busy(first) and is_busy(second) and not is_busy(quick) and len(holds) == 1
+            set_busy(first, False)  # hidden at once
+            assert not is_busy(first)
+            before = set(doc.session_callbacks)
+            set_busy(quick, True)
+            set_busy(second, False)
+            await asyncio.sleep(0.03)
+            set_busy(quick, False)  # cancelled while its timer runs: the timer shows nothing
+            await asyncio.sleep(0.05)
+            for late in ticks(before):
+                late.callback()
+            assert not any(is_busy(box) for box in (first, second, quick))
+            assert "_rotorlab_busy_due" not in vars(doc)
+
+    asyncio.run(session())
 
 
 def test_set_busy_sends_nothing_when_unchanged() -> None:
