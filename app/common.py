@@ -53,6 +53,18 @@ WIDGETS: dict[type[param.Parameter[Any]], type[Any]] = {
 }
 
 
+#: The sliders' thumb, track and value label move to a new value at once. Material UI animates them for 150 ms,
+#: and on this 2-core machine with software rendering every frame of that animation re-composited the whole
+#: page (15-30 ms a frame with every card open, in a Chromium trace), while the step's new plot data were on
+#: their way: the de Laval forced-response card's modal views, key press to painted, 128-130 ms -> 107-119 ms
+#: (two alternating runs of 10 crack-depth presses each).
+SLIDER_SX = {
+    "& .MuiSlider-thumb": {"transition": "none"},
+    "& .MuiSlider-track": {"transition": "none"},
+    "& .MuiSlider-valueLabel": {"transition": "none"},
+}
+
+
 def control(live: param.Parameterized, name: str, settled: param.Parameterized, kind: type[Any] | None = None) -> Any:
     """The widget of field ``name`` of the form ``live``; its released value also sets that field of ``settled``.
 
@@ -60,12 +72,14 @@ def control(live: param.Parameterized, name: str, settled: param.Parameterized, 
     release (``value_throttled``; every change for a widget without one, a switch or a selector) and drives
     the expensive views. ``kind`` overrides the widget class of :data:`WIDGETS`. The widget is
     :func:`app.updates.prompt` (acted on after 5 ms, not Panel's 50 ms); its tooltip says what the field does
-    and its range.
+    and its range. A slider moves without animation (:data:`SLIDER_SX`).
     """
     parameter = live.param[name]
     if kind is None:
         kind = next(WIDGETS[cls] for cls in type(parameter).__mro__ if cls in WIDGETS)
     widget = prompt(kind.from_param(parameter, sizing_mode="stretch_width"))
+    if isinstance(widget, (pmui.FloatSlider, pmui.IntSlider, pmui.RangeSlider)):
+        widget.sx = {**(widget.sx or {}), **SLIDER_SX}
     widget.description = f"{parameter.doc or ''} {bounds_text(parameter)}".strip()
     event = "value_throttled" if "value_throttled" in widget.param else "value"
 

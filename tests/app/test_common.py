@@ -14,7 +14,17 @@ import panel_material_ui as pmui
 import param
 import pytest
 from _sessions import session_document
-from app.common import PLOTLY_LAYOUT, apply_query, control, csv_payload, plotly_pane, tables_to_csv, to_json, to_toml
+from app.common import (
+    PLOTLY_LAYOUT,
+    SLIDER_SX,
+    apply_query,
+    control,
+    csv_payload,
+    plotly_pane,
+    tables_to_csv,
+    to_json,
+    to_toml,
+)
 from app.updates import CONTROL_DEBOUNCE_MS
 from panel.io.state import set_curdoc
 
@@ -144,6 +154,8 @@ def test_control_fits_the_field_and_settles_on_release(name: str, kind: type, re
     assert widget._debounce == CONTROL_DEBOUNCE_MS  # acted on promptly
     assert widget.description.startswith(live.param[name].doc)  # tooltip: what it does...
     assert ("Range" in widget.description) is (name in ("depth", "modes", "span"))  # ...and, if numeric, its range
+    slider = name in ("depth", "modes", "span")  # moves to a new value without Material UI's animation
+    assert (widget.sx == SLIDER_SX) is slider and all(v == {"transition": "none"} for v in SLIDER_SX.values())
     before = getattr(settled, name)
     widget.value = released
     assert getattr(live, name) == released
