@@ -23,6 +23,8 @@ import numpy.typing as npt
 from bokeh.models import (
     ColorBar,
     ColumnDataSource,
+    CustomJS,
+    GlyphRenderer,
     LinearColorMapper,
     NumeralTickFormatter,
     Range1d,
@@ -152,6 +154,46 @@ def _legend(fig: Any, location: str = "top_left") -> None:
     fig.legend.click_policy = "hide"  # click an entry to hide its curve
     fig.legend.background_fill_alpha = 0.7
     fig.legend.label_text_font_size = "11px"
+    legend_of_stand_ins(fig)
+
+
+#: The tag of a legend's stand-in renderer (:func:`legend_of_stand_ins`).
+STAND_IN = "legend stand-in"
+#: A stand-in's visibility, clicked in its legend, given to the renderer it stands in for (found by its id).
+_FOLLOW_STAND_IN = """
+const renderer = cb_obj.document?.get_model_by_id("RENDERER");
+if (renderer != null && renderer.visible != cb_obj.visible) renderer.visible = cb_obj.visible;
+"""
+
+
+def legend_of_stand_ins(fig: Any) -> None:
+    """Let ``fig``'s legends draw their entries from stand-ins, so that new data do not redraw the legends.
+
+    BokehJS (3.9) rebuilds a legend's entries, a canvas and DOM elements each, whenever anything reachable from
+    its items changes, the data sources of their renderers included: every slider step rebuilt every legend of
+    the plots it updated. Each entry's renderers are replaced by stand-ins that share their glyphs (the same
+    marks in the legend) but hold an empty source of their own, which never changes; the stand-ins are drawn
+    (nothing) and ranged (no bounds) with the plot. Hiding works as before: clicking an entry hides its
+    stand-ins, and their visibility is linked both ways, in the browser, to the renderers they stand in for.
+    Call it once the legend's renderers are all added; a renderer added later enters the legend as usual.
+    """
+    for legend in fig.legend:
+        for item in legend.items:
+            stand_ins = []
+            for renderer in item.renderers:
+                if not isinstance(renderer, GlyphRenderer) or renderer.tags == [STAND_IN]:
+                    stand_ins.append(renderer)
+                    continue
+                empty = ColumnDataSource({name: [] for name in renderer.data_source.column_names})
+                stand_in = GlyphRenderer(glyph=renderer.glyph, data_source=empty, visible=renderer.visible,
+                                         tags=[STAND_IN], name=f"{renderer.name or 'renderer'} (legend)")  # fmt: skip
+                # the stand-in must not reference its renderer (BokehJS follows its callbacks' arguments too): it
+                # finds it by id; the renderer may reference the stand-in
+                stand_in.js_on_change("visible", CustomJS(code=_FOLLOW_STAND_IN.replace("RENDERER", renderer.id)))
+                renderer.js_link("visible", stand_in, "visible")
+                fig.renderers.append(stand_in)
+                stand_ins.append(stand_in)
+            item.renderers = stand_ins
 
 
 def campbell_figure(src: dict[str, ColumnDataSource]) -> Any:

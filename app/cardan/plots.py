@@ -254,6 +254,7 @@ def _legend(fig: Any, location: str = "top_right") -> None:
     fig.legend.location = location
     fig.legend.click_policy = "hide"
     fig.legend.background_fill_alpha = 0.7
+    app_plots.legend_of_stand_ins(fig)  # new data do not redraw the legend
 
 
 def spectrum_figure(src: Sources) -> Any:

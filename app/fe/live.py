@@ -196,6 +196,7 @@ def campbell_figure(src: dict[str, ColumnDataSource]) -> Any:
     fig.scatter("fe_campbell_critical_speed", "fe_campbell_critical_frequency", source=src["critical"], size=9,
                 marker="diamond", color="black", legend_label="critical speeds")  # fmt: skip
     fig.legend.location, fig.legend.click_policy = "top_left", "hide"
+    app_plots.legend_of_stand_ins(fig)  # new data do not redraw the legend
     return fig
 
 
@@ -221,6 +222,7 @@ def bode_figures(src: dict[str, ColumnDataSource]) -> tuple[Any, Any]:
     for fig in (amplitude, phase):
         fig.xaxis.formatter = thousands()
         fig.legend.location, fig.legend.click_policy = "top_left", "hide"
+        app_plots.legend_of_stand_ins(fig)
     phase.legend.location = "top_right"
     return amplitude, phase
 

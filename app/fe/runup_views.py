@@ -219,6 +219,7 @@ def _square(title: str, x_label: str, y_label: str, **kwargs: Any) -> Any:
 def _legend(fig: Any, location: str) -> None:
     fig.legend.location, fig.legend.click_policy = location, "hide"
     fig.legend.background_fill_alpha = 0.7
+    app_plots.legend_of_stand_ins(fig)  # new data do not redraw the legend
 
 
 def figures(src: dict[str, ColumnDataSource]) -> dict[str, Any]:

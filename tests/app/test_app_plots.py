@@ -5,9 +5,11 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from _legends import assert_static_legends
 from bokeh.document import Document
 from bokeh.document.events import ColumnDataChangedEvent
-from bokeh.models import SaveTool
+from bokeh.models import ColumnDataSource, GlyphRenderer, SaveTool
+from bokeh.plotting import figure
 
 from app import compute, plots
 from rotorlab.analyses.delaval import (
@@ -201,6 +203,29 @@ def test_every_figure_has_a_save_tool_axis_units_and_a_legend(eig: DeLavalEigenR
         for axis in (fig.xaxis[0], fig.yaxis[0]):
             assert axis.axis_label.endswith("]"), axis.axis_label  # a quantity with its unit
         assert fig.legend and fig.legend[0].items, fig.title.text
+        assert_static_legends(fig)  # new data do not rebuild the legend in the browser
+
+
+def test_a_legend_of_stand_ins_hides_the_curves_without_reaching_their_data() -> None:
+    fig = figure(title="t", x_axis_label="x [m]", y_axis_label="y [m]")
+    source = ColumnDataSource({"x": [0.0, 1.0], "y": [1.0, 2.0], "z": [3.0, 4.0]})
+    line = fig.line("x", "y", source=source, legend_label="curve")
+    dots = fig.scatter("x", "z", source=source, legend_label="curve")  # two renderers, one entry
+    fig.legend.click_policy = "hide"
+    plots.legend_of_stand_ins(fig)
+    plots.legend_of_stand_ins(fig)  # twice: the stand-ins are kept, not stood in for
+    (item,) = fig.legend[0].items
+    assert [r.glyph for r in item.renderers] == [line.glyph, dots.glyph]  # the same marks in the legend
+    assert len(fig.renderers) == 4
+    assert_static_legends(fig)
+    for renderer, stand_in in zip((line, dots), item.renderers, strict=True):
+        assert stand_in.data_source.data == {"x": [], "y": [], "z": []}  # the glyph's columns, no rows
+        # the entry's click (the stand-in's visibility) reaches the renderer by its id, not by a reference
+        (follow,) = stand_in.js_property_callbacks["change:visible"]
+        assert renderer.id in follow.code and renderer not in stand_in.references()
+        (back,) = renderer.js_property_callbacks["change:visible"]  # and the renderer's own visibility back
+        assert stand_in in back.references()
+    assert all(isinstance(r, GlyphRenderer) for r in fig.renderers)
 
 
 def test_finite_refuses_nan_and_inf() -> None:

@@ -9,6 +9,7 @@ import numpy as np
 import panel_material_ui as pmui
 import param
 import pytest
+from _legends import assert_static_legends
 from app.cardan import compute, plots
 from app.cardan.forms import BASE_ROTOR, VISCOSITIES, CardanForm, CardanSettings, build_rotor, load_figure_presets
 from app.cardan.page import (
@@ -401,3 +402,13 @@ def test_a_simulation_over_its_step_budget_is_reported(monkeypatch: pytest.Monke
     text, severity = status_readout(page.views)
     assert severity == "warning" and "stopped early" in text and "step budget of 1500 steps" in text
     assert page.views.result.t[-1] == pytest.approx(1.5)
+
+
+def test_every_legend_of_the_page_draws_from_stand_ins() -> None:
+    # New data do not rebuild a legend in the browser (app.plots.legend_of_stand_ins; tests/app/_legends.py).
+    page = CardanPage()
+    bokeh = [fig for fig in page.figures.values() if hasattr(fig, "legend")]
+    assert len(bokeh) >= 5
+    for fig in bokeh:
+        if fig.legend:
+            assert_static_legends(fig)

@@ -8,6 +8,7 @@ import numpy as np
 import panel as pn
 import panel_material_ui as pmui
 import pytest
+from _legends import assert_static_legends
 from _sessions import connected, session_document
 from app.fe import compute, live, plots, state
 from app.fe import runup_views as rv
@@ -321,3 +322,12 @@ def test_the_stability_map_is_computed_when_its_card_is_shown() -> None:
     )
     np.testing.assert_allclose(page.stability_sources["map"].data["fe_stab_growth"][0], sm.growth_rate)
     pn.state.reset()
+
+
+def test_every_legend_of_the_page_draws_from_stand_ins() -> None:
+    # New data do not rebuild a legend in the browser (app.plots.legend_of_stand_ins; tests/app/_legends.py).
+    page = FERotorPage()
+    figures = [page.campbell_figure, *page.bode_figures, page.stability_parts["figure"]]
+    figures += [fig for name, fig in page.runup_figures.items() if name != "mapper"]
+    for fig in figures:
+        assert_static_legends(fig)

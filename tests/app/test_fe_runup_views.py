@@ -8,6 +8,7 @@ import math
 
 import numpy as np
 import pytest
+from _legends import assert_static_legends
 from app.fe import analysis, compute, plots
 from app.fe import runup_views as rv
 from app.fe.forms import ORBIT_FILTERS, FESettings
@@ -119,6 +120,7 @@ def test_figures_have_units_legends_and_the_healthy_overlay(views) -> None:  # t
             assert "[" in axis.axis_label and "]" in axis.axis_label, (name, axis.axis_label)  # a unit
         labels = [item.label["value"] for item in fig.legend[0].items]
         assert labels, name
+        assert_static_legends(fig)  # new data do not rebuild the legend in the browser
         if name not in ("waveform", "spectrogram"):
             assert any("healthy" in label for label in labels), (name, labels)
         assert isinstance(fig.x_range, DataRange1d)  # follows the data until the user zooms

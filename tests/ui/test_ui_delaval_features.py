@@ -121,6 +121,38 @@ def test_csv_download_holds_the_plotted_tables(watched: tuple[Page, list[str], _
     assert rows[0] == ["t [s]", "x [mm]", "y [mm]", "z [mm]"] and len(rows) > 1000
 
 
+#: JS: the ``visible`` of the renderers drawing the legend entry "bending whirl" (those sharing the glyph of the
+#: entry's stand-in, the stand-in excepted).
+_WHIRL_SHOWN = f"""() => {{
+    const item = {_MODELS}.filter(m => m.type === 'LegendItem').find(i => i.label.value === 'bending whirl');
+    const standIn = item.renderers[0];
+    return {_MODELS}.filter(m => m.type === 'GlyphRenderer' && m.glyph === standIn.glyph && m !== standIn)
+        .map(r => r.visible);
+}}"""
+
+
+def test_a_legend_entry_hides_its_curve_and_new_data_keep_the_legend(watched: tuple[Page, list[str], _Errors]) -> None:
+    # The legends draw their entries from stand-ins (app.plots.legend_of_stand_ins): a click on an entry must
+    # still hide the curve, and a slider step must not rebuild the legend (BokehJS rebuilt every entry's DOM
+    # and canvas whenever a source reachable from the legend changed).
+    page, _, _ = watched
+    show_card(page, "Eigenvalues")
+    assert page.evaluate(_WHIRL_SHOWN) == [True]
+    entry = page.get_by_text("bending whirl", exact=True)
+    element = entry.element_handle()
+    before = page.evaluate(_column("campbell_frequency"))
+    slider = page.get_by_role("slider", name="crack depth a/D [-]")
+    slider.focus()
+    slider.press("ArrowRight")  # a new depth: new eigenvalues in the sources the legend's curves draw
+    changed = f"b => JSON.stringify(({_column('campbell_frequency')})()) !== JSON.stringify(b)"
+    page.wait_for_function(changed, arg=before, timeout=TIMEOUT_MS)
+    assert element.evaluate("e => e.isConnected")  # the same entry: the legend was not rebuilt
+    entry.click()
+    page.wait_for_function(f"() => ({_WHIRL_SHOWN})().every(v => !v)", timeout=TIMEOUT_MS)
+    entry.click()
+    page.wait_for_function(f"() => ({_WHIRL_SHOWN})().every(v => v)", timeout=TIMEOUT_MS)
+
+
 def test_no_error_anywhere(watched: tuple[Page, list[str], _Errors]) -> None:
     page, problems, server = watched
     body = page.inner_text("body")
