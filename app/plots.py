@@ -157,11 +157,12 @@ def _legend(fig: Any, location: str = "top_left") -> None:
     legend_of_stand_ins(fig)
 
 
-#: The tag of a legend's stand-in renderer (:func:`legend_of_stand_ins`).
+#: The tag of a legend's stand-in renderer (:func:`legend_of_stand_ins`); its second tag is the id of the renderer
+#: it stands in for.
 STAND_IN = "legend stand-in"
 #: A stand-in's visibility, clicked in its legend, given to the renderer it stands in for (found by its id).
 _FOLLOW_STAND_IN = """
-const renderer = cb_obj.document?.get_model_by_id("RENDERER");
+const renderer = cb_obj.document?.get_model_by_id(cb_obj.tags[1]);
 if (renderer != null && renderer.visible != cb_obj.visible) renderer.visible = cb_obj.visible;
 """
 
@@ -171,29 +172,36 @@ def legend_of_stand_ins(fig: Any) -> None:
 
     BokehJS (3.9) rebuilds a legend's entries, a canvas and DOM elements each, whenever anything reachable from
     its items changes, the data sources of their renderers included: every slider step rebuilt every legend of
-    the plots it updated. Each entry's renderers are replaced by stand-ins that share their glyphs (the same
-    marks in the legend) but hold an empty source of their own, which never changes; the stand-ins are drawn
-    (nothing) and ranged (no bounds) with the plot. Hiding works as before: clicking an entry hides its
-    stand-ins, and their visibility is linked both ways, in the browser, to the renderers they stand in for.
-    Call it once the legend's renderers are all added; a renderer added later enters the legend as usual.
+    the plots it updated (on the de Laval page 70 % of the time the browser took to apply a step's message).
+    Each entry's renderers are replaced by stand-ins that share their glyphs (the same marks in the legend) but
+    draw from one empty source of the figure's own, which never changes; the stand-ins are drawn (nothing) and
+    ranged (no bounds) with the plot. Clicking an entry hides its stand-ins, and one callback of the figure
+    gives their visibility to the renderers they stand in for, which it finds by id: a reference to them would
+    make the legend reach their data again. (The app never sets a renderer's visibility itself: the legend
+    shows the stand-ins'.) Call it once the legend's renderers are all added; a renderer added later enters
+    the legend as usual.
     """
+    originals = [
+        renderer
+        for legend in fig.legend
+        for item in legend.items
+        for renderer in item.renderers
+        if isinstance(renderer, GlyphRenderer) and STAND_IN not in renderer.tags
+    ]
+    if not originals:
+        return
+    empty = ColumnDataSource({name: [] for r in originals for name in r.data_source.column_names})
+    follow = CustomJS(code=_FOLLOW_STAND_IN)
+    stand_ins: dict[str, GlyphRenderer] = {}
+    for renderer in originals:
+        stand_in = GlyphRenderer(glyph=renderer.glyph, data_source=empty, visible=renderer.visible,
+                                 tags=[STAND_IN, renderer.id])  # fmt: skip
+        stand_in.js_on_change("visible", follow)
+        stand_ins[renderer.id] = stand_in
+    fig.renderers.extend(stand_ins.values())
     for legend in fig.legend:
         for item in legend.items:
-            stand_ins = []
-            for renderer in item.renderers:
-                if not isinstance(renderer, GlyphRenderer) or renderer.tags == [STAND_IN]:
-                    stand_ins.append(renderer)
-                    continue
-                empty = ColumnDataSource({name: [] for name in renderer.data_source.column_names})
-                stand_in = GlyphRenderer(glyph=renderer.glyph, data_source=empty, visible=renderer.visible,
-                                         tags=[STAND_IN], name=f"{renderer.name or 'renderer'} (legend)")  # fmt: skip
-                # the stand-in must not reference its renderer (BokehJS follows its callbacks' arguments too): it
-                # finds it by id; the renderer may reference the stand-in
-                stand_in.js_on_change("visible", CustomJS(code=_FOLLOW_STAND_IN.replace("RENDERER", renderer.id)))
-                renderer.js_link("visible", stand_in, "visible")
-                fig.renderers.append(stand_in)
-                stand_ins.append(stand_in)
-            item.renderers = stand_ins
+            item.renderers = [stand_ins.get(r.id, r) for r in item.renderers]
 
 
 def campbell_figure(src: dict[str, ColumnDataSource]) -> Any:

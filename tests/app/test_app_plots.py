@@ -218,13 +218,13 @@ def test_a_legend_of_stand_ins_hides_the_curves_without_reaching_their_data() ->
     assert [r.glyph for r in item.renderers] == [line.glyph, dots.glyph]  # the same marks in the legend
     assert len(fig.renderers) == 4
     assert_static_legends(fig)
+    (follow,) = {id(cb) for r in item.renderers for cb in r.js_property_callbacks["change:visible"]}  # one
     for renderer, stand_in in zip((line, dots), item.renderers, strict=True):
-        assert stand_in.data_source.data == {"x": [], "y": [], "z": []}  # the glyph's columns, no rows
+        assert stand_in.data_source.data == {"x": [], "y": [], "z": []}  # the glyphs' columns, no rows
         # the entry's click (the stand-in's visibility) reaches the renderer by its id, not by a reference
-        (follow,) = stand_in.js_property_callbacks["change:visible"]
-        assert renderer.id in follow.code and renderer not in stand_in.references()
-        (back,) = renderer.js_property_callbacks["change:visible"]  # and the renderer's own visibility back
-        assert stand_in in back.references()
+        assert stand_in.tags[1] == renderer.id and renderer not in stand_in.references()
+        (callback,) = stand_in.js_property_callbacks["change:visible"]
+        assert "get_model_by_id(cb_obj.tags[1])" in callback.code
     assert all(isinstance(r, GlyphRenderer) for r in fig.renderers)
 
 
