@@ -46,14 +46,14 @@ INTRO = (
 ABOUT = """
 **How to use.** Pick a model in the sidebar; open a view's card with the arrow at its right (several can be open; a
 card is drawn when it is first opened, which keeps the first page quick, and only the cards on the screen follow
-the controls: one you scroll to catches up at once, with its busy indicator). Move a slider with the mouse, or click
-its thumb and use the arrow keys; the info icon of a control says what it does and its range. Cheap views
-(eigenvalues, forced response) follow a slider while it moves, the time response follows when it is released (a
-"computing…" badge shows over a view whose new result takes longer than 0.3 s). *Presets* reproduce the paper's figures, with a caption. In a plot: drag to pan, scroll to zoom, click
-a legend entry to hide its curve; the toolbar's save button (the camera of the 3D view) exports a PNG, *Export*
-downloads the data (CSV, JSON) and the inputs (TOML). The address bar holds the model and every control: copy it to
-share the view. A value of a link that is not valid, or a result that could not be computed, is reported above the
-views.
+the controls: one you scroll to catches up at once). Move a slider with the mouse, or click its thumb and use the
+arrow keys; the info icon of a control says what it does and its range. Cheap views (eigenvalues, forced response)
+follow a slider while it moves, the time response follows when it is released (a "computing…" badge shows over a
+view whose new result takes longer than 0.3 s). *Presets* reproduce the paper's figures, with a caption. In a
+plot: drag to pan, scroll to zoom, click a legend entry to hide its curve; the toolbar's save button (the camera of
+the 3D view) exports a PNG, *Export* downloads the data (CSV, JSON) and the inputs (TOML). The address bar holds the
+model and every control: copy it to share the view. A value of a link that is not valid, or a result that could
+not be computed, is reported above the views.
 """
 #: The models a user can pick, in the order shown; the key is also the ``model`` value of the URL query.
 #: A page is added with one entry here and one builder in PAGE_BUILDERS.
