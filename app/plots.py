@@ -150,10 +150,19 @@ def _figure(title: str, x_label: str, y_label: str, **kwargs: Any) -> Any:
 
 
 def _legend(fig: Any, location: str = "top_left") -> None:
-    fig.legend.location = location
-    fig.legend.click_policy = "hide"  # click an entry to hide its curve
-    fig.legend.background_fill_alpha = 0.7
-    fig.legend.label_text_font_size = "11px"
+    clickable_legend(fig, location, font_size="11px")
+
+
+def clickable_legend(fig: Any, location: str, *, background_alpha: float | None = 0.7,
+                     font_size: str | None = None) -> None:  # fmt: skip
+    """Finish ``fig``'s legends, once its curves are all added: at ``location``, an entry's click hides its curve,
+    the background ``background_alpha`` opaque and the labels ``font_size`` (None: Bokeh's), and the entries drawn
+    from stand-ins (:func:`legend_of_stand_ins`: new data do not rebuild the legend in the browser)."""
+    fig.legend.location, fig.legend.click_policy = location, "hide"
+    if background_alpha is not None:
+        fig.legend.background_fill_alpha = background_alpha
+    if font_size is not None:
+        fig.legend.label_text_font_size = font_size
     legend_of_stand_ins(fig)
 
 

@@ -250,13 +250,6 @@ def _figure(title: str, x_label: str, y_label: str, **kwargs: Any) -> Any:
     return fig
 
 
-def _legend(fig: Any, location: str = "top_right") -> None:
-    fig.legend.location = location
-    fig.legend.click_policy = "hide"
-    fig.legend.background_fill_alpha = 0.7
-    app_plots.legend_of_stand_ins(fig)  # new data do not redraw the legend
-
-
 def spectrum_figure(src: Sources) -> Any:
     """Log amplitude spectrum with the healthy and the other-fluid rotors, order marks and lines."""
     fig = _figure("Spectrum", "frequency f [Hz]", "amplitude", y_axis_type="log")
@@ -267,7 +260,7 @@ def spectrum_figure(src: Sources) -> Any:
              legend_label="same rotor, fluid switched")  # fmt: skip
     fig.line("x", "y", source=src["spec_this"], color="#1f77b4", line_width=2, legend_label="this rotor")
     fig.scatter("x", "y", source=src["spec_orders"], size=9, color="black", legend_label="1X, 2X, 3X")
-    _legend(fig)
+    app_plots.clickable_legend(fig, "top_right")
     return fig
 
 
@@ -281,7 +274,7 @@ def waveform_figures(src: Sources) -> tuple[Any, Any]:
     torsion.line("x", "y", source=src["tors_1"], color="#2ca02c", legend_label="drive shaft φ₁")
     torsion.line("x", "y", source=src["tors_2"], color="#9467bd", legend_label="driven shaft φ₂")
     for fig in (lateral, torsion):
-        _legend(fig)
+        app_plots.clickable_legend(fig, "top_right")
     return lateral, torsion
 
 
@@ -299,7 +292,7 @@ def spectrogram_figure(src: Sources) -> Any:
     for i, _order in enumerate(ORDERS):
         fig.line("x", "y", source=src[f"stft_{i + 1}X"], color=ORDER_COLOURS[i], line_dash="dashed", line_width=2,
                  legend_label=f"{i + 1}X")  # fmt: skip
-    _legend(fig)
+    app_plots.clickable_legend(fig, "top_right")
     return fig
 
 
@@ -309,7 +302,7 @@ def squeeze_figure(src: Sources) -> Any:
     fig = _image_figure("Synchrosqueezed wavelet transform and its ridge", src["ssq_image"], mapper, "|T| / max")
     fig.line("x", "y", source=src["ssq_ridge"], color="cyan", line_width=2, legend_label="IF ridge")
     fig.line("x", "y", source=src["ssq_if"], color="white", line_width=1, legend_label="IF, 0.5X-3.5X band")
-    _legend(fig)
+    app_plots.clickable_legend(fig, "top_right")
     return fig
 
 
@@ -330,7 +323,7 @@ def orbit_figure(src: Sources) -> Any:
     fig.line("x", "y", source=src["orbit_all"], color="#9ecae1", line_width=1, legend_label="from start")
     fig.line("x", "y", source=src["orbit_steady"], color="#08519c", line_width=2, legend_label="steady half")
     fig.scatter("x", "y", source=src["orbit_marks"], color="#d62728", size=7, legend_label="keyphasor (θ₁ = 0)")
-    _legend(fig)
+    app_plots.clickable_legend(fig, "top_right")
     return fig
 
 
@@ -347,7 +340,7 @@ def full_figure(src: Sources) -> Any:
     fig.segment("x0", "y0", "x1", "y1", source=src["full_lines"], color="gray", alpha=0.5, line_dash="dotted")
     fig.line("x", "y", source=src["full_fwd"], color="#1f77b4", line_width=2, legend_label="forward whirl")
     fig.line("x", "y", source=src["full_bwd"], color="#ff7f0e", line_width=2, legend_label="backward whirl")
-    _legend(fig)
+    app_plots.clickable_legend(fig, "top_right")
     return fig
 
 

@@ -195,8 +195,7 @@ def campbell_figure(src: dict[str, ColumnDataSource]) -> Any:
                  **style)  # fmt: skip
     fig.scatter("fe_campbell_critical_speed", "fe_campbell_critical_frequency", source=src["critical"], size=9,
                 marker="diamond", color="black", legend_label="critical speeds")  # fmt: skip
-    fig.legend.location, fig.legend.click_policy = "top_left", "hide"
-    app_plots.legend_of_stand_ins(fig)  # new data do not redraw the legend
+    app_plots.clickable_legend(fig, "top_left", background_alpha=None)
     return fig
 
 
@@ -219,11 +218,9 @@ def bode_figures(src: dict[str, ColumnDataSource]) -> tuple[Any, Any]:
                    y_axis_label="phase of X [deg]", **common)  # fmt: skip
     phase.line("fe_bode_speed", "fe_bode_phase", source=src["phase"], line_width=2, color="#d62728",
                legend_label="phase of X")  # fmt: skip
-    for fig in (amplitude, phase):
+    for fig, location in ((amplitude, "top_left"), (phase, "top_right")):
         fig.xaxis.formatter = thousands()
-        fig.legend.location, fig.legend.click_policy = "top_left", "hide"
-        app_plots.legend_of_stand_ins(fig)
-    phase.legend.location = "top_right"
+        app_plots.clickable_legend(fig, location, background_alpha=None)
     return amplitude, phase
 
 

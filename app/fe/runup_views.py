@@ -216,12 +216,6 @@ def _square(title: str, x_label: str, y_label: str, **kwargs: Any) -> Any:
                    match_aspect=True, **kwargs)  # fmt: skip
 
 
-def _legend(fig: Any, location: str) -> None:
-    fig.legend.location, fig.legend.click_policy = location, "hide"
-    fig.legend.background_fill_alpha = 0.7
-    app_plots.legend_of_stand_ins(fig)  # new data do not redraw the legend
-
-
 def figures(src: dict[str, ColumnDataSource]) -> dict[str, Any]:
     """The run-up and analysis figures drawn from ``src`` (the sources of :func:`runup_data`,
     :func:`analysis_data` and :func:`orbit_data` together); the spectrogram's colour mapper is ``"mapper"``."""
@@ -232,7 +226,7 @@ def figures(src: dict[str, ColumnDataSource]) -> dict[str, Any]:
              legend_label="healthy rotor", **HEALTHY_RUN)  # fmt: skip
     env.line("fe_runup_speed", "fe_runup_amplitude", source=src["envelope"], legend_label="this rotor", **THIS_RUN)
     env.xaxis.formatter = thousands()
-    _legend(env, "top_left")
+    app_plots.clickable_legend(env, "top_left")
 
     spd = figs["speed"] = _figure("Spin speed of the run (drive)", PLOT_HEIGHT - 100, "time t [s]",
                                   "spin speed Ω [rpm]")  # fmt: skip
@@ -242,7 +236,7 @@ def figures(src: dict[str, ColumnDataSource]) -> dict[str, Any]:
     spd.line("fe_drive_critical_time", "fe_drive_critical_speed", source=src["critical"], color="#d62728",
              line_dash="dotted", line_width=1.5, legend_label="first 1X critical")  # fmt: skip
     spd.yaxis.formatter = thousands()
-    _legend(spd, "bottom_right")
+    app_plots.clickable_legend(spd, "bottom_right")
 
     wav = figs["waveform"] = _figure("Time waveform at the output node", PLOT_HEIGHT - 60, "time t [s]",
                                      "displacement at the output node [mm]")  # fmt: skip
@@ -250,7 +244,7 @@ def figures(src: dict[str, ColumnDataSource]) -> dict[str, Any]:
              legend_label="X (vertical)")  # fmt: skip
     wav.line("fe_time", "fe_displacement_y", source=src["waveform"], line_width=1, color="#ff7f0e", alpha=0.8,
              legend_label="Y (horizontal)")  # fmt: skip
-    _legend(wav, "top_left")
+    app_plots.clickable_legend(wav, "top_left")
 
     mapper = figs["mapper"] = LinearColorMapper(palette="Viridis256", low=-SPECTROGRAM_RANGE_DB, high=0.0)
     sgm = figs["spectrogram"] = _figure("Spectrogram of X with order lines", PLOT_HEIGHT, "time t [s]",
@@ -261,7 +255,7 @@ def figures(src: dict[str, ColumnDataSource]) -> dict[str, Any]:
     for order in ORDERS:
         sgm.line("fe_sg_time", "fe_sg_frequency", source=src[f"line {_label(order)}"], line_dash="dashed",
                  line_width=2, color=HARMONIC_COLOURS[int(order)], legend_label=_label(order))  # fmt: skip
-    _legend(sgm, "top_left")
+    app_plots.clickable_legend(sgm, "top_left")
 
     amp = figs["order_amplitude"] = _figure("Order-tracked amplitude of X (Bode)", PLOT_HEIGHT - 40,
                                             "spin speed Ω [rpm]", "order amplitude of X [mm]",
@@ -275,7 +269,7 @@ def figures(src: dict[str, ColumnDataSource]) -> dict[str, Any]:
                 style = {"color": HARMONIC_COLOURS[int(order)], "line_width": 2.5, **(HEALTHY_STYLE if healthy else {})}
                 fig.line("fe_order_speed", column, source=src[key], legend_label=key.removeprefix("order "), **style)
         fig.xaxis.formatter = thousands()
-        _legend(fig, "top_left")
+        app_plots.clickable_legend(fig, "top_left")
 
     pol = figs["polar"] = _square("Polar plot of 1X and 2X", "Re P (in phase with the keyphasor) [mm]", "Im P [mm]")
     for healthy in (True, False):
@@ -284,7 +278,7 @@ def figures(src: dict[str, ColumnDataSource]) -> dict[str, Any]:
             style = {"color": HARMONIC_COLOURS[int(order)], "line_width": 2, **(HEALTHY_STYLE if healthy else {})}
             pol.line("fe_polar_re", "fe_polar_im", source=src[key], legend_label=key.removeprefix("polar "), **style)
     pol.scatter([0.0], [0.0], marker="cross", size=10, color="black", legend_label="origin")
-    _legend(pol, "top_right")
+    app_plots.clickable_legend(pol, "top_right")
 
     ful = figs["full"] = _figure("Full spectrum of the orbit, end speed", PLOT_HEIGHT - 40,
                                  "whirl frequency [Hz] (< 0 backward, > 0 forward)", "whirl radius [mm]")  # fmt: skip
@@ -295,7 +289,7 @@ def figures(src: dict[str, ColumnDataSource]) -> dict[str, Any]:
             ful.line("fe_full_frequency", "fe_full_radius", source=src[key], legend_label=key.removeprefix("full "),
                      **style)  # fmt: skip
     ful.add_layout(Span(location=0.0, dimension="height", line_color="gray", line_alpha=0.5))
-    _legend(ful, "top_left")
+    app_plots.clickable_legend(ful, "top_left")
 
     orb = figs["orbit"] = _square("Orbit at the output node, keyphasor marks", "Y, horizontal [mm]",
                                   "X, vertical (gravity down) [mm]", y_range=DataRange1d(flipped=True))  # fmt: skip
@@ -305,7 +299,7 @@ def figures(src: dict[str, ColumnDataSource]) -> dict[str, Any]:
              legend_label="last revolutions")  # fmt: skip
     orb.scatter("fe_kp_mark_y", "fe_kp_mark_x", source=src["marks"], color="#d62728", size=9, marker="circle",
                 legend_label="keyphasor (Φ = 0)")  # fmt: skip
-    _legend(orb, "top_right")
+    app_plots.clickable_legend(orb, "top_right")
     for fig in (env, spd, wav, amp, phs, ful):
         fig.grid.grid_line_alpha = 0.5
     return figs
@@ -378,7 +372,7 @@ def stability_figure(src: dict[str, ColumnDataSource]) -> dict[str, Any]:
     fig.add_layout(depth)
     fig.line([], [], line_color="white", line_dash="dashed", line_width=2, legend_label="current depth (dashed)")
     fig.xaxis.formatter = thousands()
-    _legend(fig, "top_left")
+    app_plots.clickable_legend(fig, "top_left")
     return {"figure": fig, "mapper": mapper, "depth": depth}
 
 
