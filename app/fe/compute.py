@@ -29,10 +29,21 @@ FloatArray = npt.NDArray[np.float64]
 SettingsKey = tuple[object, ...]
 #: Results kept per cached function [-]: a few slider sweeps' worth (a run-up is ~3 MB, a Campbell ~50 kB).
 CACHE_ITEMS = 32
+#: Harmonic orders of the Campbell diagram's excitation lines [-].
+HARMONICS = (1, 2, 3)
 #: Speeds of the Campbell sweep [-]: the crossings are refined by secant iterations, so the grid need not
 #: resolve them; on the paper 001 rotor with a/D = 0.3 over 0-2500 rpm, 30, 40 and 60 speeds give the same 1X
 #: critical speeds (1582.0 / 1585.8 rpm); 40 keeps the live view at ~0.1-0.25 s on this (shared) machine.
 N_CAMPBELL_SPEEDS = 40
+#: Frequency ceiling of the Campbell sweep's tracked modes, as a multiple of the highest excitation line at the
+#: top speed (3X) [-]: the view shows up to 1.1 x 3X (``app.fe.plots.HEADROOM``); the modes below twice that
+#: at rest are tracked, so a backward mode that falls to half its frequency at rest is still drawn. On the
+#: paper 001 rotor (0-2500 rpm) 6 modes (26-167 Hz) instead of 12 (to 1.4 kHz, off the view): 19-20 ms per
+#: sweep instead of 25-27, critical speeds within 3e-11 of the exact sweep's.
+CAMPBELL_CEILING = 2.2
+#: Most modes the Campbell sweep tracks [-]: a bound only, the ceiling decides (the two-disk preset at 6000 rpm
+#: has 12 modes in the view, 13 below the ceiling).
+CAMPBELL_MAX_MODES = 24
 #: Speeds of the unbalance-response sweep [-]: ~30 points across the half-power band of the 20 N s/m peak.
 N_BODE_SPEEDS = 400
 #: Modes kept by the run-up's modal reduction [-] (the brief's speed budget; static corrections are added).
@@ -144,7 +155,11 @@ def drive(settings: FESettings) -> Drive:
 @pn.cache(max_items=CACHE_ITEMS)
 def _campbell(key: SettingsKey, healthy: bool) -> CampbellResult:
     settings = settings_of(key)
-    return run_campbell(build_rotor(settings, healthy=healthy), sweep_speeds(settings, N_CAMPBELL_SPEEDS))
+    ceiling = CAMPBELL_CEILING * max(HARMONICS) * settings.top_speed
+    return run_campbell(
+        build_rotor(settings, healthy=healthy), sweep_speeds(settings, N_CAMPBELL_SPEEDS), HARMONICS,
+        n_modes=CAMPBELL_MAX_MODES, max_frequency=ceiling,
+    )  # fmt: skip
 
 
 @pn.cache(max_items=CACHE_ITEMS)
@@ -206,7 +221,7 @@ STABILITY_STEPS = 48
 @pn.cache(max_items=CACHE_ITEMS)
 def _modal(key: SettingsKey, speed: float, healthy: bool) -> ModalResult:
     settings = settings_of(key)
-    return run_modal(build_rotor(settings, healthy=healthy), speed, n_modes=N_MODES_SHOWN)
+    return run_modal(build_rotor(settings, healthy=healthy), speed, n_modes=N_MODES_SHOWN, basis_modes=-1)
 
 
 def modal(settings: FESettings, speed: float) -> ModalResult:

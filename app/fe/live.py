@@ -40,7 +40,7 @@ from rotorlab.analyses.modal import ModalResult
 
 Columns = dict[str, Any]
 Data = dict[str, Columns]
-HARMONICS = (1, 2, 3)
+HARMONICS = compute.HARMONICS  # the excitation lines drawn are those whose crossings the sweep finds
 #: Source names of the whirl families of the Campbell diagram (forward, backward, axial/torsional/mixed).
 WHIRL_NAMES = {1: "forward", -1: "backward", 0: "other"}
 
@@ -74,8 +74,8 @@ def live_results(
     """The live views' results for the live form's values (each one cached by :mod:`app.fe.compute`), only
     of the ``parts`` asked for (see :data:`PARTS`): the page asks for those whose card is on the screen. With
     the run-up card off the screen, a crack-depth step then skips the modal analysis at the mode-shape speed
-    (14 of its ~50 ms on this machine), and with the Bode card off the screen a support step skips the
-    unbalance sweep (~23 ms)."""
+    (~8 of its ~29 ms on this machine, 2026-12-18), and with the Bode card off the screen a support step skips
+    the unbalance sweep (~12 of ~58 ms)."""
     unknown = set(parts) - set(PARTS)
     if unknown:
         raise ValueError(f"parts must be among {PARTS}, got {sorted(unknown)}")

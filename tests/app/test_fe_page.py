@@ -12,12 +12,13 @@ from _legends import assert_static_legends
 from _sessions import connected, session_document
 from app.fe import compute, live, plots, state
 from app.fe import runup_views as rv
-from app.fe.forms import FERotorForm, FESettings, preset_supports, rotor_data
+from app.fe.forms import PRESETS, FERotorForm, FESettings, preset_supports, rotor_data
 from app.fe.page import FERotorPage, campbell_readout, create_fe_app, runup_readout, runups
 from app.plots import MAX_TRACE_POINTS
 from app.units import rad_s_to_rpm, rpm_to_rad_s
 from app.viewport import InView
 
+from rotorlab.analyses.campbell import run_campbell
 from rotorlab.io import load_rotor
 
 #: Plotted vs computed values after a unit conversion [-]: only float rounding separates them.
@@ -26,6 +27,12 @@ CONVERSION_RTOL = 1e-12
 #: sqrt(6k/m) rocking) vs the FE model [-]: the flexible shaft in series with the springs lowers them by about
 #: (f / f_bending)^2 plus rotary inertia; measured 0.8 % and 0.6 %.
 RIGID_SHAFT_RTOL = 0.015
+#: The page's Ritz-reduced Campbell sweep vs the exact one [-]: the basis is built from the modes at rest, and
+#: the two-disk rotor's gyroscopic moments at 6000 rpm turn its upper modes away from them: measured up to
+#: 3.8e-5 among the modes in the view (stiff supports; 1.2e-3 with the basis of tracked + 4 modes used before
+#: rotorlab.analyses.modal.ritz_basis_size). The paper 001 rotor's: ~1e-10. A pixel of the view is ~2e-3 of
+#: its height.
+RITZ_RTOL = 1e-4
 #: Paper 001 rotor (Table 1): aluminium, L = 1.2 m, D = 50 mm [kg/m^3, m, m].
 DENSITY, LENGTH, DIAMETER = 2700.0, 1.2, 0.05
 #: Damping step that must lower the run-up peak [N s/m]: the paper's 20 and ten times it.
@@ -106,6 +113,33 @@ def test_campbell_plot_holds_the_computed_data_in_rpm_and_hz() -> None:
     text = campbell_readout(cr, healthy)
     first = plots.forward_criticals(cr)[0]
     assert f"{rad_s_to_rpm(first.speed):,.1f}" in text and "shift" in text
+
+
+@pytest.mark.parametrize(
+    "settings",
+    [
+        FESettings(crack_depth=0.3),
+        FESettings(support_stiffness=1.0e4),
+        FESettings(support_stiffness=1.0e10, end_speed=rpm_to_rad_s(6000.0)),
+        FESettings(support_anisotropy=4.0, crack_depth=0.45, end_speed=rpm_to_rad_s(6000.0)),
+        FESettings(end_speed=rpm_to_rad_s(300.0)),
+        *(FESettings(preset=p, crack_depth=0.3, end_speed=rpm_to_rad_s(6000.0)) for p in PRESETS),
+    ],
+    ids=lambda s: f"{s.preset}-k{s.support_stiffness:.0e}-a{s.support_anisotropy}-{rad_s_to_rpm(s.end_speed):.0f}rpm",
+)
+def test_the_campbell_sweep_tracks_every_mode_the_view_shows(settings: FESettings) -> None:
+    """The page's sweep tracks only the modes below its ceiling (compute.CAMPBELL_CEILING): at every speed,
+    the frequencies inside the view's range are those of an exact sweep of 24 modes."""
+    cr = compute.campbell(settings)
+    exact = run_campbell(compute.build_rotor(settings), cr.speeds, n_modes=30, basis_modes=None)
+    _, (_, top_hz) = live.campbell_ranges(cr)
+    top = 2 * math.pi * top_hz
+    for i in range(cr.speeds.size):
+        shown = np.sort(exact.frequencies[i][exact.frequencies[i] < top])
+        assert shown.size < exact.frequencies.shape[1]  # the exact sweep reaches above the view
+        assert cr.frequencies.shape[1] >= shown.size  # every mode in the view is tracked
+        np.testing.assert_allclose(np.sort(cr.frequencies[i])[: shown.size], shown, rtol=RITZ_RTOL)
+    assert cr.frequencies.shape[1] < compute.CAMPBELL_MAX_MODES  # the ceiling, not the bound, decided
 
 
 def test_stiffer_supports_raise_the_first_critical_speed() -> None:

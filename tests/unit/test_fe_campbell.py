@@ -4,19 +4,20 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import tomllib
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 from rotorlab.analyses.campbell import run_campbell
-from rotorlab.analyses.modal import run_modal
+from rotorlab.analyses.modal import ritz_basis_size, run_modal, undamped_frequencies
 from rotorlab.analyses.static import STANDARD_GRAVITY, run_static
 from rotorlab.elements.bearing import Bearing
 from rotorlab.elements.disk import Disk
 from rotorlab.io import load_rotor
 from rotorlab.materials import Material
-from rotorlab.models.fe_rotor import FERotor, ShaftSegment
+from rotorlab.models.fe_rotor import FERotor, ShaftSegment, assemble
 
 PRESETS = Path(__file__).resolve().parents[2] / "assets" / "presets"
 STEEL = Material.from_poisson(density=7800.0, youngs_modulus=2.0e11, poisson_ratio=0.3)
@@ -25,6 +26,14 @@ MASS, K_B = 3.0, 2.0e5
 # rotor: measured 5e-11 on frequencies; damping ratios of the upper tracked modes are the least accurate.
 # 1e-6 fails without the static corrections (3e-4 on zeta) and is 2000x inside the 0.2 % ROSS target.
 RITZ_RTOL = 1e-6
+# Ritz-reduced modes at one speed vs the exact ones, cracked paper 001 rotor at 1000 rpm, 8 modes: measured
+# 4.6e-9 on frequencies, 3e-10 on damping ratios, 1 - MAC 1e-9 on the shapes (their largest entry is 1). The
+# shapes' bound is the view's: a mode-shape plot resolves ~1e-3.
+RITZ_SHAPE_MAC_TOL = 1e-6
+# Ritz Campbell of the two-disk preset (big disks: strong gyroscopic coupling) at up to 6000 rpm, 12 modes vs the
+# exact sweep: measured 1.7e-5 with the default basis (the modes below 3x the 12th one's frequency); a basis of
+# 12 + 4 modes gave 1.2e-3.
+GYROSCOPIC_RITZ_RTOL = 1e-4
 # The 1-DOF rotor (stiff stub on one bearing) departs from its closed form by ~1e-7 (see test_fe_jeffcott).
 ONE_DOF_RTOL = 1e-6
 
@@ -85,6 +94,44 @@ def test_ritz_campbell_matches_exact() -> None:
     )
 
 
+def test_ritz_campbell_of_a_strongly_gyroscopic_rotor_matches_exact() -> None:
+    """The default basis grows with the frequencies tracked (``ritz_basis_size``): the two-disk rotor's upper
+    modes at speed mix in modes well above them."""
+    rotor = load_rotor(PRESETS / "two_disk_rotor.toml")
+    speeds = np.linspace(0.0, 6000.0 * math.pi / 30.0, 9)
+    fast = run_campbell(rotor, speeds)
+    exact = run_campbell(rotor, speeds, basis_modes=None)
+    np.testing.assert_allclose(fast.frequencies, exact.frequencies, rtol=GYROSCOPIC_RITZ_RTOL)
+    rest = undamped_frequencies(assemble(rotor))
+    assert ritz_basis_size(rest, 12) > 12 + 4  # more than the wanted modes and the margin
+
+
+def test_ritz_basis_size_counts_the_modes_below_three_times_the_highest_wanted() -> None:
+    w = np.array([1.0, 1.0, 2.0, 2.0, 5.0, 5.9, 6.1, 7.0, 20.0, 30.0])
+    assert ritz_basis_size(w, 4) == 8  # 4 + BASIS_MARGIN = 8, more than the 6 below 3 x 2.0
+    assert ritz_basis_size(w, 6) == 10  # 8 below 3 x 5.9 = 17.7, 6 + 4 = 10
+    assert ritz_basis_size(w, 1) == 5  # the margin alone
+    dense = np.array([1.0, 1.0, 1.5, 1.5, 2.0, 2.0, 2.5, 2.5, 30.0])
+    assert ritz_basis_size(dense, 2) == 8  # the 8 below 3 x 1.0, more than 2 + 4
+    assert ritz_basis_size(np.zeros(0), 3) == 7
+
+
+def test_ritz_modes_match_the_exact_modes() -> None:
+    data = tomllib.loads((PRESETS / "paper001_fe_rotor.toml").read_text())
+    rotor = load_rotor({**data, "crack": {"position": 0.6, "depth_ratio": 0.3, "model": "open"}})  # mid-span
+    speed = 1000.0 * math.pi / 30.0
+    exact = run_modal(rotor, speed, n_modes=8)
+    fast = run_modal(rotor, speed, n_modes=8, basis_modes=-1)
+    np.testing.assert_allclose(fast.natural_frequencies, exact.natural_frequencies, rtol=RITZ_RTOL)
+    np.testing.assert_allclose(fast.damping_ratios, exact.damping_ratios, rtol=RITZ_RTOL, atol=1e-12)
+    np.testing.assert_array_equal(fast.whirl, exact.whirl)
+    for a, b in zip(fast.mode_shapes, exact.mode_shapes, strict=True):
+        mac = abs(np.vdot(a, b)) ** 2 / (np.vdot(a, a).real * np.vdot(b, b).real)
+        assert mac > 1.0 - RITZ_SHAPE_MAC_TOL
+    with pytest.raises(ValueError, match="basis_modes"):
+        run_modal(rotor, speed, n_modes=8, basis_modes=6)
+
+
 def test_campbell_tracks_degenerate_pairs_backward_first() -> None:
     """At rest the isotropic pairs are degenerate; tracks are ordered so the backward member comes first."""
     rotor = load_rotor(PRESETS / "two_disk_rotor.toml")
@@ -112,6 +159,16 @@ def test_campbell_rejects_bad_grid() -> None:
         run_campbell(rotor, [0.0, 0.0, 1.0])
     with pytest.raises(ValueError, match="harmonics"):
         run_campbell(rotor, [0.0, 1.0], harmonics=(0,))
+    for bad in (0.0, -1.0, math.nan, math.inf):
+        with pytest.raises(ValueError, match="max_frequency"):
+            run_campbell(rotor, [0.0, 1.0], max_frequency=bad)
+
+
+def test_a_ceiling_below_every_mode_still_tracks_one_pair() -> None:
+    rotor = load_rotor(PRESETS / "paper001_fe_rotor.toml")
+    camp = run_campbell(rotor, np.linspace(0.0, 100.0, 5), max_frequency=1.0)
+    assert camp.frequencies.shape == (5, 2)
+    np.testing.assert_allclose(camp.frequencies[0], undamped_frequencies(assemble(rotor))[:2], rtol=1e-3)
 
 
 def test_static_sag_simply_supported_timoshenko() -> None:

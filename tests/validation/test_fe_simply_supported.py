@@ -25,9 +25,9 @@ import numpy as np
 import pytest
 
 from rotorlab.analyses.campbell import run_campbell
-from rotorlab.analyses.modal import run_modal
+from rotorlab.analyses.modal import run_modal, undamped_frequencies
 from rotorlab.materials import Material
-from rotorlab.models.fe_rotor import FERotor, ShaftSegment
+from rotorlab.models.fe_rotor import FERotor, ShaftSegment, assemble
 
 pytestmark = pytest.mark.validation
 
@@ -82,6 +82,33 @@ def test_rayleigh_at_rest() -> None:
     fe = _lateral_pairs(0.0)
     expected = np.repeat([_rayleigh(n, 0.0)[0] for n in (1, 2, 3)], 2)
     np.testing.assert_allclose(fe, expected, rtol=FE_VS_CLOSED_FORM_RTOL)
+
+
+def test_undamped_frequencies_at_rest_are_the_bending_pairs() -> None:
+    """The lowest undamped frequencies are the three closed-form bending pairs (the free axial and torsional
+    motions are rigid and left out; their first elastic modes, pi/L sqrt(E/rho) ~ 1.6e4 and pi/L sqrt(G/rho) ~
+    1.0e4 rad/s, lie above the third pair, 5.7e3 rad/s)."""
+    fe = undamped_frequencies(assemble(_pinned_shaft(N_ELEMENTS)))
+    expected = np.repeat([_rayleigh(n, 0.0)[0] for n in (1, 2, 3)], 2)
+    np.testing.assert_allclose(fe[:6], expected, rtol=FE_VS_CLOSED_FORM_RTOL)
+    assert fe[0] > 0.0  # no rigid-body zero (the free spin, the axial translation)
+
+
+def test_campbell_under_a_ceiling_tracks_the_pairs_below_it() -> None:
+    """A ceiling between the second and third pairs keeps the four modes below it, which still follow the
+    closed form at every speed; the critical speeds are those of the 12-mode sweep."""
+    speeds = np.linspace(0.0, 3000.0, 7)
+    rotor = _pinned_shaft(N_ELEMENTS)
+    ceiling = 0.5 * (_rayleigh(2, 0.0)[0] + _rayleigh(3, 0.0)[0])
+    camp = run_campbell(rotor, speeds, max_frequency=ceiling)
+    assert camp.frequencies.shape == (speeds.size, 4)
+    for i, s in enumerate(speeds):
+        expected = np.ravel([_rayleigh(n, s) for n in (1, 2)])
+        np.testing.assert_allclose(np.sort(camp.frequencies[i]), expected, rtol=FE_VS_CLOSED_FORM_RTOL)
+    full = run_campbell(rotor, speeds)
+    below = [c for c in full.critical_speeds if c.frequency < ceiling]
+    assert [c.harmonic for c in camp.critical_speeds] == [c.harmonic for c in below]
+    np.testing.assert_allclose([c.speed for c in camp.critical_speeds], [c.speed for c in below], rtol=1e-9)
 
 
 def test_rotary_inertia_shift_from_euler_bernoulli() -> None:

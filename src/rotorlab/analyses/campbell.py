@@ -27,9 +27,11 @@ from rotorlab.analyses.modal import (
     ModalBlock,
     modal_quantities,
     prepare_blocks,
+    ritz_basis_size,
     solve_block_reduced,
     solve_block_reduced_at,
     state_matrix,
+    undamped_frequencies,
     whirl_direction,
 )
 from rotorlab.models.fe_rotor import FERotor, assemble
@@ -56,9 +58,8 @@ REFINE_SKIP_RTOL = 1e-9
 # each step gains ~ |lambda - guess| / gap; two keep each refined crossing within 1e-8 of the re-solved
 # eigenvalue (tests/unit/test_fe_campbell.py).
 INVERSE_ITERATIONS = 2
-# Ritz basis size beyond n_modes: each damped gyroscopic mode grows out of one planar undamped mode, and the
-# margin lets modes just above the tracked window (and the X/Y partner of the last pair) enter the basis.
-BASIS_MARGIN = 4
+# Fewest modes tracked under a frequency ceiling (max_frequency): one bending pair.
+MIN_TRACKED = 2
 
 
 def material_speed_limit(rotor: FERotor) -> float:
@@ -222,6 +223,7 @@ def run_campbell(
     refine: bool = True,
     basis_modes: int | None = -1,
     crack_angle: float = 0.0,
+    max_frequency: float | None = None,
 ) -> CampbellResult:
     """Campbell diagram with mode tracking, critical speeds and instability flags.
 
@@ -242,13 +244,20 @@ def run_campbell(
         (False); resolved crossings take the quadratic interpolation either way.
     basis_modes : int or None
         Ritz reduction of each DOF family onto its lowest undamped non-rotating modes plus static corrections
-        at the dampers before the speed loop (see ``prepare_blocks``). -1 (default): ``n_modes +
-        BASIS_MARGIN`` modes; None: exact, no reduction. On the paper 001 rotor the default changes the
-        tracked frequencies and damping ratios by ~1e-9 relative (bound 1e-6 in
-        tests/unit/test_fe_campbell.py); use None when exactness matters more than speed.
+        at the dampers before the speed loop (see ``prepare_blocks``). -1 (default): ``ritz_basis_size``
+        modes (those below 3x the highest tracked one's frequency at rest, at least ``n_modes + 4``); None:
+        exact, no reduction. On the paper 001 rotor the default changes the tracked frequencies and damping
+        ratios by ~1e-10 relative (bound 1e-6 in tests/unit/test_fe_campbell.py), on the two-disk preset at
+        6000 rpm by < 7e-5; use None when exactness matters more than speed.
 
     crack_angle : float
         Shaft angle [rad] at which a crack is frozen (see ``run_modal``).
+    max_frequency : float or None
+        Frequency ceiling [rad/s], > 0: only the modes whose undamped natural frequency at rest
+        (``undamped_frequencies``) is below it are tracked, at most ``n_modes`` and at least ``MIN_TRACKED``
+        (and the default Ritz basis shrinks with them). A view that shows frequencies up to f needs the modes
+        that can come down into it: a backward mode falls with speed, so a ceiling of a few times f keeps it.
+        None (default): ``n_modes``.
 
     Returns
     -------
@@ -265,11 +274,18 @@ def run_campbell(
         )
     if any(int(h) != h or h < 1 for h in harmonics):
         raise ValueError(f"harmonics must be integers >= 1 [-], got {harmonics!r}")
-    if basis_modes is not None and basis_modes == -1:
-        basis_modes = n_modes + BASIS_MARGIN
+    if max_frequency is not None and not (math.isfinite(max_frequency) and max_frequency > 0.0):
+        raise ValueError(f"max_frequency must be finite and > 0 [rad/s] or None, got {max_frequency!r}")
+    system = assemble(rotor, crack_angle=crack_angle)
+    if max_frequency is not None or basis_modes == -1:
+        rest = undamped_frequencies(system)
+        if max_frequency is not None:
+            n_modes = min(n_modes, max(int(np.count_nonzero(rest < max_frequency)), MIN_TRACKED))
+        if basis_modes == -1:
+            basis_modes = ritz_basis_size(rest, n_modes)
     if basis_modes is not None and basis_modes < n_modes:
         raise ValueError(f"basis_modes must be >= n_modes = {n_modes} [-] or None, got {basis_modes}")
-    blocks = prepare_blocks(assemble(rotor, crack_angle=crack_angle), basis_modes=basis_modes)
+    blocks = prepare_blocks(system, basis_modes=basis_modes)
     tracks = [_block_track(block, grid, n_modes) for block in blocks]
     columns = [(b, c) for b, t in enumerate(tracks) for c in range(t.lam.shape[1])]
     lam = np.concatenate([t.lam for t in tracks], axis=1)

@@ -29,7 +29,10 @@ import scipy.linalg
 
 from rotorlab.models.fe_rotor import FERotor, FESystem, assemble
 
-__all__ = ["ModalResult", "run_modal", "prepare_blocks", "ModalBlock", "solve_block"]
+__all__ = [
+    "ModalBlock", "ModalResult", "prepare_blocks", "ritz_basis_size", "run_modal", "solve_block",
+    "undamped_frequencies",
+]  # fmt: skip
 
 FloatArray = npt.NDArray[np.float64]
 ComplexArray = npt.NDArray[np.complex128]
@@ -44,6 +47,14 @@ OSCILLATORY_RTOL = 1e-9
 WHIRL_AMPLITUDE_FRACTION = 0.05
 # Normalised orbit sense |h| below this is planar/ambiguous.
 WHIRL_PLANAR_TOL = 1e-3
+# Ritz basis of n wanted modes (``ritz_basis_size``): every undamped mode at rest below BASIS_FREQUENCY_FACTOR
+# times the n-th one's frequency, and at least n + BASIS_MARGIN modes. Each damped gyroscopic mode grows out of
+# one planar undamped mode, and spin mixes in the modes above it: on the two-disk preset at 6000 rpm a basis of
+# n + 4 modes left its 9th-12th tracked frequencies 1.2e-3 (relative) from the exact ones, 3x the frequency
+# 1.7e-5 (2x: 1.2e-3; the paper 001 rotor ~1e-10 with either). The margin adds the X/Y partner of the last
+# pair and the modes just above it.
+BASIS_FREQUENCY_FACTOR = 3.0
+BASIS_MARGIN = 4
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -160,6 +171,35 @@ def prepare_blocks(system: FESystem, *, basis_modes: int | None = None) -> list[
             )
         )
     return blocks
+
+
+def undamped_frequencies(system: FESystem) -> FloatArray:
+    """Undamped natural frequencies at rest, rigid-body motions left out, ascending [rad/s].
+
+    The square roots of the eigenvalues ``w^2`` of the symmetric parts of (K, M) on the free DOFs (no damping,
+    no spin, ``FERotor.constraints`` held): the planar modes the damped gyroscopic modes of ``run_modal`` and
+    ``run_campbell`` grow out of. A bending pair of an isotropic rotor appears twice. The DOF families are not
+    split (the eigenvalues of a block-diagonal problem are those of its blocks); a ``w^2`` at most
+    ``RIGID_BODY_RTOL`` of the largest is a rigid-body motion (the free spin) and is left out.
+    """
+    free = np.sort(np.concatenate([np.zeros(0, dtype=np.int64), *system.families.values()]))
+    if free.size == 0:
+        return np.zeros(0)
+    ix = np.ix_(free, free)
+    k = system.stiffness[ix]
+    w2 = scipy.linalg.eigh(0.5 * (k + k.T), system.mass[ix], eigvals_only=True, check_finite=False)
+    return np.asarray(np.sqrt(w2[w2 > RIGID_BODY_RTOL * np.abs(w2).max()]), dtype=np.float64)
+
+
+def ritz_basis_size(frequencies: FloatArray, n_modes: int) -> int:
+    """Modes of the Ritz basis for the ``n_modes`` lowest modes [-]: those of the undamped ``frequencies`` at
+    rest [rad/s] (``undamped_frequencies``) below ``BASIS_FREQUENCY_FACTOR`` times the ``n_modes``-th, at least
+    ``n_modes + BASIS_MARGIN``."""
+    w = np.sort(np.asarray(frequencies, dtype=np.float64))
+    if w.size == 0 or n_modes < 1:
+        return n_modes + BASIS_MARGIN
+    highest = w[min(n_modes, w.size) - 1]
+    return max(n_modes + BASIS_MARGIN, int(np.count_nonzero(w < BASIS_FREQUENCY_FACTOR * highest)))
 
 
 def state_matrix(block: ModalBlock, speed: float) -> FloatArray:
@@ -302,7 +342,9 @@ def modal_quantities(lam: ComplexArray) -> tuple[FloatArray, FloatArray, FloatAr
     return lam.imag.copy(), wn, -lam.real / wn, 2.0 * np.pi * (-lam.real) / lam.imag
 
 
-def run_modal(rotor: FERotor, speed: float, *, n_modes: int = 12, crack_angle: float = 0.0) -> ModalResult:
+def run_modal(
+    rotor: FERotor, speed: float, *, n_modes: int = 12, crack_angle: float = 0.0, basis_modes: int | None = None
+) -> ModalResult:
     """Damped natural frequencies, damping, whirl and mode shapes of an FE rotor.
 
     Parameters
@@ -316,6 +358,12 @@ def run_modal(rotor: FERotor, speed: float, *, n_modes: int = 12, crack_angle: f
     crack_angle : float
         Shaft angle [rad] at which a crack is frozen (stationary-frame analysis of the non-rotating cracked
         shaft; exact at speed 0, the rotating crack makes the system periodic otherwise).
+    basis_modes : int or None
+        None (default): exact, all coordinates. -1: Ritz reduction of each DOF family onto its
+        ``ritz_basis_size`` lowest undamped modes at rest plus static corrections at the dampers (see
+        ``prepare_blocks``), as ``run_campbell`` does by default; an integer >= ``n_modes``: that many modes.
+        On the cracked paper 001 rotor, -1 changes the 8 lowest frequencies by ~5e-9 relative and their mode
+        shapes by ~6e-5 of their largest entry (tests/unit/test_fe_campbell.py), in half the time.
 
     Returns
     -------
@@ -324,8 +372,12 @@ def run_modal(rotor: FERotor, speed: float, *, n_modes: int = 12, crack_angle: f
     """
     if n_modes < 1:
         raise ValueError(f"n_modes must be >= 1 [-], got {n_modes}")
+    if basis_modes is not None and basis_modes != -1 and basis_modes < n_modes:
+        raise ValueError(f"basis_modes must be >= n_modes = {n_modes} [-], -1 or None, got {basis_modes}")
     system = assemble(rotor, crack_angle=crack_angle)
-    blocks = prepare_blocks(system)
+    if basis_modes == -1:
+        basis_modes = ritz_basis_size(undamped_frequencies(system), n_modes)
+    blocks = prepare_blocks(system, basis_modes=basis_modes)
     lam, shapes, kinds = modes_at_speed(blocks, rotor.n_dof, float(speed))
     lam, shapes, kinds = lam[:n_modes], shapes[:, :n_modes], kinds[:n_modes]
     nodes = np.arange(rotor.n_nodes)
