@@ -140,6 +140,11 @@ class FERotorPage(pn.viewable.Viewer):
         self.upload.param.watch(self._uploaded, "value")
         self.upload_alert = Notice("The rotor file was not accepted", "error")
         self.url_alert = link_url(mirror(self.settled, self.form), [URL_PREFIX + n for n in FIELDS])
+        #: The supports' values in SI units, below the sliders. Sent on the next tick: as a reactive expression
+        #: of the settings it was rendered and sent within the step's callback, before the live views' job
+        #: started (7-14 ms of each FE step's 25-40 ms from the key's message to the job, 2026-12-18).
+        self.support_readout = pn.pane.Markdown(support_text(self.form.current()), sizing_mode="stretch_width")
+        self.form.param.watch(self._show_supports, ["settings"])
         self.settle()
         self.sidebar = pn.Column(
             pmui.Typography("FE rotor (paper 001)", variant="subtitle2"),
@@ -168,7 +173,7 @@ class FERotorPage(pn.viewable.Viewer):
             pmui.Typography("Rotor file", variant="subtitle2"),
             self.upload,
             self.upload_alert.box,
-            pn.pane.Markdown(self.form.param.settings.rx.pipe(support_text), sizing_mode="stretch_width"),
+            self.support_readout,
             sizing_mode="stretch_width",
         )
         pn.state.on_session_destroyed(self._release)
@@ -352,6 +357,9 @@ class FERotorPage(pn.viewable.Viewer):
         sm, depth = (None, 0.0) if self.stability is None else (self.stability[0], self.stability[1].crack_depth)
         rv.set_stability(self.stability_parts, self.stability_sources, sm, depth)
         self._set(self.stability_text, stability_readout(self.stability))
+
+    def _show_supports(self, *_: Any) -> None:
+        in_next_message(self._set, self.support_readout, support_text(self.form.current()))
 
     def _request_live(self, *_: Any) -> None:
         settings = self.form.current()

@@ -7,6 +7,7 @@ import math
 import numpy as np
 import panel as pn
 import panel_material_ui as pmui
+import param
 import pytest
 from _legends import assert_static_legends
 from _sessions import connected, session_document
@@ -213,8 +214,10 @@ def test_page_sliders_drive_live_and_settled_forms() -> None:
     assert slider.description.startswith(page.form.param.log_support_stiffness.doc)  # tooltip: what it does...
     assert "Range 4–10." in slider.description  # ...and its range
     before = page.runup
+    assert "kxx = 1e+05 N/m" in page.support_readout.object
     slider.value = 6.0  # a drag in progress: the live form follows, the run-up waits
     assert page.form.settings.support_stiffness == pytest.approx(1.0e6)
+    assert "kxx = 1e+06 N/m, kyy = 1e+06 N/m" in page.support_readout.object  # no session: at once
     assert page.settled.settings.support_stiffness == pytest.approx(1.0e5) and page.runup is before
     moved = page.campbell_sources["critical"].data["fe_campbell_critical_speed"]  # patched at once (no session)
     slider.value_throttled = 6.0  # release
@@ -243,6 +246,20 @@ def test_in_a_session_the_2d_live_views_are_sent_before_the_3d_mode_shape() -> N
     assert page.mode_pane.object == live.mode_view(result) != before
     page._show_live(result)  # no session (tests, notebooks): at once
     assert page.mode_pane.object == live.mode_view(result) and len(later) == 1
+
+
+def test_in_a_session_the_support_readout_follows_on_the_next_tick() -> None:
+    # Rendered within the step's callback, it held back the live views' job by 7-14 ms: it now waits a tick.
+    page = FERotorPage()
+    doc, later = session_document(), []
+    doc.add_next_tick_callback = later.append  # type: ignore[method-assign]
+    with connected(doc):
+        with param.discard_events(page.form):  # the settings alone (no live request in this fake session)
+            page.form.settings = dataclasses.replace(page.form.settings, support_stiffness=2.0e7)
+        page._show_supports()
+        assert "kxx = 1e+05 N/m" in page.support_readout.object and len(later) == 1
+        later[0]()
+    assert "kxx = 2e+07 N/m" in page.support_readout.object
 
 
 @pytest.mark.parametrize("preset", ["two_disk_rotor", "paper000_delaval_fe"])
