@@ -102,6 +102,12 @@ FROZEN_FLOOR = 500_000
 #: The same holds for OpenBLAS's threads: the small eigen-solves of a slider step (the FE page's Campbell diagram
 #: over 40 speeds) take 45-48 ms on one thread against 0.26-0.47 s multi-threaded on 2 shared cores.
 SERIAL_KERNELS = {"SSQ_PARALLEL": "0", "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+#: Bokeh's settings of the served processes. Its error diagnostics (on by default) check the signature of every
+#: Python callback a session's models register (~900 ``inspect.signature`` calls for a de Laval page: 14 % of the
+#: server's time to make a session's models) and look for close matches of every attribute missing on a model
+#: (Panel looks some up at each property change: ~1 ms of a slider step). They are aids for writing code; the
+#: tests, which build pages without this environment, keep them.
+BOKEH_SETTINGS = {"BOKEH_PERFORM_ERROR_DIAGNOSTICS": "false"}
 
 ENV_VARIABLES = (
     "ROTORLAB_ADDRESS",
@@ -237,8 +243,8 @@ def server_environment(config: ServerConfig, environ: Mapping[str, str] | None =
     """The environment of the server: the validated values written back, Bokeh's own origin list removed.
 
     ``BOKEH_ALLOW_WS_ORIGIN`` is dropped because Bokeh would add it to the origins given on the command line;
-    the command line is the one list. :data:`SERIAL_KERNELS` is set (whatever the caller's environment says):
-    the served process starts with it, before anything imports ssqueezepy.
+    the command line is the one list. :data:`SERIAL_KERNELS` and :data:`BOKEH_SETTINGS` are set (whatever the
+    caller's environment says): the served process starts with them, before anything imports ssqueezepy.
     """
     env = dict(os.environ if environ is None else environ)
     env.pop("BOKEH_ALLOW_WS_ORIGIN", None)
@@ -246,6 +252,7 @@ def server_environment(config: ServerConfig, environ: Mapping[str, str] | None =
         ROTORLAB_NUM_THREADS=str(config.num_threads),
         ROTORLAB_SESSION_BUDGET=repr(config.session_budget),
         **SERIAL_KERNELS,
+        **BOKEH_SETTINGS,
     )
     if config.max_sessions is None:
         env.pop("ROTORLAB_MAX_SESSIONS", None)
@@ -520,6 +527,7 @@ def install_session_hooks() -> None:
     import panel as pn
 
     os.environ.update(SERIAL_KERNELS)  # also when started as `panel serve --setup app/server.py` by hand
+    os.environ.update(BOKEH_SETTINGS)
     _register_extensions()
     warm_server_process()
     _drop_messages_of_closed_connections()

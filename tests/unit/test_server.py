@@ -233,6 +233,18 @@ def test_served_processes_use_serial_ssqueezepy_kernels() -> None:
     assert child["OPENBLAS_NUM_THREADS"] == child["OMP_NUM_THREADS"] == "1"
 
 
+def test_served_processes_skip_bokehs_error_diagnostics() -> None:
+    # whatever the caller's environment says; Bokeh reads the variable at each check, so a served process sees it
+    child = server.server_environment(server.config_from_env({}), {"BOKEH_PERFORM_ERROR_DIAGNOSTICS": "1"})
+    assert child["BOKEH_PERFORM_ERROR_DIAGNOSTICS"] == "false"
+    from bokeh.settings import settings
+
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setenv("BOKEH_PERFORM_ERROR_DIAGNOSTICS", child["BOKEH_PERFORM_ERROR_DIAGNOSTICS"])
+        assert settings.perform_error_diagnostics() is False
+    assert settings.perform_error_diagnostics() is True  # the tests keep them
+
+
 # ----------------------------------------------------------------------------------------------- served
 def _bench_load() -> Any:
     spec = importlib.util.spec_from_file_location("bench_load", ROOT / "benchmarks" / "bench_load.py")
