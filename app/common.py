@@ -109,11 +109,17 @@ class Gate(pn.viewable.Viewer, Deferrable):
     def __init__(self, body: Any = None, **params: Any) -> None:
         super().__init__(**params)
         self.body = body  # or later, with :meth:`around`
+        self._make: Callable[[], Any] | None = None
         self._pending: dict[str, Callable[[], None]] = {}
 
-    def around(self, body: Any) -> Gate:
-        """This gate with ``body`` as the card's content (a page builds its layouts after its gates)."""
-        self.body = body
+    def around(self, body: Any = None, *, make: Callable[[], Any] | None = None) -> Gate:
+        """This gate with ``body`` as the card's content (a page builds its layouts after its gates), or with
+        the content ``make()`` returns, made once, when the card is first drawn: a card closed at the start
+        then costs its page nothing until it is opened (its figures are made then, from the page's results of
+        that moment)."""
+        if (body is None) == (make is None):
+            raise TypeError("give the card's content or the function that makes it, not both or neither")
+        self.body, self._make = body, make
         return self
 
     @property
@@ -140,6 +146,8 @@ class Gate(pn.viewable.Viewer, Deferrable):
             fn()
 
     def __panel__(self) -> pn.viewable.Viewable:
+        if self._make is not None:
+            self.body, self._make = self._make(), None
         return self.body
 
 

@@ -99,8 +99,7 @@ class FERotorPage(pn.viewable.Viewer):
         first = live.live_results(self.form.current(), self.form.compare, self.form.mode_number, self.form.mode_speed)
         self.campbell_sources = live.sources(live.campbell_data(first.campbell, first.healthy))
         self.campbell_figure = live.campbell_figure(self.campbell_sources)
-        self.bode_sources = live.sources(live.bode_data(first.unbalance, first.node))
-        self.bode_figures = live.bode_figures(self.bode_sources)
+        self._bode_result = first  # the latest results with the Bode part (its figures are made from them)
         self.campbell_text = pn.pane.Markdown("", sizing_mode="stretch_width")
         self.mode_pane = plotly_pane(live.mode_view(first), sizing_mode="stretch_width", name="fe_mode")
         self._show_live(first)
@@ -116,8 +115,6 @@ class FERotorPage(pn.viewable.Viewer):
         self.param.watch(self._draw_runup, "runup")
         self.form.param.watch(self._draw_orbit, "orbit_filter")
         self._stability_inputs: object = None
-        self.stability_sources = rv.sources(rv.stability_data(None))
-        self.stability_parts = rv.stability_figure(self.stability_sources)
         self.stability_text = pn.pane.Markdown(stability_readout(None), sizing_mode="stretch_width")
         self.param.watch(self._draw_stability, "stability")
         self.settled.param.watch(self._request_runup, ["settings", "compare"])
@@ -286,8 +283,69 @@ class FERotorPage(pn.viewable.Viewer):
         self.campbell_text.object = campbell_readout(result.campbell, result.healthy)
 
     def _draw_bode(self, result: live.LiveResults) -> None:
-        live.update(self.bode_sources, live.bode_data(result.unbalance, result.node))
-        self.bode_figures[0].title.text = live.bode_title(result.unbalance, result.node)
+        self._bode_result = result
+        if _made(self, "_bode_plots"):  # else they are made from it when first needed
+            live.update(self.bode_sources, live.bode_data(result.unbalance, result.node))
+            self.bode_figures[0].title.text = live.bode_title(result.unbalance, result.node)
+
+    # -- the figures of the cards closed at the start, made when first needed: when the card is first drawn
+    # (Gate.around(make=...)), or read by a test. A page's first build then makes 1 of its 13 Bokeh figures
+    # (the Campbell diagram): 0.18 s instead of 0.6 s of the server's time per new session (2026-12-18).
+    # Until then their drawings only keep what the figures will be made from (the page's newest results).
+
+    @functools.cached_property
+    def _bode_plots(self) -> tuple[dict[str, Any], tuple[Any, Any]]:
+        result = self._bode_result
+        sources = live.sources(live.bode_data(result.unbalance, result.node))
+        figures = live.bode_figures(sources)
+        figures[0].title.text = live.bode_title(result.unbalance, result.node)
+        return sources, figures
+
+    @property
+    def bode_sources(self) -> dict[str, Any]:
+        """The Bode card's data sources (amplitude and phase vs speed at the output node)."""
+        return self._bode_plots[0]
+
+    @property
+    def bode_figures(self) -> tuple[Any, Any]:
+        """The Bode card's figures (amplitude, phase)."""
+        return self._bode_plots[1]
+
+    @functools.cached_property
+    def _runup_plots(self) -> tuple[dict[str, Any], dict[str, Any]]:
+        views, which = self.runup, self.form.orbit_filter
+        sources = rv.sources(self._runup_columns(views))
+        figures = rv.figures(sources)
+        rv.set_titles(figures, rv.titles(views, which))
+        rv.set_level_range(figures, rv.spectrogram_level_range(views.analysis))
+        return sources, figures
+
+    @property
+    def runup_sources(self) -> dict[str, Any]:
+        """The data sources of the run-up card's and the analysis card's figures (one set for both)."""
+        return self._runup_plots[0]
+
+    @property
+    def runup_figures(self) -> dict[str, Any]:
+        """The run-up card's and the analysis card's figures by name (and the spectrogram's ``"mapper"``)."""
+        return self._runup_plots[1]
+
+    @functools.cached_property
+    def _stability_plots(self) -> tuple[dict[str, Any], dict[str, Any]]:
+        sources = rv.sources(rv.stability_data(None))
+        parts = rv.stability_figure(sources)
+        rv.set_stability(parts, sources, *self._stability_now())
+        return sources, parts
+
+    @property
+    def stability_sources(self) -> dict[str, Any]:
+        """The stability map card's data sources."""
+        return self._stability_plots[0]
+
+    @property
+    def stability_parts(self) -> dict[str, Any]:
+        """The stability map card's figure, colour mapper and current-depth line."""
+        return self._stability_plots[1]
 
     def _job(self, name: str, boxes: tuple[Any, ...], fn: Any, args: tuple[Any, ...], done: Any) -> None:
         """``done(fn(*args))`` in a server session: the "live" job in the live process, the others in the
@@ -350,12 +408,16 @@ class FERotorPage(pn.viewable.Viewer):
     def _draw_stability(self, *_: Any) -> None:
         self.gates["stability"].draw("map", self._draw_stability_now)
 
+    def _stability_now(self) -> tuple[StabilityMapResult | None, float]:
+        """The map to draw (None: none yet) and the crack depth of its settings [-]."""
+        return (None, 0.0) if self.stability is None else (self.stability[0], self.stability[1].crack_depth)
+
     @batched
     def _draw_stability_now(self) -> None:
         """Draw ``self.stability`` (a new map, or the current depth's line moved: a crack-depth step sends only
         the line's position and the readout)."""
-        sm, depth = (None, 0.0) if self.stability is None else (self.stability[0], self.stability[1].crack_depth)
-        rv.set_stability(self.stability_parts, self.stability_sources, sm, depth)
+        if _made(self, "_stability_plots"):
+            rv.set_stability(self.stability_parts, self.stability_sources, *self._stability_now())
         self._set(self.stability_text, stability_readout(self.stability))
 
     def _show_supports(self, *_: Any) -> None:
@@ -435,9 +497,8 @@ class FERotorPage(pn.viewable.Viewer):
         return {**rv.runup_data(views), **rv.analysis_data(views.analysis, views.healthy_analysis), **orbit}
 
     def _build_runup_views(self, views: RunUpViews) -> None:
-        """The run-up and analysis figures, readouts and Plotly panes, drawn for ``views``."""
-        self.runup_sources = rv.sources(self._runup_columns(views))
-        self.runup_figures = rv.figures(self.runup_sources)
+        """The run-up and analysis readouts and Plotly panes, drawn for ``views`` (the figures are made when
+        first needed: ``_runup_plots``)."""
         self.runup_text = pn.pane.Markdown("", sizing_mode="stretch_width")
         self.drive_text = pn.pane.Markdown("", sizing_mode="stretch_width")
         self.shaft_pane = plotly_pane(None, sizing_mode="stretch_width", name="fe_shaft")
@@ -461,7 +522,8 @@ class FERotorPage(pn.viewable.Viewer):
     @batched
     def _draw_runup_card(self, views: RunUpViews) -> None:
         """The run-up card: envelope, drive speed, waveform (new source data), readouts and the deflected shaft."""
-        rv.update(self.runup_sources, rv.runup_data(views))
+        if _made(self, "_runup_plots"):
+            rv.update(self.runup_sources, rv.runup_data(views))
         self._set(self.runup_text, runup_readout(views.run, views.healthy))
         self._set(self.drive_text, drive_readout(views))
         in_next_message(self._set, self.shaft_pane, plots.shaft_figure(views.run, views.healthy))
@@ -471,18 +533,19 @@ class FERotorPage(pn.viewable.Viewer):
         """The analysis card: spectrogram, orders, polar, full spectrum, orbit (new source data, titles) and the
         waterfall."""
         which = self.form.orbit_filter
-        data = {**rv.analysis_data(views.analysis, views.healthy_analysis),
-                **rv.orbit_data(views.analysis, which, views.healthy_analysis)}  # fmt: skip
-        rv.update(self.runup_sources, data)
-        rv.set_titles(self.runup_figures, rv.titles(views, which))
-        rv.set_level_range(self.runup_figures, rv.spectrogram_level_range(views.analysis))
+        if _made(self, "_runup_plots"):
+            data = {**rv.analysis_data(views.analysis, views.healthy_analysis),
+                    **rv.orbit_data(views.analysis, which, views.healthy_analysis)}  # fmt: skip
+            rv.update(self.runup_sources, data)
+            rv.set_titles(self.runup_figures, rv.titles(views, which))
+            rv.set_level_range(self.runup_figures, rv.spectrogram_level_range(views.analysis))
         in_next_message(self._set, self.waterfall_pane, analysis_plots.waterfall_figure(views.analysis))
 
     @batched
     def _draw_orbit(self, *_: Any) -> None:
         """The orbit filter changed: only the orbit's sources and title."""
         views = self.runup
-        if views is None:
+        if views is None or not _made(self, "_runup_plots"):
             return
         which = self.form.orbit_filter
         rv.update(self.runup_sources, rv.orbit_data(views.analysis, which, views.healthy_analysis))
@@ -520,6 +583,36 @@ class FERotorPage(pn.viewable.Viewer):
             pmui.Row(pn.pane.Markdown(notes.FULL, **side), pn.pane.Markdown(notes.ORBIT, **side), **side),
         ]
 
+    # -- the cards' contents, the ones closed at the start made when first drawn (Gate.around(make=...))
+
+    def _bode_card(self) -> Any:
+        return pmui.Column(
+            *[
+                pn.pane.Bokeh(fig, sizing_mode="stretch_width", name=f"fe_bode_{i}")
+                for i, fig in enumerate(self.bode_figures)
+            ],
+            pn.pane.Markdown(notes.BODE, sizing_mode="stretch_width"),
+            self._downloads("fe_unbalance_response", self.unbalance_tables),
+            sizing_mode="stretch_width",
+        )
+
+    def _runup_card(self) -> Any:
+        self._runup_box[:] = [*self._runup_views(), self._downloads("fe_runup", self.runup_tables)]
+        return self._runup_box
+
+    def _analysis_card(self) -> Any:
+        self._analysis_box[:] = self._analysis_views()
+        return self._analysis_box
+
+    def _stability_card(self) -> Any:
+        self._stability_box[:] = [
+            self.stability_alert.box,
+            pn.pane.Bokeh(self.stability_parts["figure"], sizing_mode="stretch_width", name="fe_stability"),
+            self.stability_text,
+            pn.pane.Markdown(notes.STABILITY, sizing_mode="stretch_width"),
+        ]  # fmt: skip
+        return self._stability_box
+
     def __panel__(self) -> pn.viewable.Viewable:
         campbell = pmui.Column(
             self.live_alert.box,
@@ -529,23 +622,6 @@ class FERotorPage(pn.viewable.Viewer):
             self._downloads("fe_campbell", self.campbell_tables),
             sizing_mode="stretch_width",
         )
-        bode = pmui.Column(
-            *[
-                pn.pane.Bokeh(fig, sizing_mode="stretch_width", name=f"fe_bode_{i}")
-                for i, fig in enumerate(self.bode_figures)
-            ],
-            pn.pane.Markdown(notes.BODE, sizing_mode="stretch_width"),
-            self._downloads("fe_unbalance_response", self.unbalance_tables),
-            sizing_mode="stretch_width",
-        )
-        self._runup_box[:] = [*self._runup_views(), self._downloads("fe_runup", self.runup_tables)]
-        self._analysis_box[:] = self._analysis_views()
-        self._stability_box[:] = [
-            self.stability_alert.box,
-            pn.pane.Bokeh(self.stability_parts["figure"], sizing_mode="stretch_width", name="fe_stability"),
-            self.stability_text,
-            pn.pane.Markdown(notes.STABILITY, sizing_mode="stretch_width"),
-        ]  # fmt: skip
         gates = self.gates  # each card through its gate
         return pmui.Column(
             self.url_alert,
@@ -557,16 +633,21 @@ class FERotorPage(pn.viewable.Viewer):
                     "Campbell diagram: natural frequencies, critical speeds, stability",
                     gates["campbell"].around(campbell),
                 ),
-                ("Unbalance response (Bode)", gates["bode"].around(bode)),
-                ("Run-up through the critical speed", gates["runup"].around(self._runup_box)),
+                ("Unbalance response (Bode)", gates["bode"].around(make=self._bode_card)),
+                ("Run-up through the critical speed", gates["runup"].around(make=self._runup_card)),
                 (
                     "Run-up analysis: spectrogram, order tracking, waterfall, full spectrum, orbit",
-                    gates["analysis"].around(self._analysis_box),
+                    gates["analysis"].around(make=self._analysis_card),
                 ),
-                ("Floquet stability over speed and crack depth", gates["stability"].around(self._stability_box)),
+                ("Floquet stability over speed and crack depth", gates["stability"].around(make=self._stability_card)),
             ),
             sizing_mode="stretch_width",
         )
+
+
+def _made(page: FERotorPage, plots: str) -> bool:
+    """Whether the page's cached figures ``plots`` (``_bode_plots``, ...) have been made."""
+    return plots in page.__dict__
 
 
 @batched

@@ -328,6 +328,35 @@ def test_cards_off_the_screen_are_drawn_once_when_shown_and_the_run_up_is_comput
     pn.state.reset()
 
 
+def test_a_new_page_makes_the_figures_of_its_closed_cards_when_they_are_first_shown() -> None:
+    from bokeh.document import Document
+    from bokeh.models import Plot
+
+    made = ("_bode_plots", "_runup_plots", "_stability_plots")  # the page's cached figures, by card
+    page = FERotorPage()
+    root = pn.Column(page).get_root(Document())  # what a new session does
+    assert [len(list(root.select({"type": Plot}))), [m for m in made if m in page.__dict__]] == [1, []]  # Campbell
+    cards = {" ".join(card.title.split(" ")[:2]): card for card in page.__panel__().select(pmui.Card)}
+    page.form.crack_depth = page.settled.crack_depth = 0.35  # while closed: nothing is computed or made
+    assert page.runup.settings.crack_depth == 0.0 and not any(m in page.__dict__ for m in made)
+    cards["Run-up through"].collapsed = False  # shown: the run-up is computed, the figures made from it
+    assert page.runup.settings.crack_depth == 0.35 and [m for m in made if m in page.__dict__] == ["_runup_plots"]
+    fresh = page._runup_columns(page.runup)
+    for name in ("envelope", "order 2X", "orbit"):  # both run-up cards' sources (the analysis card shares them)
+        for column, values in fresh[name].items():
+            np.testing.assert_array_equal(page.runup_sources[name].data[column], values)
+    assert page.runup_figures["orbit"].title.text == rv.titles(page.runup, page.form.orbit_filter)["orbit"]
+    page.form.crack_depth = page.settled.crack_depth = 0.2  # on the screen: drawn into the figures made
+    np.testing.assert_array_equal(page.runup_sources["envelope"].data["fe_runup_amplitude"],
+                                  page._runup_columns(page.runup)["envelope"]["fe_runup_amplitude"])  # fmt: skip
+    cards["Unbalance response"].collapsed = cards["Floquet stability"].collapsed = False
+    assert [m for m in made if m in page.__dict__] == list(made)
+    expected = live.bode_data(compute.unbalance_response(page.form.current()), page._bode_result.node)
+    np.testing.assert_allclose(page.bode_sources["amplitude"].data["fe_bode_x"], expected["amplitude"]["fe_bode_x"])
+    assert page.stability_parts["depth"].location == pytest.approx(0.2)
+    pn.state.reset()
+
+
 def test_the_live_views_compute_only_the_parts_on_the_screen_and_the_others_when_shown() -> None:
     settings = dataclasses.replace(FESettings(), crack_depth=0.3)
     only = live.live_results(settings, True, 2, 900.0, parts=("campbell",))
