@@ -377,6 +377,16 @@ class Deferrable:
         self._refresh()  # type: ignore[attr-defined]
 
 
+def made(view: object, plots: str) -> bool:
+    """Whether ``view``'s figures cached as ``plots`` (a ``functools.cached_property``) have been made.
+
+    A view in a card closed at the start makes its Bokeh figures when they are first needed (drawn, or read by
+    a test), from the newest results it was given: a page's build then makes only the figures of its first
+    card (the FE page 0.18 s instead of 0.6 s of the server's time per new session). Until then its drawings
+    only keep the results."""
+    return plots in vars(view)
+
+
 def deferred_while_hidden(method: Callable[..., None]) -> Callable[..., None]:
     """Decorate a :class:`Deferrable` view's update: while the view is held, a call only marks it due."""
 

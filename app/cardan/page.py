@@ -17,7 +17,7 @@ import asyncio
 import dataclasses
 import functools
 import warnings
-from collections.abc import Callable
+from collections.abc import Callable, Iterator, Mapping
 from typing import Any
 
 import numpy as np
@@ -266,7 +266,8 @@ class CardanPage(pn.viewable.Viewer):
         self.trajectory = plotly_pane(squeezed[3], sizing_mode="stretch_width")
         #: The figures' data sources, by name (plots.live_data / plots.squeeze_data); updates replace their data.
         self.sources = plots.empty_sources({**first[1], **squeezed[1]})
-        self.figures = self._figures()
+        self._orbit_frame: Any = None  # the orbit's axis ranges, set on its figure once it is made
+        self.figures = _Figures(self.sources, self._finish_figure)
         self._deliver("live", first)
         self._deliver("squeeze", squeezed)
         self.form.param.watch(self._request_live, "settings")
@@ -305,19 +306,6 @@ class CardanPage(pn.viewable.Viewer):
         self.caption.object = f"**{preset.title}.** {preset.caption}"
 
     # -- computations off the event loop, newest request wins -----------------------------------------------
-    def _figures(self) -> dict[str, Any]:
-        src = self.sources
-        lateral, torsion = plots.waveform_figures(src)
-        return {
-            "spectrum": plots.spectrum_figure(src),
-            "lateral": lateral,
-            "torsion": torsion,
-            "spectrogram": plots.spectrogram_figure(src),
-            "squeeze": plots.squeeze_figure(src),
-            "orbit": plots.orbit_figure(src),
-            "full": plots.full_figure(src),
-        }
-
     def _deliver(self, which: str, payload: tuple[Any, ...]) -> None:
         result, data, labels = payload[:3]
         if which == "live" and not result.finite:  # never plot non-finite values: keep the last views, say why
@@ -334,10 +322,19 @@ class CardanPage(pn.viewable.Viewer):
             self.squeezed = result
             return
         self.gates["spectrum"].draw("labels", functools.partial(self._draw_labels, labels))
-        self.gates["orbit"].draw("frame", functools.partial(plots.set_orbit_frame, self.figures["orbit"],
-                                                            data["orbit_frame"]))  # fmt: skip
+        self.gates["orbit"].draw("frame", functools.partial(self._draw_orbit_frame, data["orbit_frame"]))
         self.problem = ""
         self.views = result
+
+    def _draw_orbit_frame(self, frame: Any) -> None:
+        self._orbit_frame = frame
+        if "orbit" in self.figures.made():
+            plots.set_orbit_frame(self.figures["orbit"], frame)
+
+    def _finish_figure(self, name: str, figure: Any) -> None:
+        """What a figure made after the page needs beyond its sources' data: the orbit its frame."""
+        if name == "orbit" and self._orbit_frame is not None:
+            plots.set_orbit_frame(figure, self._orbit_frame)
 
     def _draw_sources(self, data: dict[str, Any]) -> None:
         for name, columns in data.items():
@@ -469,12 +466,29 @@ class CardanPage(pn.viewable.Viewer):
         )
         return [self.url_alert, self.busy, reynolds, status]
 
-    def __panel__(self) -> pn.viewable.Viewable:
-        sq = self.param.squeezed
+    # -- the cards' contents, the ones closed at the start made when first drawn (Gate.around(make=...))
+
+    def _waveforms_card(self) -> Any:
+        return _stack(pmui.Row(self._plot("lateral"), self._plot("torsion"), sizing_mode="stretch_width"),
+                      pn.pane.Markdown(WAVEFORM_NOTE))  # fmt: skip
+
+    def _time_frequency_card(self) -> Any:
         self._squeeze_box[:] = [
-            pn.pane.Markdown(sq.rx.pipe(squeeze_readout), sizing_mode="stretch_width"),
+            pn.pane.Markdown(self.param.squeezed.rx.pipe(squeeze_readout), sizing_mode="stretch_width"),
             self._plot("squeeze"),
         ]  # fmt: skip
+        spectrogram = _stack(self._plot("spectrogram"), pn.pane.Markdown(SPECTROGRAM_NOTE))
+        squeeze = _stack(self._squeeze_box, pn.pane.Markdown(SQUEEZE_NOTE))
+        return pmui.Row(spectrogram, squeeze, sizing_mode="stretch_width")
+
+    def _orbit_card(self) -> Any:
+        return pmui.Row(self._plot("orbit", stretch=False), pn.pane.Markdown(ORBIT_NOTE), sizing_mode="stretch_width")
+
+    def _full_card(self) -> Any:
+        full = _stack(self._plot("full"), pn.pane.Markdown(FULL_NOTE))
+        return pmui.Row(full, _stack(self.trajectory, pn.pane.Markdown(TRAJECTORY_NOTE)), sizing_mode="stretch_width")
+
+    def __panel__(self) -> pn.viewable.Viewable:
         compare = pn.pane.Markdown(self.param.views.rx.pipe(self.compare), sizing_mode="stretch_width")
         gates = self.gates  # each card through its gate
         return pmui.Column(
@@ -484,26 +498,51 @@ class CardanPage(pn.viewable.Viewer):
             sections(
                 ("Spectrum: compare with the healthy rotor and the other fluid state",
                  gates["spectrum"].around(_stack(compare, self._plot("spectrum"), pn.pane.Markdown(SPECTRUM_NOTE)))),
-                ("Time waveforms",
-                 gates["waveforms"].around(_stack(
-                     pmui.Row(self._plot("lateral"), self._plot("torsion"), sizing_mode="stretch_width"),
-                     pn.pane.Markdown(WAVEFORM_NOTE)))),
+                ("Time waveforms", gates["waveforms"].around(make=self._waveforms_card)),
                 ("Time-frequency: spectrogram and synchrosqueezing",
-                 gates["time-frequency"].around(pmui.Row(
-                     _stack(self._plot("spectrogram"), pn.pane.Markdown(SPECTROGRAM_NOTE)),
-                     _stack(self._squeeze_box, pn.pane.Markdown(SQUEEZE_NOTE)),
-                     sizing_mode="stretch_width"))),
-                ("Orbit of the drive disc, with keyphasor marks",
-                 gates["orbit"].around(pmui.Row(self._plot("orbit", stretch=False), pn.pane.Markdown(ORBIT_NOTE),
-                                              sizing_mode="stretch_width"))),
-                ("Full spectrum and 3D trajectory",
-                 gates["full"].around(pmui.Row(
-                     _stack(self._plot("full"), pn.pane.Markdown(FULL_NOTE)),
-                     _stack(self.trajectory, pn.pane.Markdown(TRAJECTORY_NOTE)),
-                     sizing_mode="stretch_width"))),
+                 gates["time-frequency"].around(make=self._time_frequency_card)),
+                ("Orbit of the drive disc, with keyphasor marks", gates["orbit"].around(make=self._orbit_card)),
+                ("Full spectrum and 3D trajectory", gates["full"].around(make=self._full_card)),
             ),
             sizing_mode="stretch_width",
         )  # fmt: skip
+
+
+class _Figures(Mapping[str, Any]):
+    """The page's figures by name, each made from the page's sources when first looked up: a new page makes the
+    first card's (the spectrum), the others when their card is first drawn (``app.updates.made``); the sources
+    hold the data drawn meanwhile."""
+
+    NAMES = ("spectrum", "lateral", "torsion", "spectrogram", "squeeze", "orbit", "full")
+
+    def __init__(self, sources: dict[str, Any], finish: Callable[[str, Any], None]) -> None:
+        self._sources, self._finish = sources, finish
+        self._made: dict[str, Any] = {}
+
+    def __getitem__(self, name: str) -> Any:
+        if name not in self._made:
+            if name not in self.NAMES:
+                raise KeyError(name)
+            src = self._sources
+            if name in ("lateral", "torsion"):
+                self._made["lateral"], self._made["torsion"] = plots.waveform_figures(src)
+            else:
+                make = {"spectrum": plots.spectrum_figure, "spectrogram": plots.spectrogram_figure,
+                        "squeeze": plots.squeeze_figure, "orbit": plots.orbit_figure,
+                        "full": plots.full_figure}  # fmt: skip
+                self._made[name] = make[name](src)
+            self._finish(name, self._made[name])
+        return self._made[name]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self.NAMES)
+
+    def __len__(self) -> int:
+        return len(self.NAMES)
+
+    def made(self) -> tuple[str, ...]:
+        """The names of the figures made so far."""
+        return tuple(self._made)
 
 
 def _live_job(settings: CardanSettings) -> tuple[compute.LiveViews, plots.Data, dict[str, str]]:

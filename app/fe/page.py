@@ -48,7 +48,7 @@ from app.fe.state import FIELDS, URL_PREFIX, accept_upload, mirror
 from app.forms import field_names
 from app.limits import MAX_ELEMENTS, MAX_UPLOAD_BYTES, BudgetExceeded, apply_to_session, run_within_budget
 from app.units import rpm_to_rad_s
-from app.updates import Lane, batched, busy_capable, in_next_message, set_busy
+from app.updates import Lane, batched, busy_capable, in_next_message, made, set_busy
 from rotorlab.analyses.stability import StabilityMapResult
 from rotorlab.io import RotorFileError
 
@@ -284,7 +284,7 @@ class FERotorPage(pn.viewable.Viewer):
 
     def _draw_bode(self, result: live.LiveResults) -> None:
         self._bode_result = result
-        if _made(self, "_bode_plots"):  # else they are made from it when first needed
+        if made(self, "_bode_plots"):  # else they are made from it when first needed
             live.update(self.bode_sources, live.bode_data(result.unbalance, result.node))
             self.bode_figures[0].title.text = live.bode_title(result.unbalance, result.node)
 
@@ -416,7 +416,7 @@ class FERotorPage(pn.viewable.Viewer):
     def _draw_stability_now(self) -> None:
         """Draw ``self.stability`` (a new map, or the current depth's line moved: a crack-depth step sends only
         the line's position and the readout)."""
-        if _made(self, "_stability_plots"):
+        if made(self, "_stability_plots"):
             rv.set_stability(self.stability_parts, self.stability_sources, *self._stability_now())
         self._set(self.stability_text, stability_readout(self.stability))
 
@@ -522,7 +522,7 @@ class FERotorPage(pn.viewable.Viewer):
     @batched
     def _draw_runup_card(self, views: RunUpViews) -> None:
         """The run-up card: envelope, drive speed, waveform (new source data), readouts and the deflected shaft."""
-        if _made(self, "_runup_plots"):
+        if made(self, "_runup_plots"):
             rv.update(self.runup_sources, rv.runup_data(views))
         self._set(self.runup_text, runup_readout(views.run, views.healthy))
         self._set(self.drive_text, drive_readout(views))
@@ -533,7 +533,7 @@ class FERotorPage(pn.viewable.Viewer):
         """The analysis card: spectrogram, orders, polar, full spectrum, orbit (new source data, titles) and the
         waterfall."""
         which = self.form.orbit_filter
-        if _made(self, "_runup_plots"):
+        if made(self, "_runup_plots"):
             data = {**rv.analysis_data(views.analysis, views.healthy_analysis),
                     **rv.orbit_data(views.analysis, which, views.healthy_analysis)}  # fmt: skip
             rv.update(self.runup_sources, data)
@@ -545,7 +545,7 @@ class FERotorPage(pn.viewable.Viewer):
     def _draw_orbit(self, *_: Any) -> None:
         """The orbit filter changed: only the orbit's sources and title."""
         views = self.runup
-        if views is None or not _made(self, "_runup_plots"):
+        if views is None or not made(self, "_runup_plots"):
             return
         which = self.form.orbit_filter
         rv.update(self.runup_sources, rv.orbit_data(views.analysis, which, views.healthy_analysis))
@@ -643,11 +643,6 @@ class FERotorPage(pn.viewable.Viewer):
             ),
             sizing_mode="stretch_width",
         )
-
-
-def _made(page: FERotorPage, plots: str) -> bool:
-    """Whether the page's cached figures ``plots`` (``_bode_plots``, ...) have been made."""
-    return plots in page.__dict__
 
 
 @batched

@@ -27,6 +27,7 @@ from app.updates import (
     coalesced,
     compute_in_worker,
     deferred_while_hidden,
+    made,
     offloaded,
     set_busy,
 )
@@ -162,16 +163,32 @@ class StabilityView(pn.viewable.Viewer, Deferrable):
         sweep = self.map_run.current_settings()
         speeds = np.linspace(sweep.speed_min, sweep.speed_max, compute.MAP_SPEEDS)
         growth = np.zeros((compute.MAP_DEPTHS.size, speeds.size))
-        blank = plots.StabilityMap(speeds=speeds, depths=compute.MAP_DEPTHS, growth=growth)
-        self.sources = plots.sources(plots.stability_data(blank, rotor.crack_depth))
-        self.figure = plots.stability_figure(self.sources)
-        self.box = busy_capable(pn.Column(pn.pane.Bokeh(self.figure, sizing_mode="stretch_width", name="stability"),
-                                          sizing_mode="stretch_width"))  # fmt: skip
+        #: The newest map: the figure is made from it when first needed (app.updates.made).
+        self._latest = plots.StabilityMap(speeds=speeds, depths=compute.MAP_DEPTHS, growth=growth)
+        self.box = busy_capable(pn.Column(sizing_mode="stretch_width"))
         for form in {id(f): f for f in (rotor, self.map_rotor)}.values():
             form.param.watch(self.update, "rotor")
         for form in {id(f): f for f in (run, self.map_run)}.values():
             form.param.watch(self.update, "settings")
         self.update()
+
+    @functools.cached_property
+    def _plots(self) -> tuple[dict[str, Any], Any]:
+        sources = plots.sources(plots.stability_data(self._latest, self.rotor.crack_depth))
+        figure = plots.stability_figure(sources)
+        speed = rad_s_to_rpm(np.asarray(self._latest.speeds))
+        figure.x_range.update(start=float(speed[0]), end=float(speed[-1]))
+        return sources, figure
+
+    @property
+    def sources(self) -> dict[str, Any]:
+        """The map's data sources (growth image, unstable bands, current depth's line)."""
+        return self._plots[0]
+
+    @property
+    def figure(self) -> Any:
+        """The stability map figure."""
+        return self._plots[1]
 
     def _map_key(self) -> tuple[float, float, float]:
         run = self.map_run.current_settings()
@@ -179,9 +196,10 @@ class StabilityView(pn.viewable.Viewer, Deferrable):
 
     def _refresh(self, *_: Any) -> None:
         """Move the current-depth line; request a new map if the settled damping or speed range changed."""
-        depth = {"stability_speed": self.sources["depth"].data["stability_speed"],
-                 "stability_depth": np.array([self.rotor.crack_depth] * 2)}  # fmt: skip
-        self.sources["depth"].data = depth
+        if made(self, "_plots"):  # else it is made with the depth of that moment
+            depth = {"stability_speed": self.sources["depth"].data["stability_speed"],
+                     "stability_depth": np.array([self.rotor.crack_depth] * 2)}  # fmt: skip
+            self.sources["depth"].data = depth
         if self._map_key() == self._key:
             return
         self._key = self._map_key()
@@ -205,11 +223,14 @@ class StabilityView(pn.viewable.Viewer, Deferrable):
             set_busy(self.box, False)
             return
         self.status.clear("Stability map")
-        plots.update(self.sources, plots.stability_data(smap, self.rotor.crack_depth))
-        speed = rad_s_to_rpm(np.asarray(smap.speeds))
-        self.figure.x_range.update(start=float(speed[0]), end=float(speed[-1]))
+        self._latest = smap
+        if made(self, "_plots"):
+            plots.update(self.sources, plots.stability_data(smap, self.rotor.crack_depth))
+            speed = rad_s_to_rpm(np.asarray(smap.speeds))
+            self.figure.x_range.update(start=float(speed[0]), end=float(speed[-1]))
         set_busy(self.box, False)
 
     def __panel__(self) -> pn.viewable.Viewable:
+        self.box[:] = [pn.pane.Bokeh(self.figure, sizing_mode="stretch_width", name="stability")]
         return pmui.Column(self.box, pn.pane.Markdown(MAP_EXPLANATION, sizing_mode="stretch_width"),
                            sizing_mode="stretch_width")  # fmt: skip

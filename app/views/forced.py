@@ -11,7 +11,7 @@ import panel_material_ui as pmui
 
 from app import compute, plots
 from app.forms import DeLavalForm, RunForm, RunSettings
-from app.updates import Deferrable, batched, coalesced, deferred_while_hidden, offloaded
+from app.updates import Deferrable, batched, coalesced, deferred_while_hidden, made, offloaded
 from app.views.status import StatusArea
 from rotorlab.analyses.delaval import DeLavalForcedResult
 from rotorlab.models.delaval import DeLavalRotor
@@ -45,13 +45,28 @@ class ForcedResponseView(pn.viewable.Viewer, Deferrable):
         super().__init__(**params)
         self.rotor, self.run = rotor, run
         self.status = status or StatusArea()
-        fr, healthy = self.results()
-        self.sources = [plots.sources(plots.forced_data(fr, i, healthy)) for i in range(3)]
-        self.figures = [plots.forced_figure(src, i, legend=i == 0) for i, src in enumerate(self.sources)]
-        for fig in self.figures[1:]:
-            fig.x_range = self.figures[0].x_range  # one speed axis: zoom one, all follow
+        self._latest = self.results()  # what the figures are made from when first needed (app.updates.made)
         rotor.param.watch(self.update, "rotor")
         run.param.watch(self.update, "settings")
+
+    @functools.cached_property
+    def _plots(self) -> tuple[list[dict[str, Any]], list[Any]]:
+        fr, healthy = self._latest
+        sources = [plots.sources(plots.forced_data(fr, i, healthy)) for i in range(3)]
+        figures = [plots.forced_figure(src, i, legend=i == 0) for i, src in enumerate(sources)]
+        for fig in figures[1:]:
+            fig.x_range = figures[0].x_range  # one speed axis: zoom one, all follow
+        return sources, figures
+
+    @property
+    def sources(self) -> list[dict[str, Any]]:
+        """The data sources of the three plots (xi, eta, u)."""
+        return self._plots[0]
+
+    @property
+    def figures(self) -> list[Any]:
+        """The three plots (xi, eta, u), sharing their speed axis."""
+        return self._plots[1]
 
     def results(self) -> ForcedPair:
         """The forced-response results for the forms' current values (cracked, healthy or None)."""
@@ -71,10 +86,11 @@ class ForcedResponseView(pn.viewable.Viewer, Deferrable):
         if isinstance(outcome, Exception):
             self.status.report("Forced response", f"not computed: {outcome}")
             return
-        fr, healthy = outcome
+        fr, healthy = self._latest = outcome
         self.status.clear("Forced response")
-        for i, src in enumerate(self.sources):
-            plots.update(src, plots.forced_data(fr, i, healthy))
+        if made(self, "_plots"):
+            for i, src in enumerate(self.sources):
+                plots.update(src, plots.forced_data(fr, i, healthy))
 
     #: Recompute and patch (here, at once; in a session, :func:`app.updates.coalesced` computes it off the loop).
     _refresh = offloaded(_prepare, _show)

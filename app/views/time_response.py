@@ -8,6 +8,7 @@ into the existing figures.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from typing import Any
 
@@ -27,6 +28,7 @@ from app.updates import (
     compute_in_worker,
     deferred_while_hidden,
     in_next_message,
+    made,
     set_busy,
 )
 from app.views.status import StatusArea
@@ -115,20 +117,59 @@ class TimeResponseView(pn.viewable.Viewer, Deferrable):
         self._generation = 0
         self._lane = Lane()  # one time response computing at a time, the newest request next
         res = self.results()
-        self.orbit_sources = plots.sources(plots.orbit_data(res.response, res.analysis, res.healthy))
-        self.orbit = plots.orbit_figure(self.orbit_sources)
-        plots.set_orbit_ranges(self.orbit, plots.orbit_data(res.response, res.analysis, res.healthy))
-        cracked = res.response is not None and self.rotor.crack_depth > 0.0
-        self.spectrum_sources = plots.sources(plots.spectrum_data(res.analysis, res.healthy_analysis, cracked=cracked))
-        self.spectrum = plots.spectrum_figure(self.spectrum_sources)
-        self.spectrogram_sources = plots.sources(plots.spectrogram_data(res.analysis))
-        self.spectrogram = plots.spectrogram_figure(self.spectrogram_sources)
+        #: The newest results and whether their rotor is cracked: the figures are made from them when first
+        #: needed (app.updates.made).
+        self._latest = (res, self.rotor.crack_depth > 0.0)
         self.trajectory = plotly_pane(plots.trajectory_figure(res.response), sizing_mode="stretch_width",
                                       name="trajectory")  # fmt: skip
         self.text = pn.pane.Markdown(time_readout(res), sizing_mode="stretch_width")
         self.box = busy_capable(pn.Column(sizing_mode="stretch_width"))
         rotor.param.watch(self.request, "rotor")
         run.param.watch(self.request, "settings")
+
+    @functools.cached_property
+    def _plots(self) -> dict[str, Any]:
+        res, cracked = self._latest
+        orbit = plots.orbit_data(res.response, res.analysis, res.healthy)
+        out: dict[str, Any] = {"orbit_sources": plots.sources(orbit)}
+        out["orbit"] = plots.orbit_figure(out["orbit_sources"])
+        plots.set_orbit_ranges(out["orbit"], orbit)
+        spectrum = plots.spectrum_data(res.analysis, res.healthy_analysis, cracked=cracked)
+        out["spectrum_sources"] = plots.sources(spectrum)
+        out["spectrum"] = plots.spectrum_figure(out["spectrum_sources"])
+        out["spectrogram_sources"] = plots.sources(plots.spectrogram_data(res.analysis))
+        out["spectrogram"] = plots.spectrogram_figure(out["spectrogram_sources"])
+        return out
+
+    @property
+    def orbit_sources(self) -> dict[str, Any]:
+        """The orbit's data sources (raw steady orbit, filtered orbits, keyphasor marks, healthy rotor)."""
+        return self._plots["orbit_sources"]  # type: ignore[no-any-return]
+
+    @property
+    def orbit(self) -> Any:
+        """The orbit figure (x-y at the disc)."""
+        return self._plots["orbit"]
+
+    @property
+    def spectrum_sources(self) -> dict[str, Any]:
+        """The spectrum's data sources (x, y, z, healthy rotor, order marks)."""
+        return self._plots["spectrum_sources"]  # type: ignore[no-any-return]
+
+    @property
+    def spectrum(self) -> Any:
+        """The spectrum figure."""
+        return self._plots["spectrum"]
+
+    @property
+    def spectrogram_sources(self) -> dict[str, Any]:
+        """The spectrogram's data sources."""
+        return self._plots["spectrogram_sources"]  # type: ignore[no-any-return]
+
+    @property
+    def spectrogram(self) -> Any:
+        """The spectrogram figure."""
+        return self._plots["spectrogram"]
 
     def results(self) -> TimeResults:
         """The time results for the forms' current values."""
@@ -169,11 +210,14 @@ class TimeResponseView(pn.viewable.Viewer, Deferrable):
             self.status.report("Time response", "the response is not finite (unstable and overflowing): not plotted")
             return
         self.status.clear("Time response")
-        orbit = plots.orbit_data(tr, res.analysis, res.healthy)
-        plots.update(self.orbit_sources, orbit)
-        plots.set_orbit_ranges(self.orbit, orbit)
-        plots.update(self.spectrum_sources, plots.spectrum_data(res.analysis, res.healthy_analysis, cracked=cracked))
-        plots.update(self.spectrogram_sources, plots.spectrogram_data(res.analysis))
+        self._latest = (res, cracked)
+        if made(self, "_plots"):
+            orbit = plots.orbit_data(tr, res.analysis, res.healthy)
+            plots.update(self.orbit_sources, orbit)
+            plots.set_orbit_ranges(self.orbit, orbit)
+            spectrum = plots.spectrum_data(res.analysis, res.healthy_analysis, cracked=cracked)
+            plots.update(self.spectrum_sources, spectrum)
+            plots.update(self.spectrogram_sources, plots.spectrogram_data(res.analysis))
         in_next_message(setattr, self.trajectory, "object", plots.trajectory_figure(tr))  # the 2D views first
         self.text.object = time_readout(res)
 

@@ -249,6 +249,36 @@ def test_a_view_in_a_closed_card_waits_until_the_card_is_opened_then_catches_up(
     pn.state.reset()
 
 
+def test_a_new_page_makes_the_figures_of_its_closed_cards_when_they_are_first_shown() -> None:
+    from app.updates import made
+    from bokeh.document import Document
+    from bokeh.models import Plot
+
+    from app import plots
+
+    page = main.DeLavalPage()
+    root = pn.Column(*page.main).get_root(Document())  # what a new session does
+    closed = {"Forced response": page.forced, "Time response": page.time, "Stability map": page.stability}
+    assert len(list(root.select({"type": Plot}))) == 1 and not any(made(v, "_plots") for v in closed.values())
+    page.controls.rotor.crack_depth = 0.3  # while closed: the figures are still not made
+    assert not any(made(v, "_plots") for v in closed.values())
+    cards = {c.title: c for c in page.main.select(pmui.Card)}
+    forced = next(c for t, c in cards.items() if t.startswith("Forced response"))
+    forced.collapsed = False  # shown: its figures are made, with the data of this moment
+    assert [made(v, "_plots") for v in closed.values()] == [True, False, False]
+    expected = page.forced.data(0)["unbalance"]["forced_amplitude"]
+    np.testing.assert_allclose(page.forced.sources[0]["unbalance"].data["forced_amplitude"], expected)
+    assert len(list(root.select({"type": Plot}))) == 1 + 3  # drawn into the page
+    for card in cards.values():
+        card.collapsed = False
+    assert all(made(v, "_plots") for v in closed.values())
+    assert page.stability.sources["depth"].data["stability_depth"].tolist() == [0.3, 0.3]
+    res = page.time.results()
+    expected = plots.orbit_data(res.response, res.analysis, res.healthy)["steady"]["orbit_x"]
+    np.testing.assert_allclose(page.time.orbit_sources["steady"].data["orbit_x"], expected)
+    pn.state.reset()
+
+
 def test_a_view_scrolled_out_of_view_or_closed_again_waits_and_catches_up_once_when_shown() -> None:
     page = main.DeLavalPage()
     forced = page.forced

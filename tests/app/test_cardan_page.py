@@ -176,6 +176,29 @@ def test_squeeze_plot_holds_the_ridge_and_the_index() -> None:
     np.testing.assert_array_equal(inst, sq.if_index.frequency[:: math.ceil(sq.if_index.frequency.size / 4000)])
 
 
+def test_a_new_page_makes_the_figures_of_its_closed_cards_when_they_are_first_drawn() -> None:
+    from bokeh.models import Plot
+
+    page = CardanPage()
+    layout = page.__panel__()
+    root = layout.get_root()  # what a new session does: only the spectrum's card is open
+    assert page.figures.made() == ("spectrum",) and len(list(root.select({"type": Plot}))) == 1
+    page.form.viscosity = 5.0  # while closed: drawn into the sources, no figure made
+    assert page.figures.made() == ("spectrum",)
+    cards = {card.title.split(" ")[0]: card for card in layout.select(pmui.Card)}
+    cards["Time"].collapsed = False  # drawn: both waveforms made, from the sources of this moment
+    assert page.figures.made() == ("spectrum", "lateral", "torsion") and len(list(root.select({"type": Plot}))) == 3
+    renderer = next(r for r in page.figures["lateral"].renderers if r.data_source is page.sources["wave_x"])
+    np.testing.assert_array_equal(renderer.data_source.data["y"], plots.live_data(compute.live(page.form.settings))
+                                  ["wave_x"]["y"])  # fmt: skip
+    assert len(page.figures) == len(list(page.figures.values())) == 7  # looked up: made (the legends' test)
+    assert set(page.figures.made()) == set(page.figures)
+    frame = page._orbit_frame  # the orbit, made last, has the frame drawn while it was not
+    assert frame is not None and page.figures["orbit"].x_range.end == pytest.approx(frame["y1"][0])
+    with pytest.raises(KeyError):
+        page.figures["waterfall"]
+
+
 def test_page_renders_and_the_squeeze_follows_only_the_settled_form() -> None:
     page = CardanPage()
     layout = page.__panel__()
