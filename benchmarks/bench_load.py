@@ -368,10 +368,8 @@ class Session:
         return len(cards)
 
     def _cards_filled(self) -> bool:
-        """Whether every card opened by :meth:`open_cards` holds its views in the mirror document (the Bokeh
-        column that ``app.common.sections`` puts in a view's card, empty until the server fills it, has children;
-        the About card, made elsewhere, holds its text directly)."""
-        return all(getattr(box, "children", True) for card in self.opened for box in card.objects)
+        """Whether every card opened by :meth:`open_cards` holds its views in the mirror document."""
+        return all(card_filled(card) for card in self.opened)
 
     async def settle(self, quiet: float = 1.0, timeout: float = 120.0) -> None:
         """Wait until the server has put the views into every opened card, acknowledged every message and sent
@@ -451,6 +449,19 @@ class Session:
         if self.reader is not None:
             self.reader.cancel()
             await asyncio.gather(self.reader, return_exceptions=True)
+
+
+def card_filled(card: Any) -> bool:
+    """Whether a card's Bokeh model holds its views.
+
+    The (Bokeh) column that ``app.common.sections`` puts in a view's card holds only the card's viewport probe
+    (``app.viewport.InView``) until the server fills it, then the probe and the view; the other cards (presets,
+    export, about), made elsewhere, hold their widgets and text directly, no such column. (Until 2026-12-24 this
+    asked only for a non-empty column, which the probe alone made true since the probe came, 2026-12-17: the
+    load then started while the server was still filling the cards of 20 pages, and the first drags waited 2-6 s
+    behind that.)
+    """
+    return all(len(box.children) > 1 for box in card.objects if type(box).__name__ == "Column")
 
 
 @dataclass
