@@ -1,10 +1,12 @@
 """Shared by every test folder; kept minimal (it must not import panel: tests/unit checks rotorlab alone)."""
 
+import importlib.util
 import os
 import shutil
 import sys
 import tempfile
 from pathlib import Path
+from types import ModuleType
 
 import pytest
 
@@ -24,3 +26,15 @@ def pytest_configure(config: pytest.Config) -> None:
 
 def pytest_unconfigure(config: pytest.Config) -> None:
     shutil.rmtree(config.stash.get(_DASK_SCRATCH, ""), ignore_errors=True)
+
+
+@pytest.fixture(scope="session")
+def bench_load() -> ModuleType:
+    """``benchmarks/bench_load.py`` as a module: its Bokeh-protocol client (``Session``), ``Server`` and helpers,
+    which the server and page tests use as the load benchmark does (benchmarks/ is not a package)."""
+    spec = importlib.util.spec_from_file_location("bench_load", ROOT / "benchmarks" / "bench_load.py")
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    sys.modules["bench_load"] = module  # its dataclasses look their module up there
+    spec.loader.exec_module(module)
+    return module

@@ -1,5 +1,7 @@
 """Viewers and the page, driven without a browser: widgets -> forms -> views -> the data in the figures."""
 
+from typing import Any
+
 import numpy as np
 import panel as pn
 import panel_material_ui as pmui
@@ -279,35 +281,25 @@ def test_a_new_page_makes_the_figures_of_its_closed_cards_when_they_are_first_sh
     pn.state.reset()
 
 
-def test_the_load_benchmark_sees_a_card_filled_only_once_its_views_are_in(monkeypatch: pytest.MonkeyPatch) -> None:
+def test_the_load_benchmark_sees_a_card_filled_only_once_its_views_are_in(bench_load: Any) -> None:
     # benchmarks/bench_load.py starts its clock when every card it opened holds its views; it reads the page's
     # Bokeh models, as the server sends them, with card_filled. Before the card is opened its column holds the
     # viewport probe alone (a bare "non-empty" test passed there, and the load started with fills queued).
-    import importlib.util
-    import sys
-    from pathlib import Path
-
     from bokeh.document import Document
 
-    path = Path(__file__).resolve().parents[2] / "benchmarks" / "bench_load.py"
-    spec = importlib.util.spec_from_file_location("bench_load_cards", path)
-    assert spec is not None and spec.loader is not None
-    bench = importlib.util.module_from_spec(spec)
-    monkeypatch.setitem(sys.modules, spec.name, bench)  # its dataclasses look their module up there
-    spec.loader.exec_module(bench)
     page = main.DeLavalPage()
     root = pn.Column(*page.main).get_root(Document())
     cards = list(page.main.select(pmui.Card))
     # a pmui card is a ReactComponent whose properties, collapsed and objects, live in its data model
     models = {card.title: card._models[root.ref["id"]][0].data for card in cards}
     assert all("collapsed" in model.properties() for model in models.values())
-    filled = {title: bench.card_filled(model) for title, model in models.items()}
+    filled = {title: bench_load.card_filled(model) for title, model in models.items()}
     views = [title for title in filled if title.startswith(("Eigenvalues", "Stability", "Forced", "Time"))]
     assert len(views) == 4  # the view cards; the presets and export cards hold their widgets from the start
     assert [title for title in views if filled[title]] == views[:1]  # the Campbell card, open at the start
     for card in cards:
         card.collapsed = False
-    assert all(bench.card_filled(model) for model in models.values())
+    assert all(bench_load.card_filled(model) for model in models.values())
     pn.state.reset()
 
 

@@ -10,7 +10,6 @@ gets the "laboratory full" notice instead of the app. The websocket client is th
 from __future__ import annotations
 
 import asyncio
-import importlib.util
 import math
 import os
 import sys
@@ -246,18 +245,9 @@ def test_served_processes_skip_bokehs_error_diagnostics() -> None:
 
 
 # ----------------------------------------------------------------------------------------------- served
-def _bench_load() -> Any:
-    spec = importlib.util.spec_from_file_location("bench_load", ROOT / "benchmarks" / "bench_load.py")
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    sys.modules["bench_load"] = module
-    spec.loader.exec_module(module)
-    return module
-
-
 @pytest.fixture(scope="module")
-def served() -> Iterator[Any]:
-    bench = _bench_load()
+def served(bench_load: Any) -> Iterator[Any]:
+    bench = bench_load
     with bench.Server({"ROTORLAB_MAX_SESSIONS": "1"}) as running:
         yield bench, running
     running.log_path.unlink()  # its log (the load benchmark keeps its own to be read) is not left in /tmp
