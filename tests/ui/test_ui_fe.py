@@ -138,13 +138,17 @@ def test_slider_upload_and_download_on_one_page(page: Page, served_fe: str) -> N
         )  # fmt: skip
         after = page.evaluate(CAMPBELL)
         assert len(after) == len(before) and after != before  # same curves, new data
-        # the run-up follows on release (a key press sets value_throttled too), computed off the event loop
+        # the run-up follows on release (a key press sets value_throttled too), computed off the event loop while
+        # its card is on the screen: opened below the Campbell card, it may be just under the fold (its probe
+        # then reports it hidden, and it waits), so look at it as a person does
+        show_card(page, "Run-up through the critical speed")
         expect(readout).not_to_have_text(runup_before, timeout=RENDER_TIMEOUT_MS)
         expect(page.locator(f".pn-loading, {BUSY_SELECTOR}")).to_have_count(0, timeout=RENDER_TIMEOUT_MS)
         body = page.inner_text("body")
         for marker in ("Traceback", "Exception", "Error"):
             assert marker not in body
 
+        show_card(page, "Campbell diagram")  # back to the first card: the uploaded rotor's Campbell data
         good = (PRESET_DIR / "two_disk_rotor.toml").read_bytes()
         upload = page.locator("input[type=file]")
         upload.set_input_files(files=[{"name": "bad.toml", "mimeType": "text/plain",
