@@ -247,9 +247,8 @@ def test_served_processes_skip_bokehs_error_diagnostics() -> None:
 # ----------------------------------------------------------------------------------------------- served
 @pytest.fixture(scope="module")
 def served(bench_load: Any) -> Iterator[Any]:
-    bench = bench_load
-    with bench.Server({"ROTORLAB_MAX_SESSIONS": "1"}) as running:
-        yield bench, running
+    with bench_load.Server({"ROTORLAB_MAX_SESSIONS": "1"}) as running:
+        yield bench_load, running
     running.log_path.unlink()  # its log (the load benchmark keeps its own to be read) is not left in /tmp
 
 
