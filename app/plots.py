@@ -84,6 +84,27 @@ def joined(x: FloatArray, columns: FloatArray) -> tuple[FloatArray, FloatArray]:
     return xs.ravel(), ys.ravel()
 
 
+def gapped(lines: Any) -> FloatArray:
+    """The rows of ``lines`` (m lines of n points) as one array of m (n + 1) values, each line ended by a NaN:
+    one Plotly trace of m lines (a NaN is a gap, ``connectgaps`` is off by default). A float array rather than
+    a list with None gaps: Panel sends a trace's arrays as binary columns, while a list stays in the model's
+    JSON, which Bokeh walks twice on every change (the FE mode shape: 17 -> 8 ms a change, 53 -> 15 kB)."""
+    rows = np.atleast_2d(np.asarray(lines, dtype=float))
+    return np.hstack([rows, np.full((rows.shape[0], 1), np.nan)]).ravel()
+
+
+def same_figure(a: Any, b: Any) -> bool:
+    """Whether two Plotly figure dictionaries (or parts of them) are equal, their arrays by value, NaN equal to
+    NaN (``==`` of two dictionaries holding arrays has no truth value)."""
+    if isinstance(a, dict) and isinstance(b, dict):
+        return a.keys() == b.keys() and all(same_figure(a[k], b[k]) for k in a)
+    if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
+        return isinstance(a, np.ndarray) and isinstance(b, np.ndarray) and _same(a, b)
+    if isinstance(a, list | tuple) and isinstance(b, list | tuple):
+        return len(a) == len(b) and all(same_figure(u, v) for u, v in zip(a, b, strict=True))
+    return bool(a == b)
+
+
 def finite(*arrays: Any) -> bool:
     """Whether every value of every array is finite (results with NaN or inf are never plotted)."""
     return all(bool(np.isfinite(np.asarray(a, dtype=complex if np.iscomplexobj(a) else float)).all()) for a in arrays)

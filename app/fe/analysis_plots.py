@@ -12,6 +12,7 @@ import numpy.typing as npt
 
 from app.fe.analysis import ORDERS, RunUpAnalysis
 from app.fe.plots import HARMONIC_COLOURS, SHAFT_HEIGHT
+from app.plots import gapped
 from app.units import m_to_mm, rad_s_to_rpm
 
 FloatArray = npt.NDArray[np.float64]
@@ -35,21 +36,19 @@ def top_frequency(an: RunUpAnalysis) -> float:
 def waterfall_figure(an: RunUpAnalysis) -> dict[str, Any]:
     """Plotly figure (dict): amplitude spectra of X [mm] vs frequency [Hz], one line per speed [rpm].
 
-    The spectra are one trace, each line ended by a gap (None), as the mode shape's node orbits: a WebGL scene
-    draws every trace as an object of its own, and the browser redrew this scene at every run-up, in software
-    on this 2-core machine (``benchmarks/bench_app_latency.py``), with 24 traces for the spectra before.
+    The spectra are one trace, each line ended by a gap (NaN, :func:`app.plots.gapped`), as the mode shape's
+    node orbits: a WebGL scene draws every trace as an object of its own, and the browser redrew this scene at
+    every run-up, in software on this 2-core machine (``benchmarks/bench_app_latency.py``), with 24 traces for
+    the spectra before.
     """
     wf = an.waterfall
     band = np.asarray(wf.frequency <= top_frequency(an))
     freq = np.asarray(wf.frequency[band])
     speeds = rad_s_to_rpm(np.asarray(wf.speed))
-    xs: list[float | None] = []
-    ys: list[float | None] = []
-    zs: list[float | None] = []
-    for k, speed in enumerate(speeds):
-        xs += [*freq.tolist(), None]
-        ys += [*[float(speed)] * freq.size, None]
-        zs += [*m_to_mm(wf.amplitude[k, band]).tolist(), None]
+    amplitude = m_to_mm(np.asarray(wf.amplitude, dtype=float)[:, band])
+    xs = gapped(np.broadcast_to(freq, amplitude.shape))
+    ys = gapped(np.broadcast_to(speeds[:, None], amplitude.shape))
+    zs = gapped(amplitude)
     traces: list[dict[str, Any]] = [{
         "type": "scatter3d", "mode": "lines", "name": f"spectra at {speeds.size} speeds", "showlegend": False,
         "x": xs, "y": ys, "z": zs, "connectgaps": False, "line": {"color": "#1f77b4", "width": 3},
@@ -57,8 +56,8 @@ def waterfall_figure(an: RunUpAnalysis) -> dict[str, Any]:
     }]  # fmt: skip
     for order in ORDERS:
         traces.append({
-            "type": "scatter3d", "mode": "lines", "name": f"{order:g}X", "x": (order * speeds / 60.0).tolist(),
-            "y": speeds.tolist(), "z": [0.0] * speeds.size, "hoverinfo": "skip",
+            "type": "scatter3d", "mode": "lines", "name": f"{order:g}X", "x": order * speeds / 60.0,
+            "y": speeds, "z": np.zeros(speeds.size), "hoverinfo": "skip",
             "line": {"color": HARMONIC_COLOURS[int(order)], "width": 4, "dash": "dash"},
         })  # fmt: skip
     return {

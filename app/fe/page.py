@@ -47,6 +47,7 @@ from app.fe.readouts import (
 from app.fe.state import FIELDS, URL_PREFIX, accept_upload, mirror
 from app.forms import field_names
 from app.limits import MAX_ELEMENTS, MAX_UPLOAD_BYTES, BudgetExceeded, apply_to_session, run_within_budget
+from app.plots import same_figure
 from app.units import rpm_to_rad_s
 from app.updates import Lane, batched, busy_capable, in_next_message, made, set_busy
 from rotorlab.analyses.stability import StabilityMapResult
@@ -508,7 +509,7 @@ class FERotorPage(pn.viewable.Viewer):
     @staticmethod
     def _set(pane: Any, value: Any) -> None:
         """Give ``pane`` a new object only when it differs (an equal Plotly figure is not sent again)."""
-        if pane.object != value:
+        if not same_figure(pane.object, value):
             pane.object = value
 
     def _draw_runup(self, *_: Any) -> None:

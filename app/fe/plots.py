@@ -13,6 +13,7 @@ import numpy as np
 import numpy.typing as npt
 
 from app.fe.compute import RunUp
+from app.plots import gapped
 from app.units import m_to_mm, rad_s_to_rpm
 from rotorlab.analyses.campbell import CampbellResult, CriticalSpeed
 from rotorlab.analyses.modal import ModalResult
@@ -82,7 +83,7 @@ def _shaft_trace(run: RunUp, name: str, colour: str) -> dict[str, Any]:
     z = m_to_mm(np.asarray(tr.node_positions, dtype=float))
     return {
         "type": "scatter3d", "mode": "lines+markers", "name": name,
-        "x": z.tolist(), "y": m_to_mm(tr.y[i]).tolist(), "z": m_to_mm(tr.x[i]).tolist(),
+        "x": z, "y": m_to_mm(np.asarray(tr.y[i], dtype=float)), "z": m_to_mm(np.asarray(tr.x[i], dtype=float)),
         "line": {"color": colour, "width": 6}, "marker": {"size": 3, "color": colour},
         "hovertemplate": "z %{x:.0f} mm<br>Y %{y:.4f} mm<br>X %{z:.4f} mm<extra>" + name + "</extra>",
     }  # fmt: skip
@@ -95,8 +96,8 @@ def shaft_figure(run: RunUp, healthy: RunUp | None = None) -> dict[str, Any]:
     """
     tr, i = run.result, peak_index(run)
     z = m_to_mm(np.asarray(tr.node_positions, dtype=float))
-    axis = {"type": "scatter3d", "mode": "lines", "name": "undeflected axis", "x": [z[0], z[-1]], "y": [0.0, 0.0],
-            "z": [0.0, 0.0], "line": {"color": "gray", "width": 2, "dash": "dash"}, "hoverinfo": "skip"}  # fmt: skip
+    axis = {"type": "scatter3d", "mode": "lines", "name": "undeflected axis", "x": z[[0, -1]], "y": np.zeros(2),
+            "z": np.zeros(2), "line": {"color": "gray", "width": 2, "dash": "dash"}, "hoverinfo": "skip"}  # fmt: skip
     traces = [axis, _shaft_trace(run, f"this rotor, t = {tr.t[i]:.3f} s, Ω = {rad_s_to_rpm(tr.speed[i]):,.0f} rpm",
                                  "#1f77b4")]  # fmt: skip
     if healthy is not None:
@@ -139,29 +140,23 @@ def mode_figure(modal: ModalResult, index: int) -> dict[str, Any]:
     scale = max(float(np.max(np.abs(ux))), float(np.max(np.abs(uy))), 1e-300)
     ux, uy = ux / scale, uy / scale
     z = m_to_mm(np.asarray(modal.node_positions, dtype=float))
-    # the shape at ωt = 0 (drawn thick), then the other phases as one trace, each line ended by a gap (None), as
+    # the shape at ωt = 0 (drawn thick), then the other phases as one trace, each line ended by a gap (NaN), as
     # the node orbits below: a WebGL scene draws each trace as an object of its own (9 traces before, 3 now)
-    later: dict[str, list[float | None]] = {"x": [], "y": [], "z": []}
-    for k in range(1, MODE_PHASES):
-        turn = np.exp(2j * math.pi * k / MODE_PHASES)
-        later["x"] += [*z.tolist(), None]
-        later["y"] += [*np.real(uy * turn).tolist(), None]
-        later["z"] += [*np.real(ux * turn).tolist(), None]
+    turns = np.exp(2j * math.pi * np.arange(1, MODE_PHASES) / MODE_PHASES)[:, None]
+    later = {"x": gapped(np.broadcast_to(z, turns.shape[:1] + z.shape)), "y": gapped(np.real(uy * turns)),
+             "z": gapped(np.real(ux * turns))}  # fmt: skip
     phase = {"type": "scatter3d", "mode": "lines+markers", "legendgroup": "phases", "marker": {"size": 2},
              "hoverinfo": "skip"}  # fmt: skip
     traces: list[dict[str, Any]] = [
-        {**phase, "name": "ωt = 0°", "x": z.tolist(), "y": np.real(uy).tolist(), "z": np.real(ux).tolist(),
+        {**phase, "name": "ωt = 0°", "x": z, "y": np.ascontiguousarray(uy.real), "z": np.ascontiguousarray(ux.real),
          "line": {"color": "#d62728", "width": 5}},
         {**phase, "name": f"ωt = {360 // MODE_PHASES}° … {360 * (MODE_PHASES - 1) // MODE_PHASES}°",
          "showlegend": False, **later, "connectgaps": False, "line": {"color": "#1f77b4", "width": 2}},
     ]  # fmt: skip
-    theta = np.exp(2j * math.pi * np.linspace(0.0, 1.0, MODE_ORBIT_POINTS))
-    xs, ys, zs = [], [], []
-    for j in range(z.size):
-        xs += [*([z[j]] * theta.size), None]
-        ys += [*np.real(uy[j] * theta).tolist(), None]
-        zs += [*np.real(ux[j] * theta).tolist(), None]
-    traces.append({"type": "scatter3d", "mode": "lines", "name": "node orbits", "x": xs, "y": ys, "z": zs,
+    theta = np.exp(2j * math.pi * np.linspace(0.0, 1.0, MODE_ORBIT_POINTS))[None, :]  # one orbit per node (row)
+    traces.append({"type": "scatter3d", "mode": "lines", "name": "node orbits",
+                   "x": gapped(np.broadcast_to(z[:, None], (z.size, theta.size))),
+                   "y": gapped(np.real(uy[:, None] * theta)), "z": gapped(np.real(ux[:, None] * theta)),
                    "line": {"color": "#7f7f7f", "width": 2}, "hoverinfo": "skip"})  # fmt: skip
     return {
         "data": traces,

@@ -251,3 +251,23 @@ def test_update_sends_only_the_columns_that_changed() -> None:
     (event,) = events
     assert isinstance(event, ColumnDataChangedEvent) and sorted(event.cols or src["curve"].data) == ["x", "y", "z"]
     assert {k: len(v) for k, v in src["curve"].data.items()} == {"x": 4, "y": 4, "z": 4}
+
+
+def test_gapped_ends_every_line_with_a_nan() -> None:
+    lines = np.arange(6.0).reshape(2, 3)
+    np.testing.assert_array_equal(plots.gapped(lines), [0.0, 1.0, 2.0, np.nan, 3.0, 4.0, 5.0, np.nan])
+    np.testing.assert_array_equal(plots.gapped(np.ones(2)), [1.0, 1.0, np.nan])  # one line
+    assert plots.gapped(lines).dtype == np.float64
+
+
+def test_same_figure_compares_arrays_by_value() -> None:
+    def fig(z: list[float], title: str = "a") -> dict[str, object]:
+        return {"data": [{"x": np.arange(3.0), "z": np.array(z), "line": {"width": 2}}], "layout": {"title": title}}
+
+    assert plots.same_figure(fig([1.0, np.nan, 2.0]), fig([1.0, np.nan, 2.0]))  # NaN equal to NaN
+    assert not plots.same_figure(fig([1.0, np.nan, 2.0]), fig([1.0, np.nan, 3.0]))
+    assert not plots.same_figure(fig([1.0, 2.0]), fig([1.0, 2.0, 3.0]))  # another length
+    assert not plots.same_figure(fig([1.0]), fig([1.0], "b"))
+    assert not plots.same_figure(fig([1.0]), {**fig([1.0]), "frames": []})  # another key
+    assert not plots.same_figure({"x": np.ones(2)}, {"x": [1.0, 1.0]})  # an array is not a list
+    assert plots.same_figure(None, None) and not plots.same_figure(None, fig([1.0]))

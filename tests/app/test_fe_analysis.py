@@ -84,11 +84,13 @@ def test_spectrogram_and_order_plots_hold_the_analysis(cracked) -> None:  # type
     figure = analysis_plots.waterfall_figure(an)
     assert len(figure["data"]) == 1 + 3 and figure["layout"]["uirevision"]  # the spectra, then 1X, 2X, 3X
     spectra = figure["data"][0]
-    assert spectra["z"].count(None) == analysis.WATERFALL_SPECTRA  # one line per speed, each ended by a gap
-    lines = np.split(np.asarray(spectra["z"]), np.flatnonzero(np.equal(spectra["z"], None)) + 1)[:-1]
+    gaps = np.flatnonzero(np.isnan(spectra["z"]))
+    assert gaps.size == analysis.WATERFALL_SPECTRA and gaps[-1] == spectra["z"].size - 1  # a line per speed,
+    lines = np.split(spectra["z"], gaps + 1)[:-1]  # each ended by a gap (NaN)
     band = an.waterfall.frequency <= analysis_plots.top_frequency(an)
-    np.testing.assert_allclose(np.asarray(lines[5][:-1], dtype=float), 1e3 * an.waterfall.amplitude[5, band],
-                               rtol=CONVERSION_RTOL)  # fmt: skip
+    np.testing.assert_allclose(lines[5][:-1], 1e3 * an.waterfall.amplitude[5, band], rtol=CONVERSION_RTOL)
+    assert np.array_equal(np.isnan(spectra["x"]), np.isnan(spectra["z"]))  # x, y, z gapped alike
+    assert np.array_equal(np.isnan(spectra["y"]), np.isnan(spectra["z"]))
     np.testing.assert_allclose(spectra["y"][: band.sum()], rad_s_to_rpm(an.waterfall.speed[0]), rtol=CONVERSION_RTOL)
 
 

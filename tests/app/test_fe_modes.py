@@ -26,8 +26,10 @@ def test_mode_figure_draws_the_computed_shape_at_eight_phases() -> None:
     # the other phases: one trace of MODE_PHASES - 1 lines, each ended by a gap; then the node orbits
     later = figure["data"][1]
     assert len(figure["data"]) == 3 and figure["layout"]["uirevision"]
-    assert later["z"].count(None) == plots.MODE_PHASES - 1 and later["z"][-1] is None
+    gaps = np.flatnonzero(np.isnan(later["z"]))  # float arrays (binary columns), a NaN ends each line
     n = shape[0::6].size
+    np.testing.assert_array_equal(gaps, (n + 1) * np.arange(1, plots.MODE_PHASES) - 1)
+    assert not np.isnan(np.delete(np.column_stack([later[k] for k in "xyz"]), gaps, axis=0)).any()
     turn = np.exp(2j * math.pi * 3 / plots.MODE_PHASES)  # the third of them: wt = 3 x 45 deg
     np.testing.assert_allclose(later["z"][2 * (n + 1):3 * (n + 1) - 1], np.real(shape[0::6] * turn) / scale,
                                rtol=1e-12, atol=1e-15)  # fmt: skip

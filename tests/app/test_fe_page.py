@@ -15,7 +15,7 @@ from app.fe import compute, live, plots, state
 from app.fe import runup_views as rv
 from app.fe.forms import PRESETS, FERotorForm, FESettings, preset_supports, rotor_data
 from app.fe.page import FERotorPage, campbell_readout, create_fe_app, runup_readout, runups
-from app.plots import MAX_TRACE_POINTS
+from app.plots import MAX_TRACE_POINTS, same_figure
 from app.units import rad_s_to_rpm, rpm_to_rad_s
 from app.viewport import InView
 
@@ -243,9 +243,10 @@ def test_in_a_session_the_2d_live_views_are_sent_before_the_3d_mode_shape() -> N
     np.testing.assert_array_equal(page.campbell_sources["critical"].data["fe_campbell_critical_speed"], critical)
     assert page.mode_pane.object is before and len(later) == 1
     later[0]()
-    assert page.mode_pane.object == live.mode_view(result) != before
+    expected = live.mode_view(result)
+    assert same_figure(page.mode_pane.object, expected) and not same_figure(before, expected)
     page._show_live(result)  # no session (tests, notebooks): at once
-    assert page.mode_pane.object == live.mode_view(result) and len(later) == 1
+    assert same_figure(page.mode_pane.object, live.mode_view(result)) and len(later) == 1
 
 
 def test_in_a_session_the_support_readout_follows_on_the_next_tick() -> None:
@@ -374,16 +375,17 @@ def test_the_live_views_compute_only_the_parts_on_the_screen_and_the_others_when
     assert page._live_parts() == ("campbell",)  # only the first card is open at the start
     mode_before, bode_before = page.mode_pane.object, page.bode_sources["amplitude"].data["fe_bode_x"].copy()
     page.form.param.update(mode_speed=900.0, log_support_stiffness=6.0)
-    assert page.mode_pane.object == mode_before  # not computed, not drawn
+    assert page.mode_pane.object is mode_before  # not computed, not drawn
     np.testing.assert_array_equal(page.bode_sources["amplitude"].data["fe_bode_x"], bode_before)
     cards["Unbalance response"].collapsed = False  # shown: computed and drawn with the form's current values
     now = page.form.current()
     expected = live.bode_data(compute.unbalance_response(now), compute.output_node(compute.build_rotor(now), now))
     np.testing.assert_allclose(page.bode_sources["amplitude"].data["fe_bode_x"], expected["amplitude"]["fe_bode_x"])
-    assert page.mode_pane.object == mode_before and page._live_parts() == ("campbell", "bode")
+    assert page.mode_pane.object is mode_before and page._live_parts() == ("campbell", "bode")
     cards["Run-up through"].collapsed = False
-    assert page.mode_pane.object == FERotorPage.mode_shape(page.form.current(), page.form.mode_number, 900.0)
-    assert page.mode_pane.object != mode_before and page._live_parts() == live.PARTS
+    shown = page.mode_pane.object
+    assert same_figure(shown, FERotorPage.mode_shape(page.form.current(), page.form.mode_number, 900.0))
+    assert not same_figure(shown, mode_before) and page._live_parts() == live.PARTS
     assert tuple(page._live_views) == live.PARTS  # every part is drawn in a card
     pn.state.reset()
 

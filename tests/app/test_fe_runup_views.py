@@ -9,13 +9,15 @@ import math
 import numpy as np
 import pytest
 from _legends import assert_static_legends
-from app.fe import analysis, compute, plots
+from app.common import plotly_pane
+from app.fe import analysis, analysis_plots, compute, plots
 from app.fe import runup_views as rv
 from app.fe.forms import ORBIT_FILTERS, FESettings
 from app.fe.page import FERotorPage
 from app.fe.readouts import runups
 from app.plots import MAX_TRACE_POINTS
 from app.units import rad_s_to_rpm
+from bokeh.document import Document
 from bokeh.models import DataRange1d
 
 #: Plotted vs computed values after a unit conversion (m -> mm, rad/s -> rpm) [-]: only float rounding.
@@ -128,6 +130,32 @@ def test_figures_have_units_legends_and_the_healthy_overlay(views) -> None:  # t
     assert figs["orbit"].y_range.flipped  # X drawn downwards (gravity)
     columns = {c for s in src.values() for c in s.data}
     assert all(c.startswith("fe_") and not c.startswith(STEADY_PREFIXES) for c in columns)  # transient views
+
+
+def _json_numbers(value: object) -> int:
+    """How many numbers a model's JSON value holds (lists, dictionaries, nested)."""
+    if isinstance(value, dict):
+        return sum(_json_numbers(v) for v in value.values())
+    if isinstance(value, list | tuple):
+        return sum(_json_numbers(v) for v in value)
+    return int(isinstance(value, float | int) and not isinstance(value, bool))
+
+
+def test_the_3d_figures_send_their_points_as_binary_columns(views) -> None:  # type: ignore[no-untyped-def]
+    # Panel moves a trace's numpy arrays into the model's data sources (binary buffers); a list stays in the
+    # model's JSON, which Bokeh walks twice on every change (app.plots.gapped). Only layout numbers (camera,
+    # ranges, sizes) may stay there.
+    figures = {
+        "mode shape": FERotorPage.mode_shape(FESettings(), 2, 1000.0),
+        "deflected shaft": plots.shaft_figure(views.run, views.healthy),
+        "waterfall": analysis_plots.waterfall_figure(views.analysis),
+    }
+    for name, figure in figures.items():
+        model = plotly_pane(figure).get_root(Document())
+        points = sum(np.asarray(trace[k]).size for trace in figure["data"] for k in "xyz" if k in trace)
+        in_sources = sum(np.asarray(c[0]).size for s in model.data_sources for c in s.data.values())
+        assert in_sources == points and _json_numbers(model.data) < 20, name
+        assert all(np.asarray(c[0]).dtype == np.float64 for s in model.data_sources for c in s.data.values())
 
 
 def test_update_sends_only_changed_sources(views) -> None:  # type: ignore[no-untyped-def]

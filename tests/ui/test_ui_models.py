@@ -3,8 +3,11 @@ URL query ``?model=`` opens a model directly (shareable links), and neither show
 
 from typing import Any
 
+import numpy as np
 import pytest
 from _cards import open_cards
+from app.fe.analysis import WATERFALL_SPECTRA
+from app.fe.plots import MODE_ORBIT_POINTS, MODE_PHASES
 from playwright.sync_api import ConsoleMessage, Error, Page
 
 pytestmark = pytest.mark.ui
@@ -91,6 +94,52 @@ def test_the_fe_3d_figures_keep_their_layout_under_the_theme(page: Page, served_
     page.wait_for_timeout(500)  # the theme is applied after the figure is drawn (a React effect)
     areas = page.evaluate(PLOTLY_AREAS)
     assert all(share > 0.95 and x == 0 and overflow <= 1.0 for share, x, overflow in areas), areas
+    _assert_clean(page, console, errors)
+
+
+#: Every drawn Plotly trace with gaps: its name, whether its x is a typed array (a binary column, not JSON), its
+#: length and the indices of its NaNs in x, y and z.
+PLOTLY_GAPS = """() => {
+  const out = [];
+  const nans = (a) => Array.from(a || [], (v, i) => (Number.isNaN(v) ? i : -1)).filter(i => i >= 0);
+  const walk = (root) => {
+    for (const el of root.querySelectorAll('*')) {
+      if (el.shadowRoot) walk(el.shadowRoot);
+      if (!el.classList.contains('js-plotly-plot') || !el.data) continue;
+      for (const t of el.data) {
+        const gaps = nans(t.x);
+        if (gaps.length) out.push({name: t.name, typed: ArrayBuffer.isView(t.x), n: t.x.length,
+                                   x: gaps, y: nans(t.y), z: nans(t.z)});
+      }
+    }
+  };
+  walk(document);
+  return out;
+}"""
+
+
+def test_the_3d_figures_arrive_as_binary_arrays_with_their_gaps(page: Page, served_app: str) -> None:
+    """The FE page's 3-D figures draw many lines per trace, each ended by a NaN (app.plots.gapped): sent as binary
+    columns, they arrive in plotly.js as typed arrays with the NaNs in place, x, y and z alike (plotly.js breaks
+    a line at a NaN: a line is not drawn across the gap)."""
+    console, errors = _watch(page)
+    page.goto(f"{served_app}?model=fe&fe_crack_depth=0.2")
+    page.wait_for_function(_has_source("fe_campbell_frequency"), timeout=RENDER_TIMEOUT_MS)
+    open_cards(page, "Run-up through the critical speed", "Run-up analysis")
+    # the mode shape's later phases and node orbits, and the waterfall's spectra
+    page.wait_for_function(f"() => ({PLOTLY_GAPS})().length >= 3", timeout=RENDER_TIMEOUT_MS)
+    traces = {t["name"]: t for t in page.evaluate(PLOTLY_GAPS)}
+    for trace in traces.values():
+        assert trace["typed"] and trace["x"] == trace["y"] == trace["z"], trace["name"]
+        assert trace["x"][-1] == trace["n"] - 1  # every line ended by a gap
+        lengths = set(np.diff([-1, *trace["x"]]))
+        assert len(lengths) == 1, trace["name"]  # lines of one length: no gap lost or added
+    orbits = traces["node orbits"]
+    assert orbits["n"] == len(orbits["x"]) * (MODE_ORBIT_POINTS + 1)
+    (phases,) = [t for name, t in traces.items() if name.startswith("ωt = ")]
+    assert len(phases["x"]) == MODE_PHASES - 1
+    (spectra,) = [t for name, t in traces.items() if name.startswith("spectra at ")]
+    assert len(spectra["x"]) == WATERFALL_SPECTRA
     _assert_clean(page, console, errors)
 
 
