@@ -259,6 +259,25 @@ def with_plotly_layout(layout: dict[str, Any]) -> dict[str, Any]:
     return merged
 
 
+class _FigureParts:
+    """A figure's traces and layout where Panel's Plotly pane reads them from a Plotly figure."""
+
+    __slots__ = ("_data", "_layout")
+
+    def __init__(self, data: list[dict[str, Any]], layout: dict[str, Any]) -> None:
+        self._data, self._layout = data, layout
+
+
+def _copied(value: Any) -> Any:
+    """``value`` with its dictionaries and lists copied, its arrays not: Panel pops a trace's arrays, nested ones
+    too (``line.color``), out of the dictionaries it is given, and the pane's object must keep them."""
+    if isinstance(value, dict):
+        return {key: _copied(item) for key, item in value.items()}
+    if isinstance(value, list):
+        return [_copied(item) for item in value]
+    return value
+
+
 class _KeptLayoutPlotly(pn.pane.Plotly):
     """A Plotly pane whose Bokeh model carries :data:`_KEEP_PLOTLY_LAYOUT` as a callback on its ``layout``, and
     whose figures are sent with :data:`PLOTLY_LAYOUT` merged in already.
@@ -274,6 +293,21 @@ class _KeptLayoutPlotly(pn.pane.Plotly):
     sent it again; and the browser drew each 3-D scene a second time, 250 ms after the first (Panel's
     ``_render_count`` timer on a layout change).
     """
+
+    def _to_figure(self, obj: Any) -> Any:
+        """A figure dictionary as it is (copied), not through ``plotly.graph_objects.Figure``.
+
+        Panel builds a validated Plotly figure for every new object, only to read its traces and layout back,
+        with Python Plotly's default template added to the layout. For the FE mode shape, a change with its patch
+        message took 8.4 ms of the server's event loop and 12.5 kB of JSON that way, 2.4 ms and 3.0 kB this way
+        (in-process, warm). Without the template, plotly.js draws with its own defaults (a white scene with grey
+        grid lines, as the Bokeh views), which the material theme styles. The app's figures are checked against
+        Plotly's schema in the tests instead (``tests/app/_figures.py``).
+        """
+        if isinstance(obj, dict) and set(obj) <= {"data", "layout"}:
+            data = obj.get("data") or []
+            return _FigureParts(_copied(data if isinstance(data, list) else [data]), _copied(obj.get("layout") or {}))
+        return super()._to_figure(obj)
 
     @classmethod
     def _plotly_json_wrapper(cls, fig: Any) -> dict[str, Any]:

@@ -5,6 +5,7 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from _figures import assert_sent_as_plotly_reads_it
 from _legends import assert_static_legends
 from bokeh.document import Document
 from bokeh.document.events import ColumnDataChangedEvent
@@ -131,6 +132,7 @@ def test_orbit_and_trajectory_hold_the_time_response_in_mm() -> None:
     assert data["marks"]["orbit_x"].size == plots.STEADY_REVOLUTIONS  # one keyphasor mark per revolution
 
     figure = plots.trajectory_figure(tr)
+    assert_sent_as_plotly_reads_it(figure)
     trace = figure["data"][0]
     assert trace["type"] == "scatter3d"
     step = math.ceil(tr.t.size / plots.MAX_3D_POINTS)  # the 3D view draws every step-th sample

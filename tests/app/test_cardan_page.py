@@ -9,6 +9,7 @@ import numpy as np
 import panel_material_ui as pmui
 import param
 import pytest
+from _figures import assert_sent_as_plotly_reads_it
 from _legends import assert_static_legends
 from app.cardan import compute, plots
 from app.cardan.forms import BASE_ROTOR, VISCOSITIES, CardanForm, CardanSettings, build_rotor, load_figure_presets
@@ -362,6 +363,7 @@ def test_full_spectrum_has_forward_one_x() -> None:
 def test_trajectory_figure_holds_the_steady_half_in_mm() -> None:
     views = compute.live(CardanForm().settings)
     fig = plots.trajectory_figure(views.result)
+    assert_sent_as_plotly_reads_it(fig)
     trace = fig["data"][0]
     window = compute.steady_window(views.result)
     step = math.ceil(views.result.t[window].size / plots.MAX_3D_POINTS)

@@ -26,6 +26,7 @@ from app.common import (
     to_toml,
 )
 from app.updates import CONTROL_DEBOUNCE_MS
+from bokeh.document import Document
 from panel.io.state import set_curdoc
 
 from app import common
@@ -201,9 +202,25 @@ def test_a_plotly_pane_sends_its_figures_with_the_kept_layout_so_the_browser_has
         return all(layout.get(part, {}).get(k) == v for part, want in PLOTLY_LAYOUT.items() for k, v in want.items())
 
     assert kept(model.layout) and model.layout["legend"]["bgcolor"] == "white" and model.layout["margin"]["pad"] == 2
-    pane.object = {"data": [{"type": "scatter3d", "x": [0.0], "y": [0.0], "z": [0.0]}], "layout": {"title": "next"}}
+    title = {"text": "next"}
+    pane.object = {"data": [{"type": "scatter3d", "x": [0.0], "y": [0.0], "z": [0.0]}], "layout": {"title": title}}
     assert kept(model.layout) and model.layout["title"] == {"text": "next"}
     assert wanted == PLOTLY_LAYOUT  # merged into copies
+
+
+def test_a_plotly_pane_sends_a_figure_dictionary_as_binary_columns_without_changing_it() -> None:
+    # The pane reads a figure dictionary directly (no plotly Figure built for each change): Panel pops a trace's
+    # arrays, nested ones too, out of what it is given; the object itself must keep them for the next session.
+    colour = np.linspace(0.0, 1.0, 3)
+    trace = {"type": "scatter3d", "x": np.arange(3.0), "y": np.zeros(3), "z": np.ones(3), "line": {"color": colour}}
+    figure = {"data": [trace], "layout": {"title": {"text": "t"}}}
+    pane = plotly_pane(figure)
+    for model in (pane.get_root(Document()), pane.get_root(Document())):  # two sessions
+        (source,) = model.data_sources
+        assert sorted(source.data) == ["line.color", "x", "y", "z"]
+        np.testing.assert_array_equal(source.data["line.color"][0], colour)
+        assert model.data == [{"type": "scatter3d", "line": {}}] and model.layout["title"] == {"text": "t"}
+    assert pane.object is figure and trace["line"]["color"] is colour and sorted(trace) == sorted(figure["data"][0])
 
 
 def test_the_link_follows_a_moment_after_the_last_change_and_passes_the_address_back_at_once() -> None:

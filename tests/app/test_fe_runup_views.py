@@ -8,6 +8,7 @@ import math
 
 import numpy as np
 import pytest
+from _figures import assert_sent_as_plotly_reads_it
 from _legends import assert_static_legends
 from app.common import plotly_pane
 from app.fe import analysis, analysis_plots, compute, plots
@@ -151,6 +152,7 @@ def test_the_3d_figures_send_their_points_as_binary_columns(views) -> None:  # t
         "waterfall": analysis_plots.waterfall_figure(views.analysis),
     }
     for name, figure in figures.items():
+        assert_sent_as_plotly_reads_it(figure)
         model = plotly_pane(figure).get_root(Document())
         points = sum(np.asarray(trace[k]).size for trace in figure["data"] for k in "xyz" if k in trace)
         in_sources = sum(np.asarray(c[0]).size for s in model.data_sources for c in s.data.values())
