@@ -34,6 +34,7 @@ from bokeh.models import CustomJS
 from app.forms import bounds_text
 from app.limits import apply_to_session
 from app.plotly_loader import PlotlyLoader
+from app.plots import same_column
 from app.updates import Deferrable, batched, prompt
 from app.viewport import InView
 
@@ -308,6 +309,27 @@ class _KeptLayoutPlotly(pn.pane.Plotly):
             data = obj.get("data") or []
             return _FigureParts(_copied(data if isinstance(data, list) else [data]), _copied(obj.get("layout") or {}))
         return super()._to_figure(obj)
+
+    def _update_data_sources(self, cds: Any, trace: dict[str, Any]) -> bool:
+        """Put the trace's arrays into its data source: only those that changed, in one event.
+
+        Panel compares each array with ``!=``, so an array holding a NaN (a gap, :func:`app.plots.gapped`) always
+        differed and was sent again (the mode shape's positions along the shaft with every new mode), and it
+        set each array as an event of its own.
+        """
+        arrays: dict[str, list[Any]] = {}
+        pn.pane.Plotly._get_sources_for_trace(trace, arrays)
+        changed = {
+            key: column
+            for key, column in arrays.items()
+            if key not in cds.data or not same_column(cds.data[key], column)
+        }
+        if set(cds.data) != set(arrays):
+            cds.data = arrays
+            return True
+        if changed:
+            cds.data.update(changed)
+        return bool(changed)
 
     @classmethod
     def _plotly_json_wrapper(cls, fig: Any) -> dict[str, Any]:

@@ -99,7 +99,7 @@ def same_figure(a: Any, b: Any) -> bool:
     if isinstance(a, dict) and isinstance(b, dict):
         return a.keys() == b.keys() and all(same_figure(a[k], b[k]) for k in a)
     if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
-        return isinstance(a, np.ndarray) and isinstance(b, np.ndarray) and _same(a, b)
+        return isinstance(a, np.ndarray) and isinstance(b, np.ndarray) and same_column(a, b)
     if isinstance(a, list | tuple) and isinstance(b, list | tuple):
         return len(a) == len(b) and all(same_figure(u, v) for u, v in zip(a, b, strict=True))
     return bool(a == b)
@@ -657,7 +657,7 @@ def update(src: dict[str, ColumnDataSource], data: Data) -> None:
     for name, columns in data.items():
         source = src[name]
         old = source.data
-        changed = {key: value for key, value in columns.items() if key not in old or not _same(old[key], value)}
+        changed = {key: value for key, value in columns.items() if key not in old or not same_column(old[key], value)}
         same_names = set(old) == set(columns)
         if same_names and not changed:
             continue
@@ -667,12 +667,12 @@ def update(src: dict[str, ColumnDataSource], data: Data) -> None:
             source.data = dict(columns)
 
 
-def _same(a: Any, b: Any) -> bool:
+def same_column(a: Any, b: Any) -> bool:
     """Whether two columns hold the same values (NaN equal to NaN; an image column is a list of 2-D arrays)."""
     if isinstance(b, list) and b and isinstance(b[0], np.ndarray):
         if not isinstance(a, list) or len(a) != len(b):
             return False
-        return all(np.array_equal(np.asarray(u), v, equal_nan=True) for u, v in zip(a, b, strict=True))
+        return all(np.array_equal(np.asarray(u), v, equal_nan=_numeric(v)) for u, v in zip(a, b, strict=True))
     return bool(np.array_equal(np.asarray(a), np.asarray(b), equal_nan=_numeric(b)))
 
 

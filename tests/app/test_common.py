@@ -27,6 +27,7 @@ from app.common import (
 )
 from app.updates import CONTROL_DEBOUNCE_MS
 from bokeh.document import Document
+from bokeh.document.events import ColumnDataChangedEvent
 from panel.io.state import set_curdoc
 
 from app import common
@@ -221,6 +222,29 @@ def test_a_plotly_pane_sends_a_figure_dictionary_as_binary_columns_without_chang
         np.testing.assert_array_equal(source.data["line.color"][0], colour)
         assert model.data == [{"type": "scatter3d", "line": {}}] and model.layout["title"] == {"text": "t"}
     assert pane.object is figure and trace["line"]["color"] is colour and sorted(trace) == sorted(figure["data"][0])
+
+
+def test_a_plotly_pane_sends_only_the_arrays_that_changed_nan_gaps_and_all() -> None:
+    # Panel compared arrays with !=, so an array with a NaN gap always differed and went out again
+    gapped = np.array([0.0, 1.0, np.nan, 2.0, 3.0, np.nan])
+
+    def figure(z: float) -> dict[str, Any]:
+        trace = {"type": "scatter3d", "x": gapped.copy(), "y": gapped.copy(), "z": np.full(6, z)}
+        return {"data": [trace], "layout": {"title": {"text": f"z = {z}"}}}
+
+    pane = plotly_pane(figure(0.0))
+    doc = Document()
+    model = pane.get_root(doc)
+    doc.add_root(model)
+    events: list[Any] = []
+    doc.on_change(events.append)
+    pane.object = figure(1.0)
+    changed = [e for e in events if isinstance(e, ColumnDataChangedEvent)]
+    assert len(changed) == 1 and changed[0].cols == ["z"]  # x and y (with their gaps) stay, z in one event
+    np.testing.assert_array_equal(model.data_sources[0].data["z"][0], np.ones(6))
+    events.clear()
+    pane.object = {"data": [{"type": "scatter3d", "x": gapped, "y": gapped}], "layout": {}}  # z gone
+    assert sorted(model.data_sources[0].data) == ["x", "y"] and events
 
 
 def test_the_link_follows_a_moment_after_the_last_change_and_passes_the_address_back_at_once() -> None:
