@@ -486,6 +486,58 @@ def _drop_messages_of_closed_connections() -> None:
     WSHandler.on_close = on_close  # type: ignore[method-assign]
 
 
+def patch_doc_references_on_demand() -> None:
+    """Build each ``PATCH-DOC`` message with the document's synced models looked up when the message refers to
+    one, instead of a dictionary of all of them made first (Bokeh 3.9's ``patch_doc.create``, replaced once per
+    process).
+
+    Bokeh made, for every patch message, the set of the document's synced models and a ``Ref`` for each: a page
+    with every card open holds a few thousand models, and a slider step sends several messages. In the mixed
+    load test (``benchmarks/bench_load.py --models delaval,fe,cardan``) that was 18 % of the server's event loop
+    (py-spy, 55 s of the load: ``Serializer.__init__`` and ``synced_references``). A model counts as synced, as
+    in Bokeh, when it is one of the document's models and not a new one; a new model is sent in full, once.
+    ``tests/unit/test_server.py`` checks that the messages are the ones Bokeh makes.
+    """
+    from bokeh.core.serialization import Serializer
+    from bokeh.model import Model
+    from bokeh.protocol.messages.patch_doc import PatchJson, patch_doc
+
+    if getattr(patch_doc.create, "_rotorlab", False):
+        return
+
+    class SyncedReferences(Serializer):
+        def __init__(self, models: Any) -> None:
+            super().__init__()
+            self._by_id, self._new = models._models, models._new_models
+
+        def _synced(self, obj: Any) -> bool:
+            return isinstance(obj, Model) and self._by_id.get(obj.id) is obj and obj not in self._new
+
+        def has_ref(self, obj: Any) -> bool:
+            return super().has_ref(obj) or self._synced(obj)
+
+        def get_ref(self, obj: Any) -> Any:
+            ref = super().get_ref(obj)
+            return obj.ref if ref is None and self._synced(obj) else ref
+
+    def create(cls: Any, events: list[Any], **metadata: Any) -> Any:
+        if not events:
+            raise ValueError("PATCH-DOC message requires at least one event")
+        docs = {event.document for event in events}
+        if len(docs) != 1:
+            raise ValueError("PATCH-DOC message configured with events for more than one document")
+        (doc,) = docs
+        serializer = SyncedReferences(doc.models)
+        patch_json = PatchJson(events=serializer.encode(events))
+        doc.models.flush_synced(lambda model: not serializer.has_ref(model))
+        msg = cls(cls.create_header(), metadata, patch_json)
+        msg.add_buffers(*serializer.buffers)
+        return msg
+
+    create._rotorlab = True  # type: ignore[attr-defined]
+    patch_doc.create = classmethod(create)  # type: ignore[assignment,method-assign]
+
+
 #: Modules the compute worker processes import before their first job (app.limits.warm_process_pool).
 WORKER_MODULES = ("app.compute", "app.views.time_response")
 #: Modules the live process imports before its first job: those of the views that follow every slider step.
@@ -531,6 +583,7 @@ def install_session_hooks() -> None:
     _register_extensions()
     warm_server_process()
     _drop_messages_of_closed_connections()
+    patch_doc_references_on_demand()
     pn.state.on_session_created(_install_loop_handler)
     # Each server process starts its own workers: with --num-procs, Panel runs this setup in every process
     # after the fork (a pool made before it would be shared by the forks, and broken).

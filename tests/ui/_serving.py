@@ -37,8 +37,10 @@ def alive(url: str) -> bool:
 @contextmanager
 def serve(apps: Mapping[str, Any], path: str, what: str) -> Iterator[str]:
     """URL of ``apps[path]`` served in this process; ``what`` names the server in a start-up failure."""
+    import app.server
     import panel as pn
 
+    app.server.patch_doc_references_on_demand()  # as in the served processes: the browser tests run through it
     port = free_port()
     server = pn.serve(
         dict(apps), port=port, address="127.0.0.1", threaded=True, show=False, liveness=True, verbose=False

@@ -386,3 +386,55 @@ def test_a_collection_is_scheduled_when_the_frozen_objects_have_doubled(monkeypa
     monkeypatch.setattr(gc, "get_freeze_count", lambda: 2 * server.FROZEN_FLOOR + 1)
     server._collect_if_frozen_garbage_may_have_grown(None)
     assert scheduled == [1]
+
+
+def test_patch_messages_refer_to_synced_models_as_bokeh_does() -> None:
+    """app.server.patch_doc_references_on_demand looks the synced models up as the message refers to them:
+    the message is the one Bokeh makes (a data change, a new model put into a layout, a property change)."""
+    import numpy as np
+    from bokeh.core.serialization import Buffer
+    from bokeh.document import Document
+    from bokeh.document.events import DocumentPatchedEvent
+    from bokeh.models import Column, ColumnDataSource, Div
+    from bokeh.protocol.messages.patch_doc import patch_doc
+
+    doc = Document()
+    source = ColumnDataSource({"x": np.arange(4.0)})
+    column = Column(children=[Div(text="a")])
+    doc.add_root(column)
+    doc.add_root(source)
+    doc.models.flush_synced()  # as after the page went out
+    events: list[DocumentPatchedEvent] = []
+    doc.on_change(events.append)
+    source.data = {"x": np.array([1.0, np.nan, 2.0])}
+    column.children = [*column.children, Div(text="new", styles={"color": "red"})]
+    column.children[0].text = "b"
+    new = set(doc.models._new_models)
+    assert len(events) == 3 and len(new) == 1
+
+    def plain(value: object) -> object:  # a buffer by its bytes (each message numbers its buffers anew)
+        if isinstance(value, Buffer):
+            return bytes(value.data)
+        if isinstance(value, dict):
+            return {k: plain(v) for k, v in value.items()}
+        if isinstance(value, list | tuple):
+            return [plain(v) for v in value]
+        return value
+
+    def message() -> object:
+        doc.models._new_models = set(new)
+        msg = patch_doc.create(events)
+        return plain([msg.content, msg.buffers])
+
+    original = patch_doc.__dict__["create"]
+    bokehs = message()
+    try:
+        server.patch_doc_references_on_demand()
+        assert patch_doc.__dict__["create"] is not original
+        ours = message()
+        server.patch_doc_references_on_demand()  # once per process
+        assert message() == ours
+    finally:
+        patch_doc.create = original  # type: ignore[method-assign]
+    assert ours == bokehs
+    assert doc.models._new_models == set()  # the new model was sent in full: synced from now on
