@@ -535,6 +535,7 @@ def patch_doc_references_on_demand() -> None:
         return msg
 
     create._rotorlab = True  # type: ignore[attr-defined]
+    create._bokeh = patch_doc.__dict__["create"]  # type: ignore[attr-defined]  (Bokeh's, for the tests)
     patch_doc.create = classmethod(create)  # type: ignore[assignment,method-assign]
 
 

@@ -426,15 +426,17 @@ def test_patch_messages_refer_to_synced_models_as_bokeh_does() -> None:
         msg = patch_doc.create(events)
         return plain([msg.content, msg.buffers])
 
-    original = patch_doc.__dict__["create"]
-    bokehs = message()
+    installed = patch_doc.__dict__["create"]  # Bokeh's, or ours if a served app of this test run installed it
+    bokeh = getattr(installed.__func__, "_bokeh", installed)
     try:
+        patch_doc.create = bokeh  # type: ignore[method-assign]
+        bokehs = message()
         server.patch_doc_references_on_demand()
-        assert patch_doc.__dict__["create"] is not original
+        assert patch_doc.__dict__["create"] is not bokeh
         ours = message()
         server.patch_doc_references_on_demand()  # once per process
         assert message() == ours
     finally:
-        patch_doc.create = original  # type: ignore[method-assign]
+        patch_doc.create = installed  # type: ignore[method-assign]
     assert ours == bokehs
     assert doc.models._new_models == set()  # the new model was sent in full: synced from now on
