@@ -88,7 +88,8 @@ def gapped(lines: Any) -> FloatArray:
     """The rows of ``lines`` (m lines of n points) as one array of m (n + 1) values, each line ended by a NaN:
     one Plotly trace of m lines (a NaN is a gap, ``connectgaps`` is off by default). A float array rather than
     a list with None gaps: Panel sends a trace's arrays as binary columns, while a list stays in the model's
-    JSON, which Bokeh walks twice on every change (the FE mode shape: 17 -> 8 ms a change, 53 -> 15 kB)."""
+    JSON, which Bokeh walks twice on every change (the FE mode shape: 19.6 -> 8.9 ms a change with its patch
+    message, 53 -> 15 kB; in-process, warm)."""
     rows = np.atleast_2d(np.asarray(lines, dtype=float))
     return np.hstack([rows, np.full((rows.shape[0], 1), np.nan)]).ravel()
 
