@@ -319,14 +319,10 @@ class _KeptLayoutPlotly(pn.pane.Plotly):
         """
         arrays: dict[str, list[Any]] = {}
         pn.pane.Plotly._get_sources_for_trace(trace, arrays)
-        changed = {
-            key: column
-            for key, column in arrays.items()
-            if key not in cds.data or not same_column(cds.data[key], column)
-        }
         if set(cds.data) != set(arrays):
             cds.data = arrays
             return True
+        changed = {key: column for key, column in arrays.items() if not same_column(cds.data[key], column)}
         if changed:
             cds.data.update(changed)
         return bool(changed)

@@ -74,16 +74,6 @@ def _xy(prefix: str, x: Any, y: Any) -> Columns:
     return {f"{prefix}_x": np.asarray(x, dtype=float), f"{prefix}_y": np.asarray(y, dtype=float)}
 
 
-def joined(x: FloatArray, columns: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """Concatenate the curves ``(x, columns[:, j])`` into one line broken by NaN between branches."""
-    n, m = columns.shape
-    xs = np.full((m, n + 1), np.nan)
-    ys = np.full((m, n + 1), np.nan)
-    xs[:, :n] = x
-    ys[:, :n] = columns.T
-    return xs.ravel(), ys.ravel()
-
-
 def gapped(lines: Any) -> FloatArray:
     """The rows of ``lines`` (m lines of n points) as one array of m (n + 1) values, each line ended by a NaN:
     one Plotly trace of m lines (a NaN is a gap, ``connectgaps`` is off by default). A float array rather than
@@ -92,6 +82,11 @@ def gapped(lines: Any) -> FloatArray:
     message, 53 -> 15 kB; in-process, warm)."""
     rows = np.atleast_2d(np.asarray(lines, dtype=float))
     return np.hstack([rows, np.full((rows.shape[0], 1), np.nan)]).ravel()
+
+
+def joined(x: FloatArray, columns: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """Concatenate the curves ``(x, columns[:, j])`` into one line broken by NaN between branches."""
+    return gapped(np.broadcast_to(x, columns.T.shape)), gapped(columns.T)
 
 
 def same_figure(a: Any, b: Any) -> bool:

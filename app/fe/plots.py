@@ -143,7 +143,7 @@ def mode_figure(modal: ModalResult, index: int) -> dict[str, Any]:
     # the shape at ωt = 0 (drawn thick), then the other phases as one trace, each line ended by a gap (NaN), as
     # the node orbits below: a WebGL scene draws each trace as an object of its own (9 traces before, 3 now)
     turns = np.exp(2j * math.pi * np.arange(1, MODE_PHASES) / MODE_PHASES)[:, None]
-    later = {"x": gapped(np.broadcast_to(z, turns.shape[:1] + z.shape)), "y": gapped(np.real(uy * turns)),
+    later = {"x": gapped(np.broadcast_to(z, (MODE_PHASES - 1, z.size))), "y": gapped(np.real(uy * turns)),
              "z": gapped(np.real(ux * turns))}  # fmt: skip
     phase = {"type": "scatter3d", "mode": "lines+markers", "legendgroup": "phases", "marker": {"size": 2},
              "hoverinfo": "skip"}  # fmt: skip
