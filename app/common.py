@@ -35,6 +35,7 @@ from app.forms import bounds_text
 from app.limits import apply_to_session
 from app.plotly_loader import PlotlyLoader
 from app.plots import same_column
+from app.stylesheets import StyleSheetGuard
 from app.updates import Deferrable, batched, prompt
 from app.viewport import InView
 
@@ -201,9 +202,11 @@ def sections(*items: tuple[str, Deferrable], open_at_start: Sequence[int] = (0,)
         card.param.watch(follow, "collapsed")
         probe.param.watch(follow, "in_view")
         cards.append(card)
-    # plotly.js for the 3-D views of the cards, fetched once the page is drawn (app.plotly_loader)
+    # plotly.js for the 3-D views of the cards, fetched once the page is drawn (app.plotly_loader); before the
+    # cards, BokehJS's stylesheets rewritten only when their text changes (app.stylesheets)
     loader = PlotlyLoader(height=0, width=0, margin=0, sizing_mode="fixed")
-    return pmui.Column(*cards, loader, sizing_mode="stretch_width", margin=0)
+    guard = StyleSheetGuard(height=0, width=0, margin=0, sizing_mode="fixed")
+    return pmui.Column(guard, *cards, loader, sizing_mode="stretch_width", margin=0)
 
 
 def _follower(

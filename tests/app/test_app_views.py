@@ -373,5 +373,6 @@ def test_a_card_body_that_cannot_be_held_is_refused() -> None:
     with pytest.raises(TypeError, match="'Notes' must be an app.updates.Deferrable"):
         sections(("Notes", pn.pane.Markdown("text")))
     column = sections(("Notes", Gate(pn.pane.Markdown("text"))))
-    # the card, and the loader of plotly.js for the 3-D views (app.plotly_loader)
-    assert [type(o).__name__ for o in column.objects] == ["Card", "PlotlyLoader"]
+    # BokehJS's stylesheet guard (app.stylesheets), the card, and the loader of plotly.js for the 3-D views
+    # (app.plotly_loader)
+    assert [type(o).__name__ for o in column.objects] == ["StyleSheetGuard", "Card", "PlotlyLoader"]

@@ -242,3 +242,77 @@ def test_console_handler_records_errors(page: Page) -> None:
     page.set_content("<script>console.error('deliberate')</script>")
     page.wait_for_function("() => document.readyState === 'complete'")
     assert [m.text for m in console if m.type == "error"] == ["deliberate"]
+
+
+#: Every ``<style>`` element of the page, in the shadow roots too, with its text node: ``keep`` notes each one's
+#: current node, ``rewritten`` counts the elements given a new node since (with the same or another text).
+_STYLES = """() => {
+  const all = [];
+  const walk = (root) => {
+    for (const el of root.querySelectorAll('*')) {
+      if (el.tagName === 'STYLE') all.push(el);
+      if (el.shadowRoot) walk(el.shadowRoot);
+    }
+  };
+  walk(document);
+  return all;
+}"""
+_KEEP_STYLES = f"""() => {{
+  window.__styleNodes = new WeakMap();
+  for (const el of ({_STYLES})()) window.__styleNodes.set(el, el.firstChild);
+}}"""
+_REWRITTEN_STYLES = f"""() => {{
+  let same = 0, changed = 0;
+  for (const el of ({_STYLES})()) {{
+    if (!window.__styleNodes.has(el) || window.__styleNodes.get(el) === el.firstChild) continue;
+    if (el.__rotorlabText === el.textContent) same += 1; else changed += 1;
+  }}
+  return {{same, changed}};
+}}"""
+
+
+def test_a_repaint_rewrites_no_stylesheet_with_the_text_it_holds(page: Page, served_app: str) -> None:
+    """app.stylesheets: BokehJS positions every renderer of a plot by rewriting a stylesheet at each paint, mostly
+    with the text it holds, and each rewrite made the paint's next style read recalculate the page's style. With
+    the guard a press repaints the plots (their data change) and leaves every such stylesheet's text node alone;
+    a stylesheet given a new text is still written, and BokehJS's own ways of writing one still work."""
+    console, page_errors = [], []
+    page.on("console", lambda message: console.append(message))
+    page.on("pageerror", lambda error: page_errors.append(error))
+    page.set_viewport_size(LAPTOP)
+    page.goto(served_app)
+    page.wait_for_function(READY.replace(f" && ({TRAJECTORY_Z})().length > 100", ""), timeout=RENDER_TIMEOUT_MS)
+    page.wait_for_function("() => Bokeh.require('core/dom').InlineStyleSheet.prototype.__rotorlabGuarded === true",
+                           timeout=RENDER_TIMEOUT_MS)  # fmt: skip
+    page.wait_for_timeout(500)  # the first page's paints are over
+    # each element's text as it is now, to tell a rewrite with the same text from one with another
+    page.evaluate(f"() => {{ for (const el of ({_STYLES})()) el.__rotorlabText = el.textContent; }}")
+    page.evaluate(_KEEP_STYLES)
+    campbell_before = page.evaluate(CAMPBELL)
+    slider = page.get_by_role("slider", name="crack depth a/D [-]")
+    slider.focus()
+    slider.press("ArrowLeft")
+    page.wait_for_function(f"before => JSON.stringify(({CAMPBELL})()) !== JSON.stringify(before)",
+                           arg=campbell_before, timeout=RENDER_TIMEOUT_MS)  # fmt: skip
+    page.wait_for_function("() => Bokeh.documents[0].is_idle", timeout=RENDER_TIMEOUT_MS)
+    page.wait_for_timeout(500)  # painted (BokehJS paints at the next animation frame)
+    rewritten = page.evaluate(_REWRITTEN_STYLES)
+    assert rewritten["same"] == 0, rewritten  # 15 such stylesheets rewritten without the guard (2026-12-24)
+    # the guard writes a new text and keeps BokehJS's replace / append / prepend / clear working
+    written = page.evaluate("""() => {
+      const sheet = new (Bokeh.require('core/dom').InlineStyleSheet)(':host { left: 1px; }');
+      const node = sheet.el.firstChild;
+      sheet.replace(':host { left: 1px; }');
+      const kept = sheet.el.firstChild === node;
+      sheet.replace(':host', {left: '2px'});
+      const replaced = sheet.css;
+      sheet.append('a { top: 0; }');
+      const appended = sheet.css;
+      sheet.clear();
+      return {kept, replaced, appended, cleared: sheet.css};
+    }""")
+    assert written["kept"]
+    assert "left: 2px" in written["replaced"] and "left: 1px" not in written["replaced"]
+    assert written["appended"].endswith("a { top: 0; }") and "left: 2px" in written["appended"]
+    assert written["cleared"] == ""
+    assert not page_errors and not [m.text for m in console if m.type == "error"]
