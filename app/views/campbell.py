@@ -170,6 +170,10 @@ class StabilityView(pn.viewable.Viewer, Deferrable):
             form.param.watch(self.update, "rotor")
         for form in {id(f): f for f in (run, self.map_run)}.values():
             form.param.watch(self.update, "settings")
+        # the map's job starts when the settled forms change, not in the session's next round with the line: a
+        # release comes while the round of its last live step computes, and waited for it and its showing
+        self.map_rotor.param.watch(self.request_map, "rotor")
+        self.map_run.param.watch(self.request_map, "settings")
         self.update()
 
     @functools.cached_property
@@ -196,10 +200,16 @@ class StabilityView(pn.viewable.Viewer, Deferrable):
 
     def _refresh(self, *_: Any) -> None:
         """Move the current-depth line; request a new map if the settled damping or speed range changed."""
-        if made(self, "_plots"):  # else it is made with the depth of that moment
-            depth = {"stability_speed": self.sources["depth"].data["stability_speed"],
-                     "stability_depth": np.array([self.rotor.crack_depth] * 2)}  # fmt: skip
-            self.sources["depth"].data = depth
+        line = self.sources["depth"] if made(self, "_plots") else None  # else made with the depth of that moment
+        if line is not None and not np.array_equal(line.data["stability_depth"], [self.rotor.crack_depth] * 2):
+            # only a new depth: the same line sent again repainted the whole map (a damping step's every
+            # change is elsewhere: the forced response at once, the map when its worker has it)
+            line.data = {"stability_speed": line.data["stability_speed"],
+                         "stability_depth": np.array([self.rotor.crack_depth] * 2)}  # fmt: skip
+        self._request_map()
+
+    def _request_map(self, *_: Any) -> None:
+        """Ask a worker process for the map if the settled damping or speed range changed since the last request."""
         if self._map_key() == self._key:
             return
         self._key = self._map_key()
@@ -214,6 +224,10 @@ class StabilityView(pn.viewable.Viewer, Deferrable):
                           self._lane)  # fmt: skip
 
     update = deferred_while_hidden(coalesced(batched(_refresh)))
+    #: At once (not coalesced): a worker process computes the map while the session's live round computes the
+    #: cheap views, and :func:`app.updates.compute_in_worker` shows it after them. With the map asked for in
+    #: the round after the release's, a damping step's map was in the page 90 ms after the Campbell diagram.
+    request_map = deferred_while_hidden(_request_map)
 
     @batched
     def _show(self, smap: plots.StabilityMap | Exception) -> None:

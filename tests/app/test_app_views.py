@@ -128,6 +128,38 @@ def test_stability_map_follows_the_settled_forms_and_its_depth_line_the_live_one
     np.testing.assert_array_equal(view.sources["depth"].data["stability_depth"], [0.3, 0.3])
 
 
+
+def test_a_settled_change_asks_for_the_map_at_once_and_a_live_one_sends_only_a_new_depth(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    # In a session the line follows the session's next round (coalesced) with the other live views, but the
+    # map's job is asked for when the settled form changes: the worker computes it while the round computes.
+    # A damping step moves no line, so the line's data are not sent again (it repainted the whole map).
+    import app.views.campbell as campbell
+    from _sessions import connected, session_document
+
+    live, settled, run = DeLavalForm(damping_ratio=0.0), DeLavalForm(damping_ratio=0.0), RunForm()
+    view = StabilityView(rotor=live, run=run, settled_rotor=settled, settled_run=run)
+    line = view.sources["depth"].data
+    asked: list[float] = []
+    monkeypatch.setattr(campbell, "compute_in_worker", lambda doc, fn, args, *_: asked.append(args[0].damping_ratio))
+    doc = session_document()
+    with connected(doc):
+        live.damping_ratio = 0.05  # a drag step of the damping: nothing for the map's view to send or ask
+        assert asked == []
+        settled.damping_ratio = 0.05  # its release: the job is asked for now, before the session's round
+        assert asked == [0.05]
+        assert doc.session_callbacks  # the round, not run yet
+        for callback in list(doc.session_callbacks):
+            callback.callback()  # the round: the same depth, and the map asked for already
+        assert asked == [0.05]
+        assert view.sources["depth"].data is line
+        live.crack_depth = 0.3
+        for callback in list(doc.session_callbacks):
+            callback.callback()
+    np.testing.assert_array_equal(view.sources["depth"].data["stability_depth"], [0.3, 0.3])
+    assert asked == [0.05]
+
 def _columns_and_models(page: pmui.Page) -> tuple[set[str], list[object]]:
     root = page.get_root()  # the whole Bokeh model tree, as a served session would get it
     models = list(root.references())
