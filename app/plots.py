@@ -24,6 +24,7 @@ from bokeh.models import (
     ColorBar,
     ColumnDataSource,
     CustomJS,
+    DataRange1d,
     GlyphRenderer,
     LinearColorMapper,
     NumeralTickFormatter,
@@ -163,6 +164,23 @@ def _figure(title: str, x_label: str, y_label: str, **kwargs: Any) -> Any:
     opts.update(kwargs)
     fig = figure(title=title, x_axis_label=x_label, y_axis_label=y_label, **opts)
     fig.toolbar.logo = None
+    return browser_ranges(fig)
+
+
+def browser_ranges(fig: Any) -> Any:
+    """``fig`` with its automatic ranges (``DataRange1d``) kept in the browser: not synced back to the server.
+
+    BokehJS fits a ``DataRange1d`` to the new data at each paint and, the model being synced, sends the new
+    ``start`` and ``end`` back: one message per figure and change, which the server applies to its copy of the
+    document, on its event loop, while the step's slower views wait to go out. A damping step of the de Laval
+    page sent three (the forced response's figures) while its stability map was ready to be sent. The server
+    never reads or sets a ``DataRange1d``'s ends (those it sets are ``Range1d``), so it need not know them;
+    the user's zoom and pan stay in the browser as before (a ``DataRange1d`` stops following the data once
+    they are used, until the reset tool). Figures that share a range share its model, so this holds for both.
+    """
+    for axis_range in (fig.x_range, fig.y_range):
+        if isinstance(axis_range, DataRange1d):
+            axis_range.syncable = False
     return fig
 
 

@@ -20,7 +20,7 @@ from bokeh.plotting import figure
 from app import plots as app_plots
 from app.cardan.compute import ORDERS, LiveViews, OrbitAnalysis, SignalAnalysis, SqueezeAnalysis, steady_window
 from app.cardan.forms import SIGNALS
-from app.plots import decimated
+from app.plots import browser_ranges, decimated
 from app.units import m_to_mm
 from rotorlab.analyses.cardan import CardanResult
 
@@ -247,7 +247,7 @@ def _figure(title: str, x_label: str, y_label: str, **kwargs: Any) -> Any:
     kw = {k: v for k, v in kw.items() if v is not None}
     fig = figure(title=title, x_axis_label=x_label, y_axis_label=y_label, **kw)
     fig.toolbar.logo = None
-    return fig
+    return browser_ranges(fig)
 
 
 def spectrum_figure(src: Sources) -> Any:

@@ -32,7 +32,7 @@ from app.fe.plots import (
     mode_figure,
     unstable_ranges,
 )
-from app.plots import TOOLS, joined, thousands
+from app.plots import TOOLS, browser_ranges, joined, thousands
 from app.units import m_to_mm, rad_s_to_rpm, rpm_to_rad_s
 from rotorlab.analyses.campbell import CampbellResult
 from rotorlab.analyses.harmonic import UnbalanceResponseResult
@@ -219,6 +219,7 @@ def bode_figures(src: dict[str, ColumnDataSource]) -> tuple[Any, Any]:
     phase.line("fe_bode_speed", "fe_bode_phase", source=src["phase"], line_width=2, color="#d62728",
                legend_label="phase of X")  # fmt: skip
     for fig, location in ((amplitude, "top_left"), (phase, "top_right")):
+        browser_ranges(fig)
         fig.xaxis.formatter = thousands()
         app_plots.clickable_legend(fig, location, background_alpha=None)
     return amplitude, phase

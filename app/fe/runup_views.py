@@ -28,7 +28,7 @@ from app.fe.analysis import ORDERS, Orbit, RunUpAnalysis, order_columns
 from app.fe.analysis_plots import AMPLITUDE_FLOOR, HEALTHY_STYLE, SPECTROGRAM_RANGE_DB, SQUARE, top_frequency
 from app.fe.plots import HARMONIC_COLOURS, PLOT_HEIGHT, envelope
 from app.fe.readouts import RunUpViews
-from app.plots import TOOLS, decimated, thousands
+from app.plots import TOOLS, browser_ranges, decimated, thousands
 from app.units import m_to_mm, rad_s_to_rpm
 
 Columns = dict[str, Any]
@@ -207,7 +207,7 @@ def _figure(title: str, height: int, x_label: str, y_label: str, **kwargs: Any) 
     opts = {"sizing_mode": "stretch_width", "tools": TOOLS, "x_range": DataRange1d(), "y_range": DataRange1d()}
     opts.update(kwargs)
     fig = figure(title=title, height=height, x_axis_label=x_label, y_axis_label=y_label, **opts)
-    return fig
+    return browser_ranges(fig)
 
 
 def _square(title: str, x_label: str, y_label: str, **kwargs: Any) -> Any:

@@ -188,6 +188,24 @@ def test_create_app_builds_the_page_with_every_view() -> None:
     pn.state.reset()
 
 
+
+@pytest.mark.parametrize("model", ["delaval", "fe", "cardan"])
+def test_the_automatic_ranges_of_every_figure_stay_in_the_browser(model: str) -> None:
+    # app.plots.browser_ranges: BokehJS sends a synced DataRange1d's new ends back after each paint, one message
+    # per figure and step (the server never reads them). Every card open, so that every figure is made.
+    from bokeh.models import DataRange1d, Range1d
+
+    _side, shown = main.PAGE_BUILDERS[model]()
+    shown = pn.panel(shown)  # the FE and Cardan pages are Viewers
+    for card in shown.select(pmui.Card):
+        card.collapsed = False
+    models = list(shown.get_root().references())
+    automatic = [m for m in models if isinstance(m, DataRange1d)]
+    assert len(automatic) >= 3  # e.g. the de Laval forced response's speed axis and its three amplitude axes
+    assert [m for m in automatic if m.syncable] == []
+    assert all(m.syncable for m in models if isinstance(m, Range1d))  # those the server sets: as before
+    pn.state.reset()
+
 def test_a_page_that_fails_to_build_shows_why(monkeypatch: pytest.MonkeyPatch) -> None:
     def broken() -> None:
         raise RuntimeError("deliberate")

@@ -316,3 +316,44 @@ def test_a_repaint_rewrites_no_stylesheet_with_the_text_it_holds(page: Page, ser
     assert written["appended"].endswith("a { top: 0; }") and "left: 2px" in written["appended"]
     assert written["cleared"] == ""
     assert not page_errors and not [m.text for m in console if m.type == "error"]
+
+
+#: Records the text messages the page sends the server (Bokeh's protocol: header, metadata, content frames).
+_SENT = """(() => {
+  window.__sent = [];
+  const send = WebSocket.prototype.send;
+  WebSocket.prototype.send = function (data) {
+    if (typeof data === 'string') window.__sent.push(data);
+    return send.call(this, data);
+  };
+})();"""
+
+
+def test_the_automatic_ranges_fitted_in_the_browser_are_not_sent_back(page: Page, served_app: str) -> None:
+    """app.plots.browser_ranges: the forced response's figures fit their automatic ranges to every new curve;
+    BokehJS sent each figure's new ends to the server after its paint (three messages a damping step, which the
+    server applied while the step's stability map waited to go out). Now the step sends the slider's value only."""
+    page.add_init_script(_SENT)
+    page.set_viewport_size(LAPTOP)
+    page.goto(served_app)
+    page.wait_for_function(READY.replace(f" && ({TRAJECTORY_Z})().length > 100", ""), timeout=RENDER_TIMEOUT_MS)
+    open_cards(page, "Forced response")
+    show_card(page, "Forced response")
+    forced = f"() => {_MODELS}.filter(m => m.type === 'ColumnDataSource' && 'forced_amplitude' in m.data).length"
+    page.wait_for_function(f"() => ({forced})() >= 3", timeout=RENDER_TIMEOUT_MS)
+    amplitude = f"""() => {_MODELS}.filter(m => m.type === 'ColumnDataSource' && 'forced_amplitude' in m.data)
+        .map(s => {_FLAT}(s.data.forced_amplitude).filter(Number.isFinite).reduce((a, b) => a + b, 0))"""
+    page.wait_for_timeout(1000)  # the card's first paints are over
+    before = page.evaluate(amplitude)
+    page.evaluate("() => { window.__sent = []; }")
+    slider = page.get_by_role("slider", name="damping ratio")
+    slider.focus()
+    slider.press("ArrowRight")
+    page.wait_for_function(f"before => JSON.stringify(({amplitude})()) !== JSON.stringify(before)", arg=before,
+                           timeout=RENDER_TIMEOUT_MS)  # fmt: skip
+    page.wait_for_function("() => Bokeh.documents[0].is_idle", timeout=RENDER_TIMEOUT_MS)
+    page.wait_for_timeout(1000)  # painted, and any message after the paint sent
+    sent = page.evaluate("() => window.__sent")
+    assert any('"value"' in m for m in sent), sent  # the step itself went out...
+    ends = [m for m in sent if '"attr":"start"' in m or '"attr":"end"' in m]
+    assert ends == []  # ...and no range's ends after the paints
