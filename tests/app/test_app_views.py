@@ -128,7 +128,6 @@ def test_stability_map_follows_the_settled_forms_and_its_depth_line_the_live_one
     np.testing.assert_array_equal(view.sources["depth"].data["stability_depth"], [0.3, 0.3])
 
 
-
 def test_a_settled_change_asks_for_the_map_at_once_and_a_live_one_sends_only_a_new_depth(
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:
@@ -160,6 +159,7 @@ def test_a_settled_change_asks_for_the_map_at_once_and_a_live_one_sends_only_a_n
     np.testing.assert_array_equal(view.sources["depth"].data["stability_depth"], [0.3, 0.3])
     assert asked == [0.05]
 
+
 def _columns_and_models(page: pmui.Page) -> tuple[set[str], list[object]]:
     root = page.get_root()  # the whole Bokeh model tree, as a served session would get it
     models = list(root.references())
@@ -188,7 +188,6 @@ def test_create_app_builds_the_page_with_every_view() -> None:
     pn.state.reset()
 
 
-
 @pytest.mark.parametrize("model", ["delaval", "fe", "cardan"])
 def test_the_automatic_ranges_of_every_figure_stay_in_the_browser(model: str) -> None:
     # app.plots.browser_ranges: BokehJS sends a synced DataRange1d's new ends back after each paint, one message
@@ -205,6 +204,7 @@ def test_the_automatic_ranges_of_every_figure_stay_in_the_browser(model: str) ->
     assert [m for m in automatic if m.syncable] == []
     assert all(m.syncable for m in models if isinstance(m, Range1d))  # those the server sets: as before
     pn.state.reset()
+
 
 def test_a_page_that_fails_to_build_shows_why(monkeypatch: pytest.MonkeyPatch) -> None:
     def broken() -> None:
