@@ -166,10 +166,8 @@ class StabilityView(pn.viewable.Viewer, Deferrable):
         #: The newest map: the figure is made from it when first needed (app.updates.made).
         self._latest = plots.StabilityMap(speeds=speeds, depths=compute.MAP_DEPTHS, growth=growth)
         self.box = busy_capable(pn.Column(sizing_mode="stretch_width"))
-        for form in {id(f): f for f in (rotor, self.map_rotor)}.values():
-            form.param.watch(self.update, "rotor")
-        for form in {id(f): f for f in (run, self.map_run)}.values():
-            form.param.watch(self.update, "settings")
+        rotor.param.watch(self.update, "rotor")
+        run.param.watch(self.update, "settings")
         # the map's job starts when the settled forms change, not in the session's next round with the line: a
         # release comes while the round of its last live step computes, and waited for it and its showing
         self.map_rotor.param.watch(self.request_map, "rotor")
@@ -200,12 +198,11 @@ class StabilityView(pn.viewable.Viewer, Deferrable):
 
     def _refresh(self, *_: Any) -> None:
         """Move the current-depth line; request a new map if the settled damping or speed range changed."""
-        line = self.sources["depth"] if made(self, "_plots") else None  # else made with the depth of that moment
-        if line is not None and not np.array_equal(line.data["stability_depth"], [self.rotor.crack_depth] * 2):
-            # only a new depth: the same line sent again repainted the whole map (a damping step's every
-            # change is elsewhere: the forced response at once, the map when its worker has it)
-            line.data = {"stability_speed": line.data["stability_speed"],
-                         "stability_depth": np.array([self.rotor.crack_depth] * 2)}  # fmt: skip
+        if made(self, "_plots"):  # else it is made with the depth of that moment
+            # an unchanged line sends nothing: a damping step sent it again, which repainted the whole map
+            line = {"stability_speed": self.sources["depth"].data["stability_speed"],
+                    "stability_depth": np.array([self.rotor.crack_depth] * 2)}  # fmt: skip
+            plots.update(self.sources, {"depth": line})
         self._request_map()
 
     def _request_map(self, *_: Any) -> None:
