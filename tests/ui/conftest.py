@@ -42,6 +42,22 @@ def browser_context_args(browser_context_args: dict[str, Any]) -> dict[str, Any]
     return {**browser_context_args, "viewport": VIEWPORT}
 
 
+@pytest.fixture(autouse=True)
+def no_console_errors(request: pytest.FixtureRequest) -> Iterator[None]:
+    """Every browser test on pytest-playwright's ``page`` fails if that page logs an error to its console or
+    raises one (issue #8: a console-error check on every test); ``@pytest.mark.console_errors_expected`` for a
+    test that logs one on purpose. Tests that open pages of their own check those themselves."""
+    if "page" not in request.fixturenames or request.node.get_closest_marker("console_errors_expected"):
+        yield
+        return
+    page = request.getfixturevalue("page")
+    errors: list[str] = []
+    page.on("console", lambda message: errors.append(f"console: {message.text}") if message.type == "error" else None)
+    page.on("pageerror", lambda error: errors.append(f"page error: {error}"))
+    yield
+    assert not errors, f"the page reported errors: {errors[:3]}"
+
+
 @pytest.fixture(scope="module")
 def served_app() -> Iterator[str]:
     """URL of app/main.py served in this process (threaded), stopped after the module's tests."""

@@ -235,8 +235,9 @@ def _save_screenshot(browser: Browser, url: str) -> None:
         context.close()
 
 
+@pytest.mark.console_errors_expected  # else conftest's no_console_errors fails it (which was checked)
 def test_console_handler_records_errors(page: Page) -> None:
-    """The console check above can fail: an error logged by a page is caught by the same kind of handler."""
+    """The console checks can fail: an error logged by a page is caught by the same kind of handler."""
     console: list[ConsoleMessage] = []
     page.on("console", lambda message: console.append(message))
     page.set_content("<script>console.error('deliberate')</script>")

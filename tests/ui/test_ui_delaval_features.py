@@ -162,6 +162,7 @@ def test_no_error_anywhere(watched: tuple[Page, list[str], _Errors]) -> None:
     assert [r.getMessage() for r in server.records] == []
 
 
+@pytest.mark.console_errors_expected  # on purpose (conftest's no_console_errors)
 def test_the_error_check_can_fail(page: Page) -> None:
     """The console handler above records a page's console error (so the check is not vacuous)."""
     console: list[ConsoleMessage] = []
