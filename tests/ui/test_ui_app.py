@@ -276,10 +276,8 @@ def test_a_repaint_rewrites_no_stylesheet_with_the_text_it_holds(page: Page, ser
     """app.stylesheets: BokehJS positions every renderer of a plot by rewriting a stylesheet at each paint, mostly
     with the text it holds, and each rewrite made the paint's next style read recalculate the page's style. With
     the guard a press repaints the plots (their data change) and leaves every such stylesheet's text node alone;
-    a stylesheet given a new text is still written, and BokehJS's own ways of writing one still work."""
-    console, page_errors = [], []
-    page.on("console", lambda message: console.append(message))
-    page.on("pageerror", lambda error: page_errors.append(error))
+    a stylesheet given a new text is still written, and BokehJS's own ways of writing one still work (no console
+    error: conftest's no_console_errors)."""
     page.set_viewport_size(LAPTOP)
     page.goto(served_app)
     page.wait_for_function(READY.replace(f" && ({TRAJECTORY_Z})().length > 100", ""), timeout=RENDER_TIMEOUT_MS)
@@ -316,7 +314,6 @@ def test_a_repaint_rewrites_no_stylesheet_with_the_text_it_holds(page: Page, ser
     assert "left: 2px" in written["replaced"] and "left: 1px" not in written["replaced"]
     assert written["appended"].endswith("a { top: 0; }") and "left: 2px" in written["appended"]
     assert written["cleared"] == ""
-    assert not page_errors and not [m.text for m in console if m.type == "error"]
 
 
 #: Records the text messages the page sends the server (Bokeh's protocol: header, metadata, content frames).
